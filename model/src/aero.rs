@@ -1,0 +1,268 @@
+//! Aerodynamic coefficients: the control-oriented model (4)–(6) and the truth model's tables.
+//!
+//! Design (control-oriented) model, per rad:
+//!
+//! ```text
+//! C_L = C_L0 + C_Lα α + C_Lδ δ
+//! C_D = C_D0 + C_Dl C_L²
+//! C_m = C_m00 + C_mα α + C_mδ δ + C_mq q l_ref/(2V)
+//! L = q̄ S_ref S(V) C_L,   D = q̄ S_ref S(V) C_D,   M_y = q̄ S_ref l_ref C_m
+//! ```
+//!
+//! Truth model: tables of `C_L(α,δ,M)`, `C_D(α,δ,M)` (similitude factor included) and the
+//! static moment `C_m,s(α,δ,M)` generated on a grid from
+//!
+//! ```text
+//! C_L,lin = C_L0 + C_Lα α + C_Lδ δ
+//! C_L  = S(V) (C_L,lin + k_L α|α|)
+//! C_D  = S(V) (C_D0 + C_Dl C_L,lin² + k_D δ²)
+//! C_m,s = C_m00 + C_mα α + k_m α|α| + C_mδ δ + k_mδ δ²
+//! ```
+//!
+//! and interpolated trilinearly on dual numbers: the cell is located from `.re()`, the weights
+//! are computed as `D`, so the derivative of the interpolant is exact. Outside the grid the
+//! boundary cell is extrapolated linearly (the domain check is the caller's job).
+
+use crate::atmosphere::Environment;
+use crate::params::{AeroParams, TableGrid, TruthParams};
+use num_dual::DualNum;
+
+/// Design-model lift coefficient `C_L = C_L0 + C_Lα α + C_Lδ δ`.
+#[inline]
+pub fn design_lift_coefficient<D: DualNum<Primitive = f64> + Copy>(
+    a: &AeroParams,
+    alpha: D,
+    delta: D,
+) -> D {
+    alpha * a.cl_alpha + delta * a.cl_delta + a.cl0
+}
+
+/// Design-model drag coefficient `C_D = C_D0 + C_Dl C_L²`.
+#[inline]
+pub fn design_drag_coefficient<D: DualNum<Primitive = f64> + Copy>(
+    a: &AeroParams,
+    alpha: D,
+    delta: D,
+) -> D {
+    let cl = design_lift_coefficient(a, alpha, delta);
+    cl * cl * a.cd_lift + a.cd0
+}
+
+/// Design-model static moment `C_m0(α) + C_mδ δ` (without pitch damping).
+#[inline]
+pub fn design_static_moment_coefficient<D: DualNum<Primitive = f64> + Copy>(
+    a: &AeroParams,
+    alpha: D,
+    delta: D,
+) -> D {
+    alpha * a.cm_alpha + delta * a.cm_delta + a.cm0
+}
+
+/// Pitch-damping part of the moment coefficient, `C_mq q l_ref / (2V)`.
+#[inline]
+pub fn pitch_damping_coefficient<D: DualNum<Primitive = f64> + Copy>(
+    cm_q: f64,
+    q: D,
+    speed_mps: D,
+    reference_length_m: f64,
+) -> D {
+    q * (cm_q * reference_length_m * 0.5) / speed_mps
+}
+
+/// The truth model's generating formulas: `[C_L, C_D, C_m,s]` at (α, δ, M).
+/// Used to fill the tables; the simulator itself only reads the tables.
+pub fn truth_coefficient_formulas<D: DualNum<Primitive = f64> + Copy>(
+    a: &AeroParams,
+    t: &TruthParams,
+    env: &Environment,
+    alpha: D,
+    delta: D,
+    mach: D,
+) -> [D; 3] {
+    let s = (mach * env.similitude_mach_slope + env.similitude_offset).recip();
+    let cl_lin = design_lift_coefficient(a, alpha, delta);
+    let a_abs_a = alpha * alpha.abs();
+    let cl = s * (cl_lin + a_abs_a * t.lift_alpha_abs_alpha);
+    let cd = s * (cl_lin * cl_lin * a.cd_lift + delta * delta * t.drag_delta_sq + a.cd0);
+    let cm = alpha * a.cm_alpha
+        + a_abs_a * t.moment_alpha_abs_alpha
+        + delta * a.cm_delta
+        + delta * delta * t.moment_delta_sq
+        + a.cm0;
+    [cl, cd, cm]
+}
+
+/// Trilinear tables of `[C_L, C_D, C_m,s]` over (α rad, δ rad, M), node-major.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AeroTables {
+    alpha_rad: Vec<f64>,
+    delta_rad: Vec<f64>,
+    mach: Vec<f64>,
+    /// `values[(i·n_δ + j)·n_M + k] = [C_L, C_D, C_m,s]` at (α_i, δ_j, M_k).
+    values: Vec<[f64; 3]>,
+}
+
+/// Index of the cell `[g[i], g[i+1]]` containing `x` (boundary cells for values outside).
+#[inline]
+fn locate(grid: &[f64], x: f64) -> usize {
+    let n = grid.len();
+    // partition_point: number of nodes <= x.
+    let p = grid.partition_point(|&g| g <= x);
+    p.clamp(1, n - 1) - 1
+}
+
+impl AeroTables {
+    /// Generates the tables from the truth formulas on `grid` (degrees converted to rad).
+    pub fn generate(
+        aero: &AeroParams,
+        truth: &TruthParams,
+        env: &Environment,
+        grid: &TableGrid,
+    ) -> AeroTables {
+        let alpha_rad: Vec<f64> = grid.alpha_deg.iter().map(|d| d.to_radians()).collect();
+        let delta_rad: Vec<f64> = grid.delta_deg.iter().map(|d| d.to_radians()).collect();
+        let mach = grid.mach.clone();
+        let mut values = Vec::with_capacity(alpha_rad.len() * delta_rad.len() * mach.len());
+        for &a in &alpha_rad {
+            for &d in &delta_rad {
+                for &m in &mach {
+                    values.push(truth_coefficient_formulas(aero, truth, env, a, d, m));
+                }
+            }
+        }
+        AeroTables {
+            alpha_rad,
+            delta_rad,
+            mach,
+            values,
+        }
+    }
+
+    /// Grid nodes: (α rad, δ rad, Mach).
+    pub fn grid(&self) -> (&[f64], &[f64], &[f64]) {
+        (&self.alpha_rad, &self.delta_rad, &self.mach)
+    }
+
+    /// Range covered by the tables: ((α_min, α_max) rad, (δ_min, δ_max) rad, (M_min, M_max)).
+    pub fn domain(&self) -> [(f64, f64); 3] {
+        let r = |g: &[f64]| (g[0], g[g.len() - 1]);
+        [r(&self.alpha_rad), r(&self.delta_rad), r(&self.mach)]
+    }
+
+    #[inline]
+    fn node(&self, i: usize, j: usize, k: usize) -> &[f64; 3] {
+        &self.values[(i * self.delta_rad.len() + j) * self.mach.len() + k]
+    }
+
+    /// Trilinear interpolation of `[C_L, C_D, C_m,s]` at (α rad, δ rad, M), exact derivative
+    /// of the interpolant for dual arguments.
+    #[inline]
+    pub fn lookup<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        alpha: D,
+        delta: D,
+        mach: D,
+    ) -> [D; 3] {
+        let i = locate(&self.alpha_rad, alpha.re());
+        let j = locate(&self.delta_rad, delta.re());
+        let k = locate(&self.mach, mach.re());
+        let ta = (alpha - self.alpha_rad[i]) / (self.alpha_rad[i + 1] - self.alpha_rad[i]);
+        let td = (delta - self.delta_rad[j]) / (self.delta_rad[j + 1] - self.delta_rad[j]);
+        let tm = (mach - self.mach[k]) / (self.mach[k + 1] - self.mach[k]);
+        let mut out = [D::zero(); 3];
+        // Interpolate along Mach in f64 pairs, then δ, then α, all in D.
+        let mut along_delta = [[D::zero(); 3]; 2];
+        for (ia, slot) in along_delta.iter_mut().enumerate() {
+            let mut along_mach = [[D::zero(); 3]; 2];
+            for (jd, s) in along_mach.iter_mut().enumerate() {
+                let c0 = self.node(i + ia, j + jd, k);
+                let c1 = self.node(i + ia, j + jd, k + 1);
+                for c in 0..3 {
+                    s[c] = tm * (c1[c] - c0[c]) + c0[c];
+                }
+            }
+            for c in 0..3 {
+                slot[c] = td * (along_mach[1][c] - along_mach[0][c]) + along_mach[0][c];
+            }
+        }
+        for c in 0..3 {
+            out[c] = ta * (along_delta[1][c] - along_delta[0][c]) + along_delta[0][c];
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::VehicleParams;
+    use num_dual::{first_derivative, Dual64};
+    use proptest::prelude::*;
+
+    fn fixture() -> (VehicleParams, AeroTables) {
+        let p = VehicleParams::default_vehicle();
+        let t = AeroTables::generate(&p.aero, &p.truth, &p.environment, &p.truth.table_grid);
+        (p, t)
+    }
+
+    #[test]
+    fn tables_reproduce_the_formulas_exactly_at_every_node() {
+        let (p, t) = fixture();
+        let (ga, gd, gm) = t.grid();
+        for &a in ga {
+            for &d in gd {
+                for &m in gm {
+                    let f = truth_coefficient_formulas(&p.aero, &p.truth, &p.environment, a, d, m);
+                    let l = t.lookup(a, d, m);
+                    for c in 0..3 {
+                        assert!(
+                            (f[c] - l[c]).abs() <= 1e-15 * f[c].abs().max(1.0),
+                            "{a} {d} {m}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn interpolant_is_affine_in_each_direction_inside_a_cell() {
+        // C_L is affine in δ (no δ² term), so trilinear interpolation along δ reproduces the
+        // formula's δ-slope S(M_k)·C_Lδ exactly at a Mach node.
+        let (p, t) = fixture();
+        let m = 6.0;
+        let s = 1.0 / (0.3 + 0.13 * m);
+        let (_, dcl) = first_derivative(
+            |d: Dual64| t.lookup(Dual64::from(0.0314), d, Dual64::from(m))[0],
+            0.11,
+        );
+        assert!((dcl - s * p.aero.cl_delta).abs() < 1e-13);
+    }
+
+    proptest! {
+        #[test]
+        fn dual_derivative_equals_finite_difference_of_the_interpolant(
+            a in -0.2f64..0.27, d in -0.34f64..0.5, m in 3.05f64..8.95,
+            which in 0usize..3, dir in 0usize..3,
+        ) {
+            let (_, t) = fixture();
+            // Stay away from nodes so that the central difference sees one cell.
+            let (ga, gd, gm) = t.grid();
+            let away = |g: &[f64], x: f64, h: f64| g.iter().all(|&n| (n - x).abs() > 2.0 * h);
+            let h = 1e-6;
+            prop_assume!(away(ga, a, h) && away(gd, d, h) && away(gm, m, h));
+            let eval = |x: [Dual64; 3]| t.lookup(x[0], x[1], x[2])[which];
+            let mut xs = [Dual64::from(a), Dual64::from(d), Dual64::from(m)];
+            xs[dir].eps = 1.0;
+            let exact = eval(xs).eps;
+            let mut p = [a, d, m];
+            let mut q = [a, d, m];
+            p[dir] += h;
+            q[dir] -= h;
+            let fd = (t.lookup(p[0], p[1], p[2])[which] - t.lookup(q[0], q[1], q[2])[which]) / (2.0 * h);
+            // The interpolant is multilinear inside a cell: the central difference is exact
+            // up to rounding (≈ 1e-16 / h).
+            prop_assert!((exact - fd).abs() < 1e-8 * (1.0 + exact.abs()), "{exact} vs {fd}");
+        }
+    }
+}

@@ -1,0 +1,524 @@
+//! The two built-in vehicles: the control-oriented design model and the simulation ("truth")
+//! model, both implementing [`Plant`] and [`ForceMoment`].
+
+use crate::aero::{
+    design_drag_coefficient, design_lift_coefficient, design_static_moment_coefficient,
+    pitch_damping_coefficient, AeroTables,
+};
+use crate::atmosphere::Environment;
+use crate::error::ModelError;
+use crate::params::{
+    AeroParams, EnvelopeParams, Geometry, LimitParams, MassParams, ModelScaling, PropulsionParams,
+    TruthParams, VehicleParams,
+};
+use crate::plant::{
+    rigid_body, CoefficientScales, ForceMoment, Forces, InputLimits, InputVector, Plant,
+    StateVector, TrimGuess, DELTA, ETA, GAMMA, H, Q, THETA, V,
+};
+use crate::propulsion::{
+    design_thrust_per_density, fuel_flow_kg_s, specific_impulse_s, truth_thrust_per_density,
+};
+use nalgebra::SVector;
+use num_dual::DualNum;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+use std::str::FromStr;
+use std::sync::Arc;
+
+/// Which built-in model to evaluate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ModelKind {
+    /// The control-oriented model the controller is designed on.
+    Design,
+    /// The simulation model: tables, nonlinear inlet, thrust moment.
+    Truth,
+}
+
+impl fmt::Display for ModelKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            ModelKind::Design => "design",
+            ModelKind::Truth => "truth",
+        })
+    }
+}
+
+impl FromStr for ModelKind {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "design" => Ok(ModelKind::Design),
+            "truth" => Ok(ModelKind::Truth),
+            other => Err(format!(
+                "unknown model {other:?} (expected design or truth)"
+            )),
+        }
+    }
+}
+
+/// Converts the `[limits]` section (degrees) to SI input limits.
+pub fn input_limits(l: &LimitParams) -> InputLimits {
+    InputLimits {
+        alpha_rad: (l.alpha_min_deg.to_radians(), l.alpha_max_deg.to_radians()),
+        delta_rad: (l.delta_min_deg.to_radians(), l.delta_max_deg.to_radians()),
+        eta: (l.eta_min, l.eta_max),
+    }
+}
+
+fn check_mass(mass: &MassParams, mass_kg: f64) -> Result<(), ModelError> {
+    ModelError::check_range("mass_kg", mass_kg, mass.dry_kg, mass.initial_kg)
+}
+
+fn check_envelope(
+    env: &Environment,
+    envelope: &EnvelopeParams,
+    altitude_m: f64,
+    speed_mps: f64,
+) -> Result<(), ModelError> {
+    ModelError::check_range(
+        "altitude_m",
+        altitude_m,
+        envelope.altitude_min_m,
+        envelope.altitude_max_m,
+    )?;
+    ModelError::check_range(
+        "mach",
+        env.mach(speed_mps),
+        envelope.mach_min,
+        envelope.mach_max,
+    )
+}
+
+/// The control-oriented vehicle (11) with the coefficients of `[aero]` and `[propulsion]`,
+/// optionally multiplied by a model-error case, at a fixed mass.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DesignVehicle {
+    /// Atmosphere and gravity.
+    pub environment: Environment,
+    /// Reference geometry.
+    pub geometry: Geometry,
+    /// Aerodynamic coefficients (already scaled by the model-error case).
+    pub aero: AeroParams,
+    /// Propulsion (already scaled).
+    pub propulsion: PropulsionParams,
+    /// Mass properties of the vehicle file.
+    pub mass: MassParams,
+    /// Limits.
+    pub limits: LimitParams,
+    /// Request envelope.
+    pub envelope: EnvelopeParams,
+    mass_kg: f64,
+}
+
+impl DesignVehicle {
+    /// The design model at `mass_kg` (between the dry and the initial mass).
+    pub fn new(params: &VehicleParams, mass_kg: f64) -> Result<DesignVehicle, ModelError> {
+        DesignVehicle::with_scaling(params, mass_kg, &ModelScaling::default())
+    }
+
+    /// The design model with its coefficients multiplied by `scaling` (model error).
+    pub fn with_scaling(
+        params: &VehicleParams,
+        mass_kg: f64,
+        scaling: &ModelScaling,
+    ) -> Result<DesignVehicle, ModelError> {
+        check_mass(&params.mass, mass_kg)?;
+        scaling.validate("scaling")?;
+        Ok(DesignVehicle {
+            environment: params.environment,
+            geometry: params.geometry,
+            aero: params.aero.scaled(scaling),
+            propulsion: PropulsionParams {
+                thrust_base_n_m3_per_kg: params.propulsion.thrust_base_n_m3_per_kg * scaling.thrust,
+                thrust_alpha_n_m3_per_kg_rad: params.propulsion.thrust_alpha_n_m3_per_kg_rad
+                    * scaling.thrust,
+            },
+            mass: params.mass,
+            limits: params.limits,
+            envelope: params.envelope,
+            mass_kg,
+        })
+    }
+
+    /// Changes the mass (the controller's fuel-gauge refresh). Clamped to [dry, initial] mass
+    /// because a fuel gauge cannot read outside it.
+    pub fn set_mass(&mut self, mass_kg: f64) {
+        self.mass_kg = mass_kg.clamp(self.mass.dry_kg, self.mass.initial_kg);
+    }
+
+    /// Pitch inertia at the current mass, `J = J₀ m/m₀`, kg·m².
+    pub fn pitch_inertia(&self) -> f64 {
+        self.mass.pitch_inertia_at(self.mass_kg)
+    }
+
+    /// Forces from the aerodynamic variables directly (α, δ rad; q rad/s).
+    #[inline]
+    pub fn forces_from<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        altitude_m: D,
+        speed_mps: D,
+        alpha: D,
+        q: D,
+        eta: D,
+        delta: D,
+    ) -> Forces<D> {
+        let env = &self.environment;
+        let g = &self.geometry;
+        let rho = env.density(altitude_m);
+        let qbar_s = rho * speed_mps * speed_mps * (0.5 * g.reference_area_m2);
+        let force_scale = qbar_s * env.similitude(speed_mps);
+        let cm = design_static_moment_coefficient(&self.aero, alpha, delta)
+            + pitch_damping_coefficient(self.aero.cm_q, q, speed_mps, g.reference_length_m);
+        Forces {
+            lift_n: force_scale * design_lift_coefficient(&self.aero, alpha, delta),
+            drag_n: force_scale * design_drag_coefficient(&self.aero, alpha, delta),
+            thrust_n: rho * design_thrust_per_density(&self.propulsion, alpha) * eta,
+            pitching_moment_nm: qbar_s * cm * g.reference_length_m,
+        }
+    }
+}
+
+impl Plant for DesignVehicle {
+    #[inline]
+    fn derivatives<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        x: &StateVector<D>,
+        u: &InputVector<D>,
+    ) -> StateVector<D> {
+        let f = self.forces(x, u);
+        rigid_body(
+            x,
+            &f,
+            D::from(self.mass_kg),
+            D::from(self.pitch_inertia()),
+            self.environment.gravity_mps2,
+        )
+    }
+
+    fn limits(&self) -> InputLimits {
+        input_limits(&self.limits)
+    }
+
+    fn mass_kg(&self) -> f64 {
+        self.mass_kg
+    }
+
+    fn check_operating_point(&self, altitude_m: f64, speed_mps: f64) -> Result<(), ModelError> {
+        check_envelope(&self.environment, &self.envelope, altitude_m, speed_mps)
+    }
+
+    fn trim_guess(&self, altitude_m: f64, speed_mps: f64) -> TrimGuess {
+        design_trim_guess(self, altitude_m, speed_mps)
+    }
+}
+
+/// Closed-form starting point from the control-oriented relations: lift = weight with
+/// C_m = 0, throttle = drag / maximal thrust.
+fn design_trim_guess(v: &DesignVehicle, altitude_m: f64, speed_mps: f64) -> TrimGuess {
+    let a = &v.aero;
+    let env = &v.environment;
+    let qs = env.dynamic_pressure(altitude_m, speed_mps)
+        * v.geometry.reference_area_m2
+        * env.similitude(speed_mps);
+    let cl_needed = v.mass_kg * env.gravity_mps2 / qs;
+    let cl_alpha_eff = a.cl_alpha - a.cl_delta * a.cm_alpha / a.cm_delta;
+    let cl0_eff = a.cl0 - a.cl_delta * a.cm0 / a.cm_delta;
+    let alpha = (cl_needed - cl0_eff) / cl_alpha_eff;
+    let delta = -(a.cm0 + a.cm_alpha * alpha) / a.cm_delta;
+    let f = v.forces_from(altitude_m, speed_mps, alpha, 0.0, 1.0, delta);
+    let eta = if f.thrust_n > 0.0 {
+        f.drag_n / f.thrust_n
+    } else {
+        0.5
+    };
+    TrimGuess {
+        alpha_rad: alpha,
+        eta,
+        delta_rad: delta,
+    }
+}
+
+impl ForceMoment for DesignVehicle {
+    #[inline]
+    fn forces<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        x: &StateVector<D>,
+        u: &InputVector<D>,
+    ) -> Forces<D> {
+        self.forces_from(x[H], x[V], x[THETA] - x[GAMMA], x[Q], u[ETA], u[DELTA])
+    }
+
+    fn pitch_inertia_kg_m2(&self) -> f64 {
+        self.pitch_inertia()
+    }
+
+    fn coefficient_scales(&self, altitude_m: f64, speed_mps: f64) -> Option<CoefficientScales> {
+        Some(coefficient_scales(
+            &self.environment,
+            &self.geometry,
+            altitude_m,
+            speed_mps,
+        ))
+    }
+}
+
+fn coefficient_scales(
+    env: &Environment,
+    g: &Geometry,
+    altitude_m: f64,
+    speed_mps: f64,
+) -> CoefficientScales {
+    let qs = env.dynamic_pressure(altitude_m, speed_mps) * g.reference_area_m2;
+    CoefficientScales {
+        force_n: qs * env.similitude(speed_mps),
+        moment_nm: qs * g.reference_length_m,
+    }
+}
+
+/// State of the simulated vehicle with its mass: `(h, V, γ, θ, q, m)`.
+pub type MassStateVector<D> = SVector<D, 6>;
+/// Index of the mass in a [`MassStateVector`].
+pub const MASS: usize = 5;
+
+/// The simulation ("truth") vehicle: table-lookup aerodynamics, nonlinear inlet, thrust
+/// pitching moment, fuel burn (`ṁ = −T/(g I_sp)`, no thrust once the propellant is gone).
+#[derive(Debug, Clone)]
+pub struct TruthVehicle {
+    /// Atmosphere and gravity.
+    pub environment: Environment,
+    /// Reference geometry.
+    pub geometry: Geometry,
+    /// Base aerodynamic coefficients (pitch damping C_mq is read from here).
+    pub aero: AeroParams,
+    /// Base propulsion.
+    pub propulsion: PropulsionParams,
+    /// The truth model's extra terms.
+    pub truth: TruthParams,
+    /// Mass properties.
+    pub mass: MassParams,
+    /// Limits.
+    pub limits: LimitParams,
+    /// Request envelope.
+    pub envelope: EnvelopeParams,
+    tables: Arc<AeroTables>,
+    mass_kg: f64,
+}
+
+impl TruthVehicle {
+    /// The truth model at `mass_kg`; the tables are generated once and shared (`Arc`).
+    pub fn new(params: &VehicleParams, mass_kg: f64) -> Result<TruthVehicle, ModelError> {
+        check_mass(&params.mass, mass_kg)?;
+        let tables = AeroTables::generate(
+            &params.aero,
+            &params.truth,
+            &params.environment,
+            &params.truth.table_grid,
+        );
+        Ok(TruthVehicle {
+            environment: params.environment,
+            geometry: params.geometry,
+            aero: params.aero,
+            propulsion: params.propulsion,
+            truth: params.truth.clone(),
+            mass: params.mass,
+            limits: params.limits,
+            envelope: params.envelope,
+            tables: Arc::new(tables),
+            mass_kg,
+        })
+    }
+
+    /// The same vehicle at another mass (shares the tables).
+    pub fn at_mass(&self, mass_kg: f64) -> Result<TruthVehicle, ModelError> {
+        check_mass(&self.mass, mass_kg)?;
+        let mut v = self.clone();
+        v.mass_kg = mass_kg;
+        Ok(v)
+    }
+
+    /// The aerodynamic tables.
+    pub fn tables(&self) -> &AeroTables {
+        &self.tables
+    }
+
+    /// Forces, moment and fuel flow at (h, V, α, q, η, δ) and mass m.
+    /// Returns `(forces, ṁ)`; thrust and ṁ are zero once `m ≤ m_dry`.
+    #[inline]
+    pub fn forces_and_fuel_flow<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        altitude_m: D,
+        speed_mps: D,
+        alpha: D,
+        q: D,
+        eta: D,
+        delta: D,
+        mass_kg: D,
+    ) -> (Forces<D>, D) {
+        let env = &self.environment;
+        let g = &self.geometry;
+        let rho = env.density(altitude_m);
+        let mach = env.mach(speed_mps);
+        let qbar_s = rho * speed_mps * speed_mps * (0.5 * g.reference_area_m2);
+        let [cl, cd, cm_static] = self.tables.lookup(alpha, delta, mach);
+        let cm = cm_static
+            + pitch_damping_coefficient(self.aero.cm_q, q, speed_mps, g.reference_length_m);
+        let (thrust, mdot) = if mass_kg.re() > self.mass.dry_kg {
+            let t =
+                rho * truth_thrust_per_density(&self.propulsion, &self.truth, alpha, mach) * eta;
+            let isp = specific_impulse_s(&self.truth, mach, eta);
+            (t, fuel_flow_kg_s(t, isp, env.gravity_mps2))
+        } else {
+            (D::zero(), D::zero())
+        };
+        (
+            Forces {
+                lift_n: qbar_s * cl,
+                drag_n: qbar_s * cd,
+                thrust_n: thrust,
+                pitching_moment_nm: qbar_s * cm * g.reference_length_m
+                    + thrust * self.truth.thrust_offset_m,
+            },
+            mdot,
+        )
+    }
+
+    /// Vector field with the mass as sixth state: `(ḣ, V̇, γ̇, θ̇, q̇, ṁ)`, `J = J₀ m/m₀`.
+    #[inline]
+    pub fn derivatives_with_mass<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        x: &MassStateVector<D>,
+        u: &InputVector<D>,
+    ) -> MassStateVector<D> {
+        let m = x[MASS];
+        let (f, mdot) =
+            self.forces_and_fuel_flow(x[H], x[V], x[THETA] - x[GAMMA], x[Q], u[ETA], u[DELTA], m);
+        let x5 = SVector::from([x[H], x[V], x[GAMMA], x[THETA], x[Q]]);
+        let j = m * (self.mass.pitch_inertia_kg_m2 / self.mass.initial_kg);
+        let d5 = rigid_body(&x5, &f, m, j, self.environment.gravity_mps2);
+        SVector::from([d5[0], d5[1], d5[2], d5[3], d5[4], mdot])
+    }
+
+    /// Checks that a state and input lie inside the model's domain: altitude in the envelope,
+    /// Mach, α and δ inside the tables. Names the first quantity that is out.
+    pub fn check_domain(
+        &self,
+        x: &MassStateVector<f64>,
+        u: &InputVector<f64>,
+    ) -> Result<(), ModelError> {
+        for (i, name) in [
+            "altitude_m",
+            "speed_mps",
+            "gamma_rad",
+            "theta_rad",
+            "q_rad_s",
+            "mass_kg",
+        ]
+        .iter()
+        .enumerate()
+        {
+            if !x[i].is_finite() {
+                return Err(ModelError::OutOfEnvelope {
+                    name: (*name).into(),
+                    value: x[i],
+                    min: f64::NEG_INFINITY,
+                    max: f64::INFINITY,
+                });
+            }
+        }
+        ModelError::check_range(
+            "altitude_m",
+            x[H],
+            self.envelope.altitude_min_m,
+            self.envelope.altitude_max_m,
+        )?;
+        let [a, d, m] = self.tables.domain();
+        ModelError::check_range("mach", self.environment.mach(x[V]), m.0, m.1)?;
+        ModelError::check_range(
+            "alpha_deg",
+            (x[THETA] - x[GAMMA]).to_degrees(),
+            a.0.to_degrees(),
+            a.1.to_degrees(),
+        )?;
+        ModelError::check_range(
+            "delta_deg",
+            u[DELTA].to_degrees(),
+            d.0.to_degrees(),
+            d.1.to_degrees(),
+        )
+    }
+}
+
+impl Plant for TruthVehicle {
+    #[inline]
+    fn derivatives<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        x: &StateVector<D>,
+        u: &InputVector<D>,
+    ) -> StateVector<D> {
+        let m = D::from(self.mass_kg);
+        let x6 = SVector::from([x[0], x[1], x[2], x[3], x[4], m]);
+        let d = self.derivatives_with_mass(&x6, u);
+        SVector::from([d[0], d[1], d[2], d[3], d[4]])
+    }
+
+    fn limits(&self) -> InputLimits {
+        input_limits(&self.limits)
+    }
+
+    fn mass_kg(&self) -> f64 {
+        self.mass_kg
+    }
+
+    fn check_operating_point(&self, altitude_m: f64, speed_mps: f64) -> Result<(), ModelError> {
+        check_envelope(&self.environment, &self.envelope, altitude_m, speed_mps)
+    }
+
+    fn trim_guess(&self, altitude_m: f64, speed_mps: f64) -> TrimGuess {
+        // The design model's closed-form trim is a good start for the truth model.
+        let params_like = DesignVehicle {
+            environment: self.environment,
+            geometry: self.geometry,
+            aero: self.aero,
+            propulsion: self.propulsion,
+            mass: self.mass,
+            limits: self.limits,
+            envelope: self.envelope,
+            mass_kg: self.mass_kg,
+        };
+        design_trim_guess(&params_like, altitude_m, speed_mps)
+    }
+}
+
+impl ForceMoment for TruthVehicle {
+    #[inline]
+    fn forces<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        x: &StateVector<D>,
+        u: &InputVector<D>,
+    ) -> Forces<D> {
+        self.forces_and_fuel_flow(
+            x[H],
+            x[V],
+            x[THETA] - x[GAMMA],
+            x[Q],
+            u[ETA],
+            u[DELTA],
+            D::from(self.mass_kg),
+        )
+        .0
+    }
+
+    fn pitch_inertia_kg_m2(&self) -> f64 {
+        self.mass.pitch_inertia_at(self.mass_kg)
+    }
+
+    fn coefficient_scales(&self, altitude_m: f64, speed_mps: f64) -> Option<CoefficientScales> {
+        Some(coefficient_scales(
+            &self.environment,
+            &self.geometry,
+            altitude_m,
+            speed_mps,
+        ))
+    }
+}
