@@ -1,1 +1,34 @@
-//! placeholder
+//! # waverider-design
+//!
+//! The paper's control law (Poulain et al., AIAA 2009-7290) on the control-oriented model:
+//! Lyapunov functions ([`lyapunov`]), the guidance law ([`guidance`]), the backstepping
+//! attitude loop with Lie derivatives by automatic differentiation ([`backstepping`]) and
+//! the gains ([`gains`]).
+//!
+//! ```
+//! use waverider_design::{ControlLaw, Gains, LeverMode};
+//! use waverider_model::{trim, DesignVehicle, TrimSettings, VehicleParams};
+//! let p = VehicleParams::default_vehicle();
+//! let model = DesignVehicle::new(&p, 5000.0).unwrap();
+//! let t = trim(&model, 20_000.0, 1200.0, &TrimSettings::default()).unwrap();
+//! let law = ControlLaw::new(model, Gains::default(), LeverMode::Reference, 20_000.0, 1200.0).unwrap();
+//! let out = law.control(&t.state(), &t.input());
+//! // At the trim of its own model the law commands the trim inputs back.
+//! assert!((out.delta_rad - t.delta_rad).abs() < 1e-9);
+//! assert!((out.eta - t.eta).abs() < 1e-9);
+//! ```
+#![warn(missing_docs)]
+
+pub mod backstepping;
+pub mod error;
+pub mod gains;
+pub mod guidance;
+pub mod law;
+pub mod lyapunov;
+pub mod quadrature;
+
+pub use backstepping::{ControlOutput, Saturations, VirtualControls};
+pub use error::DesignError;
+pub use gains::{Gains, DEFAULT_GAINS_TOML};
+pub use law::{ControlLaw, LeverMode, Reference};
+pub use lyapunov::{sat, saturated_integral, LyapunovRates};

@@ -178,7 +178,6 @@ pub fn trim_manifold(
         }
         points.push(point);
     }
-    let _ = vehicle.mass_kg();
     Ok(ManifoldCurve {
         alpha_deg,
         alpha_bar_deg: alpha_deg - alpha_l0_deg,

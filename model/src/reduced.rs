@@ -108,13 +108,11 @@ impl DesignVehicle {
         let alpha = theta - gamma;
         let rho = env.density(h);
         let (sg, cg) = gamma.sin_cos();
-        let m = self.mass_kg();
         let e = self.propulsive_balance(h, v, alpha, u[ETA], u[DELTA]);
         let lift_d = rho * (alpha - self.effective_lift().alpha_l0_rad) * self.phi(v);
         let cm = design_static_moment_coefficient(&self.aero, alpha, u[DELTA])
             + pitch_damping_coefficient(self.aero.cm_q, q, v, self.geometry.reference_length_m);
         let qbar = rho * v * v * 0.5;
-        let _ = m;
         SVector::from([
             v * sg,
             e - sg * g,

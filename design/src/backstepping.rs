@@ -1,0 +1,172 @@
+//! Backstepping (33)–(40): the pitch-rate command and the elevator.
+//!
+//! ```text
+//! q_c    = θ̇_c − g ρ(h) φ(V) sin γ / c_θ − sat(k_θ (θ − θ_c), −q̄, q̄)                (37)
+//! q̇_des  = q̇_c − (c_θ/c_q)(θ − θ_c) − k_q (q − q_c)
+//! δ      = sat((J q̇_des / (q̄ S_ref l_ref) − C_m0(α, q)) / C_mδ, δ_min, δ_max)        (40)
+//! ```
+//!
+//! θ̇_c and q̇_c are Lie derivatives along the feedback form (15) with the inputs held at their
+//! last values: θ̇_c from `Dual<D>` at `x + ε f(x, u)` inside the generic [`ControlLaw::virtual_controls`],
+//! q̇_c from evaluating that whole function once more on `Dual64` at `x + ε f(x, u)` — nested
+//! dual numbers give the second-order Lie derivative of θ_c exactly.
+
+use crate::law::ControlLaw;
+use crate::lyapunov::sat;
+use nalgebra::SVector;
+use num_dual::{Dual, Dual64, DualNum};
+use serde::{Deserialize, Serialize};
+use waverider_model::aero::{design_static_moment_coefficient, pitch_damping_coefficient};
+use waverider_model::plant::{DELTA, GAMMA, H, Q, THETA, V};
+use waverider_model::{InputVector, StateVector};
+
+/// The virtual controls at a state, generic over the scalar.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VirtualControls<D> {
+    /// θ_c (32a, 32c), rad.
+    pub theta_c: D,
+    /// θ̇_c = L_f θ_c, rad/s.
+    pub theta_c_dot: D,
+    /// q_c (37), rad/s.
+    pub q_c: D,
+    /// The AoA saturation of θ_c is active.
+    pub alpha_saturated: bool,
+    /// The saturation of k_θ(θ − θ_c) is active.
+    pub pitch_saturated: bool,
+}
+
+/// Which saturations were active in one control computation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Saturations {
+    /// Throttle at a limit.
+    pub eta: bool,
+    /// Attitude command limited by the AoA bounds.
+    pub alpha: bool,
+    /// k_θ(θ − θ_c) saturated at ±q̄.
+    pub pitch: bool,
+    /// Elevator at a limit.
+    pub delta: bool,
+}
+
+impl Saturations {
+    /// Any saturation active.
+    pub fn any(&self) -> bool {
+        self.eta || self.alpha || self.pitch || self.delta
+    }
+}
+
+/// Everything one control computation produces.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ControlOutput {
+    /// Throttle to apply.
+    pub eta: f64,
+    /// Elevator to apply, rad.
+    pub delta_rad: f64,
+    /// Throttle command before saturation.
+    pub eta_command: f64,
+    /// Elevator command before saturation, rad.
+    pub delta_command_rad: f64,
+    /// θ_c, rad.
+    pub theta_c_rad: f64,
+    /// θ̇_c, rad/s.
+    pub theta_c_dot_rad_s: f64,
+    /// q_c, rad/s.
+    pub q_c_rad_s: f64,
+    /// q̇_c, rad/s².
+    pub q_c_dot_rad_s2: f64,
+    /// γ_D, rad.
+    pub gamma_d_rad: f64,
+    /// W₀.
+    pub w0: f64,
+    /// W₁.
+    pub w1: f64,
+    /// W₂.
+    pub w2: f64,
+    /// Active saturations.
+    pub saturations: Saturations,
+}
+
+impl ControlLaw {
+    /// θ_c, θ̇_c and q_c at `x` (D coordinates) with inputs `u` held, generic over the scalar.
+    #[inline]
+    pub fn virtual_controls<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        x: &StateVector<D>,
+        u: &InputVector<D>,
+    ) -> VirtualControls<D> {
+        let f = self.model.feedback_form(x, u);
+        let xd: StateVector<Dual<D>> = SVector::from_fn(|i, _| Dual::new(x[i], f[i]));
+        let (tc, alpha_saturated) = self.theta_c(&xd);
+        let (theta_c, theta_c_dot) = (tc.re, tc.eps);
+        let g = self.model.environment.gravity_mps2;
+        let rho = self.model.environment.density(x[H]);
+        let coupling = rho * self.model.phi(x[V]) * x[GAMMA].sin() * (g / self.gains.c_theta);
+        let pitch = (x[THETA] - theta_c) * self.gains.k_theta_per_s;
+        let pitch_saturated = pitch.re().abs() > self.q_bar_rad_s;
+        let q_c = theta_c_dot - coupling - sat(pitch, -self.q_bar_rad_s, self.q_bar_rad_s);
+        VirtualControls {
+            theta_c,
+            theta_c_dot,
+            q_c,
+            alpha_saturated,
+            pitch_saturated,
+        }
+    }
+
+    /// One control computation from the measured centre-of-mass state `x_cm` and the inputs
+    /// applied during the last step `u_held` (used inside the Lie derivatives and for η_bal).
+    pub fn control(&self, x_cm: &StateVector<f64>, u_held: &InputVector<f64>) -> ControlOutput {
+        let x = self.to_feedback_coordinates(x_cm);
+        let f = self.model.feedback_form(&x, u_held);
+        let xd: StateVector<Dual64> = SVector::from_fn(|i, _| Dual64::new(x[i], f[i]));
+        let ud = u_held.map(Dual64::from_re);
+        let vc = self.virtual_controls(&xd, &ud);
+        let theta_c = vc.theta_c.re;
+        let q_c = vc.q_c.re;
+        let q_c_dot = vc.q_c.eps;
+        let k = &self.gains;
+        let e_theta = x[THETA] - theta_c;
+        let e_q = x[Q] - q_c;
+        let q_dot_des = q_c_dot - (k.c_theta / k.c_q) * e_theta - k.k_q_per_s * e_q;
+
+        let m = &self.model;
+        let alpha = x[THETA] - x[GAMMA];
+        let qbar = m.environment.dynamic_pressure(x[H], x[V]);
+        let cm0 = design_static_moment_coefficient(&m.aero, alpha, 0.0)
+            + pitch_damping_coefficient(m.aero.cm_q, x[Q], x[V], m.geometry.reference_length_m);
+        let delta_command = (m.pitch_inertia() * q_dot_des
+            / (qbar * m.geometry.reference_area_m2 * m.geometry.reference_length_m)
+            - cm0)
+            / m.aero.cm_delta;
+        let (dlo, dhi) = self.limits.delta_rad;
+        let delta = delta_command.clamp(dlo, dhi);
+
+        let eta_command = self.eta_c(&x, u_held[DELTA]);
+        let (elo, ehi) = self.limits.eta;
+        let eta = eta_command.clamp(elo, ehi);
+
+        let w0 = self.w0(&x);
+        let w1 = w0 + 0.5 * k.c_theta * e_theta * e_theta;
+        let w2 = w1 + 0.5 * k.c_q * e_q * e_q;
+        ControlOutput {
+            eta,
+            delta_rad: delta,
+            eta_command,
+            delta_command_rad: delta_command,
+            theta_c_rad: theta_c,
+            theta_c_dot_rad_s: vc.theta_c_dot.re,
+            q_c_rad_s: q_c,
+            q_c_dot_rad_s2: q_c_dot,
+            gamma_d_rad: x[GAMMA],
+            w0,
+            w1,
+            w2,
+            saturations: Saturations {
+                eta: eta != eta_command,
+                alpha: vc.alpha_saturated,
+                pitch: vc.pitch_saturated,
+                delta: delta != delta_command,
+            },
+        }
+    }
+}

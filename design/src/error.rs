@@ -1,0 +1,29 @@
+//! The error type of the design crate.
+
+use thiserror::Error;
+
+/// Errors of the control-law layer.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum DesignError {
+    /// A gains file could not be parsed (syntax, unknown or missing key).
+    #[error("gains file {source_name}: {message}")]
+    Parse {
+        /// Where the text came from.
+        source_name: String,
+        /// The parser's message, naming the key.
+        message: String,
+    },
+    /// A gain or setting has an unusable value.
+    #[error("{name} = {value}: {reason}")]
+    InvalidSetting {
+        /// Name of the setting, as in the file.
+        name: String,
+        /// The offending value.
+        value: f64,
+        /// What it must satisfy.
+        reason: String,
+    },
+    /// The model layer refused something (reference outside the envelope, …).
+    #[error(transparent)]
+    Model(#[from] waverider_model::ModelError),
+}

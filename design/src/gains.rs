@@ -1,0 +1,132 @@
+//! Controller gains: a settings struct with units and defaults, loadable from TOML.
+
+use crate::error::DesignError;
+use serde::{Deserialize, Serialize};
+
+/// The embedded default gains file.
+pub const DEFAULT_GAINS_TOML: &str = include_str!("../data/default-gains.toml");
+
+/// Gains of the guidance (29)–(32) and backstepping (33)–(40) laws.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Gains {
+    /// k_h: slope of the altitude saturation ψ'(s) = sat(k_h s, ±h̄) (default 8e-5).
+    pub k_h: f64,
+    /// h̄: level of the altitude saturation (default 0.04).
+    pub h_bar: f64,
+    /// k_γ: flight-path damping in θ_c (32a), rad/rad (default 2.0).
+    pub k_gamma: f64,
+    /// k_η: throttle gain in (32b), e = −k_η X (default 1.0).
+    pub k_eta: f64,
+    /// k_e: slope of the energy saturation ψ_e'(s) = sat(k_e s, ±Ē) (default 2e-8).
+    pub k_e: f64,
+    /// Ē: level of the energy saturation (default 2e-3).
+    pub e_bar: f64,
+    /// k_θ: attitude gain in q_c (37), 1/s (default 1.0).
+    pub k_theta_per_s: f64,
+    /// q̄: saturation of k_θ(θ − θ_c) in q_c (37), deg/s (default 5).
+    pub q_bar_deg_s: f64,
+    /// c_θ: weight of (θ − θ_c)² in W₁ (35) (default 1e4).
+    pub c_theta: f64,
+    /// c_q: weight of (q − q_c)² in W₂ (38) (default 1e4).
+    pub c_q: f64,
+    /// k_q: pitch-rate gain in (40), 1/s (default 5.0).
+    pub k_q_per_s: f64,
+}
+
+impl Default for Gains {
+    fn default() -> Self {
+        Gains::from_toml_str(DEFAULT_GAINS_TOML, "embedded default")
+            .expect("the embedded default gains are valid")
+    }
+}
+
+impl Gains {
+    /// Parses and validates a gains file.
+    pub fn from_toml_str(text: &str, source_name: &str) -> Result<Gains, DesignError> {
+        let g: Gains = toml::from_str(text).map_err(|e| DesignError::Parse {
+            source_name: source_name.into(),
+            message: e.message().to_string(),
+        })?;
+        g.validate()?;
+        Ok(g)
+    }
+
+    /// Reads a gains file from disk.
+    pub fn from_file(path: &std::path::Path) -> Result<Gains, DesignError> {
+        let text = std::fs::read_to_string(path).map_err(|e| DesignError::Parse {
+            source_name: path.display().to_string(),
+            message: format!("cannot read the file: {e}"),
+        })?;
+        Gains::from_toml_str(&text, &path.display().to_string())
+    }
+
+    /// The gains as a TOML file.
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string(self).expect("gains serialise")
+    }
+
+    /// Every gain and saturation level must be finite and positive.
+    pub fn validate(&self) -> Result<(), DesignError> {
+        for (name, v) in [
+            ("k_h", self.k_h),
+            ("h_bar", self.h_bar),
+            ("k_gamma", self.k_gamma),
+            ("k_eta", self.k_eta),
+            ("k_e", self.k_e),
+            ("e_bar", self.e_bar),
+            ("k_theta_per_s", self.k_theta_per_s),
+            ("q_bar_deg_s", self.q_bar_deg_s),
+            ("c_theta", self.c_theta),
+            ("c_q", self.c_q),
+            ("k_q_per_s", self.k_q_per_s),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(DesignError::InvalidSetting {
+                    name: name.into(),
+                    value: v,
+                    reason: "gains and saturation levels must be finite and positive".into(),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_the_documented_table() {
+        let g = Gains::default();
+        assert_eq!((g.k_h, g.h_bar, g.k_gamma, g.k_eta), (8e-5, 0.04, 2.0, 1.0));
+        assert_eq!(
+            (g.k_e, g.e_bar, g.k_theta_per_s, g.q_bar_deg_s),
+            (2e-8, 2e-3, 1.0, 5.0)
+        );
+        assert_eq!((g.c_theta, g.c_q, g.k_q_per_s), (1e4, 1e4, 5.0));
+        assert_eq!(Gains::from_toml_str(&g.to_toml_string(), "rt").unwrap(), g);
+    }
+
+    #[test]
+    fn bad_gains_are_refused_by_name() {
+        let e = Gains::from_toml_str(
+            &DEFAULT_GAINS_TOML.replace("k_q_per_s = 5.0", "k_q_per_s = -1"),
+            "t",
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("k_q_per_s = -1"), "{e}");
+        let e = Gains::from_toml_str(
+            &DEFAULT_GAINS_TOML.replace("h_bar = 0.04", "h_bar = nan"),
+            "t",
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("h_bar"), "{e}");
+        let e = Gains::from_toml_str(&format!("{DEFAULT_GAINS_TOML}\nk_z = 1\n"), "t").unwrap_err();
+        assert!(e.to_string().contains("k_z"), "{e}");
+        let e =
+            Gains::from_toml_str(&DEFAULT_GAINS_TOML.replace("c_q = 1e4", ""), "t").unwrap_err();
+        assert!(e.to_string().contains("c_q"), "{e}");
+    }
+}

@@ -1,0 +1,79 @@
+//! Guidance (29)–(32): attitude and throttle commands that make Ẇ₀ ≤ 0 where unsaturated.
+//!
+//! ```text
+//! θ_c = θ₀ − V ψ'(h − h₀) / (g ρ(h) φ(V)) − k_γ γ                       (32a)
+//! θ_c ← γ + sat(θ_c − γ, α_min, α_max)                                   (32c)
+//! X   = ρ₀ Λ(V) − g cos γ + V ψ_e'(g h + V²/2 − E₀)   (= ∂W₀/∂V)
+//! η_c = η_bal − k_η m X / (ρ(h) Φ(α)),   η = sat(η_c, η_min, η_max)      (32b, 32c)
+//! ```
+
+use crate::law::{ControlLaw, LeverMode};
+use crate::lyapunov::sat;
+use nalgebra::SVector;
+use num_dual::DualNum;
+use waverider_model::plant::{GAMMA, H, Q, THETA, V};
+use waverider_model::propulsion::design_thrust_per_density;
+use waverider_model::{Plant, StateVector};
+
+impl ControlLaw {
+    /// Centre-of-mass state → D coordinates: `γ_D = γ + l_e q / V`.
+    #[inline]
+    pub fn to_feedback_coordinates<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        x_cm: &StateVector<D>,
+    ) -> StateVector<D> {
+        let lever = match self.lever_mode {
+            LeverMode::Reference => D::from(self.reference.lever_m),
+            LeverMode::Speed => self.model.lever_closed_form(x_cm[V]),
+        };
+        SVector::from([
+            x_cm[H],
+            x_cm[V],
+            x_cm[GAMMA] + lever * x_cm[Q] / x_cm[V],
+            x_cm[THETA],
+            x_cm[Q],
+        ])
+    }
+
+    /// Attitude command θ_c (32a) with the AoA saturation (32c); the flag tells whether the
+    /// saturation is active. `x` in D coordinates.
+    #[inline]
+    pub fn theta_c<D: DualNum<Primitive = f64> + Copy>(&self, x: &StateVector<D>) -> (D, bool) {
+        let r = &self.reference;
+        let k = &self.gains;
+        let g = self.model.environment.gravity_mps2;
+        let rho = self.model.environment.density(x[H]);
+        let psi_prime = sat((x[H] - r.altitude_m) * k.k_h, -k.h_bar, k.h_bar);
+        let raw = -x[V] * psi_prime / (rho * self.model.phi(x[V]) * g) - x[GAMMA] * k.k_gamma
+            + r.theta0_rad;
+        let alpha_c = raw - x[GAMMA];
+        let (lo, hi) = self.limits.alpha_rad;
+        let saturated = alpha_c.re() < lo || alpha_c.re() > hi;
+        (x[GAMMA] + sat(alpha_c, lo, hi), saturated)
+    }
+
+    /// `X = ∂W₀/∂V = ρ₀ Λ(V) − g cos γ + V ψ_e'(g h + V²/2 − E₀)`.
+    #[inline]
+    pub fn energy_gradient<D: DualNum<Primitive = f64> + Copy>(&self, x: &StateVector<D>) -> D {
+        let r = &self.reference;
+        let k = &self.gains;
+        let g = self.model.environment.gravity_mps2;
+        let de = x[H] * g + x[V] * x[V] * 0.5 - r.energy0;
+        self.lambda(x[V]) * r.rho0 - x[GAMMA].cos() * g + x[V] * sat(de * k.k_e, -k.e_bar, k.e_bar)
+    }
+
+    /// Throttle command before saturation (32b), with η_bal at the last elevator `delta_held`:
+    /// `η_c = η_bal − k_η m X / (ρ Φ(α))`.
+    #[inline]
+    pub fn eta_c<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        x: &StateVector<D>,
+        delta_held: D,
+    ) -> D {
+        let alpha = x[THETA] - x[GAMMA];
+        let rho = self.model.environment.density(x[H]);
+        let phi_t = design_thrust_per_density(&self.model.propulsion, alpha);
+        self.model.balancing_throttle(x[V], alpha, delta_held)
+            - self.energy_gradient(x) * (self.gains.k_eta * self.model.mass_kg()) / (rho * phi_t)
+    }
+}

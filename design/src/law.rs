@@ -1,0 +1,147 @@
+//! The control law's data: the controller's own model, its gains, its limits and the current
+//! reference with the quantities derived from it.
+
+use crate::error::DesignError;
+use crate::gains::Gains;
+use serde::{Deserialize, Serialize};
+use waverider_model::{DesignVehicle, InputLimits, Plant};
+
+/// How the lever of point D is chosen (Remark 3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum LeverMode {
+    /// `l_e(V₀)`, frozen at the reference speed (the paper's choice, default).
+    #[default]
+    Reference,
+    /// `l_e(V)`, following the measured speed.
+    Speed,
+}
+
+/// The reference `(h₀, V₀)` and what the guidance derives from it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Reference {
+    /// h₀, m.
+    pub altitude_m: f64,
+    /// V₀, m/s.
+    pub speed_mps: f64,
+    /// Trim attitude θ₀ = α₀ from `ρ(h₀) φ(V₀) (θ₀ − α_L0) = g`, rad.
+    pub theta0_rad: f64,
+    /// ᾱ₀ = θ₀ − α_L0, rad.
+    pub alpha_bar0_rad: f64,
+    /// ρ₀ = ρ(h₀), kg/m³.
+    pub rho0: f64,
+    /// Λ(V₀) = ᾱ₀ φ(V₀) (so ρ₀ Λ(V₀) = g).
+    pub lambda0: f64,
+    /// E₀ = g h₀ + V₀²/2, J/kg.
+    pub energy0: f64,
+    /// Lever l_e(V₀), m.
+    pub lever_m: f64,
+    /// θ₀ lies inside the AoA limits. When it does not, the controller's model cannot trim
+    /// at the reference: the AoA saturation (32c) then holds the command at the limit.
+    pub trim_within_alpha_limits: bool,
+}
+
+/// The guidance-and-backstepping control law of the paper, on the controller's model.
+///
+/// The controller knows only the design model (possibly scaled by a model-error case); it
+/// works in D coordinates `x = (h, V, γ_D, θ, q)`, `γ_D = γ + l_e q / V`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControlLaw {
+    pub(crate) model: DesignVehicle,
+    pub(crate) gains: Gains,
+    pub(crate) limits: InputLimits,
+    pub(crate) lever_mode: LeverMode,
+    pub(crate) reference: Reference,
+    /// q̄ in rad/s (from the gains' deg/s).
+    pub(crate) q_bar_rad_s: f64,
+}
+
+impl ControlLaw {
+    /// A control law on `model` with `gains`, tracking the reference (h₀ m, V₀ m/s).
+    pub fn new(
+        model: DesignVehicle,
+        gains: Gains,
+        lever_mode: LeverMode,
+        altitude_m: f64,
+        speed_mps: f64,
+    ) -> Result<ControlLaw, DesignError> {
+        gains.validate()?;
+        let limits = model.limits();
+        let mut law = ControlLaw {
+            model,
+            gains,
+            limits,
+            lever_mode,
+            reference: Reference {
+                altitude_m,
+                speed_mps,
+                theta0_rad: 0.0,
+                alpha_bar0_rad: 0.0,
+                rho0: 0.0,
+                lambda0: 0.0,
+                energy0: 0.0,
+                lever_m: 0.0,
+                trim_within_alpha_limits: true,
+            },
+            q_bar_rad_s: gains.q_bar_deg_s.to_radians(),
+        };
+        law.set_reference(altitude_m, speed_mps)?;
+        Ok(law)
+    }
+
+    /// Changes the reference (h₀ m, V₀ m/s) and recomputes θ₀, ρ₀, Λ(V₀), E₀ and l_e(V₀).
+    /// A reference outside the model's envelope is refused; one whose trim AoA lies outside
+    /// the AoA limits is accepted and flagged in [`Reference::trim_within_alpha_limits`].
+    pub fn set_reference(&mut self, altitude_m: f64, speed_mps: f64) -> Result<(), DesignError> {
+        self.model.check_operating_point(altitude_m, speed_mps)?;
+        self.reference.altitude_m = altitude_m;
+        self.reference.speed_mps = speed_mps;
+        self.refresh_reference();
+        Ok(())
+    }
+
+    fn refresh_reference(&mut self) {
+        let env = &self.model.environment;
+        let r = &mut self.reference;
+        let (h0, v0) = (r.altitude_m, r.speed_mps);
+        r.theta0_rad = self.model.trim_relation_alpha(h0, v0);
+        r.alpha_bar0_rad = r.theta0_rad - self.model.effective_lift().alpha_l0_rad;
+        r.rho0 = env.density(h0);
+        r.lambda0 = r.alpha_bar0_rad * self.model.phi(v0);
+        r.energy0 = env.gravity_mps2 * h0 + 0.5 * v0 * v0;
+        r.lever_m = self.model.lever_closed_form(v0);
+        let (lo, hi) = self.limits.alpha_rad;
+        r.trim_within_alpha_limits = r.theta0_rad >= lo && r.theta0_rad <= hi;
+    }
+
+    /// The fuel-gauge refresh: the controller's model takes the measured mass (kg).
+    pub fn set_mass(&mut self, mass_kg: f64) {
+        self.model.set_mass(mass_kg);
+        self.refresh_reference();
+    }
+
+    /// The current reference.
+    pub fn reference(&self) -> &Reference {
+        &self.reference
+    }
+
+    /// The controller's model.
+    pub fn model(&self) -> &DesignVehicle {
+        &self.model
+    }
+
+    /// The gains.
+    pub fn gains(&self) -> &Gains {
+        &self.gains
+    }
+
+    /// The limits the law saturates to.
+    pub fn limits(&self) -> &InputLimits {
+        &self.limits
+    }
+
+    /// How the lever is chosen.
+    pub fn lever_mode(&self) -> LeverMode {
+        self.lever_mode
+    }
+}

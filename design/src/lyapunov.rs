@@ -1,0 +1,153 @@
+//! Lyapunov functions (18), (22), (29), (35), (38), generic over the scalar, and their time
+//! derivatives from one dual-number evaluation at `x + ε ẋ`.
+//!
+//! ```text
+//! Λ(V)  = ᾱ₀ φ(V),   ρ₀ Λ(V₀) = g
+//! W     = ρ₀ ∫_{V₀}^{V} (Λ(v) − Λ(V₀)) dv + g V (1 − cos γ)                       (18)
+//! W_h   = W + g (Λ(V₀)/V₀) ∫_{h₀}^{h} (ρ₀ − ρ(s)) ds                                (22)
+//! W₀    = W_h + ψ(h − h₀) + ψ_e(g h + V²/2 − E₀),  ψ(s) = ∫₀^s sat(k_h r, ±h̄) dr     (29)
+//! W₁    = W₀ + (c_θ/2)(θ − θ_c)²                                                    (35)
+//! W₂    = W₁ + (c_q/2)(q − q_c)²                                                    (38)
+//! ```
+//!
+//! ∫Λ is Gauss–Legendre quadrature with nodes scaled to [V₀, V]; the density and saturation
+//! integrals are closed forms.
+
+use crate::law::ControlLaw;
+use crate::quadrature::gauss_legendre;
+use nalgebra::SVector;
+use num_dual::{Dual, DualNum};
+use serde::{Deserialize, Serialize};
+use waverider_model::plant::{GAMMA, H, Q, THETA, V};
+use waverider_model::{InputVector, StateVector};
+
+/// `sat(r, lo, hi) = min(max(r, lo), hi)`, branching on the real part only.
+#[inline]
+pub fn sat<D: DualNum<Primitive = f64> + Copy>(r: D, lo: f64, hi: f64) -> D {
+    if r.re() < lo {
+        D::from(lo)
+    } else if r.re() > hi {
+        D::from(hi)
+    } else {
+        r
+    }
+}
+
+/// `∫₀^s sat(k r, −c, c) dr` in closed form: `k s²/2` where `|k s| ≤ c`, else `c|s| − c²/(2k)`.
+#[inline]
+pub fn saturated_integral<D: DualNum<Primitive = f64> + Copy>(s: D, k: f64, c: f64) -> D {
+    if (s.re() * k).abs() <= c {
+        s * s * (0.5 * k)
+    } else {
+        s.abs() * c - c * c / (2.0 * k)
+    }
+}
+
+/// Values of the Lyapunov functions and their time derivatives along a vector field.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+pub struct LyapunovRates {
+    /// W_h (22).
+    pub w_h: f64,
+    /// Ẇ_h.
+    pub w_h_dot: f64,
+    /// W₀ (29).
+    pub w0: f64,
+    /// Ẇ₀.
+    pub w0_dot: f64,
+    /// W₁ (35).
+    pub w1: f64,
+    /// Ẇ₁.
+    pub w1_dot: f64,
+    /// W₂ (38).
+    pub w2: f64,
+    /// Ẇ₂.
+    pub w2_dot: f64,
+}
+
+impl ControlLaw {
+    /// `Λ(V) = ᾱ₀ φ(V)`.
+    #[inline]
+    pub fn lambda<D: DualNum<Primitive = f64> + Copy>(&self, speed_mps: D) -> D {
+        self.model.phi(speed_mps) * self.reference.alpha_bar0_rad
+    }
+
+    /// The phugoid function (18): `ρ₀ ∫_{V₀}^{V} (Λ(v) − Λ₀) dv + g V (1 − cos γ)`.
+    pub fn w_phugoid<D: DualNum<Primitive = f64> + Copy>(&self, x: &StateVector<D>) -> D {
+        let r = &self.reference;
+        let g = self.model.environment.gravity_mps2;
+        let v0 = D::from(r.speed_mps);
+        let integral = gauss_legendre(v0, x[V], |v| self.lambda(v) - r.lambda0);
+        integral * r.rho0 + x[V] * (-x[GAMMA].cos() + 1.0) * g
+    }
+
+    /// (22): `W_h = W + g (Λ₀/V₀) ∫_{h₀}^{h} (ρ₀ − ρ(s)) ds` (closed-form density integral).
+    pub fn w_h<D: DualNum<Primitive = f64> + Copy>(&self, x: &StateVector<D>) -> D {
+        let r = &self.reference;
+        let env = &self.model.environment;
+        let h0 = D::from(r.altitude_m);
+        let alt = (x[H] - h0) * r.rho0 - env.density_integral(h0, x[H]);
+        self.w_phugoid(x) + alt * (env.gravity_mps2 * r.lambda0 / r.speed_mps)
+    }
+
+    /// (29): `W₀ = W_h + ψ(h − h₀) + ψ_e(g h + V²/2 − E₀)`.
+    pub fn w0<D: DualNum<Primitive = f64> + Copy>(&self, x: &StateVector<D>) -> D {
+        let r = &self.reference;
+        let k = &self.gains;
+        let g = self.model.environment.gravity_mps2;
+        let de = x[H] * g + x[V] * x[V] * 0.5 - r.energy0;
+        self.w_h(x)
+            + saturated_integral(x[H] - r.altitude_m, k.k_h, k.h_bar)
+            + saturated_integral(de, k.k_e, k.e_bar)
+    }
+
+    /// (35): `W₁ = W₀ + (c_θ/2)(θ − θ_c)²`.
+    pub fn w1<D: DualNum<Primitive = f64> + Copy>(&self, x: &StateVector<D>) -> D {
+        let e = x[THETA] - self.theta_c(x).0;
+        self.w0(x) + e * e * (0.5 * self.gains.c_theta)
+    }
+
+    /// (38): `W₂ = W₁ + (c_q/2)(q − q_c)²`; q_c contains θ̇_c along the feedback form with the
+    /// inputs `u` held.
+    pub fn w2<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        x: &StateVector<D>,
+        u: &InputVector<D>,
+    ) -> D {
+        let vc = self.virtual_controls(x, u);
+        let e = x[THETA] - vc.theta_c;
+        let eq = x[Q] - vc.q_c;
+        self.w0(x) + e * e * (0.5 * self.gains.c_theta) + eq * eq * (0.5 * self.gains.c_q)
+    }
+
+    /// Values and time derivatives of W_h, W₀, W₁, W₂ at the centre-of-mass state `x_cm`
+    /// moving with `ẋ_cm` (any vector field: the simulated plant, the feedback form, …),
+    /// inputs `u` held. One evaluation with `Dual64` at `x_cm + ε ẋ_cm`, through the change to
+    /// D coordinates: no hand-derived Ẇ.
+    pub fn lyapunov_along(
+        &self,
+        x_cm: &StateVector<f64>,
+        xdot_cm: &StateVector<f64>,
+        u: &InputVector<f64>,
+    ) -> LyapunovRates {
+        let xd: StateVector<Dual<f64>> = SVector::from_fn(|i, _| Dual::new(x_cm[i], xdot_cm[i]));
+        let x = self.to_feedback_coordinates(&xd);
+        let ud = u.map(Dual::from_re);
+        let w_h = self.w_h(&x);
+        let w0 = self.w0(&x);
+        let vc = self.virtual_controls(&x, &ud);
+        let e = x[THETA] - vc.theta_c;
+        let eq = x[Q] - vc.q_c;
+        let w1 = w0 + e * e * (0.5 * self.gains.c_theta);
+        let w2 = w1 + eq * eq * (0.5 * self.gains.c_q);
+        LyapunovRates {
+            w_h: w_h.re,
+            w_h_dot: w_h.eps,
+            w0: w0.re,
+            w0_dot: w0.eps,
+            w1: w1.re,
+            w1_dot: w1.eps,
+            w2: w2.re,
+            w2_dot: w2.eps,
+        }
+    }
+}
