@@ -13,13 +13,9 @@ use crate::scenario::{Scenario, StartKind};
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
 use waverider_design::{ControlLaw, Gains, LeverMode};
-use waverider_model::aero::{
-    design_drag_coefficient, design_lift_coefficient, design_static_moment_coefficient,
-    pitch_damping_coefficient,
-};
 use waverider_model::params::TruthParams;
-use waverider_model::plant::{rigid_body, Forces, GAMMA, H, Q, THETA, V};
-use waverider_model::propulsion::{design_thrust_per_density, fuel_flow_kg_s, specific_impulse_s};
+use waverider_model::plant::{rigid_body_with_ground_speed, GAMMA, H, Q, THETA, V};
+use waverider_model::propulsion::{fuel_flow_kg_s, specific_impulse_s};
 use waverider_model::trim::{trim, TrimPoint, TrimSettings};
 use waverider_model::vehicle::{MassStateVector, MASS};
 use waverider_model::{
@@ -29,8 +25,13 @@ use waverider_model::{
 
 /// A vehicle the simulator can fly: the vector field with the mass as a state.
 pub trait SimulatedPlant: Send + Sync {
-    /// `(ḣ, V̇, γ̇, θ̇, q̇, ṁ)` at `x = (h, V, γ, θ, q, m)` with inputs `u`.
-    fn derivatives(&self, x: &MassStateVector<f64>, u: &InputVector<f64>) -> MassStateVector<f64>;
+    /// `(ḣ, V̇, γ̇, θ̇, q̇, ṁ)` at `x = (h, V, γ, θ, q, m)` with inputs `u`, and the ground
+    /// speed `V cos γ` (m/s).
+    fn derivatives(
+        &self,
+        x: &MassStateVector<f64>,
+        u: &InputVector<f64>,
+    ) -> (MassStateVector<f64>, f64);
     /// Refuses states outside the model's domain, naming the quantity.
     fn check_domain(
         &self,
@@ -50,8 +51,12 @@ pub trait SimulatedPlant: Send + Sync {
 
 impl SimulatedPlant for TruthVehicle {
     #[inline]
-    fn derivatives(&self, x: &MassStateVector<f64>, u: &InputVector<f64>) -> MassStateVector<f64> {
-        self.derivatives_with_mass(x, u)
+    fn derivatives(
+        &self,
+        x: &MassStateVector<f64>,
+        u: &InputVector<f64>,
+    ) -> (MassStateVector<f64>, f64) {
+        self.derivatives_with_ground_speed(x, u)
     }
     fn check_domain(
         &self,
@@ -101,34 +106,27 @@ impl DesignPlant {
 
 impl SimulatedPlant for DesignPlant {
     #[inline]
-    fn derivatives(&self, x: &MassStateVector<f64>, u: &InputVector<f64>) -> MassStateVector<f64> {
+    fn derivatives(
+        &self,
+        x: &MassStateVector<f64>,
+        u: &InputVector<f64>,
+    ) -> (MassStateVector<f64>, f64) {
         let v = &self.vehicle;
-        let m = x[MASS];
-        let alpha = x[THETA] - x[GAMMA];
         let env = &v.environment;
-        let geo = &v.geometry;
-        let rho = env.density(x[H]);
-        let qbar_s = rho * x[V] * x[V] * 0.5 * geo.reference_area_m2;
-        let fs = qbar_s * env.similitude(x[V]);
-        let delta = u[1];
-        let (thrust, mdot) = if m > v.mass.dry_kg {
-            let t = rho * design_thrust_per_density(&v.propulsion, alpha) * u[0];
-            let isp = specific_impulse_s(&self.fuel, env.mach(x[V]), u[0]);
-            (t, fuel_flow_kg_s(t, isp, env.gravity_mps2))
+        let m = x[MASS];
+        let burning = m > v.mass_properties().dry_kg;
+        let eta = if burning { u[0] } else { 0.0 };
+        let f = v.forces_from(x[H], x[V], x[THETA] - x[GAMMA], x[Q], eta, u[1]);
+        let mdot = if burning {
+            let isp = specific_impulse_s(&self.fuel, env.mach(x[V]), eta);
+            fuel_flow_kg_s(f.thrust_n, isp, env.gravity_mps2)
         } else {
-            (0.0, 0.0)
-        };
-        let cm = design_static_moment_coefficient(&v.aero, alpha, delta)
-            + pitch_damping_coefficient(v.aero.cm_q, x[Q], x[V], geo.reference_length_m);
-        let f = Forces {
-            lift_n: fs * design_lift_coefficient(&v.aero, alpha, delta),
-            drag_n: fs * design_drag_coefficient(&v.aero, alpha, delta),
-            thrust_n: thrust,
-            pitching_moment_nm: qbar_s * geo.reference_length_m * cm,
+            0.0
         };
         let x5 = SVector::from([x[0], x[1], x[2], x[3], x[4]]);
-        let d = rigid_body(&x5, &f, m, v.mass.pitch_inertia_at(m), env.gravity_mps2);
-        SVector::from([d[0], d[1], d[2], d[3], d[4], mdot])
+        let j = v.mass_properties().pitch_inertia_at(m);
+        let (d, ground) = rigid_body_with_ground_speed(&x5, &f, m, j, env.gravity_mps2);
+        (SVector::from([d[0], d[1], d[2], d[3], d[4], mdot]), ground)
     }
     fn check_domain(
         &self,
@@ -138,7 +136,7 @@ impl SimulatedPlant for DesignPlant {
         self.domain.check_domain(x, u)
     }
     fn dry_mass_kg(&self) -> f64 {
-        self.vehicle.mass.dry_kg
+        self.vehicle.mass_properties().dry_kg
     }
     fn trim_at(
         &self,
@@ -147,7 +145,8 @@ impl SimulatedPlant for DesignPlant {
         mass_kg: f64,
     ) -> Result<TrimPoint, TrimError> {
         let mut v = self.vehicle.clone();
-        ModelError::check_range("mass_kg", mass_kg, v.mass.dry_kg, v.mass.initial_kg)?;
+        let mp = v.mass_properties();
+        ModelError::check_range("mass_kg", mass_kg, mp.dry_kg, mp.initial_kg)?;
         v.set_mass(mass_kg);
         trim(&v, altitude_m, speed_mps, &TrimSettings::default())
     }
@@ -645,6 +644,7 @@ pub fn simulate<P: SimulatedPlant>(
             }
         }
         if settings.record && (k % stride == 0 || k == n_steps) {
+            let [w0, w1, w2] = law.lyapunov_values(&x5, &out);
             traj.t_s.push(t);
             traj.altitude_m.push(x[H]);
             traj.speed_mps.push(x[V]);
@@ -656,9 +656,9 @@ pub fn simulate<P: SimulatedPlant>(
             traj.eta.push(out.eta);
             traj.delta_deg.push(out.delta_rad.to_degrees());
             traj.mass_kg.push(x[MASS]);
-            traj.w0.push(out.w0);
-            traj.w1.push(out.w1);
-            traj.w2.push(out.w2);
+            traj.w0.push(w0);
+            traj.w1.push(w1);
+            traj.w2.push(w2);
             traj.distance_km.push(x[6] / 1000.0);
             traj.reference_altitude_m.push(r.altitude_m);
             traj.reference_mach.push(r.mach);
@@ -683,8 +683,8 @@ pub fn simulate<P: SimulatedPlant>(
         // Advance one hold interval.
         let mut rhs = |_t: f64, z: &SVector<f64, 7>| -> SVector<f64, 7> {
             let xm: MassStateVector<f64> = SVector::from([z[0], z[1], z[2], z[3], z[4], z[5]]);
-            let d = plant.derivatives(&xm, &u);
-            SVector::from([d[0], d[1], d[2], d[3], d[4], d[5], z[V] * z[GAMMA].cos()])
+            let (d, ground_speed) = plant.derivatives(&xm, &u);
+            SVector::from([d[0], d[1], d[2], d[3], d[4], d[5], ground_speed])
         };
         let next = match dopri.as_mut() {
             None => Ok(rk4_step(&mut rhs, t, &x, dt)),

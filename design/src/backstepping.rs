@@ -76,12 +76,6 @@ pub struct ControlOutput {
     pub q_c_dot_rad_s2: f64,
     /// γ_D, rad.
     pub gamma_d_rad: f64,
-    /// W₀.
-    pub w0: f64,
-    /// W₁.
-    pub w1: f64,
-    /// W₂.
-    pub w2: f64,
     /// Active saturations.
     pub saturations: Saturations,
 }
@@ -113,6 +107,18 @@ impl ControlLaw {
         }
     }
 
+    /// `[W₀, W₁, W₂]` at the measured state `x_cm`, reusing the virtual controls of `out`
+    /// (the control computed at that state): `W₁ = W₀ + (c_θ/2)(θ − θ_c)²`,
+    /// `W₂ = W₁ + (c_q/2)(q − q_c)²`.
+    pub fn lyapunov_values(&self, x_cm: &StateVector<f64>, out: &ControlOutput) -> [f64; 3] {
+        let x = self.to_feedback_coordinates(x_cm);
+        let w0 = self.w0(&x);
+        let e_theta = x[THETA] - out.theta_c_rad;
+        let e_q = x[Q] - out.q_c_rad_s;
+        let w1 = w0 + 0.5 * self.gains.c_theta * e_theta * e_theta;
+        [w0, w1, w1 + 0.5 * self.gains.c_q * e_q * e_q]
+    }
+
     /// One control computation from the measured centre-of-mass state `x_cm` and the inputs
     /// applied during the last step `u_held` (used inside the Lie derivatives and for η_bal).
     pub fn control(&self, x_cm: &StateVector<f64>, u_held: &InputVector<f64>) -> ControlOutput {
@@ -132,12 +138,12 @@ impl ControlLaw {
         let m = &self.model;
         let alpha = x[THETA] - x[GAMMA];
         let qbar = m.environment.dynamic_pressure(x[H], x[V]);
-        let cm0 = design_static_moment_coefficient(&m.aero, alpha, 0.0)
-            + pitch_damping_coefficient(m.aero.cm_q, x[Q], x[V], m.geometry.reference_length_m);
+        let cm0 = design_static_moment_coefficient(m.aero(), alpha, 0.0)
+            + pitch_damping_coefficient(m.aero().cm_q, x[Q], x[V], m.geometry().reference_length_m);
         let delta_command = (m.pitch_inertia() * q_dot_des
-            / (qbar * m.geometry.reference_area_m2 * m.geometry.reference_length_m)
+            / (qbar * m.geometry().reference_area_m2 * m.geometry().reference_length_m)
             - cm0)
-            / m.aero.cm_delta;
+            / m.aero().cm_delta;
         let (dlo, dhi) = self.limits.delta_rad;
         let delta = delta_command.clamp(dlo, dhi);
 
@@ -145,9 +151,6 @@ impl ControlLaw {
         let (elo, ehi) = self.limits.eta;
         let eta = eta_command.clamp(elo, ehi);
 
-        let w0 = self.w0(&x);
-        let w1 = w0 + 0.5 * k.c_theta * e_theta * e_theta;
-        let w2 = w1 + 0.5 * k.c_q * e_q * e_q;
         ControlOutput {
             eta,
             delta_rad: delta,
@@ -158,9 +161,6 @@ impl ControlLaw {
             q_c_rad_s: q_c,
             q_c_dot_rad_s2: q_c_dot,
             gamma_d_rad: x[GAMMA],
-            w0,
-            w1,
-            w2,
             saturations: Saturations {
                 eta: eta != eta_command,
                 alpha: vc.alpha_saturated,

@@ -72,7 +72,7 @@ impl ControlLaw {
     ) -> D {
         let alpha = x[THETA] - x[GAMMA];
         let rho = self.model.environment.density(x[H]);
-        let phi_t = design_thrust_per_density(&self.model.propulsion, alpha);
+        let phi_t = design_thrust_per_density(self.model.propulsion(), alpha);
         self.model.balancing_throttle(x[V], alpha, delta_held)
             - self.energy_gradient(x) * (self.gains.k_eta * self.model.mass_kg()) / (rho * phi_t)
     }

@@ -92,23 +92,74 @@ pub fn truth_coefficient_formulas<D: DualNum<Primitive = f64> + Copy>(
     [cl, cd, cm]
 }
 
+/// One axis of a table: its nodes, the inverse spacing of each cell, and a fast path when
+/// the nodes are evenly spaced.
+#[derive(Debug, Clone, PartialEq)]
+struct Axis {
+    nodes: Vec<f64>,
+    inv_spacing: Vec<f64>,
+    /// `(x₀, 1/h)` when the grid is uniform (to 1e-9 of a cell).
+    uniform: Option<(f64, f64)>,
+}
+
+impl Axis {
+    fn new(nodes: Vec<f64>) -> Axis {
+        let inv_spacing: Vec<f64> = nodes.windows(2).map(|w| 1.0 / (w[1] - w[0])).collect();
+        let n = nodes.len();
+        let h = (nodes[n - 1] - nodes[0]) / (n - 1) as f64;
+        let uniform = nodes
+            .iter()
+            .enumerate()
+            .all(|(i, &x)| (x - (nodes[0] + i as f64 * h)).abs() <= 1e-9 * h)
+            .then_some((nodes[0], 1.0 / h));
+        Axis {
+            nodes,
+            inv_spacing,
+            uniform,
+        }
+    }
+
+    /// Index of the cell `[x_i, x_{i+1}]` containing `x` (boundary cells outside the grid).
+    #[inline]
+    fn locate(&self, x: f64) -> usize {
+        let last = self.nodes.len() - 2;
+        match self.uniform {
+            Some((x0, inv_h)) => {
+                // Truncation is the floor for non-negative values (and avoids a libm call).
+                let guess = (x - x0) * inv_h;
+                let mut i = if guess >= 0.0 {
+                    (guess as usize).min(last)
+                } else {
+                    0
+                };
+                // Rounding at a node: settle on the cell whose lower node is <= x.
+                if i > 0 && x < self.nodes[i] {
+                    i -= 1;
+                } else if i < last && x >= self.nodes[i + 1] {
+                    i += 1;
+                }
+                i
+            }
+            None => self.nodes.partition_point(|&g| g <= x).clamp(1, last + 1) - 1,
+        }
+    }
+
+    /// Cell index and the local coordinate `t = (x − x_i)/(x_{i+1} − x_i)` as `D`.
+    #[inline]
+    fn weight<D: DualNum<Primitive = f64> + Copy>(&self, x: D) -> (usize, D) {
+        let i = self.locate(x.re());
+        (i, (x - self.nodes[i]) * self.inv_spacing[i])
+    }
+}
+
 /// Trilinear tables of `[C_L, C_D, C_m,s]` over (α rad, δ rad, M), node-major.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AeroTables {
-    alpha_rad: Vec<f64>,
-    delta_rad: Vec<f64>,
-    mach: Vec<f64>,
+    alpha: Axis,
+    delta: Axis,
+    mach: Axis,
     /// `values[(i·n_δ + j)·n_M + k] = [C_L, C_D, C_m,s]` at (α_i, δ_j, M_k).
     values: Vec<[f64; 3]>,
-}
-
-/// Index of the cell `[g[i], g[i+1]]` containing `x` (boundary cells for values outside).
-#[inline]
-fn locate(grid: &[f64], x: f64) -> usize {
-    let n = grid.len();
-    // partition_point: number of nodes <= x.
-    let p = grid.partition_point(|&g| g <= x);
-    p.clamp(1, n - 1) - 1
 }
 
 impl AeroTables {
@@ -131,27 +182,26 @@ impl AeroTables {
             }
         }
         AeroTables {
-            alpha_rad,
-            delta_rad,
-            mach,
+            alpha: Axis::new(alpha_rad),
+            delta: Axis::new(delta_rad),
+            mach: Axis::new(mach),
             values,
         }
     }
 
     /// Grid nodes: (α rad, δ rad, Mach).
     pub fn grid(&self) -> (&[f64], &[f64], &[f64]) {
-        (&self.alpha_rad, &self.delta_rad, &self.mach)
+        (&self.alpha.nodes, &self.delta.nodes, &self.mach.nodes)
     }
 
     /// Range covered by the tables: ((α_min, α_max) rad, (δ_min, δ_max) rad, (M_min, M_max)).
     pub fn domain(&self) -> [(f64, f64); 3] {
         let r = |g: &[f64]| (g[0], g[g.len() - 1]);
-        [r(&self.alpha_rad), r(&self.delta_rad), r(&self.mach)]
-    }
-
-    #[inline]
-    fn node(&self, i: usize, j: usize, k: usize) -> &[f64; 3] {
-        &self.values[(i * self.delta_rad.len() + j) * self.mach.len() + k]
+        [
+            r(&self.alpha.nodes),
+            r(&self.delta.nodes),
+            r(&self.mach.nodes),
+        ]
     }
 
     /// Trilinear interpolation of `[C_L, C_D, C_m,s]` at (α rad, δ rad, M), exact derivative
@@ -163,30 +213,26 @@ impl AeroTables {
         delta: D,
         mach: D,
     ) -> [D; 3] {
-        let i = locate(&self.alpha_rad, alpha.re());
-        let j = locate(&self.delta_rad, delta.re());
-        let k = locate(&self.mach, mach.re());
-        let ta = (alpha - self.alpha_rad[i]) / (self.alpha_rad[i + 1] - self.alpha_rad[i]);
-        let td = (delta - self.delta_rad[j]) / (self.delta_rad[j + 1] - self.delta_rad[j]);
-        let tm = (mach - self.mach[k]) / (self.mach[k + 1] - self.mach[k]);
-        let mut out = [D::zero(); 3];
-        // Interpolate along Mach in f64 pairs, then δ, then α, all in D.
-        let mut along_delta = [[D::zero(); 3]; 2];
-        for (ia, slot) in along_delta.iter_mut().enumerate() {
-            let mut along_mach = [[D::zero(); 3]; 2];
-            for (jd, s) in along_mach.iter_mut().enumerate() {
-                let c0 = self.node(i + ia, j + jd, k);
-                let c1 = self.node(i + ia, j + jd, k + 1);
-                for c in 0..3 {
-                    s[c] = tm * (c1[c] - c0[c]) + c0[c];
-                }
-            }
+        let (i, ta) = self.alpha.weight(alpha);
+        let (j, td) = self.delta.weight(delta);
+        let (k, tm) = self.mach.weight(mach);
+        let nm = self.mach.nodes.len();
+        let nd = self.delta.nodes.len();
+        // Interpolate along Mach between f64 node pairs, then along δ, then α, all in D.
+        let mut along_alpha = [[D::zero(); 3]; 2];
+        for (ia, slot) in along_alpha.iter_mut().enumerate() {
+            let base = ((i + ia) * nd + j) * nm + k;
+            let (c00, c01) = (&self.values[base], &self.values[base + 1]);
+            let (c10, c11) = (&self.values[base + nm], &self.values[base + nm + 1]);
             for c in 0..3 {
-                slot[c] = td * (along_mach[1][c] - along_mach[0][c]) + along_mach[0][c];
+                let lo = tm * (c01[c] - c00[c]) + c00[c];
+                let hi = tm * (c11[c] - c10[c]) + c10[c];
+                slot[c] = td * (hi - lo) + lo;
             }
         }
+        let mut out = [D::zero(); 3];
         for c in 0..3 {
-            out[c] = ta * (along_delta[1][c] - along_delta[0][c]) + along_delta[0][c];
+            out[c] = ta * (along_alpha[1][c] - along_alpha[0][c]) + along_alpha[0][c];
         }
         out
     }
@@ -222,6 +268,26 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    #[test]
+    fn cell_location_on_uniform_and_nonuniform_grids() {
+        // Uniform fast path and binary search must agree, including exactly at nodes.
+        let uni = Axis::new((0..=10).map(|i| -0.2 + 0.05 * i as f64).collect());
+        let non = Axis::new(vec![-0.2, -0.1, -0.05, 0.0, 0.2, 0.3]);
+        assert!(uni.uniform.is_some() && non.uniform.is_none());
+        for ax in [&uni, &non] {
+            let n = ax.nodes.len();
+            for (i, &x) in ax.nodes.iter().enumerate() {
+                assert_eq!(ax.locate(x), i.min(n - 2), "node {i}");
+                if i + 1 < n {
+                    let mid = 0.5 * (x + ax.nodes[i + 1]);
+                    assert_eq!(ax.locate(mid), i);
+                }
+            }
+            assert_eq!(ax.locate(-5.0), 0);
+            assert_eq!(ax.locate(5.0), n - 2);
         }
     }
 

@@ -162,14 +162,30 @@ pub fn rigid_body<D: DualNum<Primitive = f64> + Copy>(
     pitch_inertia_kg_m2: D,
     gravity_mps2: f64,
 ) -> StateVector<D> {
+    rigid_body_with_ground_speed(x, forces, mass_kg, pitch_inertia_kg_m2, gravity_mps2).0
+}
+
+/// [`rigid_body`] and the ground speed `V cos γ` (m/s) from the same `sin_cos`, for
+/// simulators that integrate the distance flown.
+#[inline]
+pub fn rigid_body_with_ground_speed<D: DualNum<Primitive = f64> + Copy>(
+    x: &StateVector<D>,
+    forces: &Forces<D>,
+    mass_kg: D,
+    pitch_inertia_kg_m2: D,
+    gravity_mps2: f64,
+) -> (StateVector<D>, D) {
     let v = x[V];
     let (sg, cg) = x[GAMMA].sin_cos();
     let inv_m = mass_kg.recip();
-    SVector::from([
-        v * sg,
-        (forces.thrust_n - forces.drag_n) * inv_m - sg * gravity_mps2,
-        (forces.lift_n * inv_m - cg * gravity_mps2) / v,
-        x[Q],
-        forces.pitching_moment_nm / pitch_inertia_kg_m2,
-    ])
+    (
+        SVector::from([
+            v * sg,
+            (forces.thrust_n - forces.drag_n) * inv_m - sg * gravity_mps2,
+            (forces.lift_n * inv_m - cg * gravity_mps2) / v,
+            x[Q],
+            forces.pitching_moment_nm / pitch_inertia_kg_m2,
+        ]),
+        v * cg,
+    )
 }

@@ -33,32 +33,12 @@ pub struct EffectiveLift {
 }
 
 impl DesignVehicle {
-    /// The effective lift of point D.
-    pub fn effective_lift(&self) -> EffectiveLift {
-        let a = &self.aero;
-        let cl_alpha_eff = a.cl_alpha - a.cl_delta * a.cm_alpha / a.cm_delta;
-        let cl0_eff = a.cl0 - a.cl_delta * a.cm0 / a.cm_delta;
-        EffectiveLift {
-            cl_alpha_eff,
-            cl0_eff,
-            alpha_l0_rad: -cl0_eff / cl_alpha_eff,
-        }
-    }
-
-    /// `φ(V) = V² S_ref S(V) C_Lα,eff / (2m)`, m³/(kg·s²)·(1/rad).
-    #[inline]
-    pub fn phi<D: DualNum<Primitive = f64> + Copy>(&self, speed_mps: D) -> D {
-        let k = self.geometry.reference_area_m2 * self.effective_lift().cl_alpha_eff
-            / (2.0 * self.mass_kg());
-        speed_mps * speed_mps * self.environment.similitude(speed_mps) * k
-    }
-
     /// Closed-form lever (14) `l_e(V) = −(J/(m l_ref)) (C_Lδ/C_mδ) S(V)`, m.
     #[inline]
     pub fn lever_closed_form<D: DualNum<Primitive = f64> + Copy>(&self, speed_mps: D) -> D {
-        let a = &self.aero;
+        let a = self.aero();
         self.environment.similitude(speed_mps)
-            * (-self.pitch_inertia() / (self.mass_kg() * self.geometry.reference_length_m)
+            * (-self.pitch_inertia() / (self.mass_kg() * self.geometry().reference_length_m)
                 * a.cl_delta
                 / a.cm_delta)
     }
@@ -82,12 +62,12 @@ impl DesignVehicle {
         alpha: D,
         delta: D,
     ) -> D {
-        design_drag_coefficient(&self.aero, alpha, delta)
+        design_drag_coefficient(self.aero(), alpha, delta)
             * self.environment.similitude(speed_mps)
             * speed_mps
             * speed_mps
-            * (0.5 * self.geometry.reference_area_m2)
-            / design_thrust_per_density(&self.propulsion, alpha)
+            * (0.5 * self.geometry().reference_area_m2)
+            / design_thrust_per_density(self.propulsion(), alpha)
     }
 
     /// The feedback form (15) on `x = (h, V, γ_D, θ, q)` with `α = θ − γ_D`:
@@ -110,8 +90,8 @@ impl DesignVehicle {
         let (sg, cg) = gamma.sin_cos();
         let e = self.propulsive_balance(h, v, alpha, u[ETA], u[DELTA]);
         let lift_d = rho * (alpha - self.effective_lift().alpha_l0_rad) * self.phi(v);
-        let cm = design_static_moment_coefficient(&self.aero, alpha, u[DELTA])
-            + pitch_damping_coefficient(self.aero.cm_q, q, v, self.geometry.reference_length_m);
+        let cm = design_static_moment_coefficient(self.aero(), alpha, u[DELTA])
+            + pitch_damping_coefficient(self.aero().cm_q, q, v, self.geometry().reference_length_m);
         let qbar = rho * v * v * 0.5;
         SVector::from([
             v * sg,
@@ -119,7 +99,7 @@ impl DesignVehicle {
             (lift_d - cg * g) / v,
             q,
             qbar * cm
-                * (self.geometry.reference_area_m2 * self.geometry.reference_length_m
+                * (self.geometry().reference_area_m2 * self.geometry().reference_length_m
                     / self.pitch_inertia()),
         ])
     }
@@ -135,7 +115,7 @@ impl DesignVehicle {
         delta: D,
     ) -> D {
         let rho = self.environment.density(altitude_m);
-        rho * design_thrust_per_density(&self.propulsion, alpha) / self.mass_kg()
+        rho * design_thrust_per_density(self.propulsion(), alpha) / self.mass_kg()
             * (eta - self.balancing_throttle(speed_mps, alpha, delta))
     }
 }

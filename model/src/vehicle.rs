@@ -12,12 +12,13 @@ use crate::params::{
     TruthParams, VehicleParams,
 };
 use crate::plant::{
-    rigid_body, CoefficientScales, ForceMoment, Forces, InputLimits, InputVector, Plant,
-    StateVector, TrimGuess, DELTA, ETA, GAMMA, H, Q, THETA, V,
+    rigid_body, rigid_body_with_ground_speed, CoefficientScales, ForceMoment, Forces, InputLimits,
+    InputVector, Plant, StateVector, TrimGuess, DELTA, ETA, GAMMA, H, Q, THETA, V,
 };
 use crate::propulsion::{
     design_thrust_per_density, fuel_flow_kg_s, specific_impulse_s, truth_thrust_per_density,
 };
+use crate::reduced::EffectiveLift;
 use nalgebra::SVector;
 use num_dual::DualNum;
 use serde::{Deserialize, Serialize};
@@ -92,23 +93,49 @@ fn check_envelope(
 
 /// The control-oriented vehicle (11) with the coefficients of `[aero]` and `[propulsion]`,
 /// optionally multiplied by a model-error case, at a fixed mass.
+///
+/// The coefficients are fixed at construction (quantities derived from them, such as the
+/// effective lift and `φ(V)`'s constant, are cached); only the mass changes afterwards.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DesignVehicle {
     /// Atmosphere and gravity.
     pub environment: Environment,
-    /// Reference geometry.
-    pub geometry: Geometry,
-    /// Aerodynamic coefficients (already scaled by the model-error case).
-    pub aero: AeroParams,
-    /// Propulsion (already scaled).
-    pub propulsion: PropulsionParams,
-    /// Mass properties of the vehicle file.
-    pub mass: MassParams,
     /// Limits.
     pub limits: LimitParams,
     /// Request envelope.
     pub envelope: EnvelopeParams,
+    geometry: Geometry,
+    aero: AeroParams,
+    propulsion: PropulsionParams,
+    mass: MassParams,
     mass_kg: f64,
+    derived: Derived,
+}
+
+/// Quantities derived from the coefficients and the mass, cached for the hot paths.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Derived {
+    effective_lift: EffectiveLift,
+    /// `S_ref C_Lα,eff / (2m)` so that `φ(V) = V² S(V) ·` this.
+    phi_coefficient: f64,
+    /// `J = J₀ m/m₀`.
+    pitch_inertia: f64,
+}
+
+impl Derived {
+    fn new(aero: &AeroParams, geometry: &Geometry, mass: &MassParams, mass_kg: f64) -> Derived {
+        let cl_alpha_eff = aero.cl_alpha - aero.cl_delta * aero.cm_alpha / aero.cm_delta;
+        let cl0_eff = aero.cl0 - aero.cl_delta * aero.cm0 / aero.cm_delta;
+        Derived {
+            effective_lift: EffectiveLift {
+                cl_alpha_eff,
+                cl0_eff,
+                alpha_l0_rad: -cl0_eff / cl_alpha_eff,
+            },
+            phi_coefficient: geometry.reference_area_m2 * cl_alpha_eff / (2.0 * mass_kg),
+            pitch_inertia: mass.pitch_inertia_at(mass_kg),
+        }
+    }
 }
 
 impl DesignVehicle {
@@ -125,10 +152,12 @@ impl DesignVehicle {
     ) -> Result<DesignVehicle, ModelError> {
         check_mass(&params.mass, mass_kg)?;
         scaling.validate("scaling")?;
+        let aero = params.aero.scaled(scaling);
         Ok(DesignVehicle {
             environment: params.environment,
             geometry: params.geometry,
-            aero: params.aero.scaled(scaling),
+            derived: Derived::new(&aero, &params.geometry, &params.mass, mass_kg),
+            aero,
             propulsion: PropulsionParams {
                 thrust_base_n_m3_per_kg: params.propulsion.thrust_base_n_m3_per_kg * scaling.thrust,
                 thrust_alpha_n_m3_per_kg_rad: params.propulsion.thrust_alpha_n_m3_per_kg_rad
@@ -145,11 +174,48 @@ impl DesignVehicle {
     /// because a fuel gauge cannot read outside it.
     pub fn set_mass(&mut self, mass_kg: f64) {
         self.mass_kg = mass_kg.clamp(self.mass.dry_kg, self.mass.initial_kg);
+        self.derived = Derived::new(&self.aero, &self.geometry, &self.mass, self.mass_kg);
     }
 
     /// Pitch inertia at the current mass, `J = J₀ m/m₀`, kg·m².
+    #[inline]
     pub fn pitch_inertia(&self) -> f64 {
-        self.mass.pitch_inertia_at(self.mass_kg)
+        self.derived.pitch_inertia
+    }
+
+    /// The aerodynamic coefficients (scaled by the model-error case, if any).
+    pub fn aero(&self) -> &AeroParams {
+        &self.aero
+    }
+
+    /// The propulsion coefficients (scaled).
+    pub fn propulsion(&self) -> &PropulsionParams {
+        &self.propulsion
+    }
+
+    /// The reference geometry.
+    pub fn geometry(&self) -> &Geometry {
+        &self.geometry
+    }
+
+    /// The mass properties of the vehicle file.
+    pub fn mass_properties(&self) -> &MassParams {
+        &self.mass
+    }
+
+    /// The effective lift of point D (cached).
+    #[inline]
+    pub fn effective_lift(&self) -> EffectiveLift {
+        self.derived.effective_lift
+    }
+
+    /// `φ(V) = V² S_ref S(V) C_Lα,eff / (2m)`.
+    #[inline]
+    pub fn phi<D: DualNum<Primitive = f64> + Copy>(&self, speed_mps: D) -> D {
+        speed_mps
+            * speed_mps
+            * self.environment.similitude(speed_mps)
+            * self.derived.phi_coefficient
     }
 
     /// Forces from the aerodynamic variables directly (α, δ rad; q rad/s).
@@ -390,13 +456,27 @@ impl TruthVehicle {
         x: &MassStateVector<D>,
         u: &InputVector<D>,
     ) -> MassStateVector<D> {
+        self.derivatives_with_ground_speed(x, u).0
+    }
+
+    /// [`TruthVehicle::derivatives_with_mass`] and the ground speed `V cos γ`, m/s.
+    #[inline]
+    pub fn derivatives_with_ground_speed<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        x: &MassStateVector<D>,
+        u: &InputVector<D>,
+    ) -> (MassStateVector<D>, D) {
         let m = x[MASS];
         let (f, mdot) =
             self.forces_and_fuel_flow(x[H], x[V], x[THETA] - x[GAMMA], x[Q], u[ETA], u[DELTA], m);
         let x5 = SVector::from([x[H], x[V], x[GAMMA], x[THETA], x[Q]]);
         let j = m * (self.mass.pitch_inertia_kg_m2 / self.mass.initial_kg);
-        let d5 = rigid_body(&x5, &f, m, j, self.environment.gravity_mps2);
-        SVector::from([d5[0], d5[1], d5[2], d5[3], d5[4], mdot])
+        let (d5, ground) =
+            rigid_body_with_ground_speed(&x5, &f, m, j, self.environment.gravity_mps2);
+        (
+            SVector::from([d5[0], d5[1], d5[2], d5[3], d5[4], mdot]),
+            ground,
+        )
     }
 
     /// Checks that a state and input lie inside the model's domain: altitude in the envelope,
@@ -485,6 +565,7 @@ impl Plant for TruthVehicle {
             limits: self.limits,
             envelope: self.envelope,
             mass_kg: self.mass_kg,
+            derived: Derived::new(&self.aero, &self.geometry, &self.mass, self.mass_kg),
         };
         design_trim_guess(&params_like, altitude_m, speed_mps)
     }
