@@ -1,0 +1,83 @@
+//! Closed-loop benchmarks: one control step (guidance + backstepping with the first- and
+//! second-order Lie derivatives by nested dual numbers) plus one RK4 step of the
+//! table-lookup truth model, and the whole 5000 s paper-cruise flight (500,000 steps).
+
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use nalgebra::SVector;
+use waverider_analysis::integrate::rk4_step;
+use waverider_analysis::scenario::Scenario;
+use waverider_analysis::sim::{build_control_law, simulate, SimulatedPlant, SimulationSettings};
+use waverider_design::{Gains, LeverMode};
+use waverider_model::{trim, TrimSettings, TruthVehicle, VehicleParams};
+
+fn closed_loop_step(c: &mut Criterion) {
+    let p = VehicleParams::default_vehicle();
+    let truth = TruthVehicle::new(&p, 5000.0).unwrap();
+    let sc = Scenario::load("altitude-step", &p).unwrap();
+    let mut law =
+        build_control_law(&p, &sc, &sc.case("nominal").unwrap(), Gains::default(), LeverMode::Reference)
+            .unwrap();
+    // A state off the reference so that no branch is trivial: the step at t = 10 s.
+    law.set_reference(26_000.0, 1800.0).unwrap();
+    let t = trim(&truth, 24_000.0, 1500.0, &TrimSettings::default()).unwrap();
+    let x5 = t.state();
+    let x7: SVector<f64, 7> = SVector::from([x5[0], x5[1], 0.01, x5[3] + 0.01, 0.002, 5000.0, 0.0]);
+    let u0 = t.input();
+
+    c.bench_function("controller (θ_c, θ̇_c, q_c, q̇_c, δ, η)", |b| {
+        b.iter(|| law.control(black_box(&x5), black_box(&u0)))
+    });
+    c.bench_function("truth model RK4 step (4 table-lookup evaluations)", |b| {
+        b.iter(|| {
+            let mut rhs = |_t: f64, z: &SVector<f64, 7>| {
+                let xm = SVector::from([z[0], z[1], z[2], z[3], z[4], z[5]]);
+                let (d, ground) = truth.derivatives(&xm, &u0);
+                SVector::from([d[0], d[1], d[2], d[3], d[4], d[5], ground])
+            };
+            rk4_step(&mut rhs, 0.0, black_box(&x7), 0.01)
+        })
+    });
+    c.bench_function("closed-loop step (controller + truth RK4 step)", |b| {
+        b.iter(|| {
+            let x = black_box(&x7);
+            let x5 = SVector::from([x[0], x[1], x[2], x[3], x[4]]);
+            let out = law.control(&x5, black_box(&u0));
+            let u = SVector::from([out.eta, out.delta_rad]);
+            let mut rhs = |_t: f64, z: &SVector<f64, 7>| {
+                let xm = SVector::from([z[0], z[1], z[2], z[3], z[4], z[5]]);
+                let (d, ground) = truth.derivatives(&xm, &u);
+                SVector::from([d[0], d[1], d[2], d[3], d[4], d[5], ground])
+            };
+            rk4_step(&mut rhs, 0.0, x, 0.01)
+        })
+    });
+}
+
+fn paper_cruise(c: &mut Criterion) {
+    let p = VehicleParams::default_vehicle();
+    let truth = TruthVehicle::new(&p, 5000.0).unwrap();
+    let sc = Scenario::load("paper-cruise", &p).unwrap();
+    let law =
+        build_control_law(&p, &sc, &sc.case("nominal").unwrap(), Gains::default(), LeverMode::Reference)
+            .unwrap();
+    let mut group = c.benchmark_group("paper-cruise 5000 s, 500,000 steps");
+    group.sample_size(10);
+    for (name, record) in [("summary only", false), ("recording every step", true)] {
+        let settings = SimulationSettings {
+            record,
+            ..SimulationSettings::default()
+        };
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                simulate(&truth, &p, law.clone(), &sc, "nominal", "truth", &settings, |_| {})
+                    .unwrap()
+                    .summary
+                    .steps
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, closed_loop_step, paper_cruise);
+criterion_main!(benches);
