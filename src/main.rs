@@ -1,1 +1,33 @@
-fn main() {}
+//! `waverider`: the command-line front end of the workbench. Parsing, calling the library
+//! and printing only; every number is computed in `waverider-model` / `waverider-analysis`.
+//!
+//! Exit codes: 0 success, 2 bad input (unparseable, out of range, unknown key, missing
+//! file), 1 a computation that failed (no trim, no convergence).
+
+mod cli;
+
+use clap::Parser;
+use std::io::Write;
+use std::process::ExitCode;
+
+fn main() -> ExitCode {
+    let args = cli::Cli::parse();
+    match cli::run(&args) {
+        Ok(text) => {
+            let mut out = std::io::stdout().lock();
+            match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+                Ok(()) => ExitCode::SUCCESS,
+                // A closed pipe (`waverider ... | head`) is not an error of ours.
+                Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("error: cannot write to stdout: {e}");
+                    ExitCode::from(1)
+                }
+            }
+        }
+        Err(e) => {
+            eprintln!("error: {}", cli::error::one_line(&e));
+            ExitCode::from(cli::error::exit_code(&e))
+        }
+    }
+}

@@ -1,0 +1,237 @@
+//! Choosing a built-in vehicle model at run time and naming an operating point.
+//!
+//! [`Vehicle`] dispatches [`Plant`] and [`ForceMoment`] to the design or the truth model,
+//! so that commands which take `--model design|truth` call one generic code path.
+//! [`OperatingPoint`] is a request in the units a user types (altitude m, Mach, mass kg);
+//! [`OperatingPoint::trim`] validates it against the vehicle file and trims.
+
+use crate::AnalysisError;
+use serde::{Deserialize, Serialize};
+use waverider_model::num_dual::DualNum;
+use waverider_model::plant::{CoefficientScales, Forces, InputLimits, TrimGuess};
+use waverider_model::{
+    limit_violations, solve_equilibrium, trim, DesignVehicle, ForceMoment, InputVector,
+    LimitViolation, ModelError, ModelKind, Plant, StateVector, TrimPoint, TrimSettings,
+    TruthVehicle, VehicleParams,
+};
+
+/// One of the two built-in vehicles, chosen at run time.
+#[derive(Debug, Clone)]
+pub enum Vehicle {
+    /// The control-oriented design model.
+    Design(DesignVehicle),
+    /// The simulation (truth) model.
+    Truth(TruthVehicle),
+}
+
+impl Vehicle {
+    /// Builds the chosen model of `params` at `mass_kg` (refused outside [dry, initial] mass).
+    pub fn new(params: &VehicleParams, kind: ModelKind, mass_kg: f64) -> Result<Self, ModelError> {
+        Ok(match kind {
+            ModelKind::Design => Vehicle::Design(DesignVehicle::new(params, mass_kg)?),
+            ModelKind::Truth => Vehicle::Truth(TruthVehicle::new(params, mass_kg)?),
+        })
+    }
+
+    /// Which model this is.
+    pub fn kind(&self) -> ModelKind {
+        match self {
+            Vehicle::Design(_) => ModelKind::Design,
+            Vehicle::Truth(_) => ModelKind::Truth,
+        }
+    }
+}
+
+macro_rules! dispatch {
+    ($self:expr, $v:ident => $e:expr) => {
+        match $self {
+            Vehicle::Design($v) => $e,
+            Vehicle::Truth($v) => $e,
+        }
+    };
+}
+
+impl Plant for Vehicle {
+    #[inline]
+    fn derivatives<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        x: &StateVector<D>,
+        u: &InputVector<D>,
+    ) -> StateVector<D> {
+        dispatch!(self, v => v.derivatives(x, u))
+    }
+
+    fn limits(&self) -> InputLimits {
+        dispatch!(self, v => v.limits())
+    }
+
+    fn mass_kg(&self) -> f64 {
+        dispatch!(self, v => v.mass_kg())
+    }
+
+    fn check_operating_point(&self, altitude_m: f64, speed_mps: f64) -> Result<(), ModelError> {
+        dispatch!(self, v => v.check_operating_point(altitude_m, speed_mps))
+    }
+
+    fn trim_guess(&self, altitude_m: f64, speed_mps: f64) -> TrimGuess {
+        dispatch!(self, v => v.trim_guess(altitude_m, speed_mps))
+    }
+}
+
+impl ForceMoment for Vehicle {
+    #[inline]
+    fn forces<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        x: &StateVector<D>,
+        u: &InputVector<D>,
+    ) -> Forces<D> {
+        dispatch!(self, v => v.forces(x, u))
+    }
+
+    fn pitch_inertia_kg_m2(&self) -> f64 {
+        dispatch!(self, v => v.pitch_inertia_kg_m2())
+    }
+
+    fn coefficient_scales(&self, altitude_m: f64, speed_mps: f64) -> Option<CoefficientScales> {
+        dispatch!(self, v => v.coefficient_scales(altitude_m, speed_mps))
+    }
+}
+
+/// An operating-point request in user units.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OperatingPoint {
+    /// Altitude, m.
+    pub altitude_m: f64,
+    /// Mach number (speed = Mach × the vehicle file's speed of sound).
+    pub mach: f64,
+    /// Mass, kg (default: the vehicle file's initial mass).
+    pub mass_kg: f64,
+}
+
+impl OperatingPoint {
+    /// A request at the vehicle's initial mass when `mass_kg` is `None`.
+    pub fn new(
+        params: &VehicleParams,
+        altitude_m: f64,
+        mach: f64,
+        mass_kg: Option<f64>,
+    ) -> OperatingPoint {
+        OperatingPoint {
+            altitude_m,
+            mach,
+            mass_kg: mass_kg.unwrap_or(params.mass.initial_kg),
+        }
+    }
+
+    /// Speed, m/s.
+    pub fn speed_mps(&self, params: &VehicleParams) -> f64 {
+        self.mach * params.environment.speed_of_sound_mps
+    }
+
+    /// Checks every field (finite, mass within [dry, initial], altitude and Mach in the
+    /// envelope), naming the first one that is out.
+    pub fn validate(&self, params: &VehicleParams) -> Result<(), ModelError> {
+        let e = &params.envelope;
+        ModelError::check_range("mach", self.mach, e.mach_min, e.mach_max)?;
+        ModelError::check_range(
+            "altitude_m",
+            self.altitude_m,
+            e.altitude_min_m,
+            e.altitude_max_m,
+        )?;
+        ModelError::check_range(
+            "mass_kg",
+            self.mass_kg,
+            params.mass.dry_kg,
+            params.mass.initial_kg,
+        )
+    }
+
+    /// Builds the chosen model at this mass and trims it here (limits checked).
+    pub fn trim(
+        &self,
+        params: &VehicleParams,
+        kind: ModelKind,
+        settings: &TrimSettings,
+    ) -> Result<(Vehicle, TrimPoint), AnalysisError> {
+        self.validate(params)?;
+        let vehicle = Vehicle::new(params, kind, self.mass_kg)?;
+        let point = trim(&vehicle, self.altitude_m, self.speed_mps(params), settings)?;
+        Ok((vehicle, point))
+    }
+
+    /// Builds the chosen model and solves for the equilibrium here **without** refusing it
+    /// when it needs a value beyond a limit; the violated limits are returned alongside
+    /// (used by the lever, which exists whether or not the throttle suffices).
+    pub fn equilibrium(
+        &self,
+        params: &VehicleParams,
+        kind: ModelKind,
+        settings: &TrimSettings,
+    ) -> Result<(Vehicle, TrimPoint, Vec<LimitViolation>), AnalysisError> {
+        self.validate(params)?;
+        let vehicle = Vehicle::new(params, kind, self.mass_kg)?;
+        let point = solve_equilibrium(
+            &vehicle,
+            self.altitude_m,
+            self.speed_mps(params),
+            None,
+            settings,
+        )?;
+        let violations = limit_violations(&vehicle, &point);
+        Ok((vehicle, point, violations))
+    }
+}
+
+/// The paper's reference schedule: 20 km at Mach 4 to 30 km at Mach 8, linear in Mach,
+/// `h = 20 000 + 2 500 (M − 4)` m, clamped to [20 km, 30 km] and then to the vehicle's
+/// altitude envelope. Used as the default altitude of `waverider lever`.
+pub fn reference_altitude_m(params: &VehicleParams, mach: f64) -> f64 {
+    let h = (20_000.0 + 2_500.0 * (mach - 4.0)).clamp(20_000.0, 30_000.0);
+    h.clamp(
+        params.envelope.altitude_min_m,
+        params.envelope.altitude_max_m,
+    )
+}
+
+/// Useful numbers at a trim point, for reports: attitude, L/D, thrust.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TrimReport {
+    /// The converged, feasible trim.
+    pub point: TrimPoint,
+    /// Mach number.
+    pub mach: f64,
+    /// Lift-to-drag ratio at the trim.
+    pub lift_to_drag: f64,
+    /// Lift, N.
+    pub lift_n: f64,
+    /// Drag, N.
+    pub drag_n: f64,
+    /// Thrust, N.
+    pub thrust_n: f64,
+    /// Dynamic pressure, Pa.
+    pub dynamic_pressure_pa: f64,
+}
+
+impl TrimReport {
+    /// Evaluates the forces of `vehicle` at `point`.
+    pub fn new<P: ForceMoment>(
+        vehicle: &P,
+        params: &VehicleParams,
+        point: &TrimPoint,
+    ) -> TrimReport {
+        let f = vehicle.forces(&point.state(), &point.input());
+        TrimReport {
+            point: *point,
+            mach: point.speed_mps / params.environment.speed_of_sound_mps,
+            lift_to_drag: f.lift_n / f.drag_n,
+            lift_n: f.lift_n,
+            drag_n: f.drag_n,
+            thrust_n: f.thrust_n,
+            dynamic_pressure_pa: params
+                .environment
+                .dynamic_pressure(point.altitude_m, point.speed_mps),
+        }
+    }
+}

@@ -1,0 +1,51 @@
+//! Exit codes and one-line error messages.
+
+use thiserror::Error;
+use waverider_analysis::AnalysisError;
+use waverider_model::{ManifoldError, ModelError, TrimError};
+
+/// A request the CLI itself refuses (exit code 2).
+#[derive(Debug, Error)]
+#[error("{0}")]
+pub struct BadInput(pub String);
+
+/// 2 for bad input, 1 for a failed computation, decided by the first typed error in the
+/// chain.
+pub fn exit_code(e: &anyhow::Error) -> u8 {
+    for cause in e.chain() {
+        if cause.is::<BadInput>() || cause.is::<ModelError>() {
+            return 2;
+        }
+        if let Some(a) = cause.downcast_ref::<AnalysisError>() {
+            return if a.is_bad_input() { 2 } else { 1 };
+        }
+        if let Some(t) = cause.downcast_ref::<TrimError>() {
+            return if matches!(t, TrimError::Request(_)) {
+                2
+            } else {
+                1
+            };
+        }
+        if let Some(m) = cause.downcast_ref::<ManifoldError>() {
+            return if matches!(m, ManifoldError::Request(_)) {
+                2
+            } else {
+                1
+            };
+        }
+    }
+    1
+}
+
+/// The whole chain on one line (`context: cause`), without repeating transparent wrappers.
+pub fn one_line(e: &anyhow::Error) -> String {
+    let mut parts: Vec<String> = Vec::new();
+    for cause in e.chain() {
+        let s = cause.to_string().replace('\n', " ");
+        if parts.last().is_some_and(|last| last.ends_with(&s)) {
+            continue;
+        }
+        parts.push(s);
+    }
+    parts.join(": ")
+}

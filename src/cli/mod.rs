@@ -1,0 +1,84 @@
+//! Argument definitions (clap derive) and dispatch, one file per command.
+
+pub mod error;
+mod lever;
+mod linearize;
+mod manifold;
+mod table;
+mod trim;
+mod vehicle;
+
+use clap::{Parser, Subcommand, ValueEnum};
+use std::path::PathBuf;
+use waverider_model::{ModelKind, VehicleParams};
+
+/// Control-design workbench for an airbreathing hypersonic vehicle (Poulain et al.,
+/// AIAA 2009-7290).
+///
+/// Lengths are in metres, speeds in Mach, masses in kg, angles in degrees on the command
+/// line (radians in matrices). Every command prints a table, or JSON with --json.
+/// Exit codes: 0 success, 2 bad input, 1 a computation that failed.
+#[derive(Debug, Parser)]
+#[command(name = "waverider", version, propagate_version = true)]
+pub struct Cli {
+    /// Vehicle file (TOML) to use instead of the embedded default
+    /// (`waverider vehicle --print-default` shows its format).
+    #[arg(long, global = true, value_name = "FILE")]
+    pub vehicle: Option<PathBuf>,
+
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The commands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    // Each command's help text is the doc comment of its argument struct.
+    Trim(trim::TrimArgs),
+    Manifold(manifold::ManifoldArgs),
+    Lever(lever::LeverArgs),
+    Linearize(linearize::LinearizeArgs),
+    Vehicle(vehicle::VehicleArgs),
+}
+
+/// Which built-in model to evaluate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ModelArg {
+    /// The control-oriented design model (what the controller knows).
+    Design,
+    /// The simulation ("truth") model: tables, nonlinear inlet, thrust moment.
+    Truth,
+}
+
+impl From<ModelArg> for ModelKind {
+    fn from(m: ModelArg) -> Self {
+        match m {
+            ModelArg::Design => ModelKind::Design,
+            ModelArg::Truth => ModelKind::Truth,
+        }
+    }
+}
+
+/// Loads the vehicle file named by `--vehicle`, or the embedded default.
+pub fn load_vehicle(cli: &Cli) -> anyhow::Result<VehicleParams> {
+    match &cli.vehicle {
+        Some(path) => Ok(VehicleParams::from_file(path)?),
+        None => Ok(VehicleParams::default_vehicle()),
+    }
+}
+
+/// Pretty JSON with a trailing newline.
+pub fn to_json<T: serde::Serialize>(value: &T) -> anyhow::Result<String> {
+    Ok(serde_json::to_string_pretty(value)? + "\n")
+}
+
+/// Runs the command and returns what to print on stdout.
+pub fn run(cli: &Cli) -> anyhow::Result<String> {
+    match &cli.command {
+        Command::Trim(a) => trim::run(cli, a),
+        Command::Manifold(a) => manifold::run(cli, a),
+        Command::Lever(a) => lever::run(cli, a),
+        Command::Linearize(a) => linearize::run(cli, a),
+        Command::Vehicle(a) => vehicle::run(cli, a),
+    }
+}
