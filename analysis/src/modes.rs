@@ -411,7 +411,7 @@ pub fn transmission_zeros(
     let mut cd = DMatrix::zeros(m, nf + m);
     cd.columns_mut(0, nf).copy_from(&system.c);
     cd.columns_mut(nf, m).copy_from(&system.d);
-    let (_, sv, w) = full_svd(&cd)?;
+    let FullSvd { s: sv, v: w, .. } = full_svd(&cd)?;
     if sv.len() < m || sv[m - 1] <= tol {
         return Err(singular_pencil());
     }
@@ -421,15 +421,26 @@ pub fn transmission_zeros(
     ab.columns_mut(nf, m).copy_from(&system.b);
     let a_z = &ab * w_null;
     let b_z = w_null.rows(0, nf).into_owned();
-    let gevd = to_faer(&a_z)
-        .generalized_eigen(to_faer(&b_z))
-        .map_err(|e| LinearError::Decomposition(format!("QZ of the reduced pencil: {e:?}")))?;
+    // faer 0.24's generalized_eigen panics on 1×1 input (scratch sizing), and
+    // a 1×1 pencil needs no QZ anyway.
+    let (s_a, s_b): (Vec<faer::c64>, Vec<faer::c64>) = if nf == 1 {
+        (
+            vec![faer::c64::new(a_z[(0, 0)], 0.0)],
+            vec![faer::c64::new(b_z[(0, 0)], 0.0)],
+        )
+    } else {
+        let gevd = to_faer(&a_z)
+            .generalized_eigen(to_faer(&b_z))
+            .map_err(|e| LinearError::Decomposition(format!("QZ of the reduced pencil: {e:?}")))?;
+        (
+            (0..nf).map(|k| gevd.S_a()[k]).collect(),
+            (0..nf).map(|k| gevd.S_b()[k]).collect(),
+        )
+    };
 
     let singular_tol = 1e3 * size as f64 * f64::EPSILON;
     let mut zeros = Vec::new();
-    for k in 0..nf {
-        let alpha = gevd.S_a()[k];
-        let beta = gevd.S_b()[k];
+    for (&alpha, &beta) in s_a.iter().zip(&s_b) {
         let abs_alpha = alpha.re.hypot(alpha.im);
         let abs_beta = beta.re.hypot(beta.im);
         if abs_beta <= singular_tol && abs_alpha <= singular_tol * norm_m {
@@ -492,7 +503,7 @@ fn reduce_to_full_row_rank_d(mut s: StateSpace, tol: f64) -> Result<StateSpace, 
         if p == 0 {
             return Ok(s);
         }
-        let (u, sv, _) = full_svd(&s.d)?;
+        let FullSvd { u, s: sv, .. } = full_svd(&s.d)?;
         let sigma = sv.iter().filter(|&&x| x > tol).count();
         let tau = p - sigma;
         if tau == 0 {
@@ -503,7 +514,7 @@ fn reduce_to_full_row_rank_d(mut s: StateSpace, tol: f64) -> Result<StateSpace, 
         let c_rot = &ut * &s.c;
         let c_bar = c_rot.rows(0, sigma).into_owned();
         let c_hat = c_rot.rows(sigma, tau).into_owned();
-        let (_, sv_c, w) = full_svd(&c_hat)?;
+        let FullSvd { s: sv_c, v: w, .. } = full_svd(&c_hat)?;
         let rho = sv_c.iter().filter(|&&x| x > tol).count();
         if rho == 0 {
             s = StateSpace {
@@ -541,11 +552,22 @@ fn reduce_to_full_row_rank_d(mut s: StateSpace, tol: f64) -> Result<StateSpace, 
 }
 
 /// Full SVD `X = U·diag(s)·Vᵀ` with square orthogonal `U` (r×r) and `V`
-/// (c×c), singular values non-increasing (faer).
-fn full_svd(x: &DMatrix<f64>) -> Result<(DMatrix<f64>, Vec<f64>, DMatrix<f64>), LinearError> {
+/// (c×c), singular values non-increasing.
+struct FullSvd {
+    u: DMatrix<f64>,
+    s: Vec<f64>,
+    v: DMatrix<f64>,
+}
+
+/// Computes the [`FullSvd`] of `x` with faer (empty matrices allowed).
+fn full_svd(x: &DMatrix<f64>) -> Result<FullSvd, LinearError> {
     let (r, c) = x.shape();
     if r == 0 || c == 0 {
-        return Ok((DMatrix::identity(r, r), Vec::new(), DMatrix::identity(c, c)));
+        return Ok(FullSvd {
+            u: DMatrix::identity(r, r),
+            s: Vec::new(),
+            v: DMatrix::identity(c, c),
+        });
     }
     let svd = to_faer(x)
         .svd()
@@ -553,7 +575,7 @@ fn full_svd(x: &DMatrix<f64>) -> Result<(DMatrix<f64>, Vec<f64>, DMatrix<f64>), 
     let u = DMatrix::from_fn(r, r, |i, j| svd.U()[(i, j)]);
     let v = DMatrix::from_fn(c, c, |i, j| svd.V()[(i, j)]);
     let s = (0..r.min(c)).map(|k| svd.S()[k]).collect();
-    Ok((u, s, v))
+    Ok(FullSvd { u, s, v })
 }
 
 /// Builds the [`Mode`] record for one eigenvalue (pair member with `im >= 0`).
@@ -637,7 +659,7 @@ fn balance(a: &mut DMatrix<f64>) -> Vec<f64> {
 
     for _ in 0..MAX_SWEEPS {
         let mut converged = true;
-        for i in 0..n {
+        for (i, scale_i) in scale.iter_mut().enumerate() {
             let mut c = a.column(i).norm();
             let mut r = a.row(i).norm();
             let mut ca = a.column(i).amax();
@@ -668,14 +690,14 @@ fn balance(a: &mut DMatrix<f64>) -> Vec<f64> {
             if c + r >= FACTOR * s {
                 continue;
             }
-            if f < 1.0 && scale[i] < 1.0 && f * scale[i] <= sfmin1 {
+            if f < 1.0 && *scale_i < 1.0 && f * *scale_i <= sfmin1 {
                 continue;
             }
-            if f > 1.0 && scale[i] > 1.0 && scale[i] >= sfmax1 / f {
+            if f > 1.0 && *scale_i > 1.0 && *scale_i >= sfmax1 / f {
                 continue;
             }
             converged = false;
-            scale[i] *= f;
+            *scale_i *= f;
             a.row_mut(i).scale_mut(1.0 / f);
             a.column_mut(i).scale_mut(f);
         }
@@ -890,7 +912,12 @@ mod tests {
 
     /// A = T·J·T⁻¹ with J = blkdiag(short period, phugoid, height) and the
     /// columns of T chosen so that each block lives in known states.
-    fn synthetic_longitudinal(sp: [Complex; 2], ph: [Complex; 2], height: f64) -> DMatrix<f64> {
+    /// Returns `(A, T, J)`.
+    fn synthetic_longitudinal(
+        sp: [Complex; 2],
+        ph: [Complex; 2],
+        height: f64,
+    ) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
         let mut j = DMatrix::zeros(5, 5);
         j[(0, 0)] = sp[0].re;
         j[(0, 1)] = sp[0].im;
@@ -918,14 +945,14 @@ mod tests {
                                                          height * 1e-3,
         ]);
         let t_inv = t.clone().try_inverse().unwrap();
-        &t * j * t_inv
+        (&t * &j * t_inv, t, j)
     }
 
     #[test]
     fn classify_synthetic_longitudinal_model() {
         let sp = pair(3.0, 0.05);
         let ph = pair(0.03, 0.01);
-        let a = synthetic_longitudinal(sp, ph, -1e-4);
+        let (a, _, _) = synthetic_longitudinal(sp, ph, -1e-4);
         let modes = classify_modes(&a).unwrap();
         assert_eq!(modes.len(), 3, "{modes:?}");
 
@@ -1128,62 +1155,64 @@ mod tests {
         assert_spectrum(&got, &expected, 1e-9);
     }
 
-    /// Smallest / largest singular value of [A − zI, B; C, D].
-    fn rosenbrock_rank_gap(
-        a: &DMatrix<f64>,
+    /// Relative residual of a SISO zero computed from the modal form
+    /// `G(z) = Cₘ(zI − J)⁻¹Bₘ` (`Cₘ = CT`, `Bₘ = T⁻¹B`): `|G(z)|` over the
+    /// sum of the magnitudes of the terms that cancel in it.
+    fn modal_residual(
+        t: &DMatrix<f64>,
+        j: &DMatrix<f64>,
         b: &DMatrix<f64>,
         c: &DMatrix<f64>,
-        d: &DMatrix<f64>,
         z: Complex,
     ) -> f64 {
-        let n = a.nrows();
-        let m = b.ncols();
-        let mut p = DMatrix::<C64>::zeros(n + m, n + m);
-        for i in 0..n + m {
-            for j in 0..n + m {
-                let v = match (i < n, j < n) {
-                    (true, true) => a[(i, j)],
-                    (true, false) => b[(i, j - n)],
-                    (false, true) => c[(i - n, j)],
-                    (false, false) => d[(i - n, j - n)],
-                };
-                p[(i, j)] = C64::new(v, 0.0);
-            }
-        }
+        let n = j.nrows();
+        let t_inv = t.clone().try_inverse().unwrap();
+        let bm = (&t_inv * b).map(|x| C64::new(x, 0.0));
+        let cm = (c * t).map(|x| C64::new(x, 0.0));
+        let mut shifted = j.map(|x| C64::new(-x, 0.0));
         for i in 0..n {
-            p[(i, i)] -= C64::new(z.re, z.im);
+            shifted[(i, i)] += C64::new(z.re, z.im);
         }
-        let sv = p.singular_values();
-        sv.min() / sv.max()
+        let x = shifted.lu().solve(&bm).unwrap();
+        let g: C64 = (0..n).map(|k| cm[(0, k)] * x[(k, 0)]).sum();
+        let scale: f64 = (0..n).map(|k| (cm[(0, k)] * x[(k, 0)]).norm()).sum();
+        g.norm() / scale
     }
 
     #[test]
     fn zeros_of_si_scaled_longitudinal_model() {
-        // Synthetic longitudinal model (h in m, V in m/s) with an elevator
-        // input and pitch-rate / altitude outputs; the zeros are checked
-        // against the rank drop of the Rosenbrock matrix and against the same
-        // model with h in km and V in units of 100 m/s.
-        let a = synthetic_longitudinal(pair(3.0, 0.05), pair(0.03, 0.01), -1e-4);
+        // Synthetic longitudinal model in SI units (h in m, V in m/s) with
+        // an elevator input and pitch-rate / altitude outputs. Each zero is
+        // checked independently against the modal form of the transfer
+        // function, the count against the relative degree (CB != 0 for q;
+        // CB = 0, CAB != 0 for h), and the whole set against the same model
+        // with h in km and V in units of 100 m/s.
+        let (a, t, j) = synthetic_longitudinal(pair(3.0, 0.05), pair(0.03, 0.01), -1e-4);
         let b = DMatrix::from_column_slice(5, 1, &[0.0, -0.4, 0.02, 0.0, -8.0]);
         let d = DMatrix::zeros(1, 1);
-        let t = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![1e3, 1e2, 1.0, 1.0, 1.0]));
-        let t_inv = t.clone().try_inverse().unwrap();
-        for output in [Q, H] {
+        let units =
+            DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![1e3, 1e2, 1.0, 1.0, 1.0]));
+        let units_inv = units.clone().try_inverse().unwrap();
+        for (output, count) in [(Q, 4), (H, 3)] {
             let mut c = DMatrix::zeros(1, 5);
             c[(0, output)] = 1.0;
             let zeros = transmission_zeros(&a, &b, &c, &d).unwrap();
-            eprintln!("output {output}: {zeros:?}");
-            assert!(!zeros.is_empty());
-            let (ta, tb, tc) = (&t_inv * &a * &t, &t_inv * &b, &c * &t);
-            let scaled = transmission_zeros(&ta, &tb, &tc, &d).unwrap();
-            assert_spectrum_floor(&scaled, &zeros, 1e-8, 1e-6);
-            // The rank test is done on the km / 100 m/s model, where the
-            // Rosenbrock matrix is reasonably scaled.
+            assert_eq!(zeros.len(), count, "{zeros:?}");
             for z in &zeros {
-                let gap = rosenbrock_rank_gap(&ta, &tb, &tc, &d, *z);
-                eprintln!("  gap {gap:e}");
-                assert!(gap < 1e-10, "zero {z:?}: rank gap {gap:e}");
+                let residual = modal_residual(&t, &j, &b, &c, *z);
+                assert!(residual < 1e-8, "zero {z:?}: residual {residual:e}");
+                // Teeth: slightly off the zero the residual is not small.
+                let off = Complex::new(z.re + 1e-3 * z.abs().max(1e-3), z.im);
+                assert!(modal_residual(&t, &j, &b, &c, off) > 1e-6);
             }
+            let scaled = transmission_zeros(
+                &(&units_inv * &a * &units),
+                &(&units_inv * &b),
+                &(&c * &units),
+                &d,
+            )
+            .unwrap();
+            assert_spectrum_floor(&scaled, &zeros, 1e-8, 1e-6);
         }
     }
 
@@ -1267,6 +1296,18 @@ mod tests {
         let err =
             transmission_zeros(&a, &b, &DMatrix::zeros(1, 2), &DMatrix::zeros(1, 1)).unwrap_err();
         assert!(matches!(err, LinearError::NonFinite { ref what } if what.starts_with("B[")));
+    }
+
+    #[test]
+    fn non_minimal_system_reports_decoupling_zero() {
+        // G(s) = 1/(s+1) has no transmission zero, but the uncontrollable
+        // mode −3 is an input-decoupling (invariant) zero:
+        // det [A − sI, B; C, D] = s + 3.
+        let a = DMatrix::from_row_slice(2, 2, &[-1.0, 0.0, 0.0, -3.0]);
+        let b = DMatrix::from_column_slice(2, 1, &[1.0, 0.0]);
+        let c = DMatrix::from_row_slice(1, 2, &[1.0, 1.0]);
+        let got = transmission_zeros(&a, &b, &c, &DMatrix::zeros(1, 1)).unwrap();
+        assert_spectrum(&got, &[real(-3.0)], 1e-12);
     }
 
     #[test]
