@@ -125,7 +125,7 @@ pub fn jacobians<P: Plant>(
     let xd: StateVector<DualSVec64<NZ>> = SVector::from_fn(|i, _| seed(x[i], i));
     let ud: InputVector<DualSVec64<NZ>> = SVector::from_fn(|i, _| seed(u[i], N_STATES + i));
     let fd = plant.derivatives(&xd, &ud);
-    let grad = |v: &DualSVec64<NZ>| v.eps.clone().unwrap_generic(Const::<NZ>, U1);
+    let grad = |v: &DualSVec64<NZ>| v.eps.unwrap_generic(Const::<NZ>, U1);
     let mut a = SMatrix::<f64, N_STATES, N_STATES>::zeros();
     let mut b = SMatrix::<f64, N_STATES, N_INPUTS>::zeros();
     for i in 0..N_STATES {

@@ -140,7 +140,7 @@ pub fn trim_manifold(
             }
             h -= gv / gh;
         }
-        if !(residual < 1e-12) {
+        if residual.is_nan() || residual >= 1e-12 {
             return Err(ManifoldError::NoConvergence {
                 alpha_deg,
                 mach,

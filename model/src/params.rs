@@ -408,7 +408,7 @@ impl VehicleParams {
         nonzero("aero.cm_delta", a.cm_delta)?;
         finite("aero.cm_q", a.cm_q)?;
         let cl_alpha_eff = a.cl_alpha - a.cl_delta * a.cm_alpha / a.cm_delta;
-        if !(cl_alpha_eff > 0.0) {
+        if cl_alpha_eff.is_nan() || cl_alpha_eff <= 0.0 {
             return Err(ModelError::InvalidParameter {
                 name: "aero.cl_alpha".into(),
                 value: a.cl_alpha,
@@ -541,7 +541,7 @@ impl VehicleParams {
                 let isp = t.isp_ref_s
                     * (1.0 + t.isp_mach_sq * (mach - t.isp_mach_ref).powi(2))
                     * (t.isp_eta_offset + t.isp_eta_slope * eta);
-                if !(isp > 0.0) {
+                if isp.is_nan() || isp <= 0.0 {
                     return Err(ModelError::InvalidParameter {
                         name: "truth.isp_ref_s".into(),
                         value: t.isp_ref_s,

@@ -345,6 +345,7 @@ impl TruthVehicle {
     /// Forces, moment and fuel flow at (h, V, α, q, η, δ) and mass m.
     /// Returns `(forces, ṁ)`; thrust and ṁ are zero once `m ≤ m_dry`.
     #[inline]
+    #[allow(clippy::too_many_arguments)]
     pub fn forces_and_fuel_flow<D: DualNum<Primitive = f64> + Copy>(
         &self,
         altitude_m: D,

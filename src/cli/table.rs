@@ -90,8 +90,14 @@ pub fn num(x: f64) -> String {
     } else if !x.is_finite() {
         format!("{x}")
     } else if (1e-3..1e6).contains(&x.abs()) {
+        // Six significant digits, trailing zeros dropped.
         let digits = (5 - x.abs().log10().floor() as i32).clamp(0, 8) as usize;
-        format!("{x:.digits$}")
+        let s = format!("{x:.digits$}");
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
     } else {
         format!("{x:.4e}")
     }
