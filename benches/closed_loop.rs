@@ -14,9 +14,14 @@ fn closed_loop_step(c: &mut Criterion) {
     let p = VehicleParams::default_vehicle();
     let truth = TruthVehicle::new(&p, 5000.0).unwrap();
     let sc = Scenario::load("altitude-step", &p).unwrap();
-    let mut law =
-        build_control_law(&p, &sc, &sc.case("nominal").unwrap(), Gains::default(), LeverMode::Reference)
-            .unwrap();
+    let mut law = build_control_law(
+        &p,
+        &sc,
+        &sc.case("nominal").unwrap(),
+        Gains::default(),
+        LeverMode::Reference,
+    )
+    .unwrap();
     // A state off the reference so that no branch is trivial: the step at t = 10 s.
     law.set_reference(26_000.0, 1800.0).unwrap();
     let t = trim(&truth, 24_000.0, 1500.0, &TrimSettings::default()).unwrap();
@@ -57,9 +62,14 @@ fn paper_cruise(c: &mut Criterion) {
     let p = VehicleParams::default_vehicle();
     let truth = TruthVehicle::new(&p, 5000.0).unwrap();
     let sc = Scenario::load("paper-cruise", &p).unwrap();
-    let law =
-        build_control_law(&p, &sc, &sc.case("nominal").unwrap(), Gains::default(), LeverMode::Reference)
-            .unwrap();
+    let law = build_control_law(
+        &p,
+        &sc,
+        &sc.case("nominal").unwrap(),
+        Gains::default(),
+        LeverMode::Reference,
+    )
+    .unwrap();
     let mut group = c.benchmark_group("paper-cruise 5000 s, 500,000 steps");
     group.sample_size(10);
     for (name, record) in [("summary only", false), ("recording every step", true)] {
@@ -69,10 +79,19 @@ fn paper_cruise(c: &mut Criterion) {
         };
         group.bench_function(name, |b| {
             b.iter(|| {
-                simulate(&truth, &p, law.clone(), &sc, "nominal", "truth", &settings, |_| {})
-                    .unwrap()
-                    .summary
-                    .steps
+                simulate(
+                    &truth,
+                    &p,
+                    law.clone(),
+                    &sc,
+                    "nominal",
+                    "truth",
+                    &settings,
+                    |_| {},
+                )
+                .unwrap()
+                .summary
+                .steps
             })
         });
     }

@@ -2,17 +2,23 @@
 
 use thiserror::Error;
 use waverider_design::DesignError;
-use waverider_model::{ModelError, TrimError};
+use waverider_model::{ManifoldError, ModelError, TrimError};
 
-/// Errors of the analysis layer, wrapping the layers below.
+/// Everything that can go wrong in the analysis layer, wrapping the layers below.
 #[derive(Debug, Error)]
 pub enum AnalysisError {
-    /// The model refused a parameter or request.
+    /// Bad parameters or a request outside the envelope.
     #[error(transparent)]
     Model(#[from] ModelError),
-    /// A trim failed or was refused.
+    /// A trim that failed, or violates a limit.
     #[error(transparent)]
     Trim(#[from] TrimError),
+    /// A trim manifold that could not be traced.
+    #[error(transparent)]
+    Manifold(#[from] ManifoldError),
+    /// A linear-algebra failure (eigenvalues, zeros).
+    #[error(transparent)]
+    Linear(#[from] crate::modes::LinearError),
     /// The control law refused a setting or reference.
     #[error(transparent)]
     Design(#[from] DesignError),
@@ -32,7 +38,7 @@ pub enum AnalysisError {
     /// The integrator failed.
     #[error(transparent)]
     Integrate(#[from] crate::integrate::IntegrateError),
-    /// A figure could not be drawn or written.
+    /// A figure that could not be written.
     #[error(transparent)]
     Plot(#[from] crate::plot::PlotError),
     /// Writing an output file failed.
@@ -46,16 +52,24 @@ pub enum AnalysisError {
 }
 
 impl AnalysisError {
-    /// True when the error is the user's input (exit code 2), false when a computation
-    /// failed (exit code 1).
+    /// `true` when the error is the user's request (bad file, out of range, NaN, unknown
+    /// name; exit code 2), `false` when a computation on a valid request failed (no trim, no
+    /// convergence, I/O; exit code 1).
     pub fn is_bad_input(&self) -> bool {
         match self {
             AnalysisError::Model(_)
+            | AnalysisError::Design(_)
             | AnalysisError::InvalidInput { .. }
             | AnalysisError::Input(_) => true,
             AnalysisError::Trim(t) => matches!(t, TrimError::Request(_)),
-            AnalysisError::Design(_) => true,
-            _ => false,
+            AnalysisError::Manifold(m) => matches!(m, ManifoldError::Request(_)),
+            AnalysisError::Integrate(crate::integrate::IntegrateError::InvalidSettings {
+                ..
+            }) => true,
+            AnalysisError::Linear(_)
+            | AnalysisError::Integrate(_)
+            | AnalysisError::Plot(_)
+            | AnalysisError::Io { .. } => false,
         }
     }
 }

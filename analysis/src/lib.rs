@@ -1,14 +1,28 @@
 //! # waverider-analysis
 //!
-//! What users run on the vehicle and its control law: closed-loop simulation against the
-//! simulated ("truth") vehicle ([`sim`]), scenarios ([`scenario`]), integrators
-//! ([`integrate`]), figures ([`plot`]) and output files ([`output`]).
+//! What users run on top of the model and the controller. Every result is plain
+//! serialisable data (serde); printing belongs to the CLI, drawing to [`plot`].
+//!
+//! * [`vehicle`]: run-time choice of the design or truth model, operating-point requests;
+//! * [`linearize`]: A, B, C, D from one dual-number evaluation, eigenvalues, modes, zeros;
+//! * [`modes`]: eigenvalues, mode classification and transmission zeros (faer);
+//! * [`sim`]: closed-loop simulation of the paper's controller against a simulated vehicle;
+//! * [`scenario`]: scenario files (start, reference schedule, model-error cases);
+//! * [`integrate`]: RK4 and Dormand–Prince 5(4);
+//! * [`plot`] and [`reports`]: PNG/SVG figures and CSV reports.
 #![warn(missing_docs)]
 
 pub mod error;
 pub mod integrate;
+pub mod linearize;
+pub mod modes;
 pub mod plot;
+pub mod reports;
 pub mod scenario;
 pub mod sim;
+pub mod vehicle;
 
 pub use error::AnalysisError;
+pub use linearize::{linearize, linearize_plant, Linearization, Output, ZeroSet};
+pub use modes::{Complex, LinearError, Mode, ModeKind};
+pub use vehicle::{reference_altitude_m, OperatingPoint, TrimReport, Vehicle};
