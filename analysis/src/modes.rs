@@ -186,10 +186,12 @@ pub fn eigenvalues(a: &DMatrix<f64>) -> Result<Vec<Complex>, LinearError> {
 ///   highest `ωn` is the [`ModeKind::ShortPeriod`]; the path-dominated pair
 ///   with the lowest `ωn` (and below the short period, if there is one) is
 ///   the [`ModeKind::Phugoid`].
-/// * Real roots are judged on all five components in three groups `h`,
-///   `(V, γ)`, `(θ, q)`. Among the roots whose `h` share is the largest
-///   group share, the one with the smallest `|λ|` is the
-///   [`ModeKind::Height`] mode.
+/// * Real roots: among those slower than the phugoid (or the short period
+///   when there is no phugoid) whose `(h, V)` share exceeds both the `(θ, q)`
+///   and the `γ` share, the one with the smallest `|λ|` is the
+///   [`ModeKind::Height`] mode. It couples altitude and speed through the
+///   density gradient (about 0.1 m/s of speed per metre of altitude on the
+///   default vehicle), so h and V count together.
 /// * Everything else is [`ModeKind::Real`].
 ///
 /// Modes are returned sorted by natural frequency, descending (ties broken
@@ -270,14 +272,20 @@ pub fn classify_modes(a: &DMatrix<f64>) -> Result<Vec<Mode>, LinearError> {
         names[k] = ModeKind::Phugoid;
     }
 
-    // Real roots: the slowest h-dominated one is the height mode.
+    // Real roots: the height mode is the slowest real root below the phugoid frequency
+    // whose eigenvector lies in the flight-path states (h, V) rather than in pitch. It
+    // couples altitude and speed through the density gradient, so with the physical scaling
+    // (h per km, V per 100 m/s) its V share can exceed its h share: both count.
+    let ph_freq = phugoid.map_or(sp_freq, |k| candidates[k].value.abs());
     let height = candidates
         .iter()
         .enumerate()
         .filter(|(_, c)| {
             let w = &c.weight;
-            let h = w[H];
-            c.value.im == 0.0 && h > w[V] + w[GAMMA] && h > w[THETA] + w[Q]
+            c.value.im == 0.0
+                && c.value.abs() < ph_freq
+                && w[H] + w[V] > w[THETA] + w[Q]
+                && w[H] + w[V] > w[GAMMA]
         })
         .min_by(|(_, x), (_, y)| x.value.abs().total_cmp(&y.value.abs()))
         .map(|(k, _)| k);
