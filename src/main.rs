@@ -26,6 +26,9 @@ fn main() -> ExitCode {
             }
         }
         Err(e) => {
+            if let Some(run) = e.downcast_ref::<cli::error::FailedRun>() {
+                print!("{}", run.output);
+            }
             eprintln!("error: {}", cli::error::one_line(&e));
             ExitCode::from(cli::error::exit_code(&e))
         }

@@ -9,6 +9,17 @@ use waverider_model::{ManifoldError, ModelError, TrimError};
 #[error("{0}")]
 pub struct BadInput(pub String);
 
+/// A computation that ran but failed (a simulation that left the domain): what it produced
+/// goes to stdout, the message to stderr, exit code 1.
+#[derive(Debug, Error)]
+#[error("{message}")]
+pub struct FailedRun {
+    /// What to print on stdout before the error.
+    pub output: String,
+    /// The one-line reason.
+    pub message: String,
+}
+
 /// 2 for bad input, 1 for a failed computation, decided by the first typed error in the
 /// chain.
 pub fn exit_code(e: &anyhow::Error) -> u8 {

@@ -4,6 +4,7 @@ pub mod error;
 mod lever;
 mod linearize;
 mod manifold;
+mod simulate;
 mod table;
 mod trim;
 mod vehicle;
@@ -38,6 +39,7 @@ pub enum Command {
     Manifold(manifold::ManifoldArgs),
     Lever(lever::LeverArgs),
     Linearize(linearize::LinearizeArgs),
+    Simulate(simulate::SimulateArgs),
     Vehicle(vehicle::VehicleArgs),
 }
 
@@ -79,6 +81,7 @@ pub fn run(cli: &Cli) -> anyhow::Result<String> {
         Command::Manifold(a) => manifold::run(cli, a),
         Command::Lever(a) => lever::run(cli, a),
         Command::Linearize(a) => linearize::run(cli, a),
+        Command::Simulate(a) => simulate::run(cli, a),
         Command::Vehicle(a) => vehicle::run(cli, a),
     }
 }
