@@ -6,7 +6,9 @@
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod figures;
 pub mod integrate;
+pub mod output;
 pub mod plot;
 pub mod scenario;
 pub mod sim;
