@@ -44,11 +44,11 @@ pub const ZOOM_AFTER_S: f64 = 450.0;
 pub const LAUNCH_WINDOW_S: f64 = 50.0;
 
 /// Width of every figure, px.
-const WIDTH_PX: u32 = 1100;
+const WIDTH_PX: u32 = 1200;
 /// Height per stacked panel, px (plus a fixed part for title and x axis).
-const PANEL_PX: u32 = 230;
+const PANEL_PX: u32 = 190;
 /// Fixed part of the height, px.
-const FRAME_PX: u32 = 130;
+const FRAME_PX: u32 = 120;
 
 /// Indices of the samples with `t0 ≤ t ≤ t1`, by binary search on the (increasing) times.
 ///
@@ -96,7 +96,7 @@ fn run_label(result: &SimulationResult) -> String {
     let s = &result.summary;
     let mut label = format!("{}, case {}, {} plant", s.scenario, s.case, s.plant);
     if !s.completed {
-        label.push_str(&format!(" (stopped at t = {:.2} s)", s.duration_s));
+        label.push_str(&format!(", stopped at {:.2} s", s.duration_s));
     }
     label
 }
@@ -179,22 +179,19 @@ impl<'a> Window<'a> {
         self.range.is_empty()
     }
 
-    /// The AoA panel: α with the limits dashed across the window.
+    /// The AoA panel: α, and the AoA limits dashed across the window (one series, one
+    /// legend entry: the two lines are separated by a NaN break).
     fn alpha_panel(&self, vehicle: &VehicleParams) -> Panel {
-        let l = &vehicle.limits;
+        let (lo, hi) = (vehicle.limits.alpha_min_deg, vehicle.limits.alpha_max_deg);
+        let ends = self.ends();
         panel(
             "α [deg]",
             vec![
                 solid("α", self.t(), self.col(&self.traj.alpha_deg)),
                 dashed(
-                    &format!("α_max = {} deg", l.alpha_max_deg),
-                    self.ends(),
-                    vec![l.alpha_max_deg; 2],
-                ),
-                dashed(
-                    &format!("α_min = {} deg", l.alpha_min_deg),
-                    self.ends(),
-                    vec![l.alpha_min_deg; 2],
+                    &format!("AoA limits ({lo}, {hi} deg)"),
+                    vec![ends[0], ends[1], f64::NAN, ends[0], ends[1]],
+                    vec![hi, hi, f64::NAN, lo, lo],
                 ),
             ],
         )
@@ -242,8 +239,8 @@ pub fn fig4_altitude_vs_distance(result: &SimulationResult) -> Option<Figure> {
         return None;
     }
     let x = w.col(&tr.distance_km);
-    Some(figure(
-        format!("Fig. 4 — altitude vs distance: {}", run_label(result)),
+    let mut fig = figure(
+        format!("Fig. 4, altitude vs distance — {}", run_label(result)),
         "distance [km]",
         vec![panel(
             "h [km]",
@@ -256,11 +253,9 @@ pub fn fig4_altitude_vs_distance(result: &SimulationResult) -> Option<Figure> {
                 ),
             ],
         )],
-    ))
-    .map(|mut f| {
-        f.height_px = 650;
-        f
-    })
+    );
+    fig.height_px = 650;
+    Some(fig)
 }
 
 /// Fig. 5: altitude and Mach number with their references dashed, and the throttle, over
@@ -272,7 +267,7 @@ pub fn fig5_altitude_mach_throttle(result: &SimulationResult) -> Option<Figure> 
         return None;
     }
     Some(figure(
-        format!("Fig. 5 — altitude, Mach, throttle: {}", run_label(result)),
+        format!("Fig. 5, altitude, Mach, throttle — {}", run_label(result)),
         "t [s]",
         vec![
             w.altitude_panel(),
@@ -299,10 +294,7 @@ pub fn fig6_step_zoom(
         return None;
     }
     Some(figure(
-        format!(
-            "Fig. 6 — reference step at t = {t_step_s} s: {}",
-            run_label(result)
-        ),
+        format!("Fig. 6, step at {t_step_s} s — {}", run_label(result)),
         "t [s]",
         vec![
             w.altitude_panel(),
@@ -324,7 +316,7 @@ pub fn fig7_launch(result: &SimulationResult, vehicle: &VehicleParams) -> Option
         return None;
     }
     Some(figure(
-        format!("Fig. 7 — launch: {}", run_label(result)),
+        format!("Fig. 7, launch — {}", run_label(result)),
         "t [s]",
         vec![
             panel(
@@ -351,7 +343,7 @@ pub fn lyapunov_figure(result: &SimulationResult) -> Option<Figure> {
         return None;
     }
     Some(figure(
-        format!("Lyapunov functions: {}", run_label(result)),
+        format!("Lyapunov functions — {}", run_label(result)),
         "t [s]",
         vec![
             w.single("W₀ [-]", "W₀", &tr.w0),
@@ -586,10 +578,17 @@ mod tests {
         }
         // The limits span the window, at the vehicle's values.
         let alpha = &f6.panels[3];
-        assert_eq!(alpha.series[1].x, [1950.0, 2450.0]);
-        assert_eq!(alpha.series[1].y, [v.limits.alpha_max_deg; 2]);
-        assert_eq!(alpha.series[2].y, [v.limits.alpha_min_deg; 2]);
-        assert_eq!(alpha.series[1].style, LineStyle::Dashed);
+        let limits = &alpha.series[1];
+        let (lo, hi) = (v.limits.alpha_min_deg, v.limits.alpha_max_deg);
+        let finite =
+            |v: &[f64]| -> Vec<f64> { v.iter().copied().filter(|x| x.is_finite()).collect() };
+        assert_eq!(finite(&limits.x), [1950.0, 2450.0, 1950.0, 2450.0]);
+        assert_eq!(finite(&limits.y), [hi, hi, lo, lo]);
+        assert!(
+            limits.y[2].is_nan(),
+            "the two limit lines are separate segments"
+        );
+        assert_eq!(limits.style, LineStyle::Dashed);
         // The recorded values, not recomputed ones: h at 2000 s is sample 4000.
         let h = &f6.panels[0].series[0];
         let i = h.x.iter().position(|&t| t == 2000.0).unwrap();
@@ -633,7 +632,7 @@ mod tests {
         for (_, f) in paper_figures(&r, &cruise, &v) {
             assert!(
                 f.title
-                    .contains("paper-cruise, case nominal, truth plant (stopped at t = 1500.00 s)"),
+                    .contains("paper-cruise, case nominal, truth plant, stopped at 1500.00 s"),
                 "{}",
                 f.title
             );
