@@ -9,13 +9,17 @@
 //! * [`sim`]: closed-loop simulation of the paper's controller against a simulated vehicle;
 //! * [`scenario`]: scenario files (start, reference schedule, model-error cases);
 //! * [`integrate`]: RK4 and Dormand–Prince 5(4);
-//! * [`plot`] and [`reports`]: PNG/SVG figures and CSV reports.
+//! * [`figures`]: the paper's figures 4–7 and the Lyapunov functions along a flight;
+//! * [`output`]: files written whole (temporary file + rename), trajectory CSV, JSON;
+//! * [`plot`] and [`reports`]: PNG/SVG rendering and the manifold report.
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod figures;
 pub mod integrate;
 pub mod linearize;
 pub mod modes;
+pub mod output;
 pub mod plot;
 pub mod reports;
 pub mod scenario;
