@@ -578,6 +578,7 @@ fn every_command_has_help() {
         vec!["lever", "--help"],
         vec!["linearize", "--help"],
         vec!["vehicle", "--help"],
+        vec!["simulate", "--help"],
     ] {
         let o = waverider(&args);
         assert_eq!(o.status.code(), Some(0), "{args:?}");
@@ -602,4 +603,204 @@ fn no_panic_on_hostile_numbers() {
         assert!(matches!(code, Some(0..=2)), "{args:?}: {code:?}");
         assert!(!stderr(&o).contains("panicked"), "{args:?}: {}", stderr(&o));
     }
+}
+
+const SUMMARY_KEYS: [&str; 10] = [
+    "scenario",
+    "case",
+    "steps",
+    "duration_s",
+    "final",
+    "max_alpha_deg",
+    "min_alpha_deg",
+    "max_abs_q_deg_s",
+    "fuel_used_kg",
+    "events",
+];
+
+#[test]
+fn simulate_prints_the_summary_for_every_scenario() {
+    for scenario in ["unhealthy-launch", "altitude-step"] {
+        for case in ["nominal", "paper-low-torque", "paper-high-torque"] {
+            let v = json(&["simulate", "--scenario", scenario, "--case", case, "--json"]);
+            for k in SUMMARY_KEYS {
+                assert!(!v[k].is_null(), "{scenario}/{case}: key {k} missing in {v}");
+            }
+            for k in ["altitude_m", "mach", "alpha_deg", "mass_kg"] {
+                assert!(v["final"][k].is_f64(), "{scenario}/{case}: final.{k}");
+            }
+            assert_eq!(v["scenario"], scenario);
+            assert_eq!(v["case"], case);
+            assert!(v["completed"].as_bool().unwrap());
+            // 0.01 s steps over the scenario's duration.
+            let steps = v["steps"].as_u64().unwrap() as f64;
+            assert!((steps * 0.01 - f(&v, "duration_s")).abs() < 1e-6);
+            assert!(f(&v, "max_alpha_deg_after_1s") <= 8.0);
+            assert!(f(&v, "fuel_used_kg") > 0.0);
+            assert!(v["segments"].as_array().unwrap().len() >= 1);
+        }
+    }
+    // The human table names the tracking errors per reference.
+    let o = waverider(&["simulate", "--scenario", "altitude-step"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let s = stdout(&o);
+    assert!(
+        s.contains("tracking per reference") && s.contains("alt_err_m"),
+        "{s}"
+    );
+}
+
+#[test]
+fn simulate_writes_the_trajectory_summary_and_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("launch");
+    let v = json(&[
+        "simulate",
+        "--scenario",
+        "unhealthy-launch",
+        "--sample",
+        "0.1",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header = lines.next().unwrap();
+    assert!(header.starts_with(
+        "t_s,altitude_m,speed_mps,mach,gamma_deg,theta_deg,alpha_deg,q_deg_s,eta,delta_deg,mass_kg,w0,w1,w2"
+    ));
+    // 60 s sampled every 0.1 s: 601 rows; the first is the free start.
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), 601);
+    let first: Vec<f64> = rows[0].split(',').map(|x| x.parse().unwrap()).collect();
+    assert_eq!(
+        (first[0], first[1], first[5], first[7]),
+        (0.0, 22000.0, -10.0, -10.0)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["steps"], v["steps"]);
+    for stem in ["fig5_altitude_mach_throttle", "fig7_launch", "lyapunov"] {
+        for ext in ["png", "svg"] {
+            let p = out.join(format!("{stem}.{ext}"));
+            assert!(
+                p.metadata().map(|m| m.len() > 1000).unwrap_or(false),
+                "{}",
+                p.display()
+            );
+        }
+    }
+    // Nothing half-written is left behind.
+    for e in std::fs::read_dir(&out).unwrap() {
+        let name = e.unwrap().file_name().into_string().unwrap();
+        assert!(!name.contains("tmp"), "{name}");
+    }
+}
+
+#[test]
+fn simulate_refuses_bad_input_with_exit_2() {
+    fails(
+        &["simulate", "--scenario", "no-such-flight"],
+        2,
+        &["no-such-flight", "paper-cruise"],
+    );
+    fails(
+        &["simulate", "--scenario", "altitude-step", "--case", "windy"],
+        2,
+        &["windy", "nominal"],
+    );
+    fails(
+        &["simulate", "--scenario", "altitude-step", "--dt", "0"],
+        2,
+        &["dt_s = 0"],
+    );
+    fails(
+        &["simulate", "--scenario", "altitude-step", "--dt", "nan"],
+        2,
+        &["dt_s = NaN"],
+    );
+    fails(
+        &[
+            "simulate",
+            "--scenario",
+            "altitude-step",
+            "--sample",
+            "0.001",
+        ],
+        2,
+        &["sample_s = 0.001"],
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let gains = dir.path().join("gains.toml");
+    std::fs::write(
+        &gains,
+        waverider_design::DEFAULT_GAINS_TOML.replace("k_q_per_s = 5.0", "k_q_per_s = -5.0"),
+    )
+    .unwrap();
+    fails(
+        &[
+            "simulate",
+            "--scenario",
+            "altitude-step",
+            "--gains",
+            gains.to_str().unwrap(),
+        ],
+        2,
+        &["k_q_per_s = -5"],
+    );
+    let scenario = dir.path().join("s.toml");
+    std::fs::write(&scenario, "name = \"x\"\nduration_s = 10.0\nwind = 1\n").unwrap();
+    fails(
+        &["simulate", "--scenario", scenario.to_str().unwrap()],
+        2,
+        &["wind"],
+    );
+    fails(
+        &["simulate", "--scenario", "/nonexistent/s.toml"],
+        2,
+        &["/nonexistent/s.toml"],
+    );
+}
+
+#[test]
+fn a_scenario_file_with_its_own_case_flies() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = dir.path().join("short.toml");
+    std::fs::write(
+        &scenario,
+        r#"
+name = "short-hold"
+duration_s = 20.0
+[start]
+kind = "trimmed"
+altitude_m = 22000.0
+mach = 4.5
+mass_kg = 4500.0
+[[references]]
+t_s = 0.0
+altitude_m = 22000.0
+mach = 4.5
+[cases.heavy-drag]
+lift = 1.0
+drag = 1.3
+moment = 1.0
+thrust = 1.0
+"#,
+    )
+    .unwrap();
+    let v = json(&[
+        "simulate",
+        "--scenario",
+        scenario.to_str().unwrap(),
+        "--case",
+        "heavy-drag",
+        "--plant",
+        "design",
+        "--json",
+    ]);
+    assert_eq!(v["scenario"], "short-hold");
+    assert_eq!(v["case"], "heavy-drag");
+    assert_eq!(v["plant"], "design");
+    assert_eq!(v["steps"], 2000);
 }

@@ -17,7 +17,7 @@ use nalgebra::SVector;
 use num_dual::{Dual, Dual64, DualNum};
 use serde::{Deserialize, Serialize};
 use waverider_model::aero::{design_static_moment_coefficient, pitch_damping_coefficient};
-use waverider_model::plant::{DELTA, GAMMA, H, Q, THETA, V};
+use waverider_model::plant::{DELTA, GAMMA, Q, THETA, V};
 use waverider_model::{InputVector, StateVector};
 
 /// The virtual controls at a state, generic over the scalar.
@@ -29,6 +29,10 @@ pub struct VirtualControls<D> {
     pub theta_c_dot: D,
     /// q_c (37), rad/s.
     pub q_c: D,
+    /// ρ(h) at the state, kg/m³ (computed on the way, reused by the caller).
+    pub density: D,
+    /// φ(V) at the state (computed on the way).
+    pub phi: D,
     /// The AoA saturation of θ_c is active.
     pub alpha_saturated: bool,
     /// The saturation of k_θ(θ − θ_c) is active.
@@ -88,13 +92,14 @@ impl ControlLaw {
         x: &StateVector<D>,
         u: &InputVector<D>,
     ) -> VirtualControls<D> {
-        let f = self.model.feedback_form(x, u);
+        let terms = self.model.feedback_form_terms(x, u);
+        let f = terms.xdot;
         let xd: StateVector<Dual<D>> = SVector::from_fn(|i, _| Dual::new(x[i], f[i]));
         let (tc, alpha_saturated) = self.theta_c(&xd);
         let (theta_c, theta_c_dot) = (tc.re, tc.eps);
         let g = self.model.environment.gravity_mps2;
-        let rho = self.model.environment.density(x[H]);
-        let coupling = rho * self.model.phi(x[V]) * x[GAMMA].sin() * (g / self.gains.c_theta);
+        // g ρ(h) φ(V) sin γ / c_θ
+        let coupling = terms.density * terms.phi * terms.sin_gamma * (g / self.gains.c_theta);
         let pitch = (x[THETA] - theta_c) * self.gains.k_theta_per_s;
         let pitch_saturated = pitch.re().abs() > self.q_bar_rad_s;
         let q_c = theta_c_dot - coupling - sat(pitch, -self.q_bar_rad_s, self.q_bar_rad_s);
@@ -102,6 +107,8 @@ impl ControlLaw {
             theta_c,
             theta_c_dot,
             q_c,
+            density: terms.density,
+            phi: terms.phi,
             alpha_saturated,
             pitch_saturated,
         }
@@ -137,9 +144,15 @@ impl ControlLaw {
 
         let m = &self.model;
         let alpha = x[THETA] - x[GAMMA];
-        let qbar = m.environment.dynamic_pressure(x[H], x[V]);
+        let (rho, phi) = (vc.density.re, vc.phi.re);
+        let qbar = 0.5 * rho * x[V] * x[V];
         let cm0 = design_static_moment_coefficient(m.aero(), alpha, 0.0)
-            + pitch_damping_coefficient(m.aero().cm_q, x[Q], x[V], m.geometry().reference_length_m);
+            + pitch_damping_coefficient(
+                m.aero().cm_q,
+                x[Q],
+                x[V].recip(),
+                m.geometry().reference_length_m,
+            );
         let delta_command = (m.pitch_inertia() * q_dot_des
             / (qbar * m.geometry().reference_area_m2 * m.geometry().reference_length_m)
             - cm0)
@@ -147,7 +160,7 @@ impl ControlLaw {
         let (dlo, dhi) = self.limits.delta_rad;
         let delta = delta_command.clamp(dlo, dhi);
 
-        let eta_command = self.eta_c(&x, u_held[DELTA]);
+        let eta_command = self.eta_c_at(&x, u_held[DELTA], rho, phi);
         let (elo, ehi) = self.limits.eta;
         let eta = eta_command.clamp(elo, ehi);
 

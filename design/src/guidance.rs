@@ -55,11 +55,23 @@ impl ControlLaw {
     /// `X = ∂W₀/∂V = ρ₀ Λ(V) − g cos γ + V ψ_e'(g h + V²/2 − E₀)`.
     #[inline]
     pub fn energy_gradient<D: DualNum<Primitive = f64> + Copy>(&self, x: &StateVector<D>) -> D {
+        self.energy_gradient_at(x, self.model.phi(x[V]))
+    }
+
+    /// [`ControlLaw::energy_gradient`] with `φ(V)` already known.
+    #[inline]
+    pub fn energy_gradient_at<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        x: &StateVector<D>,
+        phi: D,
+    ) -> D {
         let r = &self.reference;
         let k = &self.gains;
         let g = self.model.environment.gravity_mps2;
         let de = x[H] * g + x[V] * x[V] * 0.5 - r.energy0;
-        self.lambda(x[V]) * r.rho0 - x[GAMMA].cos() * g + x[V] * sat(de * k.k_e, -k.e_bar, k.e_bar)
+        // ρ₀ Λ(V) with Λ = ᾱ₀ φ(V).
+        phi * (r.alpha_bar0_rad * r.rho0) - x[GAMMA].cos() * g
+            + x[V] * sat(de * k.k_e, -k.e_bar, k.e_bar)
     }
 
     /// Throttle command before saturation (32b), with η_bal at the last elevator `delta_held`:
@@ -70,10 +82,23 @@ impl ControlLaw {
         x: &StateVector<D>,
         delta_held: D,
     ) -> D {
-        let alpha = x[THETA] - x[GAMMA];
         let rho = self.model.environment.density(x[H]);
-        let phi_t = design_thrust_per_density(self.model.propulsion(), alpha);
+        self.eta_c_at(x, delta_held, rho, self.model.phi(x[V]))
+    }
+
+    /// [`ControlLaw::eta_c`] with `ρ(h)` and `φ(V)` already known.
+    #[inline]
+    pub fn eta_c_at<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        x: &StateVector<D>,
+        delta_held: D,
+        density: D,
+        phi: D,
+    ) -> D {
+        let alpha = x[THETA] - x[GAMMA];
+        let thrust_per_density = design_thrust_per_density(self.model.propulsion(), alpha);
         self.model.balancing_throttle(x[V], alpha, delta_held)
-            - self.energy_gradient(x) * (self.gains.k_eta * self.model.mass_kg()) / (rho * phi_t)
+            - self.energy_gradient_at(x, phi) * (self.gains.k_eta * self.model.mass_kg())
+                / (density * thrust_per_density)
     }
 }

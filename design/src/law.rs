@@ -121,21 +121,25 @@ impl ControlLaw {
     }
 
     /// The current reference.
+    #[inline]
     pub fn reference(&self) -> &Reference {
         &self.reference
     }
 
     /// The controller's model.
+    #[inline]
     pub fn model(&self) -> &DesignVehicle {
         &self.model
     }
 
     /// The gains.
+    #[inline]
     pub fn gains(&self) -> &Gains {
         &self.gains
     }
 
     /// The limits the law saturates to.
+    #[inline]
     pub fn limits(&self) -> &InputLimits {
         &self.limits
     }

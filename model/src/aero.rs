@@ -58,15 +58,16 @@ pub fn design_static_moment_coefficient<D: DualNum<Primitive = f64> + Copy>(
     alpha * a.cm_alpha + delta * a.cm_delta + a.cm0
 }
 
-/// Pitch-damping part of the moment coefficient, `C_mq q l_ref / (2V)`.
+/// Pitch-damping part of the moment coefficient, `C_mq q l_ref / (2V)`, from `1/V` (the hot
+/// paths share the reciprocal with the rigid body).
 #[inline]
 pub fn pitch_damping_coefficient<D: DualNum<Primitive = f64> + Copy>(
     cm_q: f64,
     q: D,
-    speed_mps: D,
+    inv_speed: D,
     reference_length_m: f64,
 ) -> D {
-    q * (cm_q * reference_length_m * 0.5) / speed_mps
+    q * inv_speed * (cm_q * reference_length_m * 0.5)
 }
 
 /// The truth model's generating formulas: `[C_L, C_D, C_m,s]` at (α, δ, M).
@@ -120,7 +121,7 @@ impl Axis {
     }
 
     /// Index of the cell `[x_i, x_{i+1}]` containing `x` (boundary cells outside the grid).
-    #[inline]
+    #[inline(always)]
     fn locate(&self, x: f64) -> usize {
         let last = self.nodes.len() - 2;
         match self.uniform {
@@ -145,7 +146,7 @@ impl Axis {
     }
 
     /// Cell index and the local coordinate `t = (x − x_i)/(x_{i+1} − x_i)` as `D`.
-    #[inline]
+    #[inline(always)]
     fn weight<D: DualNum<Primitive = f64> + Copy>(&self, x: D) -> (usize, D) {
         let i = self.locate(x.re());
         (i, (x - self.nodes[i]) * self.inv_spacing[i])

@@ -175,16 +175,36 @@ pub fn rigid_body_with_ground_speed<D: DualNum<Primitive = f64> + Copy>(
     pitch_inertia_kg_m2: D,
     gravity_mps2: f64,
 ) -> (StateVector<D>, D) {
+    rigid_body_from_inverses(
+        x,
+        forces,
+        mass_kg.recip(),
+        x[V].recip(),
+        pitch_inertia_kg_m2.recip(),
+        gravity_mps2,
+    )
+}
+
+/// The rigid body (11) given `1/m`, `1/V` and `1/J` (hot paths that already have them), and
+/// the ground speed `V cos γ`.
+#[inline]
+pub fn rigid_body_from_inverses<D: DualNum<Primitive = f64> + Copy>(
+    x: &StateVector<D>,
+    forces: &Forces<D>,
+    inv_mass: D,
+    inv_speed: D,
+    inv_pitch_inertia: D,
+    gravity_mps2: f64,
+) -> (StateVector<D>, D) {
     let v = x[V];
     let (sg, cg) = x[GAMMA].sin_cos();
-    let inv_m = mass_kg.recip();
     (
         SVector::from([
             v * sg,
-            (forces.thrust_n - forces.drag_n) * inv_m - sg * gravity_mps2,
-            (forces.lift_n * inv_m - cg * gravity_mps2) / v,
+            (forces.thrust_n - forces.drag_n) * inv_mass - sg * gravity_mps2,
+            (forces.lift_n * inv_mass - cg * gravity_mps2) * inv_speed,
             x[Q],
-            forces.pitching_moment_nm / pitch_inertia_kg_m2,
+            forces.pitching_moment_nm * inv_pitch_inertia,
         ]),
         v * cg,
     )

@@ -82,26 +82,48 @@ impl DesignVehicle {
         x: &StateVector<D>,
         u: &InputVector<D>,
     ) -> StateVector<D> {
+        self.feedback_form_terms(x, u).xdot
+    }
+
+    /// [`DesignVehicle::feedback_form`] together with the intermediate terms a controller
+    /// reuses (`ρ(h)`, `φ(V)`, `sin γ`), so that each is computed once per scalar type.
+    #[inline]
+    pub fn feedback_form_terms<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        x: &StateVector<D>,
+        u: &InputVector<D>,
+    ) -> FeedbackTerms<D> {
         let env = &self.environment;
         let g = env.gravity_mps2;
         let (h, v, gamma, theta, q) = (x[H], x[V], x[GAMMA], x[THETA], x[Q]);
         let alpha = theta - gamma;
         let rho = env.density(h);
+        let phi = self.phi(v);
         let (sg, cg) = gamma.sin_cos();
-        let e = self.propulsive_balance(h, v, alpha, u[ETA], u[DELTA]);
-        let lift_d = rho * (alpha - self.effective_lift().alpha_l0_rad) * self.phi(v);
+        let e = self.propulsive_balance_at_density(rho, v, alpha, u[ETA], u[DELTA]);
+        let lift_d = rho * (alpha - self.effective_lift().alpha_l0_rad) * phi;
+        let inv_v = v.recip();
         let cm = design_static_moment_coefficient(self.aero(), alpha, u[DELTA])
-            + pitch_damping_coefficient(self.aero().cm_q, q, v, self.geometry().reference_length_m);
+            + pitch_damping_coefficient(
+                self.aero().cm_q,
+                q,
+                inv_v,
+                self.geometry().reference_length_m,
+            );
         let qbar = rho * v * v * 0.5;
-        SVector::from([
-            v * sg,
-            e - sg * g,
-            (lift_d - cg * g) / v,
-            q,
-            qbar * cm
-                * (self.geometry().reference_area_m2 * self.geometry().reference_length_m
-                    / self.pitch_inertia()),
-        ])
+        let geo = self.geometry();
+        FeedbackTerms {
+            xdot: SVector::from([
+                v * sg,
+                e - sg * g,
+                (lift_d - cg * g) * inv_v,
+                q,
+                qbar * cm * (geo.reference_area_m2 * geo.reference_length_m / self.pitch_inertia()),
+            ]),
+            density: rho,
+            phi,
+            sin_gamma: sg,
+        }
     }
 
     /// Propulsive balance `e = (T − D)/m = (ρ Φ(α)/m)(η − η_bal)`, m/s².
@@ -115,7 +137,33 @@ impl DesignVehicle {
         delta: D,
     ) -> D {
         let rho = self.environment.density(altitude_m);
-        rho * design_thrust_per_density(self.propulsion(), alpha) / self.mass_kg()
+        self.propulsive_balance_at_density(rho, speed_mps, alpha, eta, delta)
+    }
+
+    /// [`DesignVehicle::propulsive_balance`] with the density `ρ(h)` already known.
+    #[inline]
+    pub fn propulsive_balance_at_density<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        density: D,
+        speed_mps: D,
+        alpha: D,
+        eta: D,
+        delta: D,
+    ) -> D {
+        density * design_thrust_per_density(self.propulsion(), alpha) / self.mass_kg()
             * (eta - self.balancing_throttle(speed_mps, alpha, delta))
     }
+}
+
+/// The feedback form's vector field and the terms computed on the way.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FeedbackTerms<D> {
+    /// `(ḣ, V̇, γ̇_D, θ̇, q̇)` of (15).
+    pub xdot: StateVector<D>,
+    /// `ρ(h)`, kg/m³.
+    pub density: D,
+    /// `φ(V)`.
+    pub phi: D,
+    /// `sin γ_D`.
+    pub sin_gamma: D,
 }

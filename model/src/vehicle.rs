@@ -12,7 +12,7 @@ use crate::params::{
     TruthParams, VehicleParams,
 };
 use crate::plant::{
-    rigid_body, rigid_body_with_ground_speed, CoefficientScales, ForceMoment, Forces, InputLimits,
+    rigid_body, rigid_body_from_inverses, CoefficientScales, ForceMoment, Forces, InputLimits,
     InputVector, Plant, StateVector, TrimGuess, DELTA, ETA, GAMMA, H, Q, THETA, V,
 };
 use crate::propulsion::{
@@ -184,21 +184,25 @@ impl DesignVehicle {
     }
 
     /// The aerodynamic coefficients (scaled by the model-error case, if any).
+    #[inline]
     pub fn aero(&self) -> &AeroParams {
         &self.aero
     }
 
     /// The propulsion coefficients (scaled).
+    #[inline]
     pub fn propulsion(&self) -> &PropulsionParams {
         &self.propulsion
     }
 
     /// The reference geometry.
+    #[inline]
     pub fn geometry(&self) -> &Geometry {
         &self.geometry
     }
 
     /// The mass properties of the vehicle file.
+    #[inline]
     pub fn mass_properties(&self) -> &MassParams {
         &self.mass
     }
@@ -235,7 +239,7 @@ impl DesignVehicle {
         let qbar_s = rho * speed_mps * speed_mps * (0.5 * g.reference_area_m2);
         let force_scale = qbar_s * env.similitude(speed_mps);
         let cm = design_static_moment_coefficient(&self.aero, alpha, delta)
-            + pitch_damping_coefficient(self.aero.cm_q, q, speed_mps, g.reference_length_m);
+            + pitch_damping_coefficient(self.aero.cm_q, q, speed_mps.recip(), g.reference_length_m);
         Forces {
             lift_n: force_scale * design_lift_coefficient(&self.aero, alpha, delta),
             drag_n: force_scale * design_drag_coefficient(&self.aero, alpha, delta),
@@ -262,10 +266,12 @@ impl Plant for DesignVehicle {
         )
     }
 
+    #[inline]
     fn limits(&self) -> InputLimits {
         input_limits(&self.limits)
     }
 
+    #[inline]
     fn mass_kg(&self) -> f64 {
         self.mass_kg
     }
@@ -315,6 +321,7 @@ impl ForceMoment for DesignVehicle {
         self.forces_from(x[H], x[V], x[THETA] - x[GAMMA], x[Q], u[ETA], u[DELTA])
     }
 
+    #[inline]
     fn pitch_inertia_kg_m2(&self) -> f64 {
         self.pitch_inertia()
     }
@@ -369,6 +376,16 @@ pub struct TruthVehicle {
     pub envelope: EnvelopeParams,
     tables: Arc<AeroTables>,
     mass_kg: f64,
+    hot: TruthConstants,
+}
+
+/// Constants of the truth model's hot path, computed once (divisions out of the loop).
+#[derive(Debug, Clone, Copy)]
+struct TruthConstants {
+    /// `1 / a_s`, s/m.
+    inv_speed_of_sound: f64,
+    /// `m₀ / J₀`, so that `1/J = (m₀/J₀) / m`.
+    mass_per_inertia: f64,
 }
 
 impl TruthVehicle {
@@ -392,6 +409,10 @@ impl TruthVehicle {
             envelope: params.envelope,
             tables: Arc::new(tables),
             mass_kg,
+            hot: TruthConstants {
+                inv_speed_of_sound: 1.0 / params.environment.speed_of_sound_mps,
+                mass_per_inertia: params.mass.initial_kg / params.mass.pitch_inertia_kg_m2,
+            },
         })
     }
 
@@ -404,6 +425,7 @@ impl TruthVehicle {
     }
 
     /// The aerodynamic tables.
+    #[inline]
     pub fn tables(&self) -> &AeroTables {
         &self.tables
     }
@@ -422,14 +444,40 @@ impl TruthVehicle {
         delta: D,
         mass_kg: D,
     ) -> (Forces<D>, D) {
+        self.forces_with_inverse_speed(
+            altitude_m,
+            speed_mps,
+            speed_mps.recip(),
+            alpha,
+            q,
+            eta,
+            delta,
+            mass_kg,
+        )
+    }
+
+    /// [`TruthVehicle::forces_and_fuel_flow`] given `1/V` as well (shared with the rigid body).
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn forces_with_inverse_speed<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        altitude_m: D,
+        speed_mps: D,
+        inv_speed: D,
+        alpha: D,
+        q: D,
+        eta: D,
+        delta: D,
+        mass_kg: D,
+    ) -> (Forces<D>, D) {
         let env = &self.environment;
         let g = &self.geometry;
         let rho = env.density(altitude_m);
-        let mach = env.mach(speed_mps);
+        let mach = speed_mps * self.hot.inv_speed_of_sound;
         let qbar_s = rho * speed_mps * speed_mps * (0.5 * g.reference_area_m2);
         let [cl, cd, cm_static] = self.tables.lookup(alpha, delta, mach);
         let cm = cm_static
-            + pitch_damping_coefficient(self.aero.cm_q, q, speed_mps, g.reference_length_m);
+            + pitch_damping_coefficient(self.aero.cm_q, q, inv_speed, g.reference_length_m);
         let (thrust, mdot) = if mass_kg.re() > self.mass.dry_kg {
             let t =
                 rho * truth_thrust_per_density(&self.propulsion, &self.truth, alpha, mach) * eta;
@@ -468,12 +516,28 @@ impl TruthVehicle {
         u: &InputVector<D>,
     ) -> (MassStateVector<D>, D) {
         let m = x[MASS];
-        let (f, mdot) =
-            self.forces_and_fuel_flow(x[H], x[V], x[THETA] - x[GAMMA], x[Q], u[ETA], u[DELTA], m);
+        let inv_v = x[V].recip();
+        let (f, mdot) = self.forces_with_inverse_speed(
+            x[H],
+            x[V],
+            inv_v,
+            x[THETA] - x[GAMMA],
+            x[Q],
+            u[ETA],
+            u[DELTA],
+            m,
+        );
         let x5 = SVector::from([x[H], x[V], x[GAMMA], x[THETA], x[Q]]);
-        let j = m * (self.mass.pitch_inertia_kg_m2 / self.mass.initial_kg);
-        let (d5, ground) =
-            rigid_body_with_ground_speed(&x5, &f, m, j, self.environment.gravity_mps2);
+        let inv_m = m.recip();
+        // J = J₀ m/m₀  ⇒  1/J = (m₀/J₀)/m.
+        let (d5, ground) = rigid_body_from_inverses(
+            &x5,
+            &f,
+            inv_m,
+            inv_v,
+            inv_m * self.hot.mass_per_inertia,
+            self.environment.gravity_mps2,
+        );
         (
             SVector::from([d5[0], d5[1], d5[2], d5[3], d5[4], mdot]),
             ground,
@@ -543,10 +607,12 @@ impl Plant for TruthVehicle {
         SVector::from([d[0], d[1], d[2], d[3], d[4]])
     }
 
+    #[inline]
     fn limits(&self) -> InputLimits {
         input_limits(&self.limits)
     }
 
+    #[inline]
     fn mass_kg(&self) -> f64 {
         self.mass_kg
     }
@@ -591,6 +657,7 @@ impl ForceMoment for TruthVehicle {
         .0
     }
 
+    #[inline]
     fn pitch_inertia_kg_m2(&self) -> f64 {
         self.mass.pitch_inertia_at(self.mass_kg)
     }

@@ -46,7 +46,12 @@ pub struct SimulateArgs {
     #[arg(long, value_name = "FILE")]
     pub gains: Option<PathBuf>,
     /// Control period and RK4 step, s.
-    #[arg(long, default_value_t = 0.01, value_name = "S", allow_hyphen_values = true)]
+    #[arg(
+        long,
+        default_value_t = 0.01,
+        value_name = "S",
+        allow_hyphen_values = true
+    )]
     pub dt: f64,
     /// Record one trajectory sample every S seconds [default: every step].
     #[arg(long, value_name = "S", allow_hyphen_values = true)]
@@ -55,13 +60,23 @@ pub struct SimulateArgs {
     #[arg(long, value_enum, default_value_t = IntegratorArg::Rk4)]
     pub integrator: IntegratorArg,
     /// Relative and absolute tolerance of dopri5.
-    #[arg(long, default_value_t = 1e-10, value_name = "TOL", allow_hyphen_values = true)]
+    #[arg(
+        long,
+        default_value_t = 1e-10,
+        value_name = "TOL",
+        allow_hyphen_values = true
+    )]
     pub tolerance: f64,
     /// Lever of point D: frozen at the reference speed (the paper's choice) or following V.
     #[arg(long, value_enum, default_value_t = LeverArg::Reference)]
     pub lever: LeverArg,
     /// Period of the controller's mass (fuel-gauge) refresh, s.
-    #[arg(long, default_value_t = 10.0, value_name = "S", allow_hyphen_values = true)]
+    #[arg(
+        long,
+        default_value_t = 10.0,
+        value_name = "S",
+        allow_hyphen_values = true
+    )]
     pub mass_refresh: f64,
     /// Directory for trajectory.csv, summary.json and the figures (created if missing).
     #[arg(long, value_name = "DIR")]
@@ -158,11 +173,7 @@ pub fn run(cli: &Cli, a: &SimulateArgs) -> anyhow::Result<String> {
         None => Gains::default(),
     };
     if !(a.tolerance.is_finite() && a.tolerance > 0.0 && a.tolerance < 1e-2) {
-        return Err(BadInput(format!(
-            "tolerance = {} must lie in (0, 1e-2)",
-            a.tolerance
-        ))
-        .into());
+        return Err(BadInput(format!("tolerance = {} must lie in (0, 1e-2)", a.tolerance)).into());
     }
     let settings = SimulationSettings {
         dt_s: a.dt,
@@ -193,15 +204,29 @@ pub fn run(cli: &Cli, a: &SimulateArgs) -> anyhow::Result<String> {
         PlantArg::Truth => {
             let plant =
                 TruthVehicle::new(&params, scenario.start.mass_kg).map_err(AnalysisError::from)?;
-            simulate(&plant, &params, law, &scenario, &a.case, "truth", &settings, |p| {
-                progress.update(p)
-            })?
+            simulate(
+                &plant,
+                &params,
+                law,
+                &scenario,
+                &a.case,
+                "truth",
+                &settings,
+                |p| progress.update(p),
+            )?
         }
         PlantArg::Design => {
             let plant = DesignPlant::new(&params).map_err(AnalysisError::from)?;
-            simulate(&plant, &params, law, &scenario, &a.case, "design", &settings, |p| {
-                progress.update(p)
-            })?
+            simulate(
+                &plant,
+                &params,
+                law,
+                &scenario,
+                &a.case,
+                "design",
+                &settings,
+                |p| progress.update(p),
+            )?
         }
     };
     progress.finish();
@@ -262,7 +287,11 @@ fn render(s: &Summary, files: &[String]) -> String {
         .row("distance flown", num(f.distance_km), "km")
         .row(
             "alpha range after 1 s",
-            format!("{} .. {}", num(s.min_alpha_deg_after_1s), num(s.max_alpha_deg_after_1s)),
+            format!(
+                "{} .. {}",
+                num(s.min_alpha_deg_after_1s),
+                num(s.max_alpha_deg_after_1s)
+            ),
             "deg",
         )
         .row(
@@ -311,7 +340,10 @@ fn render(s: &Summary, files: &[String]) -> String {
     if !s.events.is_empty() {
         out.push_str("\nevents\n");
         for e in &s.events {
-            out.push_str(&format!("  t = {:.2} s  {:?}: {}\n", e.t_s, e.kind, e.message));
+            out.push_str(&format!(
+                "  t = {:.2} s  {:?}: {}\n",
+                e.t_s, e.kind, e.message
+            ));
         }
     }
     for f in files {
