@@ -274,3 +274,22 @@ fn manifold_follows_the_closed_form_curve() {
             .all(|w| w[1].altitude_m > w[0].altitude_m));
     }
 }
+
+#[test]
+fn newton_from_a_generic_start_reaches_the_closed_form_equilibrium() {
+    // The design model's default start is its closed-form trim (so Newton stops at once);
+    // from a generic start (α 0.05 rad, η 0.5, δ 0) the exact-Jacobian Newton iteration with
+    // line search must reach the same equilibrium, with the residual below 1e-10.
+    let p = params();
+    for (h, mach, m) in POINTS {
+        let v = DesignVehicle::new(&p, m).unwrap();
+        let s = TrimSettings::default();
+        let closed = solve_equilibrium(&v, h, mach * 300.0, None, &s).unwrap();
+        let newton = solve_equilibrium(&v, h, mach * 300.0, Some([0.05, 0.5, 0.0]), &s).unwrap();
+        assert!(newton.iterations >= 2, "{newton:?}");
+        assert!(newton.residual_norm < 1e-10);
+        assert!((newton.alpha_rad - closed.alpha_rad).abs() < 1e-12);
+        assert!((newton.delta_rad - closed.delta_rad).abs() < 1e-12);
+        assert!((newton.eta - closed.eta).abs() < 1e-12);
+    }
+}

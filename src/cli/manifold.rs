@@ -7,6 +7,7 @@ use anyhow::Context;
 use clap::Args;
 use serde::Serialize;
 use std::path::PathBuf;
+use waverider_analysis::output::write_atomic;
 use waverider_analysis::plot::write_figure;
 use waverider_analysis::reports::{manifold_csv, manifold_figure, manifold_stem};
 use waverider_analysis::AnalysisError;
@@ -80,8 +81,7 @@ pub fn run(cli: &Cli, a: &ManifoldArgs) -> anyhow::Result<String> {
             .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
         for c in &curves {
             let path = dir.join(format!("{}.csv", manifold_stem(c)));
-            std::fs::write(&path, manifold_csv(c))
-                .with_context(|| format!("cannot write {}", path.display()))?;
+            write_atomic(&path, manifold_csv(c).as_bytes())?;
             files.push(path.display().to_string());
         }
         let written = write_figure(&manifold_figure(&curves), &dir.join("manifolds"))
