@@ -637,7 +637,7 @@ fn simulate_prints_the_summary_for_every_scenario() {
             assert!((steps * 0.01 - f(&v, "duration_s")).abs() < 1e-6);
             assert!(f(&v, "max_alpha_deg_after_1s") <= 8.0);
             assert!(f(&v, "fuel_used_kg") > 0.0);
-            assert!(v["segments"].as_array().unwrap().len() >= 1);
+            assert!(!v["segments"].as_array().unwrap().is_empty());
         }
     }
     // The human table names the tracking errors per reference.
