@@ -79,19 +79,10 @@ fn paper_cruise(c: &mut Criterion) {
         };
         group.bench_function(name, |b| {
             b.iter(|| {
-                simulate(
-                    &truth,
-                    &p,
-                    law.clone(),
-                    &sc,
-                    "nominal",
-                    "truth",
-                    &settings,
-                    |_| {},
-                )
-                .unwrap()
-                .summary
-                .steps
+                simulate(&truth, &p, law.clone(), &sc, "nominal", &settings, |_| {})
+                    .unwrap()
+                    .summary
+                    .steps
             })
         });
     }

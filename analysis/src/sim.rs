@@ -47,6 +47,8 @@ pub trait SimulatedPlant: Send + Sync {
         speed_mps: f64,
         mass_kg: f64,
     ) -> Result<TrimPoint, TrimError>;
+    /// Name for reports (`truth`, `design`, …).
+    fn name(&self) -> &'static str;
 }
 
 impl SimulatedPlant for TruthVehicle {
@@ -80,6 +82,9 @@ impl SimulatedPlant for TruthVehicle {
             speed_mps,
             &TrimSettings::default(),
         )
+    }
+    fn name(&self) -> &'static str {
+        "truth"
     }
 }
 
@@ -149,6 +154,70 @@ impl SimulatedPlant for DesignPlant {
         ModelError::check_range("mass_kg", mass_kg, mp.dry_kg, mp.initial_kg)?;
         v.set_mass(mass_kg);
         trim(&v, altitude_m, speed_mps, &TrimSettings::default())
+    }
+    fn name(&self) -> &'static str {
+        "design"
+    }
+}
+
+/// The simulated vehicle chosen at run time.
+#[derive(Debug, Clone)]
+pub enum SimPlant {
+    /// The truth model.
+    Truth(TruthVehicle),
+    /// The design model with fuel burn.
+    Design(DesignPlant),
+}
+
+impl SimPlant {
+    /// The truth model (`truth = true`) or the design model of `params` at `mass_kg`.
+    pub fn new(params: &VehicleParams, truth: bool, mass_kg: f64) -> Result<SimPlant, ModelError> {
+        Ok(if truth {
+            SimPlant::Truth(TruthVehicle::new(params, mass_kg)?)
+        } else {
+            SimPlant::Design(DesignPlant::new(params)?)
+        })
+    }
+}
+
+macro_rules! dispatch {
+    ($self:expr, $p:ident => $e:expr) => {
+        match $self {
+            SimPlant::Truth($p) => $e,
+            SimPlant::Design($p) => $e,
+        }
+    };
+}
+
+impl SimulatedPlant for SimPlant {
+    #[inline]
+    fn derivatives(
+        &self,
+        x: &MassStateVector<f64>,
+        u: &InputVector<f64>,
+    ) -> (MassStateVector<f64>, f64) {
+        dispatch!(self, p => SimulatedPlant::derivatives(p, x, u))
+    }
+    fn check_domain(
+        &self,
+        x: &MassStateVector<f64>,
+        u: &InputVector<f64>,
+    ) -> Result<(), ModelError> {
+        dispatch!(self, p => SimulatedPlant::check_domain(p, x, u))
+    }
+    fn dry_mass_kg(&self) -> f64 {
+        dispatch!(self, p => p.dry_mass_kg())
+    }
+    fn trim_at(
+        &self,
+        altitude_m: f64,
+        speed_mps: f64,
+        mass_kg: f64,
+    ) -> Result<TrimPoint, TrimError> {
+        dispatch!(self, p => p.trim_at(altitude_m, speed_mps, mass_kg))
+    }
+    fn name(&self) -> &'static str {
+        dispatch!(self, p => p.name())
     }
 }
 
@@ -535,14 +604,12 @@ struct SegmentAcc {
 }
 
 /// Flies `scenario` with `law` against `plant`. `progress` is called every few thousand steps.
-#[allow(clippy::too_many_arguments)]
 pub fn simulate<P: SimulatedPlant>(
     plant: &P,
     params: &VehicleParams,
     mut law: ControlLaw,
     scenario: &Scenario,
     case_name: &str,
-    plant_name: &str,
     settings: &SimulationSettings,
     mut progress: impl FnMut(Progress),
 ) -> Result<SimulationResult, AnalysisError> {
@@ -769,7 +836,7 @@ pub fn simulate<P: SimulatedPlant>(
     let summary = Summary {
         scenario: scenario.name.clone(),
         case: case_name.to_string(),
-        plant: plant_name.to_string(),
+        plant: plant.name().to_string(),
         integrator: settings.integrator,
         dt_s: dt,
         steps: steps_done,

@@ -29,30 +29,10 @@ fn fly(
     let law = build_control_law(&p, &sc, &scaling, Gains::default(), LeverMode::Reference).unwrap();
     let res = if design_plant {
         let plant = DesignPlant::new(&p).unwrap();
-        simulate(
-            &plant,
-            &p,
-            law.clone(),
-            &sc,
-            case,
-            "design",
-            settings,
-            |_| {},
-        )
-        .unwrap()
+        simulate(&plant, &p, law.clone(), &sc, case, settings, |_| {}).unwrap()
     } else {
         let plant = TruthVehicle::new(&p, p.mass.initial_kg).unwrap();
-        simulate(
-            &plant,
-            &p,
-            law.clone(),
-            &sc,
-            case,
-            "truth",
-            settings,
-            |_| {},
-        )
-        .unwrap()
+        simulate(&plant, &p, law.clone(), &sc, case, settings, |_| {}).unwrap()
     };
     (law, res)
 }

@@ -195,21 +195,22 @@ pub fn solve_equilibrium<P: Plant>(
         eta: z[1],
         delta_rad: z[2],
     };
+    let converged = |iterations: usize, r: &Vector3<f64>, z: &Vector3<f64>| TrimPoint {
+        altitude_m,
+        speed_mps,
+        mass_kg: plant.mass_kg(),
+        alpha_rad: z[0],
+        eta: z[1],
+        delta_rad: z[2],
+        residual_norm: r.norm(),
+        iterations,
+    };
     for iteration in 0..=settings.max_iterations {
         if !r.iter().all(|v| v.is_finite()) {
             return Err(fail(iteration, &r, &z));
         }
         if r.norm() < settings.tolerance {
-            return Ok(TrimPoint {
-                altitude_m,
-                speed_mps,
-                mass_kg: plant.mass_kg(),
-                alpha_rad: z[0],
-                eta: z[1],
-                delta_rad: z[2],
-                residual_norm: r.norm(),
-                iterations: iteration,
-            });
+            return Ok(converged(iteration, &r, &z));
         }
         if iteration == settings.max_iterations {
             break;
@@ -240,16 +241,7 @@ pub fn solve_equilibrium<P: Plant>(
                 // No decrease along the Newton direction: at rounding level this is
                 // convergence if the residual is already tiny, otherwise a failure.
                 if r.norm() < 1e3 * settings.tolerance {
-                    return Ok(TrimPoint {
-                        altitude_m,
-                        speed_mps,
-                        mass_kg: plant.mass_kg(),
-                        alpha_rad: z[0],
-                        eta: z[1],
-                        delta_rad: z[2],
-                        residual_norm: r.norm(),
-                        iterations: iteration,
-                    });
+                    return Ok(converged(iteration, &r, &z));
                 }
                 return Err(fail(iteration, &r, &z));
             }

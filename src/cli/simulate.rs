@@ -14,12 +14,11 @@ use waverider_analysis::figures::write_paper_figures;
 use waverider_analysis::output::{write_json, write_trajectory_csv};
 use waverider_analysis::scenario::Scenario;
 use waverider_analysis::sim::{
-    build_control_law, simulate, DesignPlant, Integrator, Progress, SimulationResult,
+    build_control_law, simulate, Integrator, Progress, SimPlant, SimulationResult,
     SimulationSettings, Summary,
 };
 use waverider_analysis::AnalysisError;
 use waverider_design::{Gains, LeverMode};
-use waverider_model::TruthVehicle;
 
 /// Fly the paper's controller in closed loop against a simulated vehicle.
 ///
@@ -200,35 +199,12 @@ pub fn run(cli: &Cli, a: &SimulateArgs) -> anyhow::Result<String> {
     }
 
     let mut progress = ProgressReporter::new(a.json);
-    let result: SimulationResult = match a.plant {
-        PlantArg::Truth => {
-            let plant =
-                TruthVehicle::new(&params, scenario.start.mass_kg).map_err(AnalysisError::from)?;
-            simulate(
-                &plant,
-                &params,
-                law,
-                &scenario,
-                &a.case,
-                "truth",
-                &settings,
-                |p| progress.update(p),
-            )?
-        }
-        PlantArg::Design => {
-            let plant = DesignPlant::new(&params).map_err(AnalysisError::from)?;
-            simulate(
-                &plant,
-                &params,
-                law,
-                &scenario,
-                &a.case,
-                "design",
-                &settings,
-                |p| progress.update(p),
-            )?
-        }
-    };
+    let plant = SimPlant::new(&params, a.plant == PlantArg::Truth, scenario.start.mass_kg)
+        .map_err(AnalysisError::from)?;
+    let result: SimulationResult =
+        simulate(&plant, &params, law, &scenario, &a.case, &settings, |p| {
+            progress.update(p)
+        })?;
     progress.finish();
 
     let mut files = Vec::new();
