@@ -223,8 +223,10 @@ impl AeroTables {
         let mut along_alpha = [[D::zero(); 3]; 2];
         for (ia, slot) in along_alpha.iter_mut().enumerate() {
             let base = ((i + ia) * nd + j) * nm + k;
-            let (c00, c01) = (&self.values[base], &self.values[base + 1]);
-            let (c10, c11) = (&self.values[base + nm], &self.values[base + nm + 1]);
+            // One bounds check for the four corners (δ_j, δ_j+1) × (M_k, M_k+1).
+            let cell = &self.values[base..base + nm + 2];
+            let (c00, c01) = (&cell[0], &cell[1]);
+            let (c10, c11) = (&cell[nm], &cell[nm + 1]);
             for c in 0..3 {
                 let lo = tm * (c01[c] - c00[c]) + c00[c];
                 let hi = tm * (c11[c] - c10[c]) + c10[c];
