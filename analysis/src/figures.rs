@@ -346,9 +346,9 @@ pub fn lyapunov_figure(result: &SimulationResult) -> Option<Figure> {
         format!("Lyapunov functions — {}", run_label(result)),
         "t [s]",
         vec![
-            w.single("W₀ [-]", "W₀", &tr.w0),
-            w.single("W₁ [-]", "W₁", &tr.w1),
-            w.single("W₂ [-]", "W₂", &tr.w2),
+            w.single("W₀ [m²/s³]", "W₀", &tr.w0),
+            w.single("W₁ [m²/s³]", "W₁", &tr.w1),
+            w.single("W₂ [m²/s³]", "W₂", &tr.w2),
         ],
     ))
 }

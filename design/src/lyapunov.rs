@@ -11,7 +11,7 @@
 //! ```
 //!
 //! ∫Λ is Gauss–Legendre quadrature with nodes scaled to [V₀, V]; the density and saturation
-//! integrals are closed forms.
+//! integrals are closed forms. Units: m²/s³ (ρΛ is an acceleration, times a speed).
 
 use crate::law::ControlLaw;
 use crate::quadrature::gauss_legendre;
