@@ -804,3 +804,108 @@ thrust = 1.0
     assert_eq!(v["plant"], "design");
     assert_eq!(v["steps"], 2000);
 }
+
+#[test]
+fn a_flight_leaving_the_domain_stops_with_exit_1_and_keeps_its_output() {
+    // Launched at 39.5 km climbing at 10°: the altitude leaves the 40 km envelope within a
+    // few seconds. The run stops with a domain-exit event naming the quantity and the limit,
+    // still prints its summary and writes its files, and exits 1 (a failed computation).
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = dir.path().join("escape.toml");
+    std::fs::write(
+        &scenario,
+        r#"
+name = "escape"
+duration_s = 60.0
+[start]
+kind = "free"
+altitude_m = 39500.0
+mach = 7.0
+mass_kg = 3000.0
+gamma_deg = 10.0
+theta_deg = 14.0
+q_deg_s = 0.0
+[[references]]
+t_s = 0.0
+altitude_m = 28000.0
+mach = 7.0
+"#,
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let o = waverider(&[
+        "simulate",
+        "--scenario",
+        scenario.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.contains("altitude_m") && err.contains("40000"), "{err}");
+    let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(v["completed"], false);
+    assert_eq!(v["events"][0]["kind"], "domain_exit");
+    assert!(f(&v, "duration_s") < 60.0);
+    assert!(out.join("trajectory.csv").exists() && out.join("summary.json").exists());
+}
+
+#[test]
+fn running_out_of_propellant_is_an_event_and_the_thrust_stops() {
+    // 30 kg of propellant above the 2500 kg dry mass at Mach 4: at about 0.6 kg/s it is gone
+    // in under a minute; from then on the mass stays at the dry mass.
+    let dir = tempfile::tempdir().unwrap();
+    let scenario = dir.path().join("dry.toml");
+    std::fs::write(
+        &scenario,
+        r#"
+name = "running-dry"
+duration_s = 120.0
+[start]
+kind = "trimmed"
+altitude_m = 20000.0
+mach = 4.0
+mass_kg = 2530.0
+[[references]]
+t_s = 0.0
+altitude_m = 20000.0
+mach = 4.0
+"#,
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let v = json(&[
+        "simulate",
+        "--scenario",
+        scenario.to_str().unwrap(),
+        "--sample",
+        "1",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    let events = v["events"].as_array().unwrap();
+    let e = events
+        .iter()
+        .find(|e| e["kind"] == "propellant_exhausted")
+        .unwrap_or_else(|| panic!("no propellant event in {events:?}"));
+    let t_out = e["t_s"].as_f64().unwrap();
+    assert!(t_out > 10.0 && t_out < 100.0, "{t_out}");
+    assert!((f(&v["final"], "mass_kg") - 2500.0).abs() < 1e-9);
+    assert!((f(&v, "fuel_used_kg") - 30.0).abs() < 1e-9);
+    // Without thrust the vehicle slows down.
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    let after: Vec<&Vec<f64>> = rows.iter().filter(|r| r[0] > t_out + 1.0).collect();
+    assert!(after.len() > 5);
+    assert!(after.iter().all(|r| r[10] == 2500.0));
+    assert!(
+        after.last().unwrap()[2] < after[0][2],
+        "speed should fall without thrust"
+    );
+}
