@@ -8,7 +8,7 @@ use waverider_analysis::integrate::rk4_step;
 use waverider_analysis::scenario::Scenario;
 use waverider_analysis::sim::{build_control_law, simulate, SimulatedPlant, SimulationSettings};
 use waverider_design::{Gains, LeverMode};
-use waverider_model::{trim, TrimSettings, TruthVehicle, VehicleParams};
+use waverider_model::{trim, TrimSettings, TruthAeroSource, TruthVehicle, VehicleParams};
 
 fn closed_loop_step(c: &mut Criterion) {
     let p = VehicleParams::default_vehicle();
@@ -42,6 +42,24 @@ fn closed_loop_step(c: &mut Criterion) {
             rk4_step(&mut rhs, 0.0, black_box(&x7), 0.01)
         })
     });
+    let analytic = truth.clone().with_aero_source(TruthAeroSource::Formulas);
+    c.bench_function(
+        "closed-loop step, analytic truth (formulas, no tables)",
+        |b| {
+            b.iter(|| {
+                let x = black_box(&x7);
+                let x5 = SVector::from([x[0], x[1], x[2], x[3], x[4]]);
+                let out = law.control(&x5, black_box(&u0));
+                let u = SVector::from([out.eta, out.delta_rad]);
+                let mut rhs = |_t: f64, z: &SVector<f64, 7>| {
+                    let xm = SVector::from([z[0], z[1], z[2], z[3], z[4], z[5]]);
+                    let (d, ground) = analytic.derivatives(&xm, &u);
+                    SVector::from([d[0], d[1], d[2], d[3], d[4], d[5], ground])
+                };
+                rk4_step(&mut rhs, 0.0, x, 0.01)
+            })
+        },
+    );
     c.bench_function("closed-loop step (controller + truth RK4 step)", |b| {
         b.iter(|| {
             let x = black_box(&x7);

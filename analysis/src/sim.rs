@@ -19,8 +19,8 @@ use waverider_model::propulsion::{fuel_flow_kg_s, specific_impulse_s};
 use waverider_model::trim::{trim, TrimPoint, TrimSettings};
 use waverider_model::vehicle::{MassStateVector, MASS};
 use waverider_model::{
-    DesignVehicle, InputVector, ModelError, ModelScaling, StateVector, TrimError, TruthVehicle,
-    VehicleParams,
+    DesignVehicle, InputVector, ModelError, ModelScaling, StateVector, TrimError, TruthAeroSource,
+    TruthVehicle, VehicleParams,
 };
 
 /// A vehicle the simulator can fly: the vector field with the mass as a state.
@@ -170,10 +170,15 @@ pub enum SimPlant {
 }
 
 impl SimPlant {
-    /// The truth model (`truth = true`) or the design model of `params` at `mass_kg`.
-    pub fn new(params: &VehicleParams, truth: bool, mass_kg: f64) -> Result<SimPlant, ModelError> {
-        Ok(if truth {
-            SimPlant::Truth(TruthVehicle::new(params, mass_kg)?)
+    /// The truth model with its coefficients from `truth_aero` (`Some`), or the design model
+    /// of `params` (`None`), at `mass_kg`.
+    pub fn new(
+        params: &VehicleParams,
+        truth_aero: Option<TruthAeroSource>,
+        mass_kg: f64,
+    ) -> Result<SimPlant, ModelError> {
+        Ok(if let Some(source) = truth_aero {
+            SimPlant::Truth(TruthVehicle::new(params, mass_kg)?.with_aero_source(source))
         } else {
             SimPlant::Design(DesignPlant::new(params)?)
         })

@@ -412,3 +412,36 @@ fn w2_does_not_increase_along_the_nominal_unhealthy_launch_except_under_saturati
     assert!(saturated.iter().all(|s| s.1 < 5.0), "{saturated:?}");
     assert!(tr.w2.last().unwrap() < &(1e-2 * tr.w2[0]));
 }
+
+#[test]
+fn table_interpolation_changes_the_flight_only_slightly() {
+    // The same flight on the interpolated tables and on their generating formulas: the
+    // difference is the interpolation error (1° × 2.5° × 0.5 Mach cells), measured here as a
+    // few metres of altitude after the 400 s altitude step (measured: Δh ≈ −1.0 m, ΔM ≈ −7e-4).
+    let p = params();
+    let sc = Scenario::load("altitude-step", &p).unwrap();
+    let case = sc.case("nominal").unwrap();
+    let law = build_control_law(&p, &sc, &case, Gains::default(), LeverMode::Reference).unwrap();
+    let settings = SimulationSettings {
+        record: false,
+        ..SimulationSettings::default()
+    };
+    let tables = TruthVehicle::new(&p, 5000.0).unwrap();
+    let formulas = tables
+        .clone()
+        .with_aero_source(waverider_model::TruthAeroSource::Formulas);
+    let a = simulate(&tables, &p, law.clone(), &sc, "nominal", &settings, |_| {}).unwrap();
+    let b = simulate(&formulas, &p, law, &sc, "nominal", &settings, |_| {}).unwrap();
+    let (fa, fb) = (a.summary.r#final, b.summary.r#final);
+    println!(
+        "tables vs formulas after 400 s: Δh {:.3} m, ΔM {:.2e}",
+        fa.altitude_m - fb.altitude_m,
+        fa.mach - fb.mach
+    );
+    assert!(
+        fa.altitude_m != fb.altitude_m,
+        "the two sources must differ"
+    );
+    assert!((fa.altitude_m - fb.altitude_m).abs() < 10.0);
+    assert!((fa.mach - fb.mach).abs() < 5e-3);
+}

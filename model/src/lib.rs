@@ -39,4 +39,4 @@ pub use plant::{
 pub use trim::{
     limit_violations, solve_equilibrium, trim, LimitViolation, TrimError, TrimPoint, TrimSettings,
 };
-pub use vehicle::{DesignVehicle, ModelKind, TruthVehicle};
+pub use vehicle::{DesignVehicle, ModelKind, TruthAeroSource, TruthVehicle};

@@ -3,7 +3,7 @@
 
 use crate::aero::{
     design_drag_coefficient, design_lift_coefficient, design_static_moment_coefficient,
-    pitch_damping_coefficient, AeroTables,
+    pitch_damping_coefficient, truth_coefficient_formulas, AeroTables,
 };
 use crate::atmosphere::Environment;
 use crate::error::ModelError;
@@ -375,8 +375,21 @@ pub struct TruthVehicle {
     /// Request envelope.
     pub envelope: EnvelopeParams,
     tables: Arc<AeroTables>,
+    aero_source: TruthAeroSource,
     mass_kg: f64,
     hot: TruthConstants,
+}
+
+/// Where the truth model takes its aerodynamic coefficients from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum TruthAeroSource {
+    /// Trilinear interpolation of the generated tables (the simulator's default).
+    #[default]
+    Tables,
+    /// The generating formulas evaluated directly (an analytic truth model: for comparison
+    /// with tools that need one, and to measure what the interpolation changes).
+    Formulas,
 }
 
 /// Constants of the truth model's hot path, computed once (divisions out of the loop).
@@ -408,6 +421,7 @@ impl TruthVehicle {
             limits: params.limits,
             envelope: params.envelope,
             tables: Arc::new(tables),
+            aero_source: TruthAeroSource::Tables,
             mass_kg,
             hot: TruthConstants {
                 inv_speed_of_sound: 1.0 / params.environment.speed_of_sound_mps,
@@ -422,6 +436,17 @@ impl TruthVehicle {
         let mut v = self.clone();
         v.mass_kg = mass_kg;
         Ok(v)
+    }
+
+    /// The same vehicle with its coefficients from `source` (tables or formulas).
+    pub fn with_aero_source(mut self, source: TruthAeroSource) -> TruthVehicle {
+        self.aero_source = source;
+        self
+    }
+
+    /// Where the coefficients come from.
+    pub fn aero_source(&self) -> TruthAeroSource {
+        self.aero_source
     }
 
     /// The aerodynamic tables.
@@ -475,7 +500,12 @@ impl TruthVehicle {
         let rho = env.density(altitude_m);
         let mach = speed_mps * self.hot.inv_speed_of_sound;
         let qbar_s = rho * speed_mps * speed_mps * (0.5 * g.reference_area_m2);
-        let [cl, cd, cm_static] = self.tables.lookup(alpha, delta, mach);
+        let [cl, cd, cm_static] = match self.aero_source {
+            TruthAeroSource::Tables => self.tables.lookup(alpha, delta, mach),
+            TruthAeroSource::Formulas => {
+                truth_coefficient_formulas(&self.aero, &self.truth, env, alpha, delta, mach)
+            }
+        };
         let cm = cm_static
             + pitch_damping_coefficient(self.aero.cm_q, q, inv_speed, g.reference_length_m);
         let (thrust, mdot) = if mass_kg.re() > self.mass.dry_kg {

@@ -19,6 +19,7 @@ use waverider_analysis::sim::{
 };
 use waverider_analysis::AnalysisError;
 use waverider_design::{Gains, LeverMode};
+use waverider_model::TruthAeroSource;
 
 /// Fly the paper's controller in closed loop against a simulated vehicle.
 ///
@@ -41,6 +42,10 @@ pub struct SimulateArgs {
     /// Simulated vehicle.
     #[arg(long, value_enum, default_value_t = PlantArg::Truth)]
     pub plant: PlantArg,
+    /// Aerodynamics of the truth plant: the generated tables (interpolated) or their
+    /// generating formulas evaluated directly (an analytic truth model).
+    #[arg(long, value_enum, default_value_t = TruthAeroArg::Tables)]
+    pub truth_aero: TruthAeroArg,
     /// Gains file (TOML; every key of the default gains, see README).
     #[arg(long, value_name = "FILE")]
     pub gains: Option<PathBuf>,
@@ -92,6 +97,15 @@ pub enum PlantArg {
     Truth,
     /// The design model the controller is built on (with fuel burn).
     Design,
+}
+
+/// The truth plant's aerodynamics.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum TruthAeroArg {
+    /// Trilinear interpolation of the tables.
+    Tables,
+    /// The generating formulas.
+    Formulas,
 }
 
 /// The integrator.
@@ -199,8 +213,13 @@ pub fn run(cli: &Cli, a: &SimulateArgs) -> anyhow::Result<String> {
     }
 
     let mut progress = ProgressReporter::new(a.json);
-    let plant = SimPlant::new(&params, a.plant == PlantArg::Truth, scenario.start.mass_kg)
-        .map_err(AnalysisError::from)?;
+    let truth_aero = match (a.plant, a.truth_aero) {
+        (PlantArg::Design, _) => None,
+        (PlantArg::Truth, TruthAeroArg::Tables) => Some(TruthAeroSource::Tables),
+        (PlantArg::Truth, TruthAeroArg::Formulas) => Some(TruthAeroSource::Formulas),
+    };
+    let plant =
+        SimPlant::new(&params, truth_aero, scenario.start.mass_kg).map_err(AnalysisError::from)?;
     let result: SimulationResult =
         simulate(&plant, &params, law, &scenario, &a.case, &settings, |p| {
             progress.update(p)
