@@ -165,8 +165,8 @@ impl SimulatedPlant for DesignPlant {
 pub enum SimPlant {
     /// The truth model.
     Truth(TruthVehicle),
-    /// The design model with fuel burn.
-    Design(DesignPlant),
+    /// The design model with fuel burn (boxed: it carries a truth model for its domain).
+    Design(Box<DesignPlant>),
 }
 
 impl SimPlant {
@@ -180,7 +180,7 @@ impl SimPlant {
         Ok(if let Some(source) = truth_aero {
             SimPlant::Truth(TruthVehicle::new(params, mass_kg)?.with_aero_source(source))
         } else {
-            SimPlant::Design(DesignPlant::new(params)?)
+            SimPlant::Design(Box::new(DesignPlant::new(params)?))
         })
     }
 }
