@@ -189,7 +189,10 @@ macro_rules! dispatch {
     ($self:expr, $p:ident => $e:expr) => {
         match $self {
             SimPlant::Truth($p) => $e,
-            SimPlant::Design($p) => $e,
+            SimPlant::Design(boxed) => {
+                let $p: &DesignPlant = boxed;
+                $e
+            }
         }
     };
 }
