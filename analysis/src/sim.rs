@@ -161,12 +161,14 @@ impl SimulatedPlant for DesignPlant {
 }
 
 /// The simulated vehicle chosen at run time.
+// One value per run, built once and borrowed by the loop: the size difference is harmless.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum SimPlant {
     /// The truth model.
     Truth(TruthVehicle),
-    /// The design model with fuel burn (boxed: it carries a truth model for its domain).
-    Design(Box<DesignPlant>),
+    /// The design model with fuel burn.
+    Design(DesignPlant),
 }
 
 impl SimPlant {
@@ -180,7 +182,7 @@ impl SimPlant {
         Ok(if let Some(source) = truth_aero {
             SimPlant::Truth(TruthVehicle::new(params, mass_kg)?.with_aero_source(source))
         } else {
-            SimPlant::Design(Box::new(DesignPlant::new(params)?))
+            SimPlant::Design(DesignPlant::new(params)?)
         })
     }
 }
@@ -189,10 +191,7 @@ macro_rules! dispatch {
     ($self:expr, $p:ident => $e:expr) => {
         match $self {
             SimPlant::Truth($p) => $e,
-            SimPlant::Design(boxed) => {
-                let $p: &DesignPlant = boxed;
-                $e
-            }
+            SimPlant::Design($p) => $e,
         }
     };
 }
