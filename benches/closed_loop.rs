@@ -33,47 +33,41 @@ fn closed_loop_step(c: &mut Criterion) {
         b.iter(|| law.control(black_box(&x5), black_box(&u0)))
     });
     c.bench_function("truth model RK4 step (4 table-lookup evaluations)", |b| {
-        b.iter(|| {
-            let mut rhs = |_t: f64, z: &SVector<f64, 7>| {
-                let xm = SVector::from([z[0], z[1], z[2], z[3], z[4], z[5]]);
-                let (d, ground) = truth.derivatives(&xm, &u0);
-                SVector::from([d[0], d[1], d[2], d[3], d[4], d[5], ground])
-            };
-            rk4_step(&mut rhs, 0.0, black_box(&x7), 0.01)
-        })
+        b.iter(|| truth_rk4_step(&truth, black_box(&x7), &u0))
     });
     let analytic = truth.clone().with_aero_source(TruthAeroSource::Formulas);
-    c.bench_function(
-        "closed-loop step, analytic truth (formulas, no tables)",
-        |b| {
+    for (name, plant) in [
+        (
+            "closed-loop step, analytic truth (formulas, no tables)",
+            &analytic,
+        ),
+        ("closed-loop step (controller + truth RK4 step)", &truth),
+    ] {
+        c.bench_function(name, |b| {
             b.iter(|| {
                 let x = black_box(&x7);
-                let x5 = SVector::from([x[0], x[1], x[2], x[3], x[4]]);
-                let out = law.control(&x5, black_box(&u0));
-                let u = SVector::from([out.eta, out.delta_rad]);
-                let mut rhs = |_t: f64, z: &SVector<f64, 7>| {
-                    let xm = SVector::from([z[0], z[1], z[2], z[3], z[4], z[5]]);
-                    let (d, ground) = analytic.derivatives(&xm, &u);
-                    SVector::from([d[0], d[1], d[2], d[3], d[4], d[5], ground])
-                };
-                rk4_step(&mut rhs, 0.0, x, 0.01)
+                let out = law.control(
+                    &SVector::from([x[0], x[1], x[2], x[3], x[4]]),
+                    black_box(&u0),
+                );
+                truth_rk4_step(plant, x, &SVector::from([out.eta, out.delta_rad]))
             })
-        },
-    );
-    c.bench_function("closed-loop step (controller + truth RK4 step)", |b| {
-        b.iter(|| {
-            let x = black_box(&x7);
-            let x5 = SVector::from([x[0], x[1], x[2], x[3], x[4]]);
-            let out = law.control(&x5, black_box(&u0));
-            let u = SVector::from([out.eta, out.delta_rad]);
-            let mut rhs = |_t: f64, z: &SVector<f64, 7>| {
-                let xm = SVector::from([z[0], z[1], z[2], z[3], z[4], z[5]]);
-                let (d, ground) = truth.derivatives(&xm, &u);
-                SVector::from([d[0], d[1], d[2], d[3], d[4], d[5], ground])
-            };
-            rk4_step(&mut rhs, 0.0, x, 0.01)
-        })
-    });
+        });
+    }
+}
+
+/// One RK4 step of the truth model with the distance flown, inputs held (as the simulator).
+fn truth_rk4_step(
+    truth: &TruthVehicle,
+    x: &SVector<f64, 7>,
+    u: &SVector<f64, 2>,
+) -> SVector<f64, 7> {
+    let mut rhs = |_t: f64, z: &SVector<f64, 7>| {
+        let xm = SVector::from([z[0], z[1], z[2], z[3], z[4], z[5]]);
+        let (d, ground) = truth.derivatives(&xm, u);
+        SVector::from([d[0], d[1], d[2], d[3], d[4], d[5], ground])
+    };
+    rk4_step(&mut rhs, 0.0, x, 0.01)
 }
 
 fn paper_cruise(c: &mut Criterion) {
