@@ -579,6 +579,8 @@ fn every_command_has_help() {
         vec!["linearize", "--help"],
         vec!["vehicle", "--help"],
         vec!["simulate", "--help"],
+        vec!["gains", "--help"],
+        vec!["scenario", "--help"],
     ] {
         let o = waverider(&args);
         assert_eq!(o.status.code(), Some(0), "{args:?}");
@@ -908,4 +910,34 @@ mach = 4.0
         after.last().unwrap()[2] < after[0][2],
         "speed should fall without thrust"
     );
+}
+
+#[test]
+fn embedded_gains_and_scenarios_print_and_check() {
+    let o = waverider(&["gains", "--print-default"]);
+    assert_eq!(o.status.code(), Some(0));
+    assert_eq!(stdout(&o), waverider_design::DEFAULT_GAINS_TOML);
+    let g = json(&["gains", "--json"]);
+    assert_eq!(f(&g, "k_q_per_s"), 5.0);
+    let o = waverider(&["scenario", "--print", "unhealthy-launch"]);
+    assert_eq!(o.status.code(), Some(0));
+    // The printed file is a valid scenario file: round trip through a temporary file.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("copy.toml");
+    std::fs::write(&path, stdout(&o)).unwrap();
+    let v = json(&["scenario", path.to_str().unwrap(), "--json"]);
+    assert_eq!(v[0]["name"], "unhealthy-launch");
+    assert_eq!(f(&v[0]["start"], "theta_deg"), -10.0);
+    let listed = stdout(&waverider(&["scenario"]));
+    for n in ["paper-cruise", "altitude-step", "unhealthy-launch"] {
+        assert!(listed.contains(n), "{listed}");
+    }
+    fails(
+        &["scenario", "--print", "nope"],
+        2,
+        &["nope", "paper-cruise"],
+    );
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "k_h = 1\n").unwrap();
+    fails(&["gains", bad.to_str().unwrap()], 2, &["h_bar"]);
 }

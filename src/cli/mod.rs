@@ -1,6 +1,7 @@
 //! Argument definitions (clap derive) and dispatch, one file per command.
 
 pub mod error;
+mod files;
 mod lever;
 mod linearize;
 mod manifold;
@@ -40,6 +41,8 @@ pub enum Command {
     Lever(lever::LeverArgs),
     Linearize(linearize::LinearizeArgs),
     Simulate(simulate::SimulateArgs),
+    Gains(files::GainsArgs),
+    Scenario(files::ScenarioArgs),
     Vehicle(vehicle::VehicleArgs),
 }
 
@@ -82,6 +85,8 @@ pub fn run(cli: &Cli) -> anyhow::Result<String> {
         Command::Lever(a) => lever::run(cli, a),
         Command::Linearize(a) => linearize::run(cli, a),
         Command::Simulate(a) => simulate::run(cli, a),
+        Command::Gains(a) => files::run_gains(cli, a),
+        Command::Scenario(a) => files::run_scenario(cli, a),
         Command::Vehicle(a) => vehicle::run(cli, a),
     }
 }

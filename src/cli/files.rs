@@ -1,0 +1,95 @@
+//! `waverider gains` and `waverider scenario`: the embedded gains and scenario files, to copy
+//! and edit, and a check of one's own.
+
+use super::table::{num, Table};
+use super::{load_vehicle, to_json, Cli};
+use clap::Args;
+use std::path::PathBuf;
+use waverider_analysis::scenario::{Scenario, EMBEDDED_SCENARIOS};
+use waverider_analysis::AnalysisError;
+use waverider_design::{Gains, DEFAULT_GAINS_TOML};
+
+/// Show the embedded default gains file, or check a gains file.
+///
+/// Without --print-default, validates FILE (or the default) and prints the gains.
+#[derive(Debug, Args)]
+pub struct GainsArgs {
+    /// Print the embedded default gains file (TOML, every key documented) and exit.
+    #[arg(long)]
+    pub print_default: bool,
+    /// A gains file to check.
+    #[arg(value_name = "FILE", conflicts_with = "print_default")]
+    pub file: Option<PathBuf>,
+    /// Print the (validated) gains as JSON.
+    #[arg(long, conflicts_with = "print_default")]
+    pub json: bool,
+}
+
+pub fn run_gains(_cli: &Cli, a: &GainsArgs) -> anyhow::Result<String> {
+    if a.print_default {
+        return Ok(DEFAULT_GAINS_TOML.to_string());
+    }
+    let g = match &a.file {
+        Some(path) => Gains::from_file(path).map_err(AnalysisError::from)?,
+        None => Gains::default(),
+    };
+    if a.json {
+        return to_json(&g);
+    }
+    Ok(format!("gains (valid)\n{}", g.to_toml_string()))
+}
+
+/// List the embedded scenarios, print one as TOML, or check a scenario file.
+#[derive(Debug, Args)]
+pub struct ScenarioArgs {
+    /// Print this embedded scenario's file (TOML) to copy and edit.
+    #[arg(long, value_name = "NAME")]
+    pub print: Option<String>,
+    /// A scenario name or file to check against the vehicle's envelope.
+    #[arg(value_name = "NAME|FILE", conflicts_with = "print")]
+    pub scenario: Option<String>,
+    /// Print the (validated) scenario as JSON.
+    #[arg(long, conflicts_with = "print")]
+    pub json: bool,
+}
+
+pub fn run_scenario(cli: &Cli, a: &ScenarioArgs) -> anyhow::Result<String> {
+    if let Some(name) = &a.print {
+        return match EMBEDDED_SCENARIOS.iter().find(|(n, _)| n == name) {
+            Some((_, text)) => Ok(text.to_string()),
+            None => Err(AnalysisError::Input(format!(
+                "no embedded scenario {name:?} (embedded: {})",
+                EMBEDDED_SCENARIOS.map(|(n, _)| n).join(", ")
+            ))
+            .into()),
+        };
+    }
+    let params = load_vehicle(cli)?;
+    let names: Vec<&str> = match &a.scenario {
+        Some(s) => vec![s.as_str()],
+        None => EMBEDDED_SCENARIOS.iter().map(|(n, _)| *n).collect(),
+    };
+    let scenarios = names
+        .iter()
+        .map(|n| Scenario::load(n, &params))
+        .collect::<Result<Vec<_>, _>>()?;
+    if a.json {
+        return to_json(&scenarios);
+    }
+    let mut t = Table::new(&["name", "start", "references", "duration_s", "description"]);
+    for s in &scenarios {
+        t.push(vec![
+            s.name.clone(),
+            format!(
+                "{:?} {} m, Mach {}",
+                s.start.kind,
+                num(s.start.altitude_m),
+                num(s.start.mach)
+            ),
+            s.references.len().to_string(),
+            num(s.duration_s),
+            s.description.clone(),
+        ]);
+    }
+    Ok(format!("scenarios (valid)\n{}", t.render()))
+}
