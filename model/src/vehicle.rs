@@ -294,9 +294,8 @@ fn design_trim_guess(v: &DesignVehicle, altitude_m: f64, speed_mps: f64) -> Trim
         * v.geometry.reference_area_m2
         * env.similitude(speed_mps);
     let cl_needed = v.mass_kg * env.gravity_mps2 / qs;
-    let cl_alpha_eff = a.cl_alpha - a.cl_delta * a.cm_alpha / a.cm_delta;
-    let cl0_eff = a.cl0 - a.cl_delta * a.cm0 / a.cm_delta;
-    let alpha = (cl_needed - cl0_eff) / cl_alpha_eff;
+    let lift = v.effective_lift();
+    let alpha = (cl_needed - lift.cl0_eff) / lift.cl_alpha_eff;
     let delta = -(a.cm0 + a.cm_alpha * alpha) / a.cm_delta;
     let f = v.forces_from(altitude_m, speed_mps, alpha, 0.0, 1.0, delta);
     let eta = if f.thrust_n > 0.0 {
@@ -376,6 +375,8 @@ pub struct TruthVehicle {
     pub envelope: EnvelopeParams,
     tables: Arc<AeroTables>,
     aero_source: TruthAeroSource,
+    /// The design model with the same base coefficients and mass (for the trim guess).
+    design_twin: DesignVehicle,
     mass_kg: f64,
     hot: TruthConstants,
 }
@@ -422,6 +423,7 @@ impl TruthVehicle {
             envelope: params.envelope,
             tables: Arc::new(tables),
             aero_source: TruthAeroSource::Tables,
+            design_twin: DesignVehicle::new(params, mass_kg)?,
             mass_kg,
             hot: TruthConstants {
                 inv_speed_of_sound: 1.0 / params.environment.speed_of_sound_mps,
@@ -435,6 +437,7 @@ impl TruthVehicle {
         check_mass(&self.mass, mass_kg)?;
         let mut v = self.clone();
         v.mass_kg = mass_kg;
+        v.design_twin.set_mass(mass_kg);
         Ok(v)
     }
 
@@ -653,18 +656,7 @@ impl Plant for TruthVehicle {
 
     fn trim_guess(&self, altitude_m: f64, speed_mps: f64) -> TrimGuess {
         // The design model's closed-form trim is a good start for the truth model.
-        let params_like = DesignVehicle {
-            environment: self.environment,
-            geometry: self.geometry,
-            aero: self.aero,
-            propulsion: self.propulsion,
-            mass: self.mass,
-            limits: self.limits,
-            envelope: self.envelope,
-            mass_kg: self.mass_kg,
-            derived: Derived::new(&self.aero, &self.geometry, &self.mass, self.mass_kg),
-        };
-        design_trim_guess(&params_like, altitude_m, speed_mps)
+        design_trim_guess(&self.design_twin, altitude_m, speed_mps)
     }
 }
 
