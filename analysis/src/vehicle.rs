@@ -16,6 +16,8 @@ use waverider_model::{
 };
 
 /// One of the two built-in vehicles, chosen at run time.
+// One value per request, borrowed by the numerics: the size difference is harmless.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 pub enum Vehicle {
     /// The control-oriented design model.
