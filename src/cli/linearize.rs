@@ -1,7 +1,7 @@
 //! `waverider linearize`.
 
 use super::table::{complex, num, KeyValues, Table};
-use super::{load_vehicle, to_json, Cli, ModelArg};
+use super::{load_vehicle, to_json, Cli, OperatingPointArgs};
 use clap::Args;
 use serde::Serialize;
 use waverider_analysis::{linearize, Linearization, ModeKind, OperatingPoint};
@@ -16,18 +16,8 @@ use waverider_model::{ModelKind, TrimSettings};
 /// throttle held.
 #[derive(Debug, Args)]
 pub struct LinearizeArgs {
-    /// Altitude, m.
-    #[arg(long, value_name = "M", allow_hyphen_values = true)]
-    pub altitude: f64,
-    /// Mach number.
-    #[arg(long, value_name = "X", allow_hyphen_values = true)]
-    pub mach: f64,
-    /// Mass, kg [default: the vehicle file's initial mass].
-    #[arg(long, value_name = "KG", allow_hyphen_values = true)]
-    pub mass: Option<f64>,
-    /// Model to linearise.
-    #[arg(long, value_enum, default_value_t = ModelArg::Design)]
-    pub model: ModelArg,
+    #[command(flatten)]
+    pub point: OperatingPointArgs,
     /// Print JSON instead of tables.
     #[arg(long)]
     pub json: bool,
@@ -67,15 +57,15 @@ fn matrix(title: &str, m: &[Vec<f64>], rows: &[String], cols: &[String]) -> Stri
 
 pub fn run(cli: &Cli, a: &LinearizeArgs) -> anyhow::Result<String> {
     let params = load_vehicle(cli)?;
-    let kind: ModelKind = a.model.into();
-    let op = OperatingPoint::new(&params, a.altitude, a.mach, a.mass);
+    let kind: ModelKind = a.point.model.into();
+    let op = OperatingPoint::new(&params, a.point.altitude, a.point.mach, a.point.mass);
     let (vehicle, point) = op.trim(&params, kind, &TrimSettings::default())?;
     let lin = linearize(&vehicle, &point, None)?;
     if a.json {
         return to_json(&LinearizeJson {
             model: kind,
             altitude_m: point.altitude_m,
-            mach: a.mach,
+            mach: a.point.mach,
             speed_mps: point.speed_mps,
             mass_kg: point.mass_kg,
             linearization: &lin,
@@ -84,7 +74,7 @@ pub fn run(cli: &Cli, a: &LinearizeArgs) -> anyhow::Result<String> {
     let mut s = String::new();
     let mut t = KeyValues::default();
     t.row("altitude", num(point.altitude_m), "m")
-        .row("Mach", num(a.mach), "")
+        .row("Mach", num(a.point.mach), "")
         .row("mass", num(point.mass_kg), "kg")
         .row(
             "trim alpha",

@@ -64,6 +64,23 @@ impl From<ModelArg> for ModelKind {
     }
 }
 
+/// The level-flight operating point shared by `trim` and `linearize`.
+#[derive(Debug, clap::Args)]
+pub struct OperatingPointArgs {
+    /// Altitude, m.
+    #[arg(long, value_name = "M", allow_hyphen_values = true)]
+    pub altitude: f64,
+    /// Mach number.
+    #[arg(long, value_name = "X", allow_hyphen_values = true)]
+    pub mach: f64,
+    /// Mass, kg [default: the vehicle file's initial mass].
+    #[arg(long, value_name = "KG", allow_hyphen_values = true)]
+    pub mass: Option<f64>,
+    /// Model to evaluate.
+    #[arg(long, value_enum, default_value_t = ModelArg::Design)]
+    pub model: ModelArg,
+}
+
 /// Loads the vehicle file named by `--vehicle`, or the embedded default.
 pub fn load_vehicle(cli: &Cli) -> anyhow::Result<VehicleParams> {
     match &cli.vehicle {

@@ -1,7 +1,7 @@
 //! `waverider trim`.
 
 use super::table::{num, KeyValues};
-use super::{load_vehicle, to_json, Cli, ModelArg};
+use super::{load_vehicle, to_json, Cli, OperatingPointArgs};
 use clap::Args;
 use serde::Serialize;
 use waverider_analysis::{OperatingPoint, TrimReport};
@@ -15,18 +15,8 @@ use waverider_model::{ModelKind, TrimSettings};
 /// (exit 1) with the violated limit named.
 #[derive(Debug, Args)]
 pub struct TrimArgs {
-    /// Altitude, m.
-    #[arg(long, value_name = "M", allow_hyphen_values = true)]
-    pub altitude: f64,
-    /// Mach number.
-    #[arg(long, value_name = "X", allow_hyphen_values = true)]
-    pub mach: f64,
-    /// Mass, kg [default: the vehicle file's initial mass].
-    #[arg(long, value_name = "KG", allow_hyphen_values = true)]
-    pub mass: Option<f64>,
-    /// Model to trim.
-    #[arg(long, value_enum, default_value_t = ModelArg::Design)]
-    pub model: ModelArg,
+    #[command(flatten)]
+    pub point: OperatingPointArgs,
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -104,8 +94,8 @@ impl TrimJson {
 
 pub fn run(cli: &Cli, a: &TrimArgs) -> anyhow::Result<String> {
     let params = load_vehicle(cli)?;
-    let kind: ModelKind = a.model.into();
-    let op = OperatingPoint::new(&params, a.altitude, a.mach, a.mass);
+    let kind: ModelKind = a.point.model.into();
+    let op = OperatingPoint::new(&params, a.point.altitude, a.point.mach, a.point.mass);
     let (vehicle, point) = op.trim(&params, kind, &TrimSettings::default())?;
     let report = TrimReport::new(&vehicle, &params, &point);
     let doc = TrimJson::new(kind, &report);
