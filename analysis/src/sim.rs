@@ -572,28 +572,29 @@ pub fn initial_conditions<P: SimulatedPlant>(
     let a = params.environment.speed_of_sound_mps;
     let s = &scenario.start;
     let r0 = &scenario.references[0];
-    let ref_trim = plant.trim_at(r0.altitude_m, r0.mach * a, s.mass_kg)?;
-    let x0 = match s.kind {
+    // A trimmed start holds its own trim inputs; a free start holds the trim inputs of the
+    // simulated plant at the first reference. One trim either way.
+    let (x0, u0) = match s.kind {
         StartKind::Trimmed => {
             let t = plant.trim_at(s.altitude_m, s.mach * a, s.mass_kg)?;
             let x = t.state();
-            SVector::from([x[0], x[1], x[2], x[3], x[4], s.mass_kg])
+            (
+                SVector::from([x[0], x[1], x[2], x[3], x[4], s.mass_kg]),
+                t.input(),
+            )
         }
-        StartKind::Free => SVector::from([
-            s.altitude_m,
-            s.mach * a,
-            s.gamma_deg.unwrap_or(0.0).to_radians(),
-            s.theta_deg.unwrap_or(0.0).to_radians(),
-            s.q_deg_s.unwrap_or(0.0).to_radians(),
-            s.mass_kg,
-        ]),
-    };
-    let u0 = match s.kind {
-        StartKind::Trimmed if s.altitude_m == r0.altitude_m && s.mach == r0.mach => {
-            ref_trim.input()
+        StartKind::Free => {
+            let r = plant.trim_at(r0.altitude_m, r0.mach * a, s.mass_kg)?;
+            let x = SVector::from([
+                s.altitude_m,
+                s.mach * a,
+                s.gamma_deg.unwrap_or(0.0).to_radians(),
+                s.theta_deg.unwrap_or(0.0).to_radians(),
+                s.q_deg_s.unwrap_or(0.0).to_radians(),
+                s.mass_kg,
+            ]);
+            (x, r.input())
         }
-        StartKind::Trimmed => plant.trim_at(s.altitude_m, s.mach * a, s.mass_kg)?.input(),
-        StartKind::Free => ref_trim.input(),
     };
     Ok((x0, u0))
 }
