@@ -4,11 +4,13 @@
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use nalgebra::SVector;
+use waverider_analysis::flight::{build_control_law, simulate, SimulationSettings};
 use waverider_analysis::integrate::rk4_step;
 use waverider_analysis::scenario::Scenario;
-use waverider_analysis::sim::{build_control_law, simulate, SimulatedPlant, SimulationSettings};
 use waverider_design::{Gains, LeverMode};
-use waverider_model::{trim, TrimSettings, TruthAeroSource, TruthVehicle, VehicleParams};
+use waverider_model::{
+    trim, MassStatePlant, TrimSettings, TruthAeroSource, TruthVehicle, VehicleParams,
+};
 
 fn closed_loop_step(c: &mut Criterion) {
     let p = VehicleParams::default_vehicle();
@@ -64,7 +66,7 @@ fn truth_rk4_step(
 ) -> SVector<f64, 7> {
     let mut rhs = |_t: f64, z: &SVector<f64, 7>| {
         let xm = SVector::from([z[0], z[1], z[2], z[3], z[4], z[5]]);
-        let (d, ground) = truth.derivatives(&xm, u);
+        let (d, ground) = truth.mass_state_derivatives(&xm, u);
         SVector::from([d[0], d[1], d[2], d[3], d[4], d[5], ground])
     };
     rk4_step(&mut rhs, 0.0, x, 0.01)

@@ -114,7 +114,9 @@ fn compare_csv(now: &str, recorded: &str, diffs: &mut Vec<String>) {
                 _ => u == v,
             };
             if !same && diffs.len() < 20 {
-                diffs.push(format!("row {row} column {col}: {u} (now) vs {v} (recorded)"));
+                diffs.push(format!(
+                    "row {row} column {col}: {u} (now) vs {v} (recorded)"
+                ));
             }
         }
         if x.split(',').count() != y.split(',').count() {
@@ -144,7 +146,9 @@ fn every_recorded_output_is_unchanged() {
             let b: Value = serde_json::from_str(&recorded).unwrap();
             compare_json("", &a, &b, &mut diffs);
         } else if now != recorded {
-            diffs.push(format!("table differs:\n--- now\n{now}\n--- recorded\n{recorded}"));
+            diffs.push(format!(
+                "table differs:\n--- now\n{now}\n--- recorded\n{recorded}"
+            ));
         }
         if !diffs.is_empty() {
             failures.push(format!("{}: {}", case.name, diffs.join("\n  ")));

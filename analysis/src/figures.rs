@@ -15,9 +15,9 @@
 //! | W₀, W₁, W₂ over time | [`LYAPUNOV_STEM`] | always |
 
 use crate::error::AnalysisError;
+use crate::flight::{Sample, SimulationResult, Trajectory};
 use crate::plot::{write_figure, Figure, LineStyle, Panel, Series};
 use crate::scenario::{Scenario, StartKind};
-use crate::sim::{SimulationResult, Trajectory};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 use waverider_model::VehicleParams;
@@ -79,7 +79,7 @@ pub fn reference_steps(scenario: &Scenario) -> Vec<f64> {
 /// The step Fig. 6 zooms on: [`PAPER_ZOOM_STEP_S`] if the scenario has a step there and the
 /// run reached it, else the first step the run reached; `None` without one.
 pub fn zoom_step(result: &SimulationResult, scenario: &Scenario) -> Option<f64> {
-    let t_end = *result.trajectory.t_s.last()?;
+    let t_end = result.trajectory.samples.last()?.t_s;
     let steps: Vec<f64> = reference_steps(scenario)
         .into_iter()
         .filter(|&t| t <= t_end)
@@ -155,23 +155,30 @@ impl<'a> Window<'a> {
         }
     }
 
-    fn col(&self, c: &[f64]) -> Vec<f64> {
-        c[self.range.clone()].to_vec()
+    /// One column over the window, e.g. `w.col(|s| s.alpha_deg)`.
+    fn col(&self, c: fn(&Sample) -> f64) -> Vec<f64> {
+        self.traj.samples[self.range.clone()]
+            .iter()
+            .map(c)
+            .collect()
     }
 
-    fn col_scaled(&self, c: &[f64], k: f64) -> Vec<f64> {
-        c[self.range.clone()].iter().map(|v| v * k).collect()
+    fn col_scaled(&self, c: fn(&Sample) -> f64, k: f64) -> Vec<f64> {
+        self.traj.samples[self.range.clone()]
+            .iter()
+            .map(|s| c(s) * k)
+            .collect()
     }
 
     fn t(&self) -> Vec<f64> {
-        self.col(&self.traj.t_s)
+        self.col(|s| s.t_s)
     }
 
     /// First and last time of the window.
     fn ends(&self) -> Vec<f64> {
         vec![
-            self.traj.t_s[self.range.start],
-            self.traj.t_s[self.range.end - 1],
+            self.traj.samples[self.range.start].t_s,
+            self.traj.samples[self.range.end - 1].t_s,
         ]
     }
 
@@ -187,7 +194,7 @@ impl<'a> Window<'a> {
         panel(
             "α [deg]",
             vec![
-                solid("α", self.t(), self.col(&self.traj.alpha_deg)),
+                solid("α", self.t(), self.col(|s| s.alpha_deg)),
                 dashed(
                     &format!("AoA limits ({lo}, {hi} deg)"),
                     vec![ends[0], ends[1], f64::NAN, ends[0], ends[1]],
@@ -201,11 +208,11 @@ impl<'a> Window<'a> {
         panel(
             "h [m]",
             vec![
-                solid("h", self.t(), self.col(&self.traj.altitude_m)),
+                solid("h", self.t(), self.col(|s| s.altitude_m)),
                 dashed(
                     "h₀ (reference)",
                     self.t(),
-                    self.col(&self.traj.reference_altitude_m),
+                    self.col(|s| s.reference_altitude_m),
                 ),
             ],
         )
@@ -215,17 +222,13 @@ impl<'a> Window<'a> {
         panel(
             "Mach [-]",
             vec![
-                solid("M", self.t(), self.col(&self.traj.mach)),
-                dashed(
-                    "M₀ (reference)",
-                    self.t(),
-                    self.col(&self.traj.reference_mach),
-                ),
+                solid("M", self.t(), self.col(|s| s.mach)),
+                dashed("M₀ (reference)", self.t(), self.col(|s| s.reference_mach)),
             ],
         )
     }
 
-    fn single(&self, y_label: &str, label: &str, c: &[f64]) -> Panel {
+    fn single(&self, y_label: &str, label: &str, c: fn(&Sample) -> f64) -> Panel {
         panel(y_label, vec![solid(label, self.t(), self.col(c))])
     }
 }
@@ -238,18 +241,18 @@ pub fn fig4_altitude_vs_distance(result: &SimulationResult) -> Option<Figure> {
     if w.is_empty() {
         return None;
     }
-    let x = w.col(&tr.distance_km);
+    let x = w.col(|s| s.distance_km);
     let mut fig = figure(
         format!("Fig. 4, altitude vs distance — {}", run_label(result)),
         "distance [km]",
         vec![panel(
             "h [km]",
             vec![
-                solid("h", x.clone(), w.col_scaled(&tr.altitude_m, 1e-3)),
+                solid("h", x.clone(), w.col_scaled(|s| s.altitude_m, 1e-3)),
                 dashed(
                     "h₀ (reference)",
                     x,
-                    w.col_scaled(&tr.reference_altitude_m, 1e-3),
+                    w.col_scaled(|s| s.reference_altitude_m, 1e-3),
                 ),
             ],
         )],
@@ -272,7 +275,7 @@ pub fn fig5_altitude_mach_throttle(result: &SimulationResult) -> Option<Figure> 
         vec![
             w.altitude_panel(),
             w.mach_panel(),
-            w.single("η [-]", "η", &tr.eta),
+            w.single("η [-]", "η", |s| s.eta),
         ],
     ))
 }
@@ -288,7 +291,11 @@ pub fn fig6_step_zoom(
     let tr = &result.trajectory;
     let w = Window::new(
         tr,
-        time_window(&tr.t_s, t_step_s - ZOOM_BEFORE_S, t_step_s + ZOOM_AFTER_S),
+        time_window(
+            &tr.column(|s| s.t_s),
+            t_step_s - ZOOM_BEFORE_S,
+            t_step_s + ZOOM_AFTER_S,
+        ),
     );
     if w.is_empty() {
         return None;
@@ -299,9 +306,9 @@ pub fn fig6_step_zoom(
         vec![
             w.altitude_panel(),
             w.mach_panel(),
-            w.single("γ [deg]", "γ", &tr.gamma_deg),
+            w.single("γ [deg]", "γ", |s| s.gamma_deg),
             w.alpha_panel(vehicle),
-            w.single("δ [deg]", "δ", &tr.delta_deg),
+            w.single("δ [deg]", "δ", |s| s.delta_deg),
         ],
     ))
 }
@@ -310,8 +317,11 @@ pub fn fig6_step_zoom(
 /// dashed, q, α with the AoA limits, γ, δ. `None` if nothing was recorded.
 pub fn fig7_launch(result: &SimulationResult, vehicle: &VehicleParams) -> Option<Figure> {
     let tr = &result.trajectory;
-    let t0 = *tr.t_s.first()?;
-    let w = Window::new(tr, time_window(&tr.t_s, t0, t0 + LAUNCH_WINDOW_S));
+    let t0 = tr.samples.first()?.t_s;
+    let w = Window::new(
+        tr,
+        time_window(&tr.column(|s| s.t_s), t0, t0 + LAUNCH_WINDOW_S),
+    );
     if w.is_empty() {
         return None;
     }
@@ -322,14 +332,14 @@ pub fn fig7_launch(result: &SimulationResult, vehicle: &VehicleParams) -> Option
             panel(
                 "θ [deg]",
                 vec![
-                    solid("θ", w.t(), w.col(&tr.theta_deg)),
-                    dashed("θ_c (command)", w.t(), w.col(&tr.theta_c_deg)),
+                    solid("θ", w.t(), w.col(|s| s.theta_deg)),
+                    dashed("θ_c (command)", w.t(), w.col(|s| s.theta_c_deg)),
                 ],
             ),
-            w.single("q [deg/s]", "q", &tr.q_deg_s),
+            w.single("q [deg/s]", "q", |s| s.q_deg_s),
             w.alpha_panel(vehicle),
-            w.single("γ [deg]", "γ", &tr.gamma_deg),
-            w.single("δ [deg]", "δ", &tr.delta_deg),
+            w.single("γ [deg]", "γ", |s| s.gamma_deg),
+            w.single("δ [deg]", "δ", |s| s.delta_deg),
         ],
     ))
 }
@@ -346,9 +356,9 @@ pub fn lyapunov_figure(result: &SimulationResult) -> Option<Figure> {
         format!("Lyapunov functions — {}", run_label(result)),
         "t [s]",
         vec![
-            w.single("W₀ [m²/s³]", "W₀", &tr.w0),
-            w.single("W₁ [m²/s³]", "W₁", &tr.w1),
-            w.single("W₂ [m²/s³]", "W₂", &tr.w2),
+            w.single("W₀ [m²/s³]", "W₀", |s| s.w0),
+            w.single("W₁ [m²/s³]", "W₁", |s| s.w1),
+            w.single("W₂ [m²/s³]", "W₂", |s| s.w2),
         ],
     ))
 }
@@ -408,8 +418,8 @@ pub fn write_paper_figures(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::flight::{FinalState, Integrator, SaturationFractions, Summary};
     use crate::scenario::EMBEDDED_SCENARIOS;
-    use crate::sim::{FinalState, Integrator, SaturationFractions, Summary};
 
     fn vehicle() -> VehicleParams {
         VehicleParams::default_vehicle()
@@ -433,25 +443,27 @@ mod tests {
                 .rev()
                 .find(|r| r.t_s <= t)
                 .unwrap();
-            tr.t_s.push(t);
-            tr.altitude_m.push(r.altitude_m - 100.0 * (-t / 50.0).exp());
-            tr.speed_mps.push(r.mach * 295.0);
-            tr.mach.push(r.mach - 0.01);
-            tr.gamma_deg.push((t / 10.0).sin());
-            tr.theta_deg.push(2.0 + (t / 10.0).sin());
-            tr.alpha_deg.push(2.0);
-            tr.q_deg_s.push((t / 10.0).cos() * 0.1);
-            tr.eta.push(0.5);
-            tr.delta_deg.push(1.0);
-            tr.mass_kg.push(5000.0 - t * 0.1);
-            tr.w0.push((-t).exp());
-            tr.w1.push((-t).exp() * 10.0);
-            tr.w2.push((-t).exp() * 100.0);
-            tr.distance_km.push(t * 1.5);
-            tr.reference_altitude_m.push(r.altitude_m);
-            tr.reference_mach.push(r.mach);
-            tr.theta_c_deg.push(2.0);
-            tr.saturation_bits.push(0);
+            tr.samples.push(Sample {
+                t_s: t,
+                altitude_m: r.altitude_m - 100.0 * (-t / 50.0).exp(),
+                speed_mps: r.mach * 295.0,
+                mach: r.mach - 0.01,
+                gamma_deg: (t / 10.0).sin(),
+                theta_deg: 2.0 + (t / 10.0).sin(),
+                alpha_deg: 2.0,
+                q_deg_s: (t / 10.0).cos() * 0.1,
+                eta: 0.5,
+                delta_deg: 1.0,
+                mass_kg: 5000.0 - t * 0.1,
+                w0: (-t).exp(),
+                w1: (-t).exp() * 10.0,
+                w2: (-t).exp() * 100.0,
+                distance_km: t * 1.5,
+                reference_altitude_m: r.altitude_m,
+                reference_mach: r.mach,
+                theta_c_deg: 2.0,
+                saturation_bits: 0,
+            });
         }
         let summary = Summary {
             scenario: scenario.name.clone(),
@@ -474,6 +486,7 @@ mod tests {
             },
             max_alpha_deg: 2.0,
             min_alpha_deg: 2.0,
+            settling_time_s: 1.0,
             max_alpha_deg_after_1s: 2.0,
             min_alpha_deg_after_1s: 2.0,
             max_abs_q_deg_s: 0.1,
@@ -592,7 +605,7 @@ mod tests {
         // The recorded values, not recomputed ones: h at 2000 s is sample 4000.
         let h = &f6.panels[0].series[0];
         let i = h.x.iter().position(|&t| t == 2000.0).unwrap();
-        assert_eq!(h.y[i], r.trajectory.altitude_m[4000]);
+        assert_eq!(h.y[i], r.trajectory.samples[4000].altitude_m);
         assert_eq!(f6.panels[0].series[1].style, LineStyle::Dashed);
 
         // Clipped to the run: the altitude step at 10 s starts at 0 s, ends at 400 s.
@@ -609,18 +622,21 @@ mod tests {
         assert_eq!(f7.panels.len(), 5);
         let x = x_of(&f7, 0);
         assert_eq!(x.len(), 5001);
-        assert_eq!(*x.last().unwrap(), r.trajectory.t_s[5000]);
+        assert_eq!(*x.last().unwrap(), r.trajectory.samples[5000].t_s);
         assert_eq!(
             f7.panels[0].series[1].y[..],
-            r.trajectory.theta_c_deg[..5001]
+            r.trajectory.column(|s| s.theta_c_deg)[..5001]
         );
 
         // Fig. 4 in km against km.
         let f4 = fig4_altitude_vs_distance(&r).unwrap();
-        assert_eq!(f4.panels[0].series[0].x, r.trajectory.distance_km);
+        assert_eq!(
+            f4.panels[0].series[0].x,
+            r.trajectory.column(|s| s.distance_km)
+        );
         assert_eq!(
             f4.panels[0].series[0].y[0],
-            r.trajectory.altitude_m[0] * 1e-3
+            r.trajectory.samples[0].altitude_m * 1e-3
         );
     }
 

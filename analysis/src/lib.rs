@@ -6,7 +6,8 @@
 //! * [`vehicle`]: run-time choice of the design or truth model, operating-point requests;
 //! * [`linearize`]: A, B, C, D from one dual-number evaluation, eigenvalues, modes, zeros;
 //! * [`modes`]: eigenvalues, mode classification and transmission zeros (faer);
-//! * [`sim`]: closed-loop simulation of the paper's controller against a simulated vehicle;
+//! * [`flight`]: the flight core (a flight as a problem, stepped, watched by observers) and
+//!   `simulate`, the paper's controller against a simulated vehicle;
 //! * [`scenario`]: scenario files (start, reference schedule, model-error cases);
 //! * [`integrate`]: RK4 and Dormand–Prince 5(4);
 //! * [`figures`]: the paper's figures 4–7 and the Lyapunov functions along a flight;
@@ -16,6 +17,7 @@
 
 pub mod error;
 pub mod figures;
+pub mod flight;
 pub mod integrate;
 pub mod linearize;
 pub mod modes;
@@ -23,10 +25,9 @@ pub mod output;
 pub mod plot;
 pub mod reports;
 pub mod scenario;
-pub mod sim;
 pub mod vehicle;
 
 pub use error::AnalysisError;
 pub use linearize::{linearize, linearize_plant, Linearization, Output, ZeroSet};
 pub use modes::{Complex, LinearError, Mode, ModeKind};
-pub use vehicle::{reference_altitude_m, OperatingPoint, TrimReport, Vehicle};
+pub use vehicle::{reference_altitude_m, BuiltinVehicle, OperatingPoint, TrimReport};

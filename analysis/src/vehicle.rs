@@ -1,7 +1,8 @@
 //! Choosing a built-in vehicle model at run time and naming an operating point.
 //!
-//! [`Vehicle`] dispatches [`Plant`] and [`ForceMoment`] to the design or the truth model,
-//! so that commands which take `--model design|truth` call one generic code path.
+//! [`BuiltinVehicle`] dispatches [`Plant`], [`ForceMoment`] and [`MassStatePlant`] to the
+//! design or the truth model, so that commands which take `--model design|truth` or
+//! `--plant truth|design` call one generic code path (trim, linearisation and flights alike).
 //! [`OperatingPoint`] is a request in the units a user types (altitude m, Mach, mass kg);
 //! [`OperatingPoint::trim`] validates it against the vehicle file and trims.
 
@@ -11,35 +12,45 @@ use waverider_model::num_dual::DualNum;
 use waverider_model::plant::{CoefficientScales, Forces, InputLimits, TrimGuess};
 use waverider_model::{
     limit_violations, solve_equilibrium, trim, DesignVehicle, ForceMoment, InputVector,
-    LimitViolation, ModelError, ModelKind, Plant, StateVector, TrimPoint, TrimSettings,
-    TruthVehicle, VehicleParams,
+    LimitViolation, MassStatePlant, MassStateVector, ModelError, ModelKind, Plant, StateVector,
+    TrimPoint, TrimSettings, TruthAeroSource, TruthVehicle, VehicleParams,
 };
 
-/// One of the two built-in vehicles, chosen at run time.
-// One value per request, borrowed by the numerics: the size difference is harmless.
+/// One of the two built-in vehicle models, chosen at run time: the one type behind
+/// `--model` (trim, linearisation, lever) and `--plant` (the simulated vehicle of a flight).
+// One value per request or flight, borrowed by the numerics: the size difference is harmless.
 #[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
-pub enum Vehicle {
-    /// The control-oriented design model.
+pub enum BuiltinVehicle {
+    /// The control-oriented design model (flown with the vehicle file's fuel burn).
     Design(DesignVehicle),
-    /// The simulation (truth) model.
+    /// The simulation (truth) model: tables, nonlinear inlet, thrust moment, fuel burn.
     Truth(TruthVehicle),
 }
 
-impl Vehicle {
-    /// Builds the chosen model of `params` at `mass_kg` (refused outside [dry, initial] mass).
+impl BuiltinVehicle {
+    /// Builds the chosen model of `params` at `mass_kg` (refused outside [dry, initial] mass);
+    /// the truth model takes its coefficients from the tables.
     pub fn new(params: &VehicleParams, kind: ModelKind, mass_kg: f64) -> Result<Self, ModelError> {
         Ok(match kind {
-            ModelKind::Design => Vehicle::Design(DesignVehicle::new(params, mass_kg)?),
-            ModelKind::Truth => Vehicle::Truth(TruthVehicle::new(params, mass_kg)?),
+            ModelKind::Design => BuiltinVehicle::Design(DesignVehicle::new(params, mass_kg)?),
+            ModelKind::Truth => BuiltinVehicle::Truth(TruthVehicle::new(params, mass_kg)?),
         })
+    }
+
+    /// The truth model with its coefficients from `source` (ignored by the design model).
+    pub fn with_truth_aero(self, source: TruthAeroSource) -> Self {
+        match self {
+            BuiltinVehicle::Truth(t) => BuiltinVehicle::Truth(t.with_aero_source(source)),
+            design => design,
+        }
     }
 
     /// Which model this is.
     pub fn kind(&self) -> ModelKind {
         match self {
-            Vehicle::Design(_) => ModelKind::Design,
-            Vehicle::Truth(_) => ModelKind::Truth,
+            BuiltinVehicle::Design(_) => ModelKind::Design,
+            BuiltinVehicle::Truth(_) => ModelKind::Truth,
         }
     }
 }
@@ -47,13 +58,47 @@ impl Vehicle {
 macro_rules! dispatch {
     ($self:expr, $v:ident => $e:expr) => {
         match $self {
-            Vehicle::Design($v) => $e,
-            Vehicle::Truth($v) => $e,
+            BuiltinVehicle::Design($v) => $e,
+            BuiltinVehicle::Truth($v) => $e,
         }
     };
 }
 
-impl Plant for Vehicle {
+impl MassStatePlant for BuiltinVehicle {
+    #[inline]
+    fn mass_state_derivatives<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        x: &MassStateVector<D>,
+        u: &InputVector<D>,
+    ) -> (MassStateVector<D>, D) {
+        dispatch!(self, v => v.mass_state_derivatives(x, u))
+    }
+
+    fn check_domain(
+        &self,
+        x: &MassStateVector<f64>,
+        u: &InputVector<f64>,
+    ) -> Result<(), ModelError> {
+        dispatch!(self, v => v.check_domain(x, u))
+    }
+
+    fn dry_mass_kg(&self) -> f64 {
+        dispatch!(self, v => v.dry_mass_kg())
+    }
+
+    fn name(&self) -> &'static str {
+        dispatch!(self, v => MassStatePlant::name(v))
+    }
+
+    fn at_mass(&self, mass_kg: f64) -> Result<Self, ModelError> {
+        Ok(match self {
+            BuiltinVehicle::Design(v) => BuiltinVehicle::Design(v.at_mass(mass_kg)?),
+            BuiltinVehicle::Truth(v) => BuiltinVehicle::Truth(MassStatePlant::at_mass(v, mass_kg)?),
+        })
+    }
+}
+
+impl Plant for BuiltinVehicle {
     #[inline]
     fn derivatives<D: DualNum<Primitive = f64> + Copy>(
         &self,
@@ -80,7 +125,7 @@ impl Plant for Vehicle {
     }
 }
 
-impl ForceMoment for Vehicle {
+impl ForceMoment for BuiltinVehicle {
     #[inline]
     fn forces<D: DualNum<Primitive = f64> + Copy>(
         &self,
@@ -156,9 +201,9 @@ impl OperatingPoint {
         params: &VehicleParams,
         kind: ModelKind,
         settings: &TrimSettings,
-    ) -> Result<(Vehicle, TrimPoint), AnalysisError> {
+    ) -> Result<(BuiltinVehicle, TrimPoint), AnalysisError> {
         self.validate(params)?;
-        let vehicle = Vehicle::new(params, kind, self.mass_kg)?;
+        let vehicle = BuiltinVehicle::new(params, kind, self.mass_kg)?;
         let point = trim(&vehicle, self.altitude_m, self.speed_mps(params), settings)?;
         Ok((vehicle, point))
     }
@@ -171,9 +216,9 @@ impl OperatingPoint {
         params: &VehicleParams,
         kind: ModelKind,
         settings: &TrimSettings,
-    ) -> Result<(Vehicle, TrimPoint, Vec<LimitViolation>), AnalysisError> {
+    ) -> Result<(BuiltinVehicle, TrimPoint, Vec<LimitViolation>), AnalysisError> {
         self.validate(params)?;
-        let vehicle = Vehicle::new(params, kind, self.mass_kg)?;
+        let vehicle = BuiltinVehicle::new(params, kind, self.mass_kg)?;
         let point = solve_equilibrium(
             &vehicle,
             self.altitude_m,

@@ -3,15 +3,17 @@
 
 use nalgebra::SVector;
 use num_dual::Dual64;
+use waverider_analysis::flight::{
+    build_control_law, simulate, FlightSettings, Integrator, SimulationResult, SimulationSettings,
+    Trajectory,
+};
 use waverider_analysis::integrate::{rk4_step, AdaptiveSettings, Dopri5};
 use waverider_analysis::scenario::{Scenario, BUILTIN_CASES};
-use waverider_analysis::sim::{
-    build_control_law, simulate, DesignPlant, Integrator, SimulatedPlant, SimulationResult,
-    SimulationSettings, Trajectory,
-};
 use waverider_design::{ControlLaw, Gains, LeverMode};
-use waverider_model::vehicle::MassStateVector;
-use waverider_model::{InputVector, StateVector, TruthVehicle, VehicleParams};
+use waverider_model::{
+    DesignVehicle, InputVector, MassStatePlant, MassStateVector, StateVector, TruthVehicle,
+    VehicleParams,
+};
 
 fn params() -> VehicleParams {
     VehicleParams::default_vehicle()
@@ -28,7 +30,7 @@ fn fly(
     let scaling = sc.case(case).unwrap();
     let law = build_control_law(&p, &sc, &scaling, Gains::default(), LeverMode::Reference).unwrap();
     let res = if design_plant {
-        let plant = DesignPlant::new(&p).unwrap();
+        let plant = DesignVehicle::new(&p, p.mass.initial_kg).unwrap();
         simulate(&plant, &p, law.clone(), &sc, case, settings, |_| {}).unwrap()
     } else {
         let plant = TruthVehicle::new(&p, p.mass.initial_kg).unwrap();
@@ -38,16 +40,17 @@ fn fly(
 }
 
 fn sample(tr: &Trajectory, k: usize) -> (MassStateVector<f64>, InputVector<f64>) {
+    let s = &tr.samples[k];
     (
         SVector::from([
-            tr.altitude_m[k],
-            tr.speed_mps[k],
-            tr.gamma_deg[k].to_radians(),
-            tr.theta_deg[k].to_radians(),
-            tr.q_deg_s[k].to_radians(),
-            tr.mass_kg[k],
+            s.altitude_m,
+            s.speed_mps,
+            s.gamma_deg.to_radians(),
+            s.theta_deg.to_radians(),
+            s.q_deg_s.to_radians(),
+            s.mass_kg,
         ]),
-        SVector::from([tr.eta[k], tr.delta_deg[k].to_radians()]),
+        SVector::from([s.eta, s.delta_deg.to_radians()]),
     )
 }
 
@@ -89,7 +92,7 @@ fn lie_derivatives_from_ad_equal_finite_differences_along_the_controller_model()
     let mut checked = 0;
     for t_check in [0.3, 0.8, 2.0, 5.0, 12.0, 30.0, 55.0] {
         let k = (t_check / 0.01) as usize;
-        if tr.saturation_bits[k] != 0 {
+        if tr.samples[k].saturation_bits != 0 {
             continue; // a saturation switching inside the stencil would break the difference
         }
         let (xm, u) = sample(tr, k);
@@ -149,9 +152,9 @@ fn lyapunov_rates_from_one_dual_evaluation_equal_central_differences_along_the_f
         for t_check in [0.5, 3.0, 20.0, 45.0] {
             let k = (t_check / 0.01) as usize;
             let (xm, u) = sample(tr, k);
-            let (d, _) = plant.derivatives(&xm, &u);
+            let (d, _) = plant.mass_state_derivatives(&xm, &u);
             let rates = law.lyapunov_along(&five(&xm), &five(&d), &u);
-            let mut field = |z: &MassStateVector<f64>| plant.derivatives(z, &u).0;
+            let mut field = |z: &MassStateVector<f64>| plant.mass_state_derivatives(z, &u).0;
             let h = 1e-3;
             let xp = flow(&mut field, &xm, h);
             let xn = flow(&mut field, &xm, -h);
@@ -259,9 +262,12 @@ fn rk4_at_10_ms_agrees_with_the_adaptive_integrator() {
     // are those with a factor of about 3 of margin.
     let rk = SimulationSettings::default();
     let dp = SimulationSettings {
-        integrator: Integrator::Dopri5 {
-            rtol: 1e-11,
-            atol: 1e-11,
+        flight: FlightSettings {
+            integrator: Integrator::Dopri5 {
+                rtol: 1e-11,
+                atol: 1e-11,
+            },
+            ..FlightSettings::default()
         },
         ..SimulationSettings::default()
     };
@@ -271,10 +277,18 @@ fn rk4_at_10_ms_agrees_with_the_adaptive_integrator() {
     assert_eq!(ta.len(), tb.len());
     let mut worst = [0.0f64; 4];
     for k in 0..ta.len() {
-        worst[0] = worst[0].max((ta.altitude_m[k] - tb.altitude_m[k]).abs());
-        worst[1] = worst[1].max((ta.speed_mps[k] - tb.speed_mps[k]).abs());
-        worst[2] = worst[2].max((ta.theta_deg[k] - tb.theta_deg[k]).abs().to_radians());
-        worst[3] = worst[3].max((ta.q_deg_s[k] - tb.q_deg_s[k]).abs().to_radians());
+        worst[0] = worst[0].max((ta.samples[k].altitude_m - tb.samples[k].altitude_m).abs());
+        worst[1] = worst[1].max((ta.samples[k].speed_mps - tb.samples[k].speed_mps).abs());
+        worst[2] = worst[2].max(
+            (ta.samples[k].theta_deg - tb.samples[k].theta_deg)
+                .abs()
+                .to_radians(),
+        );
+        worst[3] = worst[3].max(
+            (ta.samples[k].q_deg_s - tb.samples[k].q_deg_s)
+                .abs()
+                .to_radians(),
+        );
     }
     println!(
         "RK4 vs DOPRI5: |Δh| {:.3e} m, |ΔV| {:.3e} m/s, |Δθ| {:.3e} rad, |Δq| {:.3e} rad/s",
@@ -309,16 +323,26 @@ fn every_scenario_and_case_flies_to_the_end_inside_the_aoa_bound() {
                 "{scenario}/{case}: q {}",
                 s.r#final.q_deg_s
             );
-            // Bounded errors: every segment ends within 2 km and 0.5 Mach of its reference.
+            // Bounded errors (the paper's claim under model error). The bounds are 1.25 × the
+            // worst end-of-segment errors of these nine flights as computed by the independent
+            // implementation they were checked against (to 1 m and 1e-4 Mach): 1125 m
+            // (altitude-step, high torque) and 0.18 Mach (paper-cruise, high torque, first
+            // segment). A segment flown at full throttle (the engine cannot hold 30 km,
+            // Mach 8: η = 1.66 would be needed) is thrust-limited and stays below its Mach
+            // reference instead.
             for seg in &s.segments {
                 assert!(
-                    seg.final_altitude_error_m.abs() < 2000.0,
+                    seg.final_altitude_error_m.abs() < 1.25 * 1125.0,
                     "{scenario}/{case}: {seg:?}"
                 );
-                assert!(
-                    seg.final_mach_error.abs() < 0.5,
-                    "{scenario}/{case}: {seg:?}"
-                );
+                if seg.full_throttle_fraction > 0.9 {
+                    assert!(seg.final_mach_error < 0.0, "{scenario}/{case}: {seg:?}");
+                } else {
+                    assert!(
+                        seg.final_mach_error.abs() < 1.25 * 0.18,
+                        "{scenario}/{case}: {seg:?}"
+                    );
+                }
             }
         }
     }
@@ -370,7 +394,7 @@ fn w2_does_not_increase_along_the_nominal_unhealthy_launch_except_under_saturati
     // makes Ẇ₂ positive at times (measured: about a third of the steps after the pull-up),
     // which is why this certificate is stated on the controller's model.
     let p = params();
-    let plant = DesignPlant::new(&p).unwrap();
+    let plant = DesignVehicle::new(&p, p.mass.initial_kg).unwrap();
     let (mut law, res) = fly(
         "unhealthy-launch",
         "nominal",
@@ -382,26 +406,26 @@ fn w2_does_not_increase_along_the_nominal_unhealthy_launch_except_under_saturati
     let mut max_unsat_rate = f64::NEG_INFINITY;
     for k in 0..tr.len() - 1 {
         if k > 0 && k % 1000 == 0 {
-            law.set_mass(tr.mass_kg[k]); // the simulator's 10 s fuel-gauge refresh
+            law.set_mass(tr.samples[k].mass_kg); // the simulator's 10 s fuel-gauge refresh
         }
         let (xm, u) = sample(tr, k);
-        let (d, _) = plant.derivatives(&xm, &u);
+        let (d, _) = plant.mass_state_derivatives(&xm, &u);
         let rates = law.lyapunov_along(&five(&xm), &five(&d), &u);
-        let bits = tr.saturation_bits[k];
+        let bits = tr.samples[k].saturation_bits;
         if bits != 0 {
             match saturated.last_mut() {
-                Some(last) if (tr.t_s[k] - last.1 - 0.01).abs() < 1e-9 => {
-                    last.1 = tr.t_s[k];
+                Some(last) if (tr.samples[k].t_s - last.1 - 0.01).abs() < 1e-9 => {
+                    last.1 = tr.samples[k].t_s;
                     last.2 |= bits;
                 }
-                _ => saturated.push((tr.t_s[k], tr.t_s[k], bits)),
+                _ => saturated.push((tr.samples[k].t_s, tr.samples[k].t_s, bits)),
             }
         } else {
             max_unsat_rate = max_unsat_rate.max(rates.w2_dot / rates.w2);
             assert!(
                 rates.w2_dot <= 0.0,
                 "t = {}: Ẇ₂ = {} > 0 unsaturated",
-                tr.t_s[k],
+                tr.samples[k].t_s,
                 rates.w2_dot
             );
         }
@@ -410,7 +434,7 @@ fn w2_does_not_increase_along_the_nominal_unhealthy_launch_except_under_saturati
     println!("largest unsaturated Ẇ₂/W₂: {max_unsat_rate:.3e} 1/s");
     // The saturations are confined to the pull-up (measured: 0 to 4.26 s).
     assert!(saturated.iter().all(|s| s.1 < 5.0), "{saturated:?}");
-    assert!(tr.w2.last().unwrap() < &(1e-2 * tr.w2[0]));
+    assert!(tr.samples.last().unwrap().w2 < 1e-2 * tr.samples[0].w2);
 }
 
 #[test]

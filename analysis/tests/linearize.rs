@@ -5,7 +5,7 @@
 use nalgebra::DMatrix;
 use waverider_analysis::linearize::{jacobians, linearize, siso_zeros, Output};
 use waverider_analysis::modes::{eigenvalues, Complex};
-use waverider_analysis::{ModeKind, Vehicle};
+use waverider_analysis::{BuiltinVehicle, ModeKind};
 use waverider_model::plant::{DELTA, N_INPUTS, N_STATES};
 use waverider_model::{
     lever_at, solve_equilibrium, trim, DesignVehicle, ModelKind, Plant, TrimPoint, TrimSettings,
@@ -322,7 +322,7 @@ fn zeros_are_invariant_to_the_vehicle_dispatch_and_serialise() {
     let p = params();
     let (v, t) = design_trim(24_000.0, 5.0, 5000.0);
     let lin = linearize(&v, &t, None).unwrap();
-    let dispatched = Vehicle::new(&p, ModelKind::Design, 5000.0).unwrap();
+    let dispatched = BuiltinVehicle::new(&p, ModelKind::Design, 5000.0).unwrap();
     let lin2 = linearize(&dispatched, &t, None).unwrap();
     assert_eq!(lin, lin2);
     let json = serde_json::to_value(&lin).unwrap();

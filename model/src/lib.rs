@@ -10,6 +10,7 @@
 //! * [`propulsion`]: `T = ρ(h) Φ(α) η`, the truth inlet, `I_sp` and fuel flow;
 //! * [`plant`]: the public [`Plant`] / [`ForceMoment`] traits and the rigid body (11);
 //! * [`vehicle`]: the built-in [`DesignVehicle`] and [`TruthVehicle`];
+//! * [`mass_state`]: [`MassStatePlant`], vehicles flown with their mass as a state (fuel burn);
 //! * [`lever`]: the reduction point D and its lever (14);
 //! * [`reduced`]: effective lift, α_L0, the trim relation (16) and the feedback form (15);
 //! * [`trim`]: Newton trim with exact Jacobians, typed outcomes;
@@ -21,6 +22,7 @@ pub mod atmosphere;
 pub mod error;
 pub mod lever;
 pub mod manifold;
+pub mod mass_state;
 pub mod params;
 pub mod plant;
 pub mod propulsion;
@@ -31,6 +33,7 @@ pub mod vehicle;
 pub use error::ModelError;
 pub use lever::{lever_at, LeverReport};
 pub use manifold::{trim_manifold, ManifoldCurve, ManifoldError, ManifoldPoint};
+pub use mass_state::{FlightDomain, MassStatePlant, MassStateVector, MASS};
 pub use num_dual;
 pub use params::{ModelScaling, VehicleParams, DEFAULT_VEHICLE_TOML};
 pub use plant::{

@@ -7,13 +7,15 @@ use crate::aero::{
 };
 use crate::atmosphere::Environment;
 use crate::error::ModelError;
+use crate::mass_state::{FlightDomain, MassStatePlant, MassStateVector, MASS};
 use crate::params::{
     AeroParams, EnvelopeParams, Geometry, LimitParams, MassParams, ModelScaling, PropulsionParams,
     TruthParams, VehicleParams,
 };
 use crate::plant::{
-    rigid_body, rigid_body_from_inverses, CoefficientScales, ForceMoment, Forces, InputLimits,
-    InputVector, Plant, StateVector, TrimGuess, DELTA, ETA, GAMMA, H, Q, THETA, V,
+    rigid_body, rigid_body_from_inverses, rigid_body_with_ground_speed, CoefficientScales,
+    ForceMoment, Forces, InputLimits, InputVector, Plant, StateVector, TrimGuess, DELTA, ETA,
+    GAMMA, H, Q, THETA, V,
 };
 use crate::propulsion::{
     design_thrust_per_density, fuel_flow_kg_s, specific_impulse_s, truth_thrust_per_density,
@@ -110,6 +112,10 @@ pub struct DesignVehicle {
     mass: MassParams,
     mass_kg: f64,
     derived: Derived,
+    /// The vehicle file's fuel burn (`I_sp(M, η)` of `[truth]`), used when the design model
+    /// is flown with its mass as a state.
+    fuel: Arc<TruthParams>,
+    domain: FlightDomain,
 }
 
 /// Quantities derived from the coefficients and the mass, cached for the hot paths.
@@ -167,6 +173,8 @@ impl DesignVehicle {
             limits: params.limits,
             envelope: params.envelope,
             mass_kg,
+            fuel: Arc::new(params.truth.clone()),
+            domain: FlightDomain::new(params),
         })
     }
 
@@ -285,6 +293,58 @@ impl Plant for DesignVehicle {
     }
 }
 
+/// The design model flown with its mass as a state (`--plant design`): the control-oriented
+/// forces (the vehicle's stored mass is not used: the flown mass is the state), the vehicle
+/// file's fuel burn `ṁ = −T/(g I_sp(M, η))` and no thrust once `m ≤ m_dry`, `J = J₀ m/m₀`.
+impl MassStatePlant for DesignVehicle {
+    #[inline]
+    fn mass_state_derivatives<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        x: &MassStateVector<D>,
+        u: &InputVector<D>,
+    ) -> (MassStateVector<D>, D) {
+        let env = &self.environment;
+        let m = x[MASS];
+        let burning = m.re() > self.mass.dry_kg;
+        let eta = if burning { u[ETA] } else { D::zero() };
+        let f = self.forces_from(x[H], x[V], x[THETA] - x[GAMMA], x[Q], eta, u[DELTA]);
+        let mdot = if burning {
+            let isp = specific_impulse_s(&self.fuel, env.mach(x[V]), eta);
+            fuel_flow_kg_s(f.thrust_n, isp, env.gravity_mps2)
+        } else {
+            D::zero()
+        };
+        let x5 = SVector::from([x[H], x[V], x[GAMMA], x[THETA], x[Q]]);
+        // J = J₀ m / m₀.
+        let j = m * self.mass.pitch_inertia_kg_m2 / self.mass.initial_kg;
+        let (d, ground) = rigid_body_with_ground_speed(&x5, &f, m, j, env.gravity_mps2);
+        (SVector::from([d[0], d[1], d[2], d[3], d[4], mdot]), ground)
+    }
+
+    fn check_domain(
+        &self,
+        x: &MassStateVector<f64>,
+        u: &InputVector<f64>,
+    ) -> Result<(), ModelError> {
+        self.domain.check(x, u)
+    }
+
+    fn dry_mass_kg(&self) -> f64 {
+        self.mass.dry_kg
+    }
+
+    fn name(&self) -> &'static str {
+        "design"
+    }
+
+    fn at_mass(&self, mass_kg: f64) -> Result<DesignVehicle, ModelError> {
+        check_mass(&self.mass, mass_kg)?;
+        let mut v = self.clone();
+        v.set_mass(mass_kg);
+        Ok(v)
+    }
+}
+
 /// Closed-form starting point from the control-oriented relations: lift = weight with
 /// C_m = 0, throttle = drag / maximal thrust.
 fn design_trim_guess(v: &DesignVehicle, altitude_m: f64, speed_mps: f64) -> TrimGuess {
@@ -348,11 +408,6 @@ fn coefficient_scales(
     }
 }
 
-/// State of the simulated vehicle with its mass: `(h, V, γ, θ, q, m)`.
-pub type MassStateVector<D> = SVector<D, 6>;
-/// Index of the mass in a [`MassStateVector`].
-pub const MASS: usize = 5;
-
 /// The simulation ("truth") vehicle: table-lookup aerodynamics, nonlinear inlet, thrust
 /// pitching moment, fuel burn (`ṁ = −T/(g I_sp)`, no thrust once the propellant is gone).
 #[derive(Debug, Clone)]
@@ -379,6 +434,7 @@ pub struct TruthVehicle {
     design_twin: DesignVehicle,
     mass_kg: f64,
     hot: TruthConstants,
+    domain: FlightDomain,
 }
 
 /// Where the truth model takes its aerodynamic coefficients from.
@@ -429,6 +485,7 @@ impl TruthVehicle {
                 inv_speed_of_sound: 1.0 / params.environment.speed_of_sound_mps,
                 mass_per_inertia: params.mass.initial_kg / params.mass.pitch_inertia_kg_m2,
             },
+            domain: FlightDomain::new(params),
         })
     }
 
@@ -530,20 +587,12 @@ impl TruthVehicle {
             mdot,
         )
     }
+}
 
-    /// Vector field with the mass as sixth state: `(ḣ, V̇, γ̇, θ̇, q̇, ṁ)`, `J = J₀ m/m₀`.
+impl MassStatePlant for TruthVehicle {
+    /// `(ḣ, V̇, γ̇, θ̇, q̇, ṁ)` with `J = J₀ m/m₀`, and the ground speed `V cos γ`.
     #[inline]
-    pub fn derivatives_with_mass<D: DualNum<Primitive = f64> + Copy>(
-        &self,
-        x: &MassStateVector<D>,
-        u: &InputVector<D>,
-    ) -> MassStateVector<D> {
-        self.derivatives_with_ground_speed(x, u).0
-    }
-
-    /// [`TruthVehicle::derivatives_with_mass`] and the ground speed `V cos γ`, m/s.
-    #[inline]
-    pub fn derivatives_with_ground_speed<D: DualNum<Primitive = f64> + Copy>(
+    fn mass_state_derivatives<D: DualNum<Primitive = f64> + Copy>(
         &self,
         x: &MassStateVector<D>,
         u: &InputVector<D>,
@@ -577,53 +626,24 @@ impl TruthVehicle {
         )
     }
 
-    /// Checks that a state and input lie inside the model's domain: altitude in the envelope,
-    /// Mach, α and δ inside the tables. Names the first quantity that is out.
-    pub fn check_domain(
+    fn check_domain(
         &self,
         x: &MassStateVector<f64>,
         u: &InputVector<f64>,
     ) -> Result<(), ModelError> {
-        for (i, name) in [
-            "altitude_m",
-            "speed_mps",
-            "gamma_rad",
-            "theta_rad",
-            "q_rad_s",
-            "mass_kg",
-        ]
-        .iter()
-        .enumerate()
-        {
-            if !x[i].is_finite() {
-                return Err(ModelError::OutOfEnvelope {
-                    name: (*name).into(),
-                    value: x[i],
-                    min: f64::NEG_INFINITY,
-                    max: f64::INFINITY,
-                });
-            }
-        }
-        ModelError::check_range(
-            "altitude_m",
-            x[H],
-            self.envelope.altitude_min_m,
-            self.envelope.altitude_max_m,
-        )?;
-        let [a, d, m] = self.tables.domain();
-        ModelError::check_range("mach", self.environment.mach(x[V]), m.0, m.1)?;
-        ModelError::check_range(
-            "alpha_deg",
-            (x[THETA] - x[GAMMA]).to_degrees(),
-            a.0.to_degrees(),
-            a.1.to_degrees(),
-        )?;
-        ModelError::check_range(
-            "delta_deg",
-            u[DELTA].to_degrees(),
-            d.0.to_degrees(),
-            d.1.to_degrees(),
-        )
+        self.domain.check(x, u)
+    }
+
+    fn dry_mass_kg(&self) -> f64 {
+        self.mass.dry_kg
+    }
+
+    fn name(&self) -> &'static str {
+        "truth"
+    }
+
+    fn at_mass(&self, mass_kg: f64) -> Result<TruthVehicle, ModelError> {
+        TruthVehicle::at_mass(self, mass_kg)
     }
 }
 
@@ -636,7 +656,7 @@ impl Plant for TruthVehicle {
     ) -> StateVector<D> {
         let m = D::from(self.mass_kg);
         let x6 = SVector::from([x[0], x[1], x[2], x[3], x[4], m]);
-        let d = self.derivatives_with_mass(&x6, u);
+        let d = self.mass_state_derivatives(&x6, u).0;
         SVector::from([d[0], d[1], d[2], d[3], d[4]])
     }
 

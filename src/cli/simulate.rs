@@ -11,15 +11,15 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::Instant;
 use waverider_analysis::figures::write_paper_figures;
-use waverider_analysis::output::{write_json, write_trajectory_csv};
-use waverider_analysis::scenario::Scenario;
-use waverider_analysis::sim::{
-    build_control_law, simulate, Integrator, Progress, SimPlant, SimulationResult,
-    SimulationSettings, Summary,
+use waverider_analysis::flight::{
+    build_control_law, simulate, EventKind, FlightSettings, Integrator, Progress, SimulationResult,
+    SimulationSettings, Summary, TrackingCriteria,
 };
-use waverider_analysis::AnalysisError;
+use waverider_analysis::output::write_json;
+use waverider_analysis::scenario::Scenario;
+use waverider_analysis::{AnalysisError, BuiltinVehicle};
 use waverider_design::{Gains, LeverMode};
-use waverider_model::TruthAeroSource;
+use waverider_model::{ModelKind, TruthAeroSource};
 
 /// Fly the paper's controller in closed loop against a simulated vehicle.
 ///
@@ -189,37 +189,44 @@ pub fn run(cli: &Cli, a: &SimulateArgs) -> anyhow::Result<String> {
         return Err(BadInput(format!("tolerance = {} must lie in (0, 1e-2)", a.tolerance)).into());
     }
     let settings = SimulationSettings {
-        dt_s: a.dt,
-        integrator: match a.integrator {
-            IntegratorArg::Rk4 => Integrator::Rk4,
-            IntegratorArg::Dopri5 => Integrator::Dopri5 {
-                rtol: a.tolerance,
-                atol: a.tolerance,
+        flight: FlightSettings {
+            dt_s: a.dt,
+            integrator: match a.integrator {
+                IntegratorArg::Rk4 => Integrator::Rk4,
+                IntegratorArg::Dopri5 => Integrator::Dopri5 {
+                    rtol: a.tolerance,
+                    atol: a.tolerance,
+                },
+            },
+            mass_refresh_s: a.mass_refresh,
+            lever_mode: match a.lever {
+                LeverArg::Reference => LeverMode::Reference,
+                LeverArg::Speed => LeverMode::Speed,
             },
         },
         sample_s: a.sample,
-        mass_refresh_s: a.mass_refresh,
-        lever_mode: match a.lever {
-            LeverArg::Reference => LeverMode::Reference,
-            LeverArg::Speed => LeverMode::Speed,
-        },
         record: a.out.is_some(),
+        criteria: TrackingCriteria::default(),
     };
     settings.validate(scenario.duration_s)?;
-    let law = build_control_law(&params, &scenario, &case, gains, settings.lever_mode)?;
+    let law = build_control_law(&params, &scenario, &case, gains, settings.flight.lever_mode)?;
     if let Some(dir) = &a.out {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
     }
 
     let mut progress = ProgressReporter::new(a.json);
-    let truth_aero = match (a.plant, a.truth_aero) {
-        (PlantArg::Design, _) => None,
-        (PlantArg::Truth, TruthAeroArg::Tables) => Some(TruthAeroSource::Tables),
-        (PlantArg::Truth, TruthAeroArg::Formulas) => Some(TruthAeroSource::Formulas),
-    };
-    let plant =
-        SimPlant::new(&params, truth_aero, scenario.start.mass_kg).map_err(AnalysisError::from)?;
+    let plant = match a.plant {
+        PlantArg::Design => BuiltinVehicle::new(&params, ModelKind::Design, scenario.start.mass_kg),
+        PlantArg::Truth => BuiltinVehicle::new(&params, ModelKind::Truth, scenario.start.mass_kg)
+            .map(|v| {
+                v.with_truth_aero(match a.truth_aero {
+                    TruthAeroArg::Tables => TruthAeroSource::Tables,
+                    TruthAeroArg::Formulas => TruthAeroSource::Formulas,
+                })
+            }),
+    }
+    .map_err(AnalysisError::from)?;
     let result: SimulationResult =
         simulate(&plant, &params, law, &scenario, &a.case, &settings, |p| {
             progress.update(p)
@@ -229,7 +236,7 @@ pub fn run(cli: &Cli, a: &SimulateArgs) -> anyhow::Result<String> {
     let mut files = Vec::new();
     if let Some(dir) = &a.out {
         let csv = dir.join("trajectory.csv");
-        write_trajectory_csv(&result.trajectory, &csv)?;
+        result.trajectory.write_csv(&csv)?;
         files.push(csv.display().to_string());
         let json = dir.join("summary.json");
         write_json(&result.summary, &json)?;
@@ -255,7 +262,7 @@ pub fn run(cli: &Cli, a: &SimulateArgs) -> anyhow::Result<String> {
             .events
             .iter()
             .rev()
-            .find(|e| e.kind != waverider_analysis::sim::EventKind::PropellantExhausted)
+            .find(|e| e.kind != EventKind::PropellantExhausted)
             .map(|e| format!("at t = {:.2} s: {}", e.t_s, e.message))
             .unwrap_or_else(|| "the run stopped early".into());
         Err(FailedRun {

@@ -1,0 +1,39 @@
+//! The flight core: the paper's controller flying a simulated vehicle, as a problem that is
+//! built, then stepped, reporting every step to observers.
+//!
+//! The state is `(h, V, γ, θ, q, m)` plus the ground distance `ẋ = V cos γ`. At the start of
+//! each step the controls are computed from the measured state (perfect measurements) and
+//! held through the step (zero-order hold). Fixed-step RK4 (default dt = 0.01 s) or, as the
+//! accuracy reference, Dormand–Prince 5(4) with error control over each hold interval. The
+//! run stops with an error event on a non-finite state or when the state leaves the model's
+//! domain.
+//!
+//! ```text
+//! Flight::new(plant, law, scenario, settings)      the problem (validated, initial state)
+//!    └─ run(&mut observers) ─ for each control instant k:
+//!         reference switch → events     fuel-gauge refresh     u = law(x, u_held)
+//!         observers.step(StepView { k, t, x, control, law, reference, … })
+//!         integrate one hold interval → propellant / domain / integrator events
+//!       observers.finish(&FlightEnd)  →  FlightEnd (final state, events, completed)
+//! ```
+//!
+//! Everything that watches a flight is an [`Observer`]: the trajectory [`Recorder`], the
+//! [`TrackingObserver`] (segment errors, AoA and pitch-rate peaks, saturation activity),
+//! [`ProgressObserver`]; [`simulate`] is the composition of those. A new command adds its own
+//! observer (a tuple of observers is an observer) and never copies the loop. Buffers are
+//! allocated before the loop: no allocation per step.
+
+mod core;
+mod observers;
+mod sample;
+mod settings;
+mod simulate;
+
+pub use self::core::{Event, EventKind, Flight, FlightEnd, Observer, Progress, StepView};
+pub use observers::{ProgressObserver, Recorder, TrackingObserver};
+pub use sample::{Sample, Trajectory};
+pub use settings::{FlightSettings, Integrator, SimulationSettings, TrackingCriteria};
+pub use simulate::{
+    build_control_law, initial_conditions, simulate, FinalState, SaturationFractions,
+    SegmentSummary, SimulationResult, Summary,
+};
