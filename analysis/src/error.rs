@@ -39,6 +39,7 @@ pub enum AnalysisError {
     #[error(transparent)]
     Integrate(#[from] crate::integrate::IntegrateError),
     /// A figure that could not be written.
+    #[cfg(feature = "plot")]
     #[error(transparent)]
     Plot(#[from] crate::plot::PlotError),
     /// Writing an output file failed.
@@ -66,10 +67,11 @@ impl AnalysisError {
             AnalysisError::Integrate(crate::integrate::IntegrateError::InvalidSettings {
                 ..
             }) => true,
-            AnalysisError::Linear(_)
-            | AnalysisError::Integrate(_)
-            | AnalysisError::Plot(_)
-            | AnalysisError::Io { .. } => false,
+            #[cfg(feature = "plot")]
+            AnalysisError::Plot(_) => false,
+            AnalysisError::Linear(_) | AnalysisError::Integrate(_) | AnalysisError::Io { .. } => {
+                false
+            }
         }
     }
 }

@@ -10,16 +10,21 @@
 //! * [`scenario`]: scenario files (start, reference schedule, model-error cases);
 //! * [`integrate`]: RK4 and Dormand–Prince 5(4);
 //! * [`figures`]: the paper's figures 4–7 and the Lyapunov functions along a flight;
-//! * [`output`]: files written whole (temporary file + rename), trajectory CSV, JSON;
-//! * [`plot`] and [`reports`]: PNG/SVG rendering and the manifold report.
+//! * [`atomic`]: the one writer of files, whole or not at all (`tempfile` + persist);
+//! * [`output`]: trajectory CSV and JSON, written through [`atomic`];
+//! * `plot` and [`reports`]: PNG/SVG rendering and the manifold report (figures, `plot`
+//!   and `figures` need the cargo feature `plot`, on by default).
 #![warn(missing_docs)]
 
+pub mod atomic;
 pub mod error;
+#[cfg(feature = "plot")]
 pub mod figures;
 pub mod integrate;
 pub mod linearize;
 pub mod modes;
 pub mod output;
+#[cfg(feature = "plot")]
 pub mod plot;
 pub mod reports;
 pub mod scenario;

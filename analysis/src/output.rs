@@ -1,80 +1,39 @@
 //! Output files: atomic writes, the trajectory CSV and pretty JSON.
 //!
-//! Every file is written whole to a hidden temporary file in the destination directory,
-//! flushed and synced, then renamed onto its final name: an interrupted run never leaves a
-//! truncated file, and a failed write removes its temporary file. Errors name the final path.
+//! Every file is written whole through [`crate::atomic`] (a temporary file in the
+//! destination directory, synced, then persisted onto its final name): an interrupted run
+//! never leaves a truncated file, and a failed write removes its temporary file. Errors name
+//! the final path.
 
 use crate::error::AnalysisError;
 use crate::sim::Trajectory;
 use serde::Serialize;
 use std::fs::File;
 use std::io::{BufWriter, Write};
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::path::Path;
 
 /// Header of the trajectory CSV: the state and inputs, then the extra columns.
 pub const TRAJECTORY_CSV_HEADER: &str = "t_s,altitude_m,speed_mps,mach,gamma_deg,theta_deg,alpha_deg,q_deg_s,eta,delta_deg,mass_kg,w0,w1,w2,distance_km,reference_altitude_m,reference_mach,theta_c_deg,saturation_bits";
 
-/// Buffer size of the streaming writers, bytes.
-const BUFFER_BYTES: usize = 1 << 20;
-
-fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> AnalysisError + '_ {
-    move |source| AnalysisError::Io {
-        path: path.display().to_string(),
-        source,
-    }
-}
-
-/// Hidden temporary name next to `path`, unique per process and call.
-fn temp_path(path: &Path) -> Result<PathBuf, AnalysisError> {
-    static COUNTER: AtomicU64 = AtomicU64::new(0);
-    let name = path.file_name().ok_or_else(|| AnalysisError::Io {
-        path: path.display().to_string(),
-        source: std::io::Error::new(
-            std::io::ErrorKind::InvalidInput,
-            "the path has no file name",
-        ),
-    })?;
-    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-    let tmp = format!(".{}.tmp-{}-{n}", name.to_string_lossy(), std::process::id());
-    Ok(match path.parent() {
-        Some(dir) if !dir.as_os_str().is_empty() => dir.join(tmp),
-        _ => PathBuf::from(tmp),
-    })
-}
-
-/// Removes the temporary file unless disarmed.
-struct TempGuard(Option<PathBuf>);
-
-impl Drop for TempGuard {
-    fn drop(&mut self) {
-        if let Some(p) = self.0.take() {
-            let _ = std::fs::remove_file(p);
-        }
+fn io_error(e: crate::atomic::WriteError) -> AnalysisError {
+    AnalysisError::Io {
+        path: e.path.display().to_string(),
+        source: e.source,
     }
 }
 
 /// Writes `path` atomically from a closure that streams into a buffered writer.
 ///
-/// The closure writes into a [`BufWriter`] over a temporary file in the same directory;
-/// when it succeeds the buffer is flushed, the file synced and renamed onto `path`. On any
-/// error (including one returned by the closure) the temporary file is removed, `path` is
-/// left as it was, and the error names `path`. The directory must exist.
+/// [`crate::atomic::write_with`] with the crate's error: the closure writes into a
+/// [`BufWriter`] over a temporary file in the same directory; when it succeeds the file is
+/// synced and persisted onto `path`. On any error (including one returned by the closure)
+/// the temporary file is removed, `path` is left as it was, and the error names `path`.
+/// The directory must exist.
 pub fn write_atomic_with<F>(path: &Path, write: F) -> Result<(), AnalysisError>
 where
     F: FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
 {
-    let tmp = temp_path(path)?;
-    let file = File::create(&tmp).map_err(io_error(path))?;
-    let mut guard = TempGuard(Some(tmp.clone()));
-    let mut w = BufWriter::with_capacity(BUFFER_BYTES, file);
-    write(&mut w).map_err(io_error(path))?;
-    let file = w.into_inner().map_err(|e| io_error(path)(e.into_error()))?;
-    file.sync_all().map_err(io_error(path))?;
-    drop(file);
-    std::fs::rename(&tmp, path).map_err(io_error(path))?;
-    guard.0 = None;
-    Ok(())
+    crate::atomic::write_with(path, write).map_err(io_error)
 }
 
 /// Writes `bytes` to `path` atomically (temporary file in the same directory, then rename).
@@ -86,7 +45,7 @@ where
 /// assert_eq!(std::fs::read(&path).unwrap(), b"hello\n");
 /// ```
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), AnalysisError> {
-    write_atomic_with(path, |w| w.write_all(bytes))
+    crate::atomic::write(path, bytes).map_err(io_error)
 }
 
 /// Checks that every column of `traj` has as many samples as `t_s`, naming the first that

@@ -1,6 +1,8 @@
-//! Reports built from analysis results: CSV text and [`crate::plot::Figure`]s. Computing
-//! stays in the model and analysis modules; this only reshapes their plain data.
+//! Reports built from analysis results: CSV text and (with the `plot` feature)
+//! `crate::plot::Figure`s. Computing stays in the model and analysis modules; this only
+//! reshapes their plain data.
 
+#[cfg(feature = "plot")]
 use crate::plot::{Figure, LineStyle, Panel, Series};
 use waverider_model::ManifoldCurve;
 
@@ -38,6 +40,7 @@ pub fn manifold_stem(curve: &ManifoldCurve) -> String {
 
 /// The trim manifolds as one figure: altitude, elevator and throttle against Mach, one line
 /// per α₀, with the throttle limit η = 1 dashed (the points above it are infeasible).
+#[cfg(feature = "plot")]
 pub fn manifold_figure(curves: &[ManifoldCurve]) -> Figure {
     let mut h = Vec::new();
     let mut delta = Vec::new();

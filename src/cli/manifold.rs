@@ -8,8 +8,11 @@ use clap::Args;
 use serde::Serialize;
 use std::path::PathBuf;
 use waverider_analysis::output::write_atomic;
+#[cfg(feature = "plot")]
 use waverider_analysis::plot::write_figure;
-use waverider_analysis::reports::{manifold_csv, manifold_figure, manifold_stem};
+#[cfg(feature = "plot")]
+use waverider_analysis::reports::manifold_figure;
+use waverider_analysis::reports::{manifold_csv, manifold_stem};
 use waverider_analysis::AnalysisError;
 use waverider_model::{trim_manifold, DesignVehicle, ManifoldCurve};
 
@@ -20,7 +23,7 @@ use waverider_model::{trim_manifold, DesignVehicle, ManifoldCurve};
 /// every point and their feasibility.
 ///
 /// With --out DIR, writes one CSV per curve (manifold_alpha_<α₀>deg.csv) and a figure
-/// (manifolds.png, manifolds.svg).
+/// (manifolds.png, manifolds.svg; not in a build without the `plot` feature).
 #[derive(Debug, Args)]
 pub struct ManifoldArgs {
     /// Body-axis trim angles of attack α₀, deg, comma-separated (e.g. 2,4,6).
@@ -84,9 +87,14 @@ pub fn run(cli: &Cli, a: &ManifoldArgs) -> anyhow::Result<String> {
             write_atomic(&path, manifold_csv(c).as_bytes())?;
             files.push(path.display().to_string());
         }
-        let written = write_figure(&manifold_figure(&curves), &dir.join("manifolds"))
-            .map_err(AnalysisError::from)?;
-        files.extend(written.iter().map(|p| p.display().to_string()));
+        #[cfg(feature = "plot")]
+        {
+            let written = write_figure(&manifold_figure(&curves), &dir.join("manifolds"))
+                .map_err(AnalysisError::from)?;
+            files.extend(written.iter().map(|p| p.display().to_string()));
+        }
+        #[cfg(not(feature = "plot"))]
+        super::note_figures_skipped();
     }
 
     if a.json {

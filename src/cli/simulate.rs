@@ -10,6 +10,7 @@ use serde::Serialize;
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::Instant;
+#[cfg(feature = "plot")]
 use waverider_analysis::figures::write_paper_figures;
 use waverider_analysis::output::{write_json, write_trajectory_csv};
 use waverider_analysis::scenario::Scenario;
@@ -28,7 +29,8 @@ use waverider_model::TruthAeroSource;
 /// nonlinear inlet, thrust moment, fuel burn) or, with --plant design, the design model
 /// itself. Embedded scenarios: paper-cruise (Figs. 4–6), altitude-step, unhealthy-launch
 /// (Fig. 7). Without --out only the summary is printed; with --out DIR the trajectory
-/// (trajectory.csv), the summary (summary.json) and the figures (PNG and SVG) are written.
+/// (trajectory.csv), the summary (summary.json) and the figures (PNG and SVG; not in a build
+/// without the `plot` feature) are written.
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
     /// Embedded scenario name (paper-cruise, altitude-step, unhealthy-launch) or a scenario
@@ -234,9 +236,12 @@ pub fn run(cli: &Cli, a: &SimulateArgs) -> anyhow::Result<String> {
         let json = dir.join("summary.json");
         write_json(&result.summary, &json)?;
         files.push(json.display().to_string());
+        #[cfg(feature = "plot")]
         for f in write_paper_figures(&result, &scenario, &params, dir)? {
             files.push(f.display().to_string());
         }
+        #[cfg(not(feature = "plot"))]
+        super::note_figures_skipped();
     }
 
     let text = if a.json {

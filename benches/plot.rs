@@ -1,0 +1,52 @@
+//! Figure benchmarks: the 500,000-point series the simulation records for a 5000 s flight
+//! at 0.01 s (one panel, 1200 × 500 px, one single-sample spike), rendered in memory to
+//! PNG and SVG, and written to disk as both files (render + two atomic writes).
+//!
+//! This replaces a wall-clock assertion in the plot unit tests: how fast the render is
+//! depends on the machine, so it is measured here, not asserted. Needs the `plot` feature.
+
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use waverider_analysis::plot::{render, write_figure, Figure, LineStyle, Panel, Series};
+
+/// y = sin(0.7 t) over t = 0 … 499.999 s every 1 ms, with a spike of 5 at t = 250 s (the
+/// figure of the plot module's `large_series_keeps_its_spike_and_a_small_svg` test).
+fn large_figure() -> Figure {
+    let n = 500_000;
+    let t: Vec<f64> = (0..n).map(|i| i as f64 * 1e-3).collect();
+    let mut y: Vec<f64> = t.iter().map(|t| (t * 0.7).sin()).collect();
+    y[250_000] = 5.0;
+    Figure {
+        title: "500k points".into(),
+        x_label: "t [s]".into(),
+        panels: vec![Panel {
+            y_label: "y [-]".into(),
+            series: vec![Series {
+                label: "y".into(),
+                x: t,
+                y,
+                style: LineStyle::Solid,
+            }],
+        }],
+        width_px: 1200,
+        height_px: 500,
+    }
+}
+
+fn plot(c: &mut Criterion) {
+    let fig = large_figure();
+    let mut group = c.benchmark_group("plot");
+    group.sample_size(20);
+    group.bench_function("render 500k-point figure (PNG + SVG in memory)", |b| {
+        b.iter(|| render(black_box(&fig)).unwrap())
+    });
+    let dir = tempfile::tempdir().unwrap();
+    let stem = dir.path().join("big");
+    group.bench_function(
+        "write_figure 500k-point figure (render + 2 atomic files)",
+        |b| b.iter(|| write_figure(black_box(&fig), &stem).unwrap()),
+    );
+    group.finish();
+}
+
+criterion_group!(benches, plot);
+criterion_main!(benches);
