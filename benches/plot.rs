@@ -36,6 +36,7 @@ fn plot(c: &mut Criterion) {
     let fig = large_figure();
     let mut group = c.benchmark_group("plot");
     group.sample_size(20);
+    group.measurement_time(std::time::Duration::from_secs(8));
     group.bench_function("render 500k-point figure (PNG + SVG in memory)", |b| {
         b.iter(|| render(black_box(&fig)).unwrap())
     });

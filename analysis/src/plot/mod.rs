@@ -388,7 +388,7 @@ mod tests {
             .filter_map(|x| {
                 let mut rows = (0..h).filter(|&y| img.get_pixel(x, y).0 == rgb);
                 let top = rows.next()?;
-                Some((x, top, rows.last().unwrap_or(top)))
+                Some((x, top, rows.next_back().unwrap_or(top)))
             })
             .collect()
     }
