@@ -1,77 +1,36 @@
 //! Output files: atomic writes and pretty JSON (the trajectory CSV is
-//! [`crate::flight::Trajectory::write_csv`]).
 //!
-//! Every file is written whole to a hidden temporary file in the destination directory,
-//! flushed and synced, then renamed onto its final name: an interrupted run never leaves a
-//! truncated file, and a failed write removes its temporary file. Errors name the final path.
+//! Every file is written whole through [`crate::atomic`] (a temporary file in the
+//! destination directory, synced, then persisted onto its final name): an interrupted run
+//! never leaves a truncated file, and a failed write removes its temporary file. Errors name
+//! the final path.
 
 use crate::error::AnalysisError;
 use serde::Serialize;
 use std::fs::File;
 use std::io::{BufWriter, Write};
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::path::Path;
 
-/// Buffer size of the streaming writers, bytes.
-const BUFFER_BYTES: usize = 1 << 20;
 
-fn io_error(path: &Path) -> impl FnOnce(std::io::Error) -> AnalysisError + '_ {
-    move |source| AnalysisError::Io {
-        path: path.display().to_string(),
-        source,
-    }
-}
-
-/// Hidden temporary name next to `path`, unique per process and call.
-fn temp_path(path: &Path) -> Result<PathBuf, AnalysisError> {
-    static COUNTER: AtomicU64 = AtomicU64::new(0);
-    let name = path.file_name().ok_or_else(|| AnalysisError::Io {
-        path: path.display().to_string(),
-        source: std::io::Error::new(
-            std::io::ErrorKind::InvalidInput,
-            "the path has no file name",
-        ),
-    })?;
-    let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-    let tmp = format!(".{}.tmp-{}-{n}", name.to_string_lossy(), std::process::id());
-    Ok(match path.parent() {
-        Some(dir) if !dir.as_os_str().is_empty() => dir.join(tmp),
-        _ => PathBuf::from(tmp),
-    })
-}
-
-/// Removes the temporary file unless disarmed.
-struct TempGuard(Option<PathBuf>);
-
-impl Drop for TempGuard {
-    fn drop(&mut self) {
-        if let Some(p) = self.0.take() {
-            let _ = std::fs::remove_file(p);
-        }
+fn io_error(e: crate::atomic::WriteError) -> AnalysisError {
+    AnalysisError::Io {
+        path: e.path.display().to_string(),
+        source: e.source,
     }
 }
 
 /// Writes `path` atomically from a closure that streams into a buffered writer.
 ///
-/// The closure writes into a [`BufWriter`] over a temporary file in the same directory;
-/// when it succeeds the buffer is flushed, the file synced and renamed onto `path`. On any
-/// error (including one returned by the closure) the temporary file is removed, `path` is
-/// left as it was, and the error names `path`. The directory must exist.
+/// [`crate::atomic::write_with`] with the crate's error: the closure writes into a
+/// [`BufWriter`] over a temporary file in the same directory; when it succeeds the file is
+/// synced and persisted onto `path`. On any error (including one returned by the closure)
+/// the temporary file is removed, `path` is left as it was, and the error names `path`.
+/// The directory must exist.
 pub fn write_atomic_with<F>(path: &Path, write: F) -> Result<(), AnalysisError>
 where
     F: FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
 {
-    let tmp = temp_path(path)?;
-    let file = File::create(&tmp).map_err(io_error(path))?;
-    let mut guard = TempGuard(Some(tmp.clone()));
-    let mut w = BufWriter::with_capacity(BUFFER_BYTES, file);
-    write(&mut w).map_err(io_error(path))?;
-    let file = w.into_inner().map_err(|e| io_error(path)(e.into_error()))?;
-    file.sync_all().map_err(io_error(path))?;
-    drop(file);
-    std::fs::rename(&tmp, path).map_err(io_error(path))?;
-    guard.0 = None;
-    Ok(())
+    crate::atomic::write_with(path, write).map_err(io_error)
 }
 
 /// Writes `bytes` to `path` atomically (temporary file in the same directory, then rename).
@@ -83,7 +42,7 @@ where
 /// assert_eq!(std::fs::read(&path).unwrap(), b"hello\n");
 /// ```
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), AnalysisError> {
-    write_atomic_with(path, |w| w.write_all(bytes))
+    crate::atomic::write(path, bytes).map_err(io_error)
 }
 
 /// Writes `value` to `path` as pretty-printed JSON with a final newline, atomically.
