@@ -329,9 +329,10 @@ mod tests {
             p[dir] += h;
             q[dir] -= h;
             let fd = (t.lookup(p[0], p[1], p[2])[which] - t.lookup(q[0], q[1], q[2])[which]) / (2.0 * h);
-            // The interpolant is multilinear inside a cell: the central difference is exact
-            // up to rounding (≈ 1e-16 / h).
-            prop_assert!((exact - fd).abs() < 1e-8 * (1.0 + exact.abs()), "{exact} vs {fd}");
+            // The interpolant is multilinear inside a cell: along one axis it is affine, so the
+            // central difference has no truncation error, only rounding: ≈ 2 ε |f| / (2h) with
+            // |f| < 0.5 here, i.e. ≈ 1e-10; bound 1e-9 absolute.
+            prop_assert!((exact - fd).abs() < 1e-9, "{exact} vs {fd}");
         }
     }
 }

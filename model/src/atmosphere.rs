@@ -82,12 +82,16 @@ mod tests {
         // ρ(20 km) = exp(0.63 − 3.08) = exp(−2.45), by hand.
         let e = env();
         assert!((e.density(20_000.0_f64) - (-2.45f64).exp()).abs() < 1e-15);
-        assert!((e.altitude_for_density(e.density(27_345.0_f64)) - 27_345.0).abs() < 1e-8);
+        // Round trip h → ρ → h: the relative rounding of ρ (≈ 2e-16) becomes 2e-16/b ≈ 1.4e-12 m,
+        // plus ulp(27 345) ≈ 4e-12 m.
+        assert!((e.altitude_for_density(e.density(27_345.0_f64)) - 27_345.0).abs() < 1e-10);
     }
 
     #[test]
     fn density_integral_matches_quadrature() {
-        // Independent check: composite Simpson rule of ρ over [h0, h].
+        // Independent check: composite Simpson rule of ρ over [h0, h]. Its truncation error,
+        // (h − h0) Δh⁴ b⁴ ρ / 180 ≈ 2e-17 relative, is far below the rounding of the
+        // 2000-term sum (≈ 1e-14 relative): bound 1e-13.
         let e = env();
         let (h0, h) = (21_000.0, 26_500.0);
         let n = 2000;
@@ -98,7 +102,7 @@ mod tests {
             s += w * e.density::<f64>(h0 + i as f64 * dh);
         }
         let simpson = s * dh / 3.0;
-        assert!((e.density_integral::<f64>(h0, h) - simpson).abs() < 1e-10 * simpson.abs());
+        assert!((e.density_integral::<f64>(h0, h) - simpson).abs() < 1e-13 * simpson.abs());
     }
 
     #[test]

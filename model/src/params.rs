@@ -562,12 +562,75 @@ mod tests {
 
     #[test]
     fn default_vehicle_has_the_documented_numbers() {
+        // Every number of shared/design/default-vehicle.md, as the page writes it.
         let p = VehicleParams::default_vehicle();
-        assert_eq!(p.mass.initial_kg, 5000.0);
-        assert_eq!(p.geometry.reference_length_m, 6.9);
-        assert_eq!(p.truth.table_grid.alpha_deg.len(), 29);
-        assert_eq!(p.truth.table_grid.delta_deg.len(), 21);
-        assert_eq!(p.truth.table_grid.mach.len(), 13);
+        let m = p.mass;
+        assert_eq!(
+            (m.initial_kg, m.dry_kg, m.pitch_inertia_kg_m2),
+            (5000.0, 2500.0, 2.0e4)
+        );
+        let g = p.geometry;
+        assert_eq!((g.reference_length_m, g.reference_area_m2), (6.9, 7.0));
+        let e = p.environment;
+        assert_eq!(
+            (e.density_log_offset, e.density_decay_per_m),
+            (0.63, 1.54e-4)
+        );
+        assert_eq!((e.gravity_mps2, e.speed_of_sound_mps), (9.8, 300.0));
+        assert_eq!((e.similitude_offset, e.similitude_mach_slope), (0.3, 0.13));
+        let a = p.aero;
+        assert_eq!((a.cl0, a.cl_alpha, a.cl_delta), (0.005, 1.2, 0.12));
+        assert_eq!((a.cd0, a.cd_lift), (0.012, 1.5));
+        assert_eq!(
+            (a.cm0, a.cm_alpha, a.cm_delta, a.cm_q),
+            (0.025, -0.06, -0.12, -1.0)
+        );
+        let pr = p.propulsion;
+        assert_eq!(
+            (pr.thrust_base_n_m3_per_kg, pr.thrust_alpha_n_m3_per_kg_rad),
+            (3.9e5, 1.1e6)
+        );
+        let l = p.limits;
+        assert_eq!((l.alpha_min_deg, l.alpha_max_deg), (-2.0, 8.0));
+        assert_eq!((l.delta_min_deg, l.delta_max_deg), (-15.0, 25.0));
+        assert_eq!(
+            (l.eta_min, l.eta_max, l.pitch_rate_max_deg_s),
+            (0.0, 1.0, 10.0)
+        );
+        let t = &p.truth;
+        assert_eq!(
+            (
+                t.lift_alpha_abs_alpha,
+                t.drag_delta_sq,
+                t.moment_alpha_abs_alpha,
+                t.moment_delta_sq
+            ),
+            (1.0, 0.05, -0.5, 0.05)
+        );
+        assert_eq!(
+            (
+                t.inlet_alpha,
+                t.inlet_alpha_sq,
+                t.inlet_mach_slope,
+                t.inlet_mach_ref
+            ),
+            (2.8205, -6.0, -0.03, 6.0)
+        );
+        assert_eq!(t.thrust_offset_m, -0.05);
+        assert_eq!(
+            (t.isp_ref_s, t.isp_mach_sq, t.isp_mach_ref),
+            (2600.0, -0.04, 6.0)
+        );
+        assert_eq!((t.isp_eta_offset, t.isp_eta_slope), (1.1, -0.2));
+        // Grids: α from −12° to 16° every 1°, δ from −20° to 30° every 2.5°, Mach from 3 to 9
+        // every 0.5.
+        let grid = |lo: f64, step: f64, n: usize| -> Vec<f64> {
+            (0..n).map(|i| lo + step * i as f64).collect()
+        };
+        let tg = &t.table_grid;
+        assert_eq!(tg.alpha_deg, grid(-12.0, 1.0, 29));
+        assert_eq!(tg.delta_deg, grid(-20.0, 2.5, 21));
+        assert_eq!(tg.mach, grid(3.0, 0.5, 13));
     }
 
     #[test]

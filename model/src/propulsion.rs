@@ -62,14 +62,21 @@ mod tests {
 
     #[test]
     fn truth_inlet_slope_at_zero_matches_the_design_slope() {
-        // default-vehicle.md: Φ₀ a₁ = 3.9e5 · 2.8205 ≈ 1.1e6 = Φ_α, at M = M_ref.
+        // default-vehicle.md: Φ_t(α, M) = 3.9e5 (1 + 2.8205 α − 6 α²)(1 − 0.03 (M − 6)), so at
+        // M = 6: Φ_t(0) = 3.9e5 and Φ_t'(0) = 3.9e5 · 2.8205 exactly (closed form), which is
+        // the design slope Φ_α = 1.1e6 to the four decimals of a₁ = 1.1e6/3.9e5 = 2.820513…
+        // (half a unit of the last digit: 5e-5 · 3.9e5 = 19.5 N·m³/kg).
         let p = VehicleParams::default_vehicle();
         let (phi, dphi) = first_derivative(
             |a: Dual64| truth_thrust_per_density(&p.propulsion, &p.truth, a, Dual64::from(6.0)),
             0.0,
         );
-        assert_eq!(phi, p.propulsion.thrust_base_n_m3_per_kg);
-        assert!((dphi - p.propulsion.thrust_alpha_n_m3_per_kg_rad).abs() < 0.001 * 1.1e6);
+        assert_eq!(phi, 3.9e5);
+        assert!((dphi - 3.9e5 * 2.8205).abs() < 1e-9 * dphi, "{dphi}");
+        assert!((dphi - p.propulsion.thrust_alpha_n_m3_per_kg_rad).abs() < 19.5);
+        // Off the reference Mach the inlet loses 3 % per Mach: Φ_t(0, 8) = 3.9e5 · 0.94.
+        let phi8: f64 = truth_thrust_per_density(&p.propulsion, &p.truth, 0.0, 8.0);
+        assert!((phi8 - 3.9e5 * 0.94).abs() < 1e-9 * phi8);
     }
 
     #[test]
