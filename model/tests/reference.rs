@@ -6,6 +6,7 @@
 use nalgebra::{SMatrix, SVector};
 use num_dual::{jacobian, DualSVec64};
 use proptest::prelude::*;
+use proptest::test_runner::TestCaseError;
 use waverider_model::aero::truth_coefficient_formulas;
 use waverider_model::plant::{InputVector, StateVector};
 use waverider_model::vehicle::MASS;
@@ -82,6 +83,67 @@ mod doc {
     /// Lever (14): l_e = −(J/(m l_ref)) (C_Lδ/C_mδ) S(V), J = J₀ m/m₀ (so m cancels).
     pub fn lever(v: f64) -> f64 {
         -(J0 / (M0 * L_REF)) * (CL_D / CM_D) * s(v)
+    }
+
+    /// (11) at (x, u) from the forces `[L, D, T, M_y]`, mass m and inertia J.
+    pub fn rigid_body(x: [f64; 5], f: [f64; 4], m: f64, j: f64) -> [f64; 5] {
+        let [_, v, gamma, _, q] = x;
+        [
+            v * gamma.sin(),
+            (f[2] - f[1]) / m - G * gamma.sin(),
+            (f[0] / m - G * gamma.cos()) / v,
+            q,
+            f[3] / j,
+        ]
+    }
+    /// Design forces `[L, D, T, M_y]` (paper-model.md (2)–(9) with the page's coefficients).
+    pub fn design_forces(x: [f64; 5], u: [f64; 2]) -> [f64; 4] {
+        let [h, v, gamma, theta, q] = x;
+        let [eta, delta] = u;
+        let alpha = theta - gamma;
+        let qs = 0.5 * rho(h) * v * v * S_REF;
+        let cl = CL0 + CL_A * alpha + CL_D * delta;
+        let cm = CM0 + CM_A * alpha + CM_D * delta + CM_Q * q * L_REF / (2.0 * v);
+        [
+            qs * s(v) * cl,
+            qs * s(v) * (CD0 + CD_L * cl * cl),
+            rho(h) * (PHI0 + PHI_A * alpha) * eta,
+            qs * L_REF * cm,
+        ]
+    }
+    /// Truth forces on the generating formulas, `[L, D, T, M_y]` (thrust while m > m_dry).
+    pub fn truth_forces(x: [f64; 5], u: [f64; 2], m: f64) -> [f64; 4] {
+        let [h, v, gamma, theta, q] = x;
+        let [eta, delta] = u;
+        let alpha = theta - gamma;
+        let mach = v / 300.0;
+        let qs = 0.5 * rho(h) * v * v * S_REF;
+        let c = truth_coefficients(alpha, delta, mach);
+        let thrust = if m > M_DRY {
+            rho(h) * truth_thrust_per_density(alpha, mach) * eta
+        } else {
+            0.0
+        };
+        let cm = c[2] + CM_Q * q * L_REF / (2.0 * v);
+        [qs * c[0], qs * c[1], thrust, qs * L_REF * cm + Z_T * thrust]
+    }
+    /// The feedback form (15) on (h, V, γ_D, θ, q).
+    pub fn feedback_form(x: [f64; 5], u: [f64; 2], m: f64) -> [f64; 5] {
+        let [h, v, gamma, theta, q] = x;
+        let [eta, delta] = u;
+        let alpha = theta - gamma;
+        let cl = CL0 + CL_A * alpha + CL_D * delta;
+        let eta_bal =
+            (CD0 + CD_L * cl * cl) * S_REF * s(v) * v * v / (2.0 * (PHI0 + PHI_A * alpha));
+        let e = rho(h) * (PHI0 + PHI_A * alpha) / m * (eta - eta_bal);
+        let cm = CM0 + CM_A * alpha + CM_D * delta + CM_Q * q * L_REF / (2.0 * v);
+        [
+            v * gamma.sin(),
+            e - G * gamma.sin(),
+            (rho(h) * (alpha - alpha_l0()) * phi(v, m) - G * gamma.cos()) / v,
+            q,
+            0.5 * rho(h) * v * v * S_REF * L_REF * cm / (J0 * m / M0),
+        ]
     }
 
     /// Truth coefficients `[C_L, C_D, C_m,s]` (the tables' generating formulas).
@@ -493,6 +555,48 @@ proptest! {
         prop_assert!(t.iterations >= 1);
         prop_assert!(t.residual_norm < 1e-10);
         assert_matches_design_closed_form(&t, h, speed, m);
+    }
+
+    #[test]
+    fn vector_fields_are_equation_11_and_the_feedback_form_is_15(
+        h in 18_000.0f64..32_000.0, mach in 3.5f64..8.5, gamma in -0.1f64..0.1,
+        alpha in -0.03f64..0.14, q in -0.15f64..0.15, eta in 0.0f64..1.0,
+        delta in -0.2f64..0.4, m in 2500.0f64..5000.0,
+    ) {
+        // Each model's f(x, u) against (11) with the forces written out from the page, and
+        // the design model's feedback form against (15). Same formulas, other association of
+        // the sums, so each row agrees to the rounding of the terms it adds (which cancel in
+        // part): V for ḣ, (T + D)/m + g for V̇, (|L|/m + g)/V for γ̇, q for θ̇, and
+        // q̄ S l Σ|C_m terms| / J + |z_T T| / J for q̇ (C_m's terms are each below 0.1).
+        let p = params();
+        let xa = [h, mach * 300.0, gamma, gamma + alpha, q];
+        let x = SVector::from(xa);
+        let u = SVector::from([eta, delta]);
+        let j = doc::J0 * m / doc::M0;
+        let v = xa[1];
+        let close = |a: &StateVector<f64>, b: [f64; 5], f: [f64; 4], what: &str| -> Result<(), TestCaseError> {
+            let scales = [
+                v,
+                (f[2] + f[1]) / m + doc::G,
+                (f[0].abs() / m + doc::G) / v,
+                q.abs(),
+                0.5 * doc::rho(h) * v * v * doc::S_REF * doc::L_REF * 0.1 / j + (doc::Z_T * f[2] / j).abs(),
+            ];
+            for i in 0..5 {
+                prop_assert!(
+                    (a[i] - b[i]).abs() <= 1e-14 * scales[i],
+                    "{what}[{i}]: {} vs {} (scale {})", a[i], b[i], scales[i]
+                );
+            }
+            Ok(())
+        };
+        let fd = doc::design_forces(xa, [eta, delta]);
+        let design = DesignVehicle::new(&p, m).unwrap();
+        close(&design.derivatives(&x, &u), doc::rigid_body(xa, fd, m, j), fd, "design")?;
+        close(&design.feedback_form(&x, &u), doc::feedback_form(xa, [eta, delta], m), fd, "feedback form")?;
+        let truth = TruthVehicle::new(&p, m).unwrap().with_aero_source(TruthAeroSource::Formulas);
+        let ft = doc::truth_forces(xa, [eta, delta], m);
+        close(&truth.derivatives(&x, &u), doc::rigid_body(xa, ft, m, j), ft, "truth")?;
     }
 
     #[test]
