@@ -1,777 +1,139 @@
-//! The `waverider` binary, run as a user would: values, JSON keys, exit codes and the
-//! one-line error messages on the default vehicle.
+//! The `waverider` binary as a user runs it: plumbing only, as the README documents it —
+//! arguments reach the computation (echoed in the JSON), JSON keys, files written, exit codes
+//! (0 success, 2 bad input, 1 a failed computation) and one-line error messages naming the
+//! quantity, its value and the limit.
+//!
+//! Each command has a table of cases: arguments → exit code, what stdout holds (JSON paths
+//! with the value expected there, needles of a table, or an exact text), needles of stderr,
+//! and the files written. The physics behind the numbers is tested in the crates
+//! (`model/tests`, `design/tests`, `analysis/tests`); `tests/golden.rs` pins every printed
+//! number. Values expected here are arguments and defaults echoed back (the README: default
+//! mass is the initial mass, the lever's default altitude follows the reference schedule
+//! h = 20000 + 2500 (M − 4) m clamped to [20 km, 30 km], dt = 0.01 s, …) or the numbers of
+//! `shared/design/default-vehicle.md` that a file echoes.
 
 use serde_json::Value;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-fn waverider(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_waverider"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
+/// What must be found at a JSON path (`a.b.0.c`: keys and array indices).
+#[derive(Debug, Clone, Copy)]
+enum V {
+    /// Present and not null.
+    Any,
+    /// A number, any value.
+    Number,
+    /// Exactly this number (an argument or a documented default echoed back).
+    Num(f64),
+    /// Exactly this string.
+    Str(&'static str),
+    /// Exactly this boolean.
+    Bool(bool),
+    /// An array of this length.
+    Len(usize),
+    /// An array of exactly these strings.
+    Strs(&'static [&'static str]),
+}
+use V::*;
+
+/// What stdout must hold.
+#[derive(Debug, Clone, Copy)]
+enum Out {
+    /// Nothing (a refusal).
+    Nothing,
+    /// A JSON document with these paths.
+    Json(&'static [(&'static str, V)]),
+    /// A table (not JSON) containing every needle.
+    Text(&'static [&'static str]),
+    /// Exactly this text.
+    Exact(&'static str),
 }
 
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
+/// What stderr must hold.
+#[derive(Debug, Clone, Copy)]
+enum Err {
+    /// No error line (a progress bar, if any, is allowed).
+    Quiet,
+    /// One line starting with `error:` and containing every needle.
+    Line(&'static [&'static str]),
+    /// clap's own usage error (several lines) containing every needle.
+    Clap(&'static [&'static str]),
 }
 
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
+/// A file the command must have written (`{dir}` is the fixture directory).
+#[derive(Debug, Clone, Copy)]
+enum F {
+    /// A CSV with a header starting with this and this many data rows.
+    Csv(&'static str, usize),
+    /// A CSV with a header starting with this and at least one data row.
+    CsvHeader(&'static str),
+    /// A CSV whose first data row has these values in these named columns.
+    CsvFirstRow(&'static [(&'static str, f64)]),
+    /// A figure: a non-trivial file.
+    Figure,
+    /// A JSON file with these paths.
+    Json(&'static [(&'static str, V)]),
 }
 
-/// Runs and expects success with JSON on stdout.
-fn json(args: &[&str]) -> Value {
-    let o = waverider(args);
-    assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
-    serde_json::from_str(&stdout(&o)).unwrap_or_else(|e| panic!("{args:?}: {e}\n{}", stdout(&o)))
+#[derive(Debug, Clone, Copy)]
+struct Case {
+    /// Arguments, split on whitespace; `{dir}` is replaced by the fixture directory.
+    args: &'static str,
+    code: i32,
+    out: Out,
+    err: Err,
+    files: &'static [(&'static str, F)],
 }
 
-/// Runs and expects `code`, no stdout, and one stderr line containing every `needle`.
-fn fails(args: &[&str], code: i32, needles: &[&str]) {
-    let o = waverider(args);
-    let err = stderr(&o);
-    assert_eq!(o.status.code(), Some(code), "{args:?}: stderr {err}");
-    assert!(o.stdout.is_empty(), "{args:?}: stdout {}", stdout(&o));
-    assert!(!err.contains("panicked"), "{err}");
-    for n in needles {
-        assert!(err.contains(n), "{args:?}: {n:?} not in {err:?}");
+const fn ok(args: &'static str, out: Out) -> Case {
+    Case {
+        args,
+        code: 0,
+        out,
+        err: Err::Quiet,
+        files: &[],
     }
 }
 
-fn f(v: &Value, key: &str) -> f64 {
-    v[key]
-        .as_f64()
-        .unwrap_or_else(|| panic!("key {key} missing or not a number in {v}"))
+const fn json(args: &'static str, paths: &'static [(&'static str, V)]) -> Case {
+    ok(args, Out::Json(paths))
 }
 
-const TRIM_KEYS: [&str; 10] = [
-    "alpha_deg",
-    "delta_deg",
-    "eta",
-    "theta_deg",
-    "altitude_m",
-    "mach",
-    "speed_mps",
-    "mass_kg",
-    "lift_to_drag",
-    "residual_norm",
-];
-
-/// (altitude m, Mach, mass kg or None) as the issue lists them.
-const POINTS: [(&str, &str, Option<&str>); 4] = [
-    ("20000", "4", None),
-    ("24000", "5", None),
-    ("26000", "6", Some("4000")),
-    ("30000", "8", Some("3000")),
-];
-
-fn point_args<'a>(cmd: &'a str, p: &(&'a str, &'a str, Option<&'a str>)) -> Vec<&'a str> {
-    let mut a = vec![cmd, "--altitude", p.0, "--mach", p.1];
-    if let Some(m) = p.2 {
-        a.extend(["--mass", m]);
-    }
-    a
+const fn text(args: &'static str, needles: &'static [&'static str]) -> Case {
+    ok(args, Out::Text(needles))
 }
 
-#[test]
-fn trim_json_at_the_named_points() {
-    for p in &POINTS {
-        let mut args = point_args("trim", p);
-        args.push("--json");
-        let v = json(&args);
-        for k in TRIM_KEYS {
-            assert!(v.get(k).is_some(), "{args:?}: missing {k}");
-        }
-        assert_eq!(f(&v, "altitude_m"), p.0.parse::<f64>().unwrap());
-        assert_eq!(f(&v, "mach"), p.1.parse::<f64>().unwrap());
-        assert_eq!(f(&v, "speed_mps"), 300.0 * p.1.parse::<f64>().unwrap());
-        assert_eq!(
-            f(&v, "mass_kg"),
-            p.2.map_or(5000.0, |m| m.parse::<f64>().unwrap())
-        );
-        // default-vehicle.md: trim AoA 1°–7.5°, elevator 8°–15°, throttle within [0, 1].
-        let a = f(&v, "alpha_deg");
-        assert!(a > 1.0 && a < 7.5, "alpha {a}");
-        assert_eq!(f(&v, "theta_deg"), a, "level flight: θ = α");
-        let d = f(&v, "delta_deg");
-        assert!(d > 7.0 && d < 16.0, "delta {d}");
-        let eta = f(&v, "eta");
-        assert!(eta > 0.0 && eta <= 1.0, "eta {eta}");
-        assert!(f(&v, "residual_norm") < 1e-10);
-        let ld = f(&v, "lift_to_drag");
-        assert!(ld > 2.0 && ld < 5.0, "L/D {ld}");
-        assert_eq!(v["model"], "design");
+/// Refused by the program itself: nothing on stdout, one error line.
+const fn refused(args: &'static str, code: i32, needles: &'static [&'static str]) -> Case {
+    Case {
+        args,
+        code,
+        out: Out::Nothing,
+        err: Err::Line(needles),
+        files: &[],
     }
 }
 
-#[test]
-fn trim_at_mach_8_and_3000_kg_has_the_documented_lift_to_drag() {
-    // default-vehicle.md: lift-to-drag ratio about 3.7 at Mach 8.
-    let v = json(&[
-        "trim",
-        "--altitude",
-        "30000",
-        "--mach",
-        "8",
-        "--mass",
-        "3000",
-        "--json",
-    ]);
-    let ld = f(&v, "lift_to_drag");
-    assert!((ld - 3.7).abs() < 0.3, "L/D {ld}");
-}
-
-#[test]
-fn trim_table_is_the_default() {
-    let o = waverider(&["trim", "--altitude", "20000", "--mach", "4"]);
-    assert_eq!(o.status.code(), Some(0));
-    let s = stdout(&o);
-    assert!(s.starts_with("trim (design model"), "{s}");
-    assert!(s.contains("elevator delta") && s.contains("deg"), "{s}");
-    assert!(serde_json::from_str::<Value>(&s).is_err());
-}
-
-#[test]
-fn trim_on_the_truth_model() {
-    let v = json(&[
-        "trim",
-        "--altitude",
-        "24000",
-        "--mach",
-        "5",
-        "--model",
-        "truth",
-        "--json",
-    ]);
-    assert_eq!(v["model"], "truth");
-    assert!(f(&v, "residual_norm") < 1e-10);
-}
-
-#[test]
-fn infeasible_trim_is_refused_with_exit_1_naming_eta() {
-    // default-vehicle.md: at 30 km, Mach 8, 5000 kg the drag needs η ≈ 1.66 > 1.
-    fails(
-        &[
-            "trim",
-            "--altitude",
-            "30000",
-            "--mach",
-            "8",
-            "--mass",
-            "5000",
-        ],
-        1,
-        &["eta = 1.657", "maximum 1"],
-    );
-    fails(
-        &[
-            "linearize",
-            "--altitude",
-            "30000",
-            "--mach",
-            "8",
-            "--mass",
-            "5000",
-            "--json",
-        ],
-        1,
-        &["eta = 1.657"],
-    );
-}
-
-#[test]
-fn bad_requests_exit_2_naming_the_quantity_value_and_limit() {
-    fails(
-        &["trim", "--altitude", "20000", "--mach", "-1"],
-        2,
-        &["mach", "-1", "[3, 9]"],
-    );
-    fails(
-        &["trim", "--altitude", "nan", "--mach", "4"],
-        2,
-        &["altitude_m", "NaN", "[10000, 40000]"],
-    );
-    fails(
-        &["trim", "--altitude", "20000", "--mach", "4", "--mass", "0"],
-        2,
-        &["mass_kg", "= 0", "[2500, 5000]"],
-    );
-    fails(
-        &[
-            "trim",
-            "--altitude",
-            "20000",
-            "--mach",
-            "4",
-            "--mass",
-            "-inf",
-        ],
-        2,
-        &["mass_kg", "-inf"],
-    );
-    fails(
-        &["trim", "--altitude", "inf", "--mach", "4"],
-        2,
-        &["altitude_m", "inf"],
-    );
-    fails(
-        &["linearize", "--altitude", "20000", "--mach", "-1"],
-        2,
-        &["mach", "-1"],
-    );
-    fails(
-        &["linearize", "--altitude", "nan", "--mach", "4"],
-        2,
-        &["altitude_m", "NaN"],
-    );
-    fails(
-        &[
-            "linearize",
-            "--altitude",
-            "20000",
-            "--mach",
-            "4",
-            "--mass",
-            "0",
-        ],
-        2,
-        &["mass_kg"],
-    );
-    fails(&["lever", "--mach", "-1"], 2, &["mach", "-1"]);
-    fails(&["lever", "--mach", "nan"], 2, &["mach", "NaN"]);
-    fails(
-        &["lever", "--mach", "4", "--mass", "0"],
-        2,
-        &["mass_kg", "= 0"],
-    );
-    fails(
-        &["manifold", "--alpha-deg", "nan"],
-        2,
-        &["alpha_deg", "NaN"],
-    );
-    fails(
-        &["manifold", "--alpha-deg", "4", "--mass", "0"],
-        2,
-        &["mass_kg"],
-    );
-    fails(
-        &["manifold", "--alpha-deg", "4", "--mach-min", "-1"],
-        2,
-        &["mach_min", "-1"],
-    );
-    fails(
-        &["manifold", "--alpha-deg", "4", "--points", "1"],
-        2,
-        &["points = 1"],
-    );
-    // Unparseable numbers and unknown flags: clap's own errors, exit 2.
-    fails(
-        &["trim", "--altitude", "abc", "--mach", "4"],
-        2,
-        &["--altitude"],
-    );
-    fails(&["trim", "--mach", "4"], 2, &["--altitude"]);
-    fails(
-        &["trim", "--altitude", "2e4", "--mach", "4", "--bogus"],
-        2,
-        &["--bogus"],
-    );
-    fails(
-        &[
-            "trim",
-            "--altitude",
-            "2e4",
-            "--mach",
-            "4",
-            "--model",
-            "other",
-        ],
-        2,
-        &["other"],
-    );
-}
-
-#[test]
-fn vehicle_file_errors_exit_2() {
-    let dir = tempfile::tempdir().unwrap();
-    // A missing file.
-    let missing = dir.path().join("missing.toml");
-    let missing_s = missing.to_str().unwrap();
-    fails(
-        &[
-            "--vehicle",
-            missing_s,
-            "trim",
-            "--altitude",
-            "20000",
-            "--mach",
-            "4",
-        ],
-        2,
-        &["missing.toml", "cannot read"],
-    );
-    // An unknown section.
-    let text =
-        waverider_model::DEFAULT_VEHICLE_TOML.replacen("[mass]", "[warp]\nx = 1\n\n[mass]", 1);
-    let bad = dir.path().join("bad.toml");
-    std::fs::write(&bad, text).unwrap();
-    fails(
-        &[
-            "--vehicle",
-            bad.to_str().unwrap(),
-            "trim",
-            "--altitude",
-            "20000",
-            "--mach",
-            "4",
-        ],
-        2,
-        &["warp"],
-    );
-    fails(
-        &["--vehicle", bad.to_str().unwrap(), "vehicle"],
-        2,
-        &["warp"],
-    );
-    // An invalid value.
-    let text =
-        waverider_model::DEFAULT_VEHICLE_TOML.replacen("dry_kg = 2500.0", "dry_kg = -1.0", 1);
-    let neg = dir.path().join("neg.toml");
-    std::fs::write(&neg, text).unwrap();
-    fails(
-        &["--vehicle", neg.to_str().unwrap(), "lever", "--mach", "5"],
-        2,
-        &["mass.dry_kg = -1"],
-    );
-}
-
-#[test]
-fn another_vehicle_file_is_used() {
-    let dir = tempfile::tempdir().unwrap();
-    // The default file with a lighter dry mass: a 2000 kg trim becomes possible.
-    let text =
-        waverider_model::DEFAULT_VEHICLE_TOML.replacen("dry_kg = 2500.0", "dry_kg = 2000.0", 1);
-    let path = dir.path().join("light.toml");
-    std::fs::write(&path, text).unwrap();
-    let p = path.to_str().unwrap();
-    fails(
-        &[
-            "trim",
-            "--altitude",
-            "30000",
-            "--mach",
-            "8",
-            "--mass",
-            "2000",
-        ],
-        2,
-        &["mass_kg"],
-    );
-    let v = json(&[
-        "--vehicle",
-        p,
-        "trim",
-        "--altitude",
-        "30000",
-        "--mach",
-        "8",
-        "--mass",
-        "2000",
-        "--json",
-    ]);
-    assert_eq!(f(&v, "mass_kg"), 2000.0);
-    // --vehicle is global: accepted after the subcommand too.
-    let v = json(&["vehicle", "--json", "--vehicle", p]);
-    assert_eq!(v["mass"]["dry_kg"], 2000.0);
-}
-
-#[test]
-fn vehicle_print_default_round_trips() {
-    let o = waverider(&["vehicle", "--print-default"]);
-    assert_eq!(o.status.code(), Some(0));
-    assert_eq!(stdout(&o), waverider_model::DEFAULT_VEHICLE_TOML);
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("v.toml");
-    std::fs::write(&path, o.stdout).unwrap();
-    let a = json(&[
-        "--vehicle",
-        path.to_str().unwrap(),
-        "trim",
-        "--altitude",
-        "20000",
-        "--mach",
-        "4",
-        "--json",
-    ]);
-    let b = json(&["trim", "--altitude", "20000", "--mach", "4", "--json"]);
-    assert_eq!(a, b);
-}
-
-#[test]
-fn lever_json_and_documented_values() {
-    // default-vehicle.md: l_e ≈ 0.7 m at Mach 4 and 0.43 m at Mach 8, independent of mass.
-    let v4 = json(&["lever", "--mach", "4", "--json"]);
-    for k in [
-        "lever_m",
-        "dlift_ddelta_n_per_rad",
-        "dmoment_ddelta_nm_per_rad",
-        "dgamma_dot_ddelta",
-        "dgamma_d_dot_ddelta",
-        "altitude_m",
-        "mach",
-        "mass_kg",
-    ] {
-        assert!(v4.get(k).is_some(), "missing {k}");
-    }
-    assert!((f(&v4, "lever_m") - 0.7).abs() < 0.02, "{}", v4["lever_m"]);
-    // Default altitude: the reference schedule, 20 km at Mach 4, 30 km at Mach 8.
-    assert_eq!(f(&v4, "altitude_m"), 20_000.0);
-    assert_eq!(v4["altitude_source"], "reference schedule");
-    // Before: δ moves γ̇; after: it does not (rounding).
-    assert!(f(&v4, "dgamma_dot_ddelta") > 1e-4);
-    assert!(
-        f(&v4, "dgamma_d_dot_ddelta").abs() < 1e-12 * f(&v4, "dgamma_dot_ddelta").abs().max(1.0)
-    );
-    // Mach 8 at 5000 kg is not a feasible trim (η ≈ 1.66) but the lever exists.
-    let v8 = json(&["lever", "--mach", "8", "--json"]);
-    assert_eq!(f(&v8, "altitude_m"), 30_000.0);
-    assert!((f(&v8, "lever_m") - 0.43).abs() < 0.01, "{}", v8["lever_m"]);
-    assert_eq!(v8["trim_feasible"], false);
-    assert_eq!(v8["violations"][0]["name"], "eta");
-    let v8light = json(&["lever", "--mach", "8", "--mass", "3000", "--json"]);
-    assert!((f(&v8light, "lever_m") - f(&v8, "lever_m")).abs() < 1e-12);
-    assert_eq!(v8light["trim_feasible"], true);
-    // Schedule midway: 25 km at Mach 6; explicit altitude and the truth model.
-    assert_eq!(
-        f(&json(&["lever", "--mach", "6", "--json"]), "altitude_m"),
-        25_000.0
-    );
-    let t = json(&[
-        "lever",
-        "--mach",
-        "5",
-        "--altitude",
-        "24000",
-        "--model",
-        "truth",
-        "--json",
-    ]);
-    assert_eq!(t["model"], "truth");
-    assert_eq!(t["altitude_source"], "given");
-    assert!(f(&t, "lever_m") > 0.0);
-}
-
-#[test]
-fn linearize_json_at_the_named_points() {
-    for p in &POINTS {
-        let mut args = point_args("linearize", p);
-        args.push("--json");
-        let v = json(&args);
-        assert_eq!(
-            v["state_names"],
-            serde_json::json!(["h", "V", "gamma", "theta", "q"])
-        );
-        assert_eq!(v["input_names"], serde_json::json!(["eta", "delta"]));
-        let a = v["a"].as_array().unwrap();
-        assert_eq!(a.len(), 5);
-        assert!(a.iter().all(|r| r.as_array().unwrap().len() == 5));
-        let b = v["b"].as_array().unwrap();
-        assert_eq!(b.len(), 5);
-        assert!(b.iter().all(|r| r.as_array().unwrap().len() == 2));
-        // ḣ = V sin γ: A[h][γ] = V.
-        assert!((v["a"][0][2].as_f64().unwrap() - f(&v, "speed_mps")).abs() < 1e-9);
-        let eig = v["eigenvalues"].as_array().unwrap();
-        assert_eq!(eig.len(), 5);
-        assert!(eig.iter().all(|e| e["re"].is_f64() && e["im"].is_f64()));
-        let modes = v["modes"].as_array().unwrap();
-        let names: Vec<&str> = modes.iter().map(|m| m["name"].as_str().unwrap()).collect();
-        assert!(names.contains(&"short_period"), "{names:?}");
-        assert!(names.contains(&"phugoid"), "{names:?}");
-        for m in modes {
-            assert!(m["natural_frequency_rad_s"].is_f64());
-            assert!(m["damping_ratio"].is_f64());
-            assert!(m.get("period_s").is_some() || m.get("time_constant_s").is_some());
-        }
-        let sp = modes.iter().find(|m| m["name"] == "short_period").unwrap();
-        let wn = f(sp, "natural_frequency_rad_s");
-        assert!(wn > 2.5 && wn < 4.0, "short period {wn}");
-        let ph = modes.iter().find(|m| m["name"] == "phugoid").unwrap();
-        let period = f(ph, "period_s");
-        assert!(period > 120.0 && period < 240.0, "phugoid {period}");
-        let zeros = v["zeros"].as_array().unwrap();
-        assert_eq!(zeros[0]["channel"], "delta -> h");
-        assert_eq!(zeros[1]["channel"], "delta -> h_D");
-        assert_eq!(zeros[0]["minimum_phase"], false);
-        assert!(zeros[1]["lever_m"].is_f64());
+/// Refused by clap (unparseable value, missing or unknown flag): exit 2.
+const fn clap(args: &'static str, needles: &'static [&'static str]) -> Case {
+    Case {
+        args,
+        code: 2,
+        out: Out::Nothing,
+        err: Err::Clap(needles),
+        files: &[],
     }
 }
 
-#[test]
-fn linearize_table_names_the_modes_and_zeros() {
-    let o = waverider(&["linearize", "--altitude", "20000", "--mach", "4"]);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let s = stdout(&o);
-    for needle in [
-        "A = df/dx",
-        "B = df/du",
-        "short period",
-        "phugoid",
-        "delta -> h:",
-        "delta -> h_D",
-    ] {
-        assert!(s.contains(needle), "{needle:?} not in\n{s}");
-    }
+// ---------------------------------------------------------------------------------------------
+// Fixtures
+
+/// A vehicle file with another dry mass, so that a 2000 kg trim becomes a valid request.
+fn light_vehicle() -> String {
+    waverider_model::DEFAULT_VEHICLE_TOML.replacen("dry_kg = 2500.0", "dry_kg = 2000.0", 1)
 }
 
-#[test]
-fn manifold_writes_csv_and_figures() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("out");
-    let v = json(&[
-        "manifold",
-        "--alpha-deg",
-        "2,4,6",
-        "--mach-min",
-        "4",
-        "--mach-max",
-        "8",
-        "--points",
-        "9",
-        "--out",
-        out.to_str().unwrap(),
-        "--json",
-    ]);
-    let curves = v["curves"].as_array().unwrap();
-    assert_eq!(curves.len(), 3);
-    for (c, alpha) in curves.iter().zip(["2", "4", "6"]) {
-        assert_eq!(c["points"].as_array().unwrap().len(), 9);
-        let csv =
-            std::fs::read_to_string(out.join(format!("manifold_alpha_{alpha}deg.csv"))).unwrap();
-        let lines: Vec<&str> = csv.lines().collect();
-        assert_eq!(lines.len(), 10);
-        assert!(lines[0].starts_with("mach,speed_mps,altitude_m,delta_deg,eta"));
-        // Altitude increases with Mach along a manifold (φ grows with V).
-        let h: Vec<f64> = lines[1..]
-            .iter()
-            .map(|l| l.split(',').nth(2).unwrap().parse().unwrap())
-            .collect();
-        assert!(h.windows(2).all(|w| w[1] > w[0]), "{h:?}");
-        // The full-model trim reproduces α₀ on the curve.
-        for p in c["points"].as_array().unwrap() {
-            let a = p["full_trim_alpha_deg"].as_f64().unwrap();
-            assert!((a - alpha.parse::<f64>().unwrap()).abs() < 1e-9);
-        }
-    }
-    for ext in ["png", "svg"] {
-        let meta = std::fs::metadata(out.join(format!("manifolds.{ext}"))).unwrap();
-        assert!(meta.len() > 1000);
-    }
-    assert_eq!(v["files"].as_array().unwrap().len(), 5);
-}
-
-#[test]
-fn every_command_has_help() {
-    for args in [
-        vec!["--help"],
-        vec!["trim", "--help"],
-        vec!["manifold", "--help"],
-        vec!["lever", "--help"],
-        vec!["linearize", "--help"],
-        vec!["vehicle", "--help"],
-        vec!["simulate", "--help"],
-        vec!["gains", "--help"],
-        vec!["scenario", "--help"],
-    ] {
-        let o = waverider(&args);
-        assert_eq!(o.status.code(), Some(0), "{args:?}");
-        let s = stdout(&o);
-        assert!(s.contains("Usage: waverider"), "{args:?}: {s}");
-    }
-    let s = stdout(&waverider(&["lever", "--help"]));
-    assert!(s.contains("reference schedule"), "{s}");
-}
-
-#[test]
-fn no_panic_on_hostile_numbers() {
-    for args in [
-        ["trim", "--altitude", "1e308", "--mach", "1e308"],
-        ["trim", "--altitude", "-0", "--mach", "0"],
-        ["linearize", "--altitude", "-inf", "--mach", "nan"],
-        ["lever", "--mach", "inf", "--altitude", "nan"],
-        ["trim", "--altitude", "20000", "--mach", "4.000000000000001"],
-    ] {
-        let o = waverider(&args);
-        let code = o.status.code();
-        assert!(matches!(code, Some(0..=2)), "{args:?}: {code:?}");
-        assert!(!stderr(&o).contains("panicked"), "{args:?}: {}", stderr(&o));
-    }
-}
-
-const SUMMARY_KEYS: [&str; 10] = [
-    "scenario",
-    "case",
-    "steps",
-    "duration_s",
-    "final",
-    "max_alpha_deg",
-    "min_alpha_deg",
-    "max_abs_q_deg_s",
-    "fuel_used_kg",
-    "events",
-];
-
-#[test]
-fn simulate_prints_the_summary_for_every_scenario() {
-    for scenario in ["unhealthy-launch", "altitude-step"] {
-        for case in ["nominal", "paper-low-torque", "paper-high-torque"] {
-            let v = json(&["simulate", "--scenario", scenario, "--case", case, "--json"]);
-            for k in SUMMARY_KEYS {
-                assert!(!v[k].is_null(), "{scenario}/{case}: key {k} missing in {v}");
-            }
-            for k in ["altitude_m", "mach", "alpha_deg", "mass_kg"] {
-                assert!(v["final"][k].is_f64(), "{scenario}/{case}: final.{k}");
-            }
-            assert_eq!(v["scenario"], scenario);
-            assert_eq!(v["case"], case);
-            assert!(v["completed"].as_bool().unwrap());
-            // 0.01 s steps over the scenario's duration.
-            let steps = v["steps"].as_u64().unwrap() as f64;
-            assert!((steps * 0.01 - f(&v, "duration_s")).abs() < 1e-6);
-            assert!(f(&v, "max_alpha_deg_after_1s") <= 8.0);
-            assert!(f(&v, "fuel_used_kg") > 0.0);
-            assert!(!v["segments"].as_array().unwrap().is_empty());
-        }
-    }
-    // The human table names the tracking errors per reference.
-    let o = waverider(&["simulate", "--scenario", "altitude-step"]);
-    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let s = stdout(&o);
-    assert!(
-        s.contains("tracking per reference") && s.contains("alt_err_m"),
-        "{s}"
-    );
-}
-
-#[test]
-fn simulate_writes_the_trajectory_summary_and_figures() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("launch");
-    let v = json(&[
-        "simulate",
-        "--scenario",
-        "unhealthy-launch",
-        "--sample",
-        "0.1",
-        "--out",
-        out.to_str().unwrap(),
-        "--json",
-    ]);
-    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
-    let mut lines = csv.lines();
-    let header = lines.next().unwrap();
-    assert!(header.starts_with(
-        "t_s,altitude_m,speed_mps,mach,gamma_deg,theta_deg,alpha_deg,q_deg_s,eta,delta_deg,mass_kg,w0,w1,w2"
-    ));
-    // 60 s sampled every 0.1 s: 601 rows; the first is the free start.
-    let rows: Vec<&str> = lines.collect();
-    assert_eq!(rows.len(), 601);
-    let first: Vec<f64> = rows[0].split(',').map(|x| x.parse().unwrap()).collect();
-    assert_eq!(
-        (first[0], first[1], first[5], first[7]),
-        (0.0, 22000.0, -10.0, -10.0)
-    );
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(summary["steps"], v["steps"]);
-    for stem in ["fig5_altitude_mach_throttle", "fig7_launch", "lyapunov"] {
-        for ext in ["png", "svg"] {
-            let p = out.join(format!("{stem}.{ext}"));
-            assert!(
-                p.metadata().map(|m| m.len() > 1000).unwrap_or(false),
-                "{}",
-                p.display()
-            );
-        }
-    }
-    // Nothing half-written is left behind.
-    for e in std::fs::read_dir(&out).unwrap() {
-        let name = e.unwrap().file_name().into_string().unwrap();
-        assert!(!name.contains("tmp"), "{name}");
-    }
-}
-
-#[test]
-fn simulate_refuses_bad_input_with_exit_2() {
-    fails(
-        &["simulate", "--scenario", "no-such-flight"],
-        2,
-        &["no-such-flight", "paper-cruise"],
-    );
-    fails(
-        &["simulate", "--scenario", "altitude-step", "--case", "windy"],
-        2,
-        &["windy", "nominal"],
-    );
-    fails(
-        &["simulate", "--scenario", "altitude-step", "--dt", "0"],
-        2,
-        &["dt_s = 0"],
-    );
-    fails(
-        &["simulate", "--scenario", "altitude-step", "--dt", "nan"],
-        2,
-        &["dt_s = NaN"],
-    );
-    fails(
-        &[
-            "simulate",
-            "--scenario",
-            "altitude-step",
-            "--sample",
-            "0.001",
-        ],
-        2,
-        &["sample_s = 0.001"],
-    );
-    let dir = tempfile::tempdir().unwrap();
-    let gains = dir.path().join("gains.toml");
-    std::fs::write(
-        &gains,
-        waverider_design::DEFAULT_GAINS_TOML.replace("k_q_per_s = 5.0", "k_q_per_s = -5.0"),
-    )
-    .unwrap();
-    fails(
-        &[
-            "simulate",
-            "--scenario",
-            "altitude-step",
-            "--gains",
-            gains.to_str().unwrap(),
-        ],
-        2,
-        &["k_q_per_s = -5"],
-    );
-    let scenario = dir.path().join("s.toml");
-    std::fs::write(&scenario, "name = \"x\"\nduration_s = 10.0\nwind = 1\n").unwrap();
-    fails(
-        &["simulate", "--scenario", scenario.to_str().unwrap()],
-        2,
-        &["wind"],
-    );
-    fails(
-        &["simulate", "--scenario", "/nonexistent/s.toml"],
-        2,
-        &["/nonexistent/s.toml"],
-    );
-}
-
-#[test]
-fn a_scenario_file_with_its_own_case_flies() {
-    let dir = tempfile::tempdir().unwrap();
-    let scenario = dir.path().join("short.toml");
-    std::fs::write(
-        &scenario,
-        r#"
+const SHORT_SCENARIO: &str = r#"
 name = "short-hold"
 duration_s = 20.0
 [start]
@@ -788,35 +150,10 @@ lift = 1.0
 drag = 1.3
 moment = 1.0
 thrust = 1.0
-"#,
-    )
-    .unwrap();
-    let v = json(&[
-        "simulate",
-        "--scenario",
-        scenario.to_str().unwrap(),
-        "--case",
-        "heavy-drag",
-        "--plant",
-        "design",
-        "--json",
-    ]);
-    assert_eq!(v["scenario"], "short-hold");
-    assert_eq!(v["case"], "heavy-drag");
-    assert_eq!(v["plant"], "design");
-    assert_eq!(v["steps"], 2000);
-}
+"#;
 
-#[test]
-fn a_flight_leaving_the_domain_stops_with_exit_1_and_keeps_its_output() {
-    // Launched at 39.5 km climbing at 10°: the altitude leaves the 40 km envelope within a
-    // few seconds. The run stops with a domain-exit event naming the quantity and the limit,
-    // still prints its summary and writes its files, and exits 1 (a failed computation).
-    let dir = tempfile::tempdir().unwrap();
-    let scenario = dir.path().join("escape.toml");
-    std::fs::write(
-        &scenario,
-        r#"
+/// Launched at 39.5 km climbing at 10°: leaves the 40 km envelope within seconds.
+const ESCAPE_SCENARIO: &str = r#"
 name = "escape"
 duration_s = 60.0
 [start]
@@ -831,37 +168,10 @@ q_deg_s = 0.0
 t_s = 0.0
 altitude_m = 28000.0
 mach = 7.0
-"#,
-    )
-    .unwrap();
-    let out = dir.path().join("out");
-    let o = waverider(&[
-        "simulate",
-        "--scenario",
-        scenario.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--json",
-    ]);
-    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
-    let err = stderr(&o);
-    assert!(err.contains("altitude_m") && err.contains("40000"), "{err}");
-    let v: Value = serde_json::from_str(&stdout(&o)).unwrap();
-    assert_eq!(v["completed"], false);
-    assert_eq!(v["events"][0]["kind"], "domain_exit");
-    assert!(f(&v, "duration_s") < 60.0);
-    assert!(out.join("trajectory.csv").exists() && out.join("summary.json").exists());
-}
+"#;
 
-#[test]
-fn running_out_of_propellant_is_an_event_and_the_thrust_stops() {
-    // 30 kg of propellant above the 2500 kg dry mass at Mach 4: at about 0.6 kg/s it is gone
-    // in under a minute; from then on the mass stays at the dry mass.
-    let dir = tempfile::tempdir().unwrap();
-    let scenario = dir.path().join("dry.toml");
-    std::fs::write(
-        &scenario,
-        r#"
+/// 30 kg of propellant above the 2500 kg dry mass: gone well within 120 s.
+const DRY_SCENARIO: &str = r#"
 name = "running-dry"
 duration_s = 120.0
 [start]
@@ -873,71 +183,657 @@ mass_kg = 2530.0
 t_s = 0.0
 altitude_m = 20000.0
 mach = 4.0
-"#,
-    )
-    .unwrap();
-    let out = dir.path().join("out");
-    let v = json(&[
-        "simulate",
-        "--scenario",
-        scenario.to_str().unwrap(),
-        "--sample",
-        "1",
-        "--out",
-        out.to_str().unwrap(),
-        "--json",
-    ]);
-    let events = v["events"].as_array().unwrap();
-    let e = events
-        .iter()
-        .find(|e| e["kind"] == "propellant_exhausted")
-        .unwrap_or_else(|| panic!("no propellant event in {events:?}"));
-    let t_out = e["t_s"].as_f64().unwrap();
-    assert!(t_out > 10.0 && t_out < 100.0, "{t_out}");
-    assert!((f(&v["final"], "mass_kg") - 2500.0).abs() < 1e-9);
-    assert!((f(&v, "fuel_used_kg") - 30.0).abs() < 1e-9);
-    // Without thrust the vehicle slows down.
-    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
-    let rows: Vec<Vec<f64>> = csv
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+"#;
+
+/// Writes the fixture files into a fresh directory.
+fn fixtures() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    let vehicle = waverider_model::DEFAULT_VEHICLE_TOML;
+    let gains = waverider_design::DEFAULT_GAINS_TOML;
+    let files: [(&str, String); 9] = [
+        ("light.toml", light_vehicle()),
+        (
+            "warp.toml",
+            vehicle.replacen("[mass]", "[warp]\nx = 1\n\n[mass]", 1),
+        ),
+        (
+            "negative-dry.toml",
+            vehicle.replacen("dry_kg = 2500.0", "dry_kg = -1.0", 1),
+        ),
+        (
+            "gains-negative.toml",
+            gains.replace("k_q_per_s = 5.0", "k_q_per_s = -5.0"),
+        ),
+        ("gains-partial.toml", "k_h = 1\n".into()),
+        (
+            "scenario-wind.toml",
+            "name = \"x\"\nduration_s = 10.0\nwind = 1\n".into(),
+        ),
+        ("short.toml", SHORT_SCENARIO.into()),
+        ("escape.toml", ESCAPE_SCENARIO.into()),
+        ("dry.toml", DRY_SCENARIO.into()),
+    ];
+    for (name, content) in files {
+        std::fs::write(dir.path().join(name), content).unwrap();
+    }
+    dir
+}
+
+// ---------------------------------------------------------------------------------------------
+// The tables (one case per line; `rustfmt::skip` keeps them so)
+
+#[rustfmt::skip]
+const TRIM_KEYS: &[(&str, V)] = &[
+    ("model", Str("design")), ("altitude_m", Num(20_000.0)), ("mach", Num(4.0)),
+    ("speed_mps", Num(1200.0)), ("mass_kg", Num(5000.0)), ("alpha_deg", Number),
+    ("theta_deg", Number), ("gamma_deg", Num(0.0)), ("delta_deg", Number), ("eta", Number),
+    ("lift_to_drag", Number), ("lift_n", Number), ("drag_n", Number), ("thrust_n", Number),
+    ("dynamic_pressure_pa", Number), ("residual_norm", Number), ("iterations", Number),
+];
+
+#[rustfmt::skip]
+const TRIM: &[Case] = &[
+    json("trim --altitude 20000 --mach 4 --json", TRIM_KEYS),
+    json("trim --altitude 26000 --mach 6 --mass 4000 --model truth --json", &[
+        ("model", Str("truth")), ("altitude_m", Num(26_000.0)), ("mach", Num(6.0)),
+        ("speed_mps", Num(1800.0)), ("mass_kg", Num(4000.0)), ("residual_norm", Number)]),
+    text("trim --altitude 20000 --mach 4", &["trim (design model, level flight)", "elevator delta", "deg"]),
+    text("trim --altitude 24000 --mach 5 --model truth", &["trim (truth model, level flight)"]),
+    // One ulp above Mach 4 is an ordinary request.
+    json("trim --altitude 20000 --mach 4.000000000000001 --json", &[("mach", Num(4.000000000000001))]),
+    // default-vehicle.md: at 30 km, Mach 8, 5000 kg the drag needs η ≈ 1.66 > 1.
+    refused("trim --altitude 30000 --mach 8 --mass 5000", 1, &["eta = 1.6", "exceeds its maximum 1"]),
+    refused("trim --altitude 20000 --mach -1", 2, &["mach = -1", "[3, 9]"]),
+    refused("trim --altitude 20000 --mach 0", 2, &["mach = 0", "[3, 9]"]),
+    refused("trim --altitude 1e308 --mach 1e308", 2, &["mach = 1000", "[3, 9]"]),
+    refused("trim --altitude nan --mach 4", 2, &["altitude_m = NaN", "[10000, 40000]"]),
+    refused("trim --altitude inf --mach 4", 2, &["altitude_m = inf", "[10000, 40000]"]),
+    refused("trim --altitude 20000 --mach 4 --mass 0", 2, &["mass_kg = 0", "[2500, 5000]"]),
+    refused("trim --altitude 20000 --mach 4 --mass -inf", 2, &["mass_kg = -inf", "[2500, 5000]"]),
+    refused("trim --altitude 20000 --mach 4 --model truth --mass 6000", 2, &["mass_kg = 6000", "[2500, 5000]"]),
+    clap("trim --altitude abc --mach 4", &["--altitude", "abc"]),
+    clap("trim --mach 4", &["--altitude"]),
+    clap("trim --altitude 2e4 --mach 4 --bogus", &["--bogus"]),
+    clap("trim --altitude 2e4 --mach 4 --model other", &["other", "design", "truth"]),
+];
+
+#[rustfmt::skip]
+const LINEARIZE: &[Case] = &[
+    json("linearize --altitude 20000 --mach 4 --json", &[
+        ("model", Str("design")), ("altitude_m", Num(20_000.0)), ("mach", Num(4.0)),
+        ("speed_mps", Num(1200.0)), ("mass_kg", Num(5000.0)), ("trim.alpha_rad", Number),
+        ("state_names", Strs(&["h", "V", "gamma", "theta", "q"])),
+        ("input_names", Strs(&["eta", "delta"])),
+        ("output_names", Strs(&["h", "h_D", "V", "gamma", "gamma_D", "alpha", "theta", "q"])),
+        ("a", Len(5)), ("a.0", Len(5)), ("a.4", Len(5)), ("b", Len(5)), ("b.0", Len(2)),
+        ("c", Len(8)), ("c.0", Len(5)), ("d", Len(8)), ("d.0", Len(2)),
+        ("eigenvalues", Len(5)), ("eigenvalues.0.re", Number), ("eigenvalues.0.im", Number),
+        ("modes.0.name", Any), ("modes.0.natural_frequency_rad_s", Number),
+        ("modes.0.damping_ratio", Number), ("lever_m", Number),
+        ("zeros", Len(2)), ("zeros.0.channel", Str("delta -> h")),
+        ("zeros.1.channel", Str("delta -> h_D")), ("zeros.0.zeros", Any),
+        ("zeros.0.right_half_plane", Any), ("zeros.0.minimum_phase", Any),
+        ("zeros.1.lever_m", Number)]),
+    json("linearize --altitude 26000 --mach 6 --mass 4000 --model truth --json", &[
+        ("model", Str("truth")), ("altitude_m", Num(26_000.0)), ("mach", Num(6.0)),
+        ("mass_kg", Num(4000.0)), ("a", Len(5))]),
+    text("linearize --altitude 20000 --mach 4", &[
+        "A = df/dx", "B = df/du", "short period", "phugoid", "delta -> h:", "delta -> h_D"]),
+    refused("linearize --altitude 30000 --mach 8 --mass 5000 --json", 1, &["eta = 1.6", "exceeds its maximum 1"]),
+    refused("linearize --altitude 20000 --mach -1", 2, &["mach = -1", "[3, 9]"]),
+    refused("linearize --altitude nan --mach 4", 2, &["altitude_m = NaN"]),
+    refused("linearize --altitude -inf --mach nan", 2, &["mach = NaN"]),
+    refused("linearize --altitude 20000 --mach 4 --mass 0", 2, &["mass_kg = 0"]),
+];
+
+#[rustfmt::skip]
+const LEVER_KEYS: &[(&str, V)] = &[
+    ("model", Str("design")), ("altitude_m", Num(20_000.0)),
+    ("altitude_source", Str("reference schedule")), ("mach", Num(4.0)),
+    ("speed_mps", Num(1200.0)), ("mass_kg", Num(5000.0)), ("alpha_deg", Number),
+    ("delta_deg", Number), ("eta", Number), ("trim_feasible", Bool(true)),
+    ("violations", Len(0)), ("lever_m", Number), ("dlift_ddelta_n_per_rad", Number),
+    ("dmoment_ddelta_nm_per_rad", Number), ("cl_delta_per_rad", Number),
+    ("cm_delta_per_rad", Number), ("dgamma_dot_ddelta", Number), ("dgamma_d_dot_ddelta", Number),
+];
+
+#[rustfmt::skip]
+const LEVER: &[Case] = &[
+    json("lever --mach 4 --json", LEVER_KEYS),
+    // The reference schedule h = 20000 + 2500 (M − 4) m, clamped to [20 km, 30 km].
+    json("lever --mach 6 --json", &[("altitude_m", Num(25_000.0))]),
+    json("lever --mach 3 --json", &[("altitude_m", Num(20_000.0))]),
+    json("lever --mach 9 --json", &[("altitude_m", Num(30_000.0))]),
+    // An infeasible equilibrium still has a lever; the violation is reported.
+    json("lever --mach 8 --json", &[
+        ("altitude_m", Num(30_000.0)), ("trim_feasible", Bool(false)), ("violations", Len(1)),
+        ("violations.0.name", Str("eta")), ("violations.0.value", Number),
+        ("violations.0.min", Num(0.0)), ("violations.0.max", Num(1.0)), ("lever_m", Number)]),
+    json("lever --mach 8 --mass 3000 --json", &[("mass_kg", Num(3000.0)), ("trim_feasible", Bool(true))]),
+    json("lever --mach 5 --altitude 24000 --model truth --json", &[
+        ("model", Str("truth")), ("altitude_m", Num(24_000.0)),
+        ("altitude_source", Str("given")), ("lever_m", Number)]),
+    text("lever --mach 4", &["lever of the reduction point D", "reference schedule"]),
+    refused("lever --mach -1", 2, &["mach = -1", "[3, 9]"]),
+    refused("lever --mach nan", 2, &["mach = NaN"]),
+    refused("lever --mach inf --altitude nan", 2, &["mach = inf"]),
+    refused("lever --mach 4 --mass 0", 2, &["mass_kg = 0"]),
+    refused("lever --mach 4 --altitude 5000", 2, &["altitude_m = 5000", "[10000, 40000]"]),
+];
+
+const MANIFOLD_CSV: &str = "mach,speed_mps,altitude_m,delta_deg,eta";
+
+#[rustfmt::skip]
+const MANIFOLD: &[Case] = &[
+    Case {
+        files: &[
+            ("{dir}/m/manifold_alpha_2deg.csv", F::Csv(MANIFOLD_CSV, 9)),
+            ("{dir}/m/manifold_alpha_4deg.csv", F::Csv(MANIFOLD_CSV, 9)),
+            ("{dir}/m/manifold_alpha_6deg.csv", F::Csv(MANIFOLD_CSV, 9)),
+            ("{dir}/m/manifold_alpha_4deg.csv", F::CsvFirstRow(&[("mach", 4.0), ("speed_mps", 1200.0)])),
+            ("{dir}/m/manifolds.png", F::Figure),
+            ("{dir}/m/manifolds.svg", F::Figure),
+        ],
+        ..json("manifold --alpha-deg 2,4,6 --mach-min 4 --mach-max 8 --points 9 --out {dir}/m --json", &[
+            ("curves", Len(3)), ("curves.0.alpha_deg", Num(2.0)), ("curves.1.alpha_deg", Num(4.0)),
+            ("curves.2.alpha_deg", Num(6.0)), ("curves.0.alpha_bar_deg", Number),
+            ("curves.0.mass_kg", Num(5000.0)), ("curves.0.points", Len(9)),
+            ("curves.0.points.0.mach", Num(4.0)), ("curves.0.points.0.speed_mps", Num(1200.0)),
+            ("curves.0.points.8.mach", Num(8.0)), ("curves.0.points.0.altitude_m", Number),
+            ("curves.0.points.0.relation_residual", Number), ("curves.0.points.0.delta_deg", Number),
+            ("curves.0.points.0.eta", Number), ("curves.0.points.0.full_trim_alpha_deg", Number),
+            ("curves.0.points.0.delta_feasible", Any), ("curves.0.points.0.eta_feasible", Any),
+            ("curves.0.points.0.in_envelope", Any), ("files", Len(5))])
+    },
+    json("manifold --alpha-deg 3 --points 4 --mass 4000 --json", &[
+        ("mass_kg", Num(4000.0)), ("curves", Len(1)), ("curves.0.alpha_deg", Num(3.0)),
+        ("curves.0.points", Len(4)), ("files", Len(0))]),
+    text("manifold --alpha-deg 4 --points 3", &["trim manifold alpha0 = 4 deg", "altitude_m", "feasible"]),
+    refused("manifold --alpha-deg nan", 2, &["alpha_deg = NaN"]),
+    refused("manifold --alpha-deg 20", 2, &["alpha_deg = 20", "8]"]),
+    refused("manifold --alpha-deg 4 --mass 0", 2, &["mass_kg = 0"]),
+    refused("manifold --alpha-deg 4 --mach-min -1", 2, &["mach_min = -1", "[3, 9]"]),
+    refused("manifold --alpha-deg 4 --mach-max 2", 2, &["mach_max = 2"]),
+    refused("manifold --alpha-deg 4 --points 1", 2, &["points = 1"]),
+];
+
+#[rustfmt::skip]
+const VEHICLE: &[Case] = &[
+    ok("vehicle --print-default", Out::Exact(waverider_model::DEFAULT_VEHICLE_TOML)),
+    // The file echoed: every section, and default-vehicle.md's masses.
+    json("vehicle --json", &[
+        ("name", Any), ("mass.initial_kg", Num(5000.0)), ("mass.dry_kg", Num(2500.0)),
+        ("geometry", Any), ("environment", Any), ("aero", Any), ("propulsion", Any),
+        ("limits", Any), ("envelope", Any), ("truth", Any)]),
+    // --vehicle is global: accepted after the subcommand too.
+    json("vehicle --json --vehicle {dir}/light.toml", &[("mass.dry_kg", Num(2000.0))]),
+    text("vehicle", &["vehicle file: valid", "embedded default"]),
+    text("--vehicle {dir}/light.toml vehicle", &["vehicle file: valid", "light.toml"]),
+    // The file is used: 2000 kg is below the default dry mass but not below this one's.
+    json("--vehicle {dir}/light.toml trim --altitude 30000 --mach 8 --mass 2000 --json", &[("mass_kg", Num(2000.0))]),
+    refused("trim --altitude 30000 --mach 8 --mass 2000", 2, &["mass_kg = 2000", "[2500, 5000]"]),
+    refused("--vehicle {dir}/missing.toml trim --altitude 20000 --mach 4", 2, &["missing.toml", "cannot read"]),
+    refused("--vehicle {dir}/warp.toml trim --altitude 20000 --mach 4", 2, &["warp.toml", "warp"]),
+    refused("--vehicle {dir}/warp.toml vehicle", 2, &["warp"]),
+    refused("--vehicle {dir}/negative-dry.toml lever --mach 5", 2, &["mass.dry_kg = -1"]),
+];
+
+#[rustfmt::skip]
+const GAINS_AND_SCENARIOS: &[Case] = &[
+    ok("gains --print-default", Out::Exact(waverider_design::DEFAULT_GAINS_TOML)),
+    // default-vehicle.md, "Default gains".
+    json("gains --json", &[
+        ("k_h", Num(8e-5)), ("h_bar", Num(0.04)), ("k_gamma", Num(2.0)), ("k_eta", Num(1.0)),
+        ("k_e", Num(2e-8)), ("e_bar", Num(2e-3)), ("k_theta_per_s", Num(1.0)),
+        ("q_bar_deg_s", Num(5.0)), ("c_theta", Num(1e4)), ("c_q", Num(1e4)),
+        ("k_q_per_s", Num(5.0))]),
+    text("gains", &["gains (valid)", "k_h"]),
+    refused("gains {dir}/gains-negative.toml", 2, &["k_q_per_s = -5"]),
+    refused("gains {dir}/gains-partial.toml", 2, &["h_bar"]),
+    refused("gains /nonexistent/g.toml", 2, &["/nonexistent/g.toml", "cannot read"]),
+    text("scenario", &["scenarios (valid)", "paper-cruise", "altitude-step", "unhealthy-launch"]),
+    // default-vehicle.md, "Scenarios".
+    json("scenario --json", &[
+        ("", Len(3)), ("0.name", Str("paper-cruise")), ("0.duration_s", Num(5000.0)),
+        ("0.references", Len(5)), ("1.name", Str("altitude-step")), ("1.duration_s", Num(400.0)),
+        ("2.name", Str("unhealthy-launch")), ("2.duration_s", Num(60.0)),
+        ("2.start.kind", Str("free")), ("2.start.theta_deg", Num(-10.0)),
+        ("2.start.q_deg_s", Num(-10.0))]),
+    json("scenario {dir}/short.toml --json", &[("", Len(1)), ("0.name", Str("short-hold")), ("0.duration_s", Num(20.0))]),
+    text("scenario --print unhealthy-launch", &["name = \"unhealthy-launch\"", "[start]", "[[references]]"]),
+    refused("scenario --print nope", 2, &["nope", "paper-cruise"]),
+    refused("scenario {dir}/scenario-wind.toml", 2, &["wind"]),
+];
+
+#[rustfmt::skip]
+const SUMMARY_KEYS: &[(&str, V)] = &[
+    ("scenario", Str("unhealthy-launch")), ("case", Str("nominal")), ("plant", Str("truth")),
+    ("integrator.kind", Str("rk4")), ("dt_s", Num(0.01)),
+    // 60 s in 0.01 s steps.
+    ("steps", Num(6000.0)), ("duration_s", Num(60.0)), ("completed", Bool(true)),
+    ("final.t_s", Num(60.0)), ("final.altitude_m", Number), ("final.mach", Number),
+    ("final.gamma_deg", Number), ("final.alpha_deg", Number), ("final.q_deg_s", Number),
+    ("final.mass_kg", Number), ("final.distance_km", Number),
+    ("max_alpha_deg", Number), ("min_alpha_deg", Number), ("max_alpha_deg_after_1s", Number),
+    ("min_alpha_deg_after_1s", Number), ("max_abs_q_deg_s", Number),
+    ("max_abs_q_deg_s_after_1s", Number), ("fuel_used_kg", Number),
+    ("saturation_fractions.eta", Number), ("saturation_fractions.alpha", Number),
+    ("saturation_fractions.pitch", Number), ("saturation_fractions.delta", Number),
+    // One reference: hold 22 km, Mach 4.
+    ("segments", Len(1)), ("segments.0.start_s", Num(0.0)), ("segments.0.end_s", Num(60.0)),
+    ("segments.0.reference_altitude_m", Num(22_000.0)), ("segments.0.reference_mach", Num(4.0)),
+    ("segments.0.final_altitude_error_m", Number), ("segments.0.final_mach_error", Number),
+    ("segments.0.mean_abs_altitude_error_last_tenth_m", Number),
+    ("segments.0.mean_abs_mach_error_last_tenth", Number),
+    ("segments.0.full_throttle_fraction", Number), ("segments.0.converged", Any),
+    ("events", Len(0)), ("files", Len(0)),
+];
+
+/// The README's trajectory columns.
+const TRAJECTORY_HEADER: &str = "t_s,altitude_m,speed_mps,mach,gamma_deg,theta_deg,alpha_deg,\
+    q_deg_s,eta,delta_deg,mass_kg,w0,w1,w2,distance_km,reference_altitude_m,reference_mach,\
+    theta_c_deg,saturation_bits";
+
+#[rustfmt::skip]
+const SIMULATE: &[Case] = &[
+    json("simulate --scenario unhealthy-launch --json", SUMMARY_KEYS),
+    json("simulate --scenario unhealthy-launch --case paper-low-torque --json", &[("case", Str("paper-low-torque")), ("completed", Bool(true))]),
+    json("simulate --scenario unhealthy-launch --case paper-high-torque --json", &[("case", Str("paper-high-torque")), ("completed", Bool(true))]),
+    json("simulate --scenario {dir}/short.toml --case heavy-drag --plant design --json", &[
+        ("scenario", Str("short-hold")), ("case", Str("heavy-drag")), ("plant", Str("design")),
+        ("steps", Num(2000.0))]),
+    json("simulate --scenario {dir}/short.toml --dt 0.02 --json", &[("dt_s", Num(0.02)), ("steps", Num(1000.0))]),
+    json("simulate --scenario {dir}/short.toml --integrator dopri5 --tolerance 1e-8 --json", &[
+        ("integrator.kind", Str("dopri5")), ("integrator.rtol", Num(1e-8)),
+        ("integrator.atol", Num(1e-8)), ("steps", Num(2000.0))]),
+    json("simulate --scenario {dir}/short.toml --lever speed --mass-refresh 1 --truth-aero formulas --json", &[
+        ("completed", Bool(true)), ("steps", Num(2000.0))]),
+    text("simulate --scenario {dir}/short.toml", &["closed-loop simulation", "short-hold", "tracking per reference", "alt_err_m"]),
+    // The trajectory sampled every 0.1 s over 60 s (601 rows, the first the scenario's free
+    // start), the summary and the figures; nothing half-written left behind.
+    Case {
+        files: &[
+            ("{dir}/launch/trajectory.csv", F::Csv(TRAJECTORY_HEADER, 601)),
+            ("{dir}/launch/trajectory.csv", F::CsvFirstRow(&[
+                ("t_s", 0.0), ("altitude_m", 22_000.0), ("mach", 4.0), ("gamma_deg", 0.0),
+                ("theta_deg", -10.0), ("q_deg_s", -10.0), ("mass_kg", 5000.0)])),
+            ("{dir}/launch/summary.json", F::Json(&[("steps", Num(6000.0)), ("scenario", Str("unhealthy-launch"))])),
+            ("{dir}/launch/fig5_altitude_mach_throttle.png", F::Figure),
+            ("{dir}/launch/fig5_altitude_mach_throttle.svg", F::Figure),
+            ("{dir}/launch/fig7_launch.png", F::Figure),
+            ("{dir}/launch/fig7_launch.svg", F::Figure),
+            ("{dir}/launch/lyapunov.png", F::Figure),
+            ("{dir}/launch/lyapunov.svg", F::Figure),
+        ],
+        ..json("simulate --scenario unhealthy-launch --sample 0.1 --out {dir}/launch --json", &[("steps", Num(6000.0)), ("files", Any)])
+    },
+    // A flight that leaves the domain: exit 1 with the quantity and the limit on stderr, its
+    // summary still on stdout and its files written.
+    Case {
+        code: 1,
+        err: Err::Line(&["altitude_m", "40000"]),
+        files: &[
+            ("{dir}/escape/trajectory.csv", F::CsvHeader(TRAJECTORY_HEADER)),
+            ("{dir}/escape/summary.json", F::Json(&[("completed", Bool(false))])),
+        ],
+        ..json("simulate --scenario {dir}/escape.toml --out {dir}/escape --json", &[
+            ("scenario", Str("escape")), ("completed", Bool(false)),
+            ("events.0.kind", Str("domain_exit")), ("events.0.t_s", Number), ("events.0.message", Any)])
+    },
+    // Running out of propellant is an event, not a failure.
+    json("simulate --scenario {dir}/dry.toml --json", &[
+        ("completed", Bool(true)), ("events.0.kind", Str("propellant_exhausted")),
+        ("events.0.t_s", Number), ("events.0.message", Any)]),
+    refused("simulate --scenario no-such-flight", 2, &["no-such-flight", "paper-cruise"]),
+    refused("simulate --scenario /nonexistent/s.toml", 2, &["/nonexistent/s.toml"]),
+    refused("simulate --scenario {dir}/scenario-wind.toml", 2, &["wind"]),
+    refused("simulate --scenario altitude-step --case windy", 2, &["windy", "nominal"]),
+    refused("simulate --scenario altitude-step --dt 0", 2, &["dt_s = 0"]),
+    refused("simulate --scenario altitude-step --dt nan", 2, &["dt_s = NaN"]),
+    refused("simulate --scenario altitude-step --dt 100", 2, &["dt_s = 100"]),
+    refused("simulate --scenario altitude-step --sample 0.001", 2, &["sample_s = 0.001"]),
+    refused("simulate --scenario altitude-step --mass-refresh 0", 2, &["mass_refresh_s = 0"]),
+    refused("simulate --scenario altitude-step --integrator dopri5 --tolerance 0", 2, &["tolerance = 0"]),
+    refused("simulate --scenario altitude-step --gains {dir}/gains-negative.toml", 2, &["k_q_per_s = -5"]),
+    clap("simulate --scenario altitude-step --integrator euler", &["euler", "rk4", "dopri5"]),
+    clap("simulate --scenario altitude-step --plant wind-tunnel", &["wind-tunnel", "truth", "design"]),
+    clap("simulate --scenario altitude-step --lever nose", &["nose", "reference", "speed"]),
+    clap("simulate --case nominal", &["--scenario"]),
+];
+
+#[rustfmt::skip]
+const HELP: &[Case] = &[
+    text("--help", &["Usage: waverider", "Exit codes"]),
+    text("trim --help", &["Usage: waverider trim"]),
+    text("linearize --help", &["Usage: waverider linearize"]),
+    text("lever --help", &["Usage: waverider lever", "reference schedule"]),
+    text("manifold --help", &["Usage: waverider manifold"]),
+    text("simulate --help", &["Usage: waverider simulate"]),
+    text("vehicle --help", &["Usage: waverider vehicle"]),
+    text("gains --help", &["Usage: waverider gains"]),
+    text("scenario --help", &["Usage: waverider scenario"]),
+];
+
+// ---------------------------------------------------------------------------------------------
+// The checker
+
+fn run(args: &[String]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_waverider"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn expand(s: &str, dir: &Path) -> String {
+    s.replace("{dir}", dir.to_str().unwrap())
+}
+
+/// The value at a dotted path (`""` is the document itself).
+fn at<'a>(v: &'a Value, path: &str) -> Option<&'a Value> {
+    if path.is_empty() {
+        return Some(v);
+    }
+    path.split('.')
+        .try_fold(v, |v, key| match key.parse::<usize>() {
+            Ok(i) if v.is_array() => v.get(i),
+            _ => v.get(key),
+        })
+}
+
+fn check_value(doc: &Value, path: &str, want: V) -> Result<(), String> {
+    let got = at(doc, path).filter(|v| !v.is_null());
+    let Some(got) = got else {
+        return Err(format!("{path:?} missing"));
+    };
+    let ok = match want {
+        Any => true,
+        Number => got.is_number(),
+        Num(x) => got.as_f64() == Some(x),
+        Str(s) => got.as_str() == Some(s),
+        Bool(b) => got.as_bool() == Some(b),
+        Len(n) => got.as_array().map(Vec::len) == Some(n),
+        Strs(names) => {
+            got.as_array()
+                .map(|a| a.iter().map(|x| x.as_str()).collect::<Vec<_>>())
+                == Some(names.iter().map(|s| Some(*s)).collect())
+        }
+    };
+    if ok {
+        Ok(())
+    } else {
+        Err(format!("{path:?} = {got} but expected {want:?}"))
+    }
+}
+
+fn check_json(text: &str, paths: &[(&str, V)]) -> Vec<String> {
+    match serde_json::from_str::<Value>(text) {
+        Err(e) => vec![format!("not JSON ({e}): {text:.200}")],
+        Ok(doc) => paths
+            .iter()
+            .filter_map(|(p, v)| check_value(&doc, p, *v).err())
+            .collect(),
+    }
+}
+
+fn check_file(path: &Path, want: F) -> Vec<String> {
+    let name = path.display();
+    let Ok(bytes) = std::fs::read(path) else {
+        return vec![format!("{name} was not written")];
+    };
+    let text = String::from_utf8_lossy(&bytes);
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+    match want {
+        F::Figure => (bytes.len() <= 1000)
+            .then(|| format!("{name}: {} bytes", bytes.len()))
+            .into_iter()
+            .collect(),
+        F::Json(paths) => check_json(&text, paths)
+            .into_iter()
+            .map(|e| format!("{name}: {e}"))
+            .collect(),
+        F::Csv(prefix, _) | F::CsvHeader(prefix) => {
+            let mut e = Vec::new();
+            if !text.starts_with(prefix) {
+                e.push(format!(
+                    "{name}: header {:?} does not start with {prefix:?}",
+                    header.join(",")
+                ));
+            }
+            let n = lines.count();
+            match want {
+                F::Csv(_, rows) if n != rows => {
+                    e.push(format!("{name}: {n} data rows, expected {rows}"))
+                }
+                F::CsvHeader(_) if n == 0 => e.push(format!("{name}: no data row")),
+                _ => {}
+            }
+            e
+        }
+        F::CsvFirstRow(values) => {
+            let row: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+            values
+                .iter()
+                .filter_map(|(col, x)| {
+                    let Some(i) = header.iter().position(|h| h == col) else {
+                        return Some(format!("{name}: no column {col}"));
+                    };
+                    let got = row.get(i).and_then(|s| s.parse::<f64>().ok());
+                    (got != Some(*x))
+                        .then(|| format!("{name}: first {col} = {got:?}, expected {x}"))
+                })
+                .collect()
+        }
+    }
+}
+
+/// Runs one case and returns what is wrong with it.
+fn check(case: &Case, dir: &Path) -> Vec<String> {
+    let args: Vec<String> = case
+        .args
+        .split_whitespace()
+        .map(|a| expand(a, dir))
         .collect();
-    let after: Vec<&Vec<f64>> = rows.iter().filter(|r| r[0] > t_out + 1.0).collect();
-    assert!(after.len() > 5);
-    assert!(after.iter().all(|r| r[10] == 2500.0));
+    let o = run(&args);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    let mut errors = Vec::new();
+    if o.status.code() != Some(case.code) {
+        errors.push(format!(
+            "exit code {:?}, expected {} (stderr {stderr:?})",
+            o.status.code(),
+            case.code
+        ));
+    }
+    if stderr.contains("panicked") {
+        errors.push(format!("panic: {stderr}"));
+    }
+    match case.out {
+        Out::Nothing => {
+            if !stdout.is_empty() {
+                errors.push(format!("stdout not empty: {stdout:.200}"));
+            }
+        }
+        Out::Json(paths) => errors.extend(check_json(&stdout, paths)),
+        Out::Text(needles) => {
+            if serde_json::from_str::<Value>(&stdout).is_ok() {
+                errors.push("stdout is JSON, expected a table".into());
+            }
+            for n in needles {
+                if !stdout.contains(n) {
+                    errors.push(format!("{n:?} not in stdout {stdout:.300}"));
+                }
+            }
+        }
+        Out::Exact(s) => {
+            if stdout != s {
+                errors.push(format!(
+                    "stdout differs from the expected text: {stdout:.200}"
+                ));
+            }
+        }
+    }
+    let error_lines: Vec<&str> = stderr.lines().filter(|l| l.starts_with("error")).collect();
+    match case.err {
+        Err::Quiet => {
+            if !error_lines.is_empty() {
+                errors.push(format!("unexpected error: {stderr}"));
+            }
+        }
+        Err::Line(needles) => {
+            // README: "errors go to stderr on one line naming the quantity, its value and the
+            // limit".
+            if stderr.trim_end().lines().count() != 1 || error_lines.len() != 1 {
+                errors.push(format!("stderr is not one error line: {stderr:?}"));
+            }
+            for n in needles {
+                if !stderr.contains(n) {
+                    errors.push(format!("{n:?} not in stderr {stderr:?}"));
+                }
+            }
+        }
+        Err::Clap(needles) => {
+            if error_lines.is_empty() {
+                errors.push(format!("no error line in {stderr:?}"));
+            }
+            for n in needles {
+                if !stderr.contains(n) {
+                    errors.push(format!("{n:?} not in stderr {stderr:?}"));
+                }
+            }
+        }
+    }
+    let mut dirs: Vec<PathBuf> = Vec::new();
+    for (path, want) in case.files {
+        let p = PathBuf::from(expand(path, dir));
+        errors.extend(check_file(&p, *want));
+        if let Some(parent) = p.parent() {
+            if !dirs.iter().any(|d| d == parent) {
+                dirs.push(parent.to_path_buf());
+            }
+        }
+    }
+    // Every file is written whole (temporary file, then rename): nothing else is left.
+    for d in dirs {
+        for e in std::fs::read_dir(&d).into_iter().flatten().flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            if name.starts_with('.') || name.contains("tmp") {
+                errors.push(format!("left behind in {}: {name}", d.display()));
+            }
+        }
+    }
+    errors
+}
+
+/// Runs every case of a table (each in its own fixture directory) and reports all failures.
+fn check_table(table: &[Case]) {
+    let mut failures = Vec::new();
+    for case in table {
+        let dir = fixtures();
+        let errors = check(case, dir.path());
+        if !errors.is_empty() {
+            failures.push(format!(
+                "waverider {}:\n    {}",
+                case.args,
+                errors.join("\n    ")
+            ));
+        }
+    }
     assert!(
-        after.last().unwrap()[2] < after[0][2],
-        "speed should fall without thrust"
+        failures.is_empty(),
+        "{} of {} cases failed:\n{}",
+        failures.len(),
+        table.len(),
+        failures.join("\n")
     );
 }
 
 #[test]
-fn embedded_gains_and_scenarios_print_and_check() {
-    let o = waverider(&["gains", "--print-default"]);
-    assert_eq!(o.status.code(), Some(0));
-    assert_eq!(stdout(&o), waverider_design::DEFAULT_GAINS_TOML);
-    let g = json(&["gains", "--json"]);
-    assert_eq!(f(&g, "k_q_per_s"), 5.0);
-    let o = waverider(&["scenario", "--print", "unhealthy-launch"]);
-    assert_eq!(o.status.code(), Some(0));
-    // The printed file is a valid scenario file: round trip through a temporary file.
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("copy.toml");
-    std::fs::write(&path, stdout(&o)).unwrap();
-    let v = json(&["scenario", path.to_str().unwrap(), "--json"]);
-    assert_eq!(v[0]["name"], "unhealthy-launch");
-    assert_eq!(f(&v[0]["start"], "theta_deg"), -10.0);
-    let listed = stdout(&waverider(&["scenario"]));
-    for n in ["paper-cruise", "altitude-step", "unhealthy-launch"] {
-        assert!(listed.contains(n), "{listed}");
+fn trim() {
+    check_table(TRIM);
+}
+
+#[test]
+fn linearize() {
+    check_table(LINEARIZE);
+}
+
+#[test]
+fn lever() {
+    check_table(LEVER);
+}
+
+#[test]
+fn manifold() {
+    check_table(MANIFOLD);
+}
+
+#[test]
+fn vehicle_files() {
+    check_table(VEHICLE);
+}
+
+#[test]
+fn gains_and_scenarios() {
+    check_table(GAINS_AND_SCENARIOS);
+}
+
+#[test]
+fn simulate() {
+    check_table(SIMULATE);
+}
+
+#[test]
+fn help() {
+    check_table(HELP);
+}
+
+/// (command printing a file, command reading it back with `{file}`, command it must equal).
+const ROUND_TRIPS: &[(&str, &str, &str)] = &[
+    (
+        "vehicle --print-default",
+        "--vehicle {file} trim --altitude 20000 --mach 4 --json",
+        "trim --altitude 20000 --mach 4 --json",
+    ),
+    (
+        "gains --print-default",
+        "gains {file} --json",
+        "gains --json",
+    ),
+    (
+        "scenario --print unhealthy-launch",
+        "scenario {file} --json",
+        "scenario unhealthy-launch --json",
+    ),
+    (
+        "scenario --print paper-cruise",
+        "simulate --scenario {file} --plant design --dt 1 --json",
+        "simulate --scenario paper-cruise --plant design --dt 1 --json",
+    ),
+];
+
+#[test]
+fn printed_files_read_back_as_the_embedded_ones() {
+    let mut failures = Vec::new();
+    for (print, read, reference) in ROUND_TRIPS {
+        let dir = fixtures();
+        let file = dir.path().join("printed.toml");
+        let split = |s: &str| -> Vec<String> {
+            s.split_whitespace()
+                .map(|a| a.replace("{file}", file.to_str().unwrap()))
+                .collect()
+        };
+        let printed = run(&split(print));
+        std::fs::write(&file, &printed.stdout).unwrap();
+        let (a, b) = (run(&split(read)), run(&split(reference)));
+        let parse = |o: &Output| serde_json::from_slice::<Value>(&o.stdout).ok();
+        if printed.status.code() != Some(0) || parse(&a).is_none() || parse(&a) != parse(&b) {
+            failures.push(format!(
+                "{print} | {read}: {} vs {}",
+                String::from_utf8_lossy(&a.stdout),
+                String::from_utf8_lossy(&b.stdout)
+            ));
+        }
     }
-    fails(
-        &["scenario", "--print", "nope"],
-        2,
-        &["nope", "paper-cruise"],
-    );
-    let bad = dir.path().join("bad.toml");
-    std::fs::write(&bad, "k_h = 1\n").unwrap();
-    fails(&["gains", bad.to_str().unwrap()], 2, &["h_bar"]);
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
