@@ -438,17 +438,12 @@ proptest! {
         // No saturation may switch inside the stencil (the functions have kinks there).
         let b = |t: f64| branches(&law, &along(&x, &f, t), &u);
         prop_assume!(b(TAU) == b(0.0) && b(-TAU) == b(0.0));
-        type W<'a> = Box<dyn Fn(&StateVector<Dual64>) -> Dual64 + 'a>;
-        let ws: [(&str, W, Box<dyn Fn(&StateVector<f64>) -> f64>); 4] = [
-            ("W_h", Box::new(|z| law.w_h(z)), Box::new(|z| law.w_h(z))),
-            ("W0", Box::new(|z| law.w0(z)), Box::new(|z| law.w0(z))),
-            ("W1", Box::new(|z| law.w1(z)), Box::new(|z| law.w1(z))),
-            ("W2", Box::new(|z| law.w2(z, &ud)), Box::new(|z| law.w2(z, &u))),
-        ];
-        for (name, wd, wf) in &ws {
-            let ad = rate(wd, &x, &f);
-            let fd = central(|t| wf(&along(&x, &f, t)), TAU);
-            let w = wf(&x);
+        let w_dual = |z: &StateVector<Dual64>| [law.w_h(z), law.w0(z), law.w1(z), law.w2(z, &ud)];
+        let w_real = |z: &StateVector<f64>| [law.w_h(z), law.w0(z), law.w1(z), law.w2(z, &u)];
+        for (i, name) in ["W_h", "W0", "W1", "W2"].iter().enumerate() {
+            let ad = rate(|z| w_dual(z)[i], &x, &f);
+            let fd = central(|t| w_real(&along(&x, &f, t))[i], TAU);
+            let w = w_real(&x)[i];
             prop_assert!(
                 (ad - fd).abs() <= FD_REL * ad.abs() + fd_rounding(x[V]),
                 "{name}: AD {ad} vs FD {fd} (W = {w})"
