@@ -352,6 +352,10 @@ fn truth_trim_on_the_tables_is_the_formulas_trim_to_the_interpolation_error() {
         // Unchecked: the (30 km, Mach 8, 3000 kg) equilibrium needs more than full throttle
         // on the simulated plant (the independent solver says so too, below).
         let t = solve_equilibrium(&v, h, speed, None, &TrimSettings::default()).unwrap();
+        assert!(
+            t.iterations >= 1,
+            "the design guess is not the truth equilibrium"
+        );
         assert!(t.residual_norm < 1e-10, "{h} {mach}: {}", t.residual_norm);
         assert!(v.derivatives(&t.state(), &t.input()).norm() < 1e-10);
         let (alpha, eta, delta) = doc::truth_trim_formulas(h, speed, m);
