@@ -9,7 +9,7 @@ use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
 use waverider_model::aero::truth_coefficient_formulas;
 use waverider_model::plant::{InputVector, StateVector};
-use waverider_model::vehicle::MASS;
+use waverider_model::{MassStatePlant, MASS};
 use waverider_model::{
     lever_at, limit_violations, solve_equilibrium, trim, trim_manifold, DesignVehicle, ForceMoment,
     ModelError, Plant, TrimError, TrimPoint, TrimSettings, TruthAeroSource, TruthVehicle,
@@ -631,7 +631,7 @@ fn thrust_and_fuel_flow_follow_the_page_and_stop_at_the_dry_mass() {
     let mach = v / 300.0;
     let thrust = doc::rho(h) * doc::truth_thrust_per_density(alpha, mach) * eta;
     let mdot = -thrust / (doc::G * doc::isp(mach, eta));
-    let d = truth.derivatives_with_mass(&x(4000.0), &u);
+    let d = truth.mass_state_derivatives(&x(4000.0), &u).0;
     assert!(
         (d[MASS] - mdot).abs() < 1e-13 * mdot.abs(),
         "{} vs {mdot}",
@@ -648,12 +648,12 @@ fn thrust_and_fuel_flow_follow_the_page_and_stop_at_the_dry_mass() {
         d[4]
     );
     // At the dry mass: no thrust, no fuel flow; the speed derivative is the drag alone.
-    let dry = truth.derivatives_with_mass(&x(doc::M_DRY), &u);
+    let dry = truth.mass_state_derivatives(&x(doc::M_DRY), &u).0;
     assert_eq!(dry[MASS], 0.0);
     let drag = qs * doc::truth_coefficients(alpha, delta, mach)[1];
     assert!((dry[1] + drag / doc::M_DRY).abs() < 1e-12 * drag / doc::M_DRY);
     // Just above it the engine still runs.
-    let wet = truth.derivatives_with_mass(&x(doc::M_DRY + 1e-6), &u);
+    let wet = truth.mass_state_derivatives(&x(doc::M_DRY + 1e-6), &u).0;
     assert!(wet[MASS] < 0.0);
 }
 
