@@ -11,7 +11,6 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::Path;
 
-
 fn io_error(e: crate::atomic::WriteError) -> AnalysisError {
     AnalysisError::Io {
         path: e.path.display().to_string(),

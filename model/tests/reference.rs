@@ -9,12 +9,12 @@ use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
 use waverider_model::aero::truth_coefficient_formulas;
 use waverider_model::plant::{InputVector, StateVector};
-use waverider_model::{MassStatePlant, MASS};
 use waverider_model::{
     lever_at, limit_violations, solve_equilibrium, trim, trim_manifold, DesignVehicle, ForceMoment,
     ModelError, Plant, TrimError, TrimPoint, TrimSettings, TruthAeroSource, TruthVehicle,
     VehicleParams,
 };
+use waverider_model::{MassStatePlant, MASS};
 
 fn params() -> VehicleParams {
     VehicleParams::default_vehicle()
