@@ -32,9 +32,53 @@ pub enum AnalysisError {
         /// What it must satisfy.
         reason: String,
     },
-    /// A user-supplied file or name is unusable (unknown scenario, parse error, …).
-    #[error("{0}")]
-    Input(String),
+    /// A scenario name that is neither embedded nor an existing file.
+    #[error("scenario {name:?} is neither an embedded scenario ({}) nor an existing file", .embedded.join(", "))]
+    UnknownScenario {
+        /// The name given.
+        name: String,
+        /// The embedded scenarios.
+        embedded: Vec<String>,
+    },
+    /// `--print NAME` of a scenario that is not embedded.
+    #[error("no embedded scenario {name:?} (embedded: {})", .embedded.join(", "))]
+    NoEmbeddedScenario {
+        /// The name given.
+        name: String,
+        /// The embedded scenarios.
+        embedded: Vec<String>,
+    },
+    /// A model-error case that is neither built in nor defined by the scenario.
+    #[error("unknown case {name:?} (known: {})", .known.join(", "))]
+    UnknownCase {
+        /// The name given.
+        name: String,
+        /// The built-in and the scenario's cases.
+        known: Vec<String>,
+    },
+    /// A scenario file that cannot be read or parsed.
+    #[error("scenario file {source_name}: {message}")]
+    ScenarioFile {
+        /// The file (or embedded name).
+        source_name: String,
+        /// What is wrong, with the parser's location.
+        message: String,
+    },
+    /// A scenario that parses but is not a usable flight (missing start values, no
+    /// reference, a built-in case redefined).
+    #[error("scenario {scenario}: {message}")]
+    InvalidScenario {
+        /// The scenario's name.
+        scenario: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// Figures asked of a run whose trajectory was not recorded.
+    #[error("no figures for {run}: the trajectory was not recorded")]
+    NothingRecorded {
+        /// The run (scenario, case, plant).
+        run: String,
+    },
     /// The integrator failed.
     #[error(transparent)]
     Integrate(#[from] crate::integrate::IntegrateError),
@@ -61,7 +105,12 @@ impl AnalysisError {
             AnalysisError::Model(_)
             | AnalysisError::Design(_)
             | AnalysisError::InvalidInput { .. }
-            | AnalysisError::Input(_) => true,
+            | AnalysisError::UnknownScenario { .. }
+            | AnalysisError::NoEmbeddedScenario { .. }
+            | AnalysisError::UnknownCase { .. }
+            | AnalysisError::ScenarioFile { .. }
+            | AnalysisError::InvalidScenario { .. }
+            | AnalysisError::NothingRecorded { .. } => true,
             AnalysisError::Trim(t) => matches!(t, TrimError::Request(_)),
             AnalysisError::Manifold(m) => matches!(m, ManifoldError::Request(_)),
             AnalysisError::Integrate(crate::integrate::IntegrateError::InvalidSettings {

@@ -403,10 +403,9 @@ pub fn write_paper_figures(
     dir: &Path,
 ) -> Result<Vec<PathBuf>, AnalysisError> {
     if result.trajectory.is_empty() {
-        return Err(AnalysisError::Input(format!(
-            "no figures for {}: the trajectory was not recorded",
-            run_label(result)
-        )));
+        return Err(AnalysisError::NothingRecorded {
+            run: run_label(result),
+        });
     }
     let mut paths = Vec::new();
     for (stem, fig) in paper_figures(result, scenario, vehicle) {

@@ -127,17 +127,17 @@ impl Scenario {
         }
         let path = std::path::Path::new(name_or_path);
         if !path.exists() {
-            let names: Vec<&str> = EMBEDDED_SCENARIOS.iter().map(|(n, _)| *n).collect();
-            return Err(AnalysisError::Input(format!(
-                "scenario {name_or_path:?} is neither an embedded scenario ({}) nor an existing file",
-                names.join(", ")
-            )));
+            return Err(AnalysisError::UnknownScenario {
+                name: name_or_path.to_string(),
+                embedded: EMBEDDED_SCENARIOS
+                    .iter()
+                    .map(|(n, _)| n.to_string())
+                    .collect(),
+            });
         }
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            AnalysisError::Input(format!(
-                "scenario file {}: cannot read: {e}",
-                path.display()
-            ))
+        let text = std::fs::read_to_string(path).map_err(|e| AnalysisError::ScenarioFile {
+            source_name: path.display().to_string(),
+            message: format!("cannot read: {e}"),
         })?;
         Scenario::from_toml_str(&text, &path.display().to_string(), vehicle)
     }
@@ -148,8 +148,9 @@ impl Scenario {
         source_name: &str,
         vehicle: &VehicleParams,
     ) -> Result<Scenario, AnalysisError> {
-        let s: Scenario = toml::from_str(text).map_err(|e| {
-            AnalysisError::Input(format!("scenario file {source_name}: {}", e.message()))
+        let s: Scenario = toml::from_str(text).map_err(|e| AnalysisError::ScenarioFile {
+            source_name: source_name.to_string(),
+            message: e.message().to_string(),
         })?;
         s.validate(vehicle)?;
         Ok(s)
@@ -197,20 +198,22 @@ impl Scenario {
                     return Err(invalid(name, x, "only a free start takes gamma/theta/q"))
                 }
                 (StartKind::Free, None) => {
-                    return Err(AnalysisError::Input(format!(
-                        "scenario {}: missing {name} (a free start needs gamma_deg, theta_deg, q_deg_s)",
-                        self.name
-                    )))
+                    return Err(AnalysisError::InvalidScenario {
+                        scenario: self.name.clone(),
+                        message: format!(
+                            "missing {name} (a free start needs gamma_deg, theta_deg, q_deg_s)"
+                        ),
+                    })
                 }
                 (StartKind::Free, Some(x)) => in_range(name, x, -bound, bound)?,
                 _ => {}
             }
         }
         if self.references.is_empty() {
-            return Err(AnalysisError::Input(format!(
-                "scenario {}: at least one [[references]] entry is needed",
-                self.name
-            )));
+            return Err(AnalysisError::InvalidScenario {
+                scenario: self.name.clone(),
+                message: "at least one [[references]] entry is needed".into(),
+            });
         }
         for (i, r) in self.references.iter().enumerate() {
             let n = |k: &str| format!("references[{i}].{k}");
@@ -242,10 +245,10 @@ impl Scenario {
         }
         for (name, case) in &self.cases {
             if builtin_case(name).is_some() {
-                return Err(AnalysisError::Input(format!(
-                    "scenario {}: case {name:?} is built in and cannot be redefined",
-                    self.name
-                )));
+                return Err(AnalysisError::InvalidScenario {
+                    scenario: self.name.clone(),
+                    message: format!("case {name:?} is built in and cannot be redefined"),
+                });
             }
             case.validate(&format!("cases.{name}"))
                 .map_err(AnalysisError::Model)?;
@@ -260,10 +263,10 @@ impl Scenario {
             .ok_or_else(|| {
                 let mut names: Vec<String> = BUILTIN_CASES.iter().map(|s| s.to_string()).collect();
                 names.extend(self.cases.keys().cloned());
-                AnalysisError::Input(format!(
-                    "unknown case {name:?} (known: {})",
-                    names.join(", ")
-                ))
+                AnalysisError::UnknownCase {
+                    name: name.to_string(),
+                    known: names,
+                }
             })
     }
 }

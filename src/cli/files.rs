@@ -57,10 +57,10 @@ pub fn run_scenario(cli: &Cli, a: &ScenarioArgs) -> anyhow::Result<String> {
     if let Some(name) = &a.print {
         return match EMBEDDED_SCENARIOS.iter().find(|(n, _)| n == name) {
             Some((_, text)) => Ok(text.to_string()),
-            None => Err(AnalysisError::Input(format!(
-                "no embedded scenario {name:?} (embedded: {})",
-                EMBEDDED_SCENARIOS.map(|(n, _)| n).join(", ")
-            ))
+            None => Err(AnalysisError::NoEmbeddedScenario {
+                name: name.clone(),
+                embedded: EMBEDDED_SCENARIOS.map(|(n, _)| n.to_string()).to_vec(),
+            }
             .into()),
         };
     }
