@@ -11,7 +11,7 @@
 //! Run: `cargo run --release --example custom_vehicle`
 
 use num_dual::DualNum;
-use waverider_analysis::{linearize, Linearization, ModeKind};
+use waverider_analysis::{linearize, Linearization};
 use waverider_model::plant::{rigid_body, Forces, InputLimits, TrimGuess, GAMMA, Q, THETA, V};
 use waverider_model::{
     trim, ForceMoment, InputVector, ModelError, Plant, StateVector, TrimPoint, TrimSettings,
@@ -91,6 +91,7 @@ impl Transport {
             drag_n: qbar_s * cd,
             // Thrust lapse (ρ/ρ₀)^0.75, along the velocity.
             thrust_n: (rho / RHO0).powf(0.75) * eta * self.max_thrust_n,
+            thrust_body_n: None,
             pitching_moment_nm: qbar_s * cm * self.chord_m,
         }
     }
@@ -176,12 +177,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         t.residual_norm
     );
     for m in &lin.modes {
-        let name = match m.name {
-            ModeKind::ShortPeriod => "short period",
-            ModeKind::Phugoid => "phugoid",
-            ModeKind::Height => "height mode",
-            ModeKind::Real => "real",
-        };
+        let name = m.label();
         let detail = match (m.period_s, m.time_constant_s) {
             (Some(p), _) => format!("period {p:.2} s"),
             (_, Some(tc)) => format!("time constant {tc:.1} s"),

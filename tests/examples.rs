@@ -34,3 +34,293 @@ fn custom_vehicle_trims_and_linearises() {
     // The elevator's lift gives δ → h a right-half-plane zero on this aircraft too.
     assert!(!lin.zeros_of("h").unwrap().minimum_phase);
 }
+
+/// The statically unstable Winged-Cone of `examples/unstable_vehicle.rs`, compiled into
+/// this test: trim, report, modes and zeros through the public traits only (issue 6,
+/// item 7).
+#[allow(dead_code)]
+#[path = "../examples/unstable_vehicle.rs"]
+mod unstable_vehicle;
+
+mod winged_cone {
+    //! Independent reference computations for the Winged-Cone, in the source's own US
+    //! customary units (Wang & Stengel 2000; Xu, Mirmirani & Ioannou 2004), so that the
+    //! example's SI conversion is checked too.
+
+    /// lbf per (slug ft / s²) is 1; N per lbf (exact: 0.45359237 kg · 9.80665 m/s²).
+    pub const LBF_N: f64 = 4.448_221_615_260_5;
+    /// Pa per lbf/ft².
+    pub const PSF_PA: f64 = LBF_N / (0.3048 * 0.3048);
+
+    pub const MASS_SLUG: f64 = 9375.0;
+    pub const S_FT2: f64 = 3603.0;
+    pub const CBAR_FT: f64 = 80.0;
+    pub const IYY_SLUG_FT2: f64 = 7.0e6;
+    pub const H_FT: f64 = 110_000.0;
+    pub const V_FT_S: f64 = 15_060.0;
+
+    pub fn density_slug_ft3(h_ft: f64) -> f64 {
+        0.00238 * (-h_ft / 24_000.0).exp()
+    }
+    pub fn qbar_psf() -> f64 {
+        0.5 * density_slug_ft3(H_FT) * V_FT_S * V_FT_S
+    }
+    pub fn cl(a: f64) -> f64 {
+        0.6203 * a
+    }
+    pub fn cd(a: f64) -> f64 {
+        0.6450 * a * a + 0.0043378 * a + 0.003772
+    }
+    pub fn cm_alpha(a: f64) -> f64 {
+        -0.035 * a * a + 0.036617 * a + 5.3261e-6
+    }
+    /// Spherical-Earth gravity minus centripetal acceleration at the design point, ft/s².
+    pub fn net_gravity_ft_s2() -> f64 {
+        let r = 20_903_500.0 + H_FT;
+        1.39e16 / (r * r) - V_FT_S * V_FT_S / r
+    }
+
+    /// Level flight of the source's equations at the design point (γ = q = 0):
+    /// `T cos α = D`, `L + T sin α = m (μ/r² − V²/r)`, `C_M = 0`, i.e.
+    /// `q̄ S (C_L + C_D tan α) = m g_net`, solved for α by bisection, then
+    /// `β = C_D / (0.02576 cos α)` (β < 1) and `δ = α − C_M(α) / 0.0292`.
+    /// Returns `(α rad, β, δ rad)`.
+    pub fn level_flight_trim() -> (f64, f64, f64) {
+        let qs = qbar_psf() * S_FT2;
+        let weight = MASS_SLUG * net_gravity_ft_s2();
+        let excess = |a: f64| qs * (cl(a) + cd(a) * a.tan()) - weight;
+        let (mut lo, mut hi) = (0.0, 0.2);
+        assert!(excess(lo) < 0.0 && excess(hi) > 0.0);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if excess(mid) > 0.0 {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        let a = 0.5 * (lo + hi);
+        let beta = cd(a) / (0.02576 * a.cos());
+        assert!(beta < 1.0);
+        (a, beta, a - cm_alpha(a) / 0.0292)
+    }
+}
+
+fn winged_cone() -> unstable_vehicle::Analysis {
+    unstable_vehicle::run().expect("the Winged-Cone trims and linearises")
+}
+
+#[test]
+fn winged_cone_trims_where_the_source_equations_do() {
+    let t = winged_cone().trim;
+    // Newton on the dual-number Jacobian drives the residual to rounding (tolerance 1e-11).
+    assert!(t.residual_norm < 1e-11, "{}", t.residual_norm);
+    // Against the independent bisection in US units: the constant gravity of the example
+    // is chosen so that its level-flight trim is the source's spherical-Earth one. What may
+    // separate them is the trim residual r: a γ̇ error r moves α by r·mV/(q̄S C_Lα) ≈ 23 s·r,
+    // which moves β by dβ/dα ≈ 1.7 times as much and δ by 0.25 times; V̇ and q̇ errors add
+    // 0.12 s²/m·r to β and 0.3 s²·r to δ. So 50 r, plus 1e-14 for the rounding of the unit
+    // conversion (~1e-16 relative). Losing the body-axis thrust's T sin α would move α by
+    // 2e-4 rad.
+    let (alpha, beta, delta) = winged_cone::level_flight_trim();
+    let tol = 50.0 * t.residual_norm + 1e-14;
+    for (name, got, want) in [
+        ("alpha", t.alpha_rad, alpha),
+        ("beta", t.eta, beta),
+        ("delta", t.delta_rad, delta),
+    ] {
+        assert!(
+            (got - want).abs() < tol,
+            "{name}: {got} vs {want} (tolerance {tol:e})"
+        );
+    }
+}
+
+#[test]
+fn winged_cone_report_comes_from_the_traits_alone() {
+    let r = winged_cone().report;
+    // The source's design point is Mach 15 at 15 060 ft/s; the 1976 standard atmosphere
+    // (a ≈ 305.95 m/s at 33.5 km) gives 15.003.
+    let mach = r.mach.expect("the vehicle provides air data");
+    assert!((mach - 15.0).abs() < 0.01, "Mach {mach}");
+    // q̄ = ½ ρ V² in lbf/ft², converted (rounding only).
+    let qbar = winged_cone::qbar_psf() * winged_cone::PSF_PA;
+    let q = r.dynamic_pressure_pa.unwrap();
+    assert!((q - qbar).abs() < 1e-14 * qbar, "{q} vs {qbar}");
+    // Forces at the trim's α in lbf, converted: the same polynomials, in the other unit
+    // system, so they agree to rounding (a few ulps; 1e-13).
+    let alpha_trim = r.point.alpha_rad;
+    let qs_n = winged_cone::qbar_psf() * winged_cone::S_FT2 * winged_cone::LBF_N;
+    let lift = qs_n * winged_cone::cl(alpha_trim);
+    let drag = qs_n * winged_cone::cd(alpha_trim);
+    assert!(
+        (r.lift_n - lift).abs() < 1e-13 * lift,
+        "{} vs {lift}",
+        r.lift_n
+    );
+    assert!(
+        (r.drag_n - drag).abs() < 1e-13 * drag,
+        "{} vs {drag}",
+        r.drag_n
+    );
+    assert!((r.lift_to_drag - lift / drag).abs() < 1e-13 * lift / drag);
+    // All the thrust is along the body axis, and it balances the drag, T cos α = D, to
+    // the trim residual times the mass and rounding.
+    assert_eq!(r.thrust_n, 0.0);
+    let tb = r.thrust_body_n.expect("body-axis thrust");
+    let imbalance = (tb * alpha_trim.cos() - drag).abs();
+    assert!(imbalance <= r.point.mass_kg * r.point.residual_norm + 1e-13 * drag);
+}
+
+/// Central differences of the vector field (test only): steps h 1 m, V 1e-2 m/s, angles
+/// and rate 1e-7; truncation O(step²) and rounding ε|f|/step move the eigenvalues by
+/// ~1e-9 relative, below the 1e-7 asked of them.
+fn fd_state_jacobian<P: waverider_model::Plant>(
+    plant: &P,
+    t: &waverider_model::TrimPoint,
+) -> nalgebra::DMatrix<f64> {
+    let (x0, u0) = (t.state(), t.input());
+    let steps = [1.0, 1e-2, 1e-7, 1e-7, 1e-7];
+    nalgebra::DMatrix::from_fn(5, 5, |i, j| {
+        let eval = |d: f64| {
+            let mut x = x0;
+            x[j] += d;
+            plant.derivatives(&x, &u0)[i]
+        };
+        (eval(steps[j]) - eval(-steps[j])) / (2.0 * steps[j])
+    })
+}
+
+#[test]
+fn winged_cone_eigenvalues_match_a_finite_difference_jacobian() {
+    use waverider_analysis::modes::{eigenvalues, NEUTRAL_REL_TOL};
+    let a = winged_cone();
+    let t = a.trim;
+    let fd = eigenvalues(&fd_state_jacobian(
+        &unstable_vehicle::WingedCone::default(),
+        &t,
+    ))
+    .unwrap();
+    let dual = &a.linearization.eigenvalues;
+    assert_eq!(dual.len(), 5);
+    let radius = dual.iter().fold(0.0_f64, |r, z| r.max(z.abs()));
+    let floor = NEUTRAL_REL_TOL * radius;
+    // Both spectra sorted by |λ| (the module's order): the four physical roots agree to
+    // 1e-7 relative; the fifth is zero to rounding in both (1e-19 and 1e-14 1/s).
+    for (x, y) in dual.iter().zip(&fd) {
+        if x.abs() <= floor {
+            assert!(
+                y.abs() <= floor,
+                "neutral root {x:?} vs finite difference {y:?}"
+            );
+        } else {
+            let err = (x.re - y.re).hypot(x.im - y.im);
+            assert!(
+                err <= 1e-7 * x.abs(),
+                "{x:?} (dual) vs {y:?} (finite difference)"
+            );
+        }
+    }
+}
+
+#[test]
+fn winged_cone_short_period_is_a_real_pair_with_a_pitch_divergence() {
+    use waverider_analysis::ModeKind;
+    let a = winged_cone();
+    let t = a.trim;
+    let sp: Vec<_> = a
+        .linearization
+        .modes
+        .iter()
+        .filter(|m| m.name == ModeKind::ShortPeriod)
+        .collect();
+    assert_eq!(sp.len(), 2, "{:?}", a.linearization.modes);
+    assert!(sp
+        .iter()
+        .all(|m| m.real_pair && m.eigenvalue.im == 0.0 && !m.neutral));
+    let up = sp
+        .iter()
+        .find(|m| m.eigenvalue.re > 0.0)
+        .expect("a positive root");
+    let down = sp
+        .iter()
+        .find(|m| m.eigenvalue.re < 0.0)
+        .expect("a negative root");
+    assert_eq!(
+        up.label(),
+        "short period (real pair, unstable: pitch divergence)"
+    );
+    assert!(!up.stable && up.damping_ratio == -1.0);
+    assert!((up.time_constant_s.unwrap() * up.eigenvalue.re - 1.0).abs() < 1e-12);
+    assert_eq!(down.label(), "short period (real pair)");
+    assert!(down.stable);
+
+    // Independent check: the two-state (α, q) short-period approximation from the source's
+    // coefficients in US units, α̇ = q − Z_α α, q̇ = M_α α + M_q q, with
+    // Z_α = ∂γ̇/∂α = q̄S (C_Lα + C_D)/(mV) (the body thrust's T cos α = D at the trim),
+    // M_α = q̄Sc̄/I_yy (∂C_M(α)/∂α − 0.0292), M_q = q̄Sc̄/I_yy · c̄/(2V) · C_Mq(α), whose
+    // roots are λ = ½(M_q − Z_α) ± √(¼(M_q + Z_α)² + M_α): real because M_α > 0 (static
+    // instability). It leaves out the speed, altitude and flight-path couplings, whose
+    // entries are ~1e-4 of the pitch ones here (A[V, θ]/V, A[γ, ·]): 5e-4 relative.
+    use winged_cone::*;
+    let al = t.alpha_rad;
+    let qs = qbar_psf() * S_FT2;
+    let z_alpha = qs * (0.6203 + cd(al)) / (MASS_SLUG * V_FT_S);
+    let k = qs * CBAR_FT / IYY_SLUG_FT2;
+    let m_alpha = k * (-0.07 * al + 0.036617 - 0.0292);
+    assert!(m_alpha > 0.0, "statically unstable: M_alpha = {m_alpha}");
+    let m_q = k * CBAR_FT / (2.0 * V_FT_S) * (-6.796 * al * al + 0.3015 * al - 0.2289);
+    let centre = 0.5 * (m_q - z_alpha);
+    let half = (0.25 * (m_q + z_alpha).powi(2) + m_alpha).sqrt();
+    for (got, want) in [
+        (up.eigenvalue.re, centre + half),
+        (down.eigenvalue.re, centre - half),
+    ] {
+        assert!(
+            (got - want).abs() < 5e-4 * want.abs(),
+            "{got} vs two-state {want}"
+        );
+    }
+}
+
+#[test]
+fn winged_cone_altitude_root_is_neutral() {
+    use waverider_analysis::modes::NEUTRAL_REL_TOL;
+    use waverider_analysis::ModeKind;
+    use waverider_model::plant::{GAMMA, H, V};
+    let a = winged_cone();
+    let lin = &a.linearization;
+    let radius = lin.eigenvalues.iter().fold(0.0_f64, |r, z| r.max(z.abs()));
+    let h = lin
+        .modes
+        .iter()
+        .find(|m| m.name == ModeKind::Height)
+        .expect("the altitude root is named");
+    assert!(h.neutral && !h.stable, "{h:?}");
+    assert!(h.natural_frequency_rad_s <= NEUTRAL_REL_TOL * radius);
+    assert!(h.time_constant_s.is_none() && h.period_s.is_none() && h.damping_ratio == 0.0);
+    assert_eq!(h.label(), "height mode (neutral)");
+    // Why it is zero (closed form): every force is ∝ ρ(h) V² and gravity is constant, so at
+    // q = 0 ∂f/∂h = −f_F/H and ∂f/∂V = 2 f_F/V for the force part f_F of f; the force
+    // balance of the trim leaves only γ̇'s lift term, and the h and V columns of A are
+    // proportional, A[:, h] = −V/(2H) A[:, V]: A is singular.
+    let am = lin.a_matrix();
+    let (v, scale_h) = (a.trim.speed_mps, 24_000.0 * 0.3048);
+    let ratio = -v / (2.0 * scale_h);
+    assert!(
+        (am[(GAMMA, H)] - ratio * am[(GAMMA, V)]).abs() < 1e-14 * am[(GAMMA, H)].abs(),
+        "{} vs {}",
+        am[(GAMMA, H)],
+        ratio * am[(GAMMA, V)]
+    );
+    // The ḣ, V̇, θ̇, q̇ rows: the force balance leaves the trim residual r there,
+    // ∂/∂h = −r/H and ∂/∂V = 2r/V, plus rounding of the cancelling terms (each ~1e-4;
+    // 1e-18 is ~50 ulps of them).
+    let r = a.trim.residual_norm;
+    for i in [H, V, 3, 4] {
+        assert!(am[(i, H)].abs() <= r / scale_h + 1e-18, "row {i}: {am}");
+        assert!(am[(i, V)].abs() <= 2.0 * r / v + 1e-18, "row {i}: {am}");
+    }
+    // The other four roots are not neutral.
+    assert_eq!(lin.modes.iter().filter(|m| m.neutral).count(), 1);
+}

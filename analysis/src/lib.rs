@@ -24,9 +24,11 @@ pub mod plot;
 pub mod reports;
 pub mod scenario;
 pub mod sim;
+pub mod trim_report;
 pub mod vehicle;
 
 pub use error::AnalysisError;
 pub use linearize::{linearize, linearize_plant, Linearization, Output, ZeroSet};
 pub use modes::{Complex, LinearError, Mode, ModeKind};
-pub use vehicle::{reference_altitude_m, OperatingPoint, TrimReport, Vehicle};
+pub use trim_report::TrimReport;
+pub use vehicle::{reference_altitude_m, OperatingPoint, Vehicle};

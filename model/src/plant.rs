@@ -11,6 +11,7 @@
 //! same code gives values (`f64`), Jacobians (`DualSVec64<N>`) and Lie derivatives
 //! (`Dual64`, nested duals). Branch only on `.re()`.
 
+use crate::atmosphere::Environment;
 use crate::error::ModelError;
 use nalgebra::SVector;
 use num_dual::DualNum;
@@ -109,14 +110,28 @@ pub trait Plant: Send + Sync {
 }
 
 /// Forces (N) and pitching moment (N·m) of a vehicle, all generic over the scalar.
+///
+/// Thrust has two places: `thrust_n` along the velocity (the paper's Assumption 1, used by
+/// the built-in vehicles) and `thrust_body_n` along the body x-axis, which makes the angle
+/// of attack `α = θ − γ` with the velocity (most published vehicle models, e.g. the
+/// Winged-Cone of `examples/unstable_vehicle.rs`). The rigid body (11) resolves the
+/// second into `T_b cos α` along and `T_b sin α` perpendicular to the velocity; a vehicle
+/// need not fold `T_b sin α` into its lift.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Forces<D> {
-    /// Lift, perpendicular to the velocity, N.
+    /// Lift, perpendicular to the velocity (aerodynamic only), N.
     pub lift_n: D,
     /// Drag, along −velocity, N.
     pub drag_n: D,
-    /// Thrust, along the velocity (Assumption 1), N.
+    /// Thrust along the velocity (Assumption 1), N.
     pub thrust_n: D,
+    /// Thrust along the body x-axis, N; `None` when the vehicle has none (the built-in
+    /// vehicles), and then the rigid body evaluates exactly the arithmetic of a
+    /// velocity-aligned thrust alone, with no trigonometry of α added to the hot path.
+    ///
+    /// The lever (14) uses `∂L/∂δ`: a body thrust that depends on the elevator is not part
+    /// of it.
+    pub thrust_body_n: Option<D>,
     /// Pitching moment about the centre of mass, N·m.
     pub pitching_moment_nm: D,
 }
@@ -138,6 +153,33 @@ pub trait ForceMoment: Plant {
     fn coefficient_scales(&self, _altitude_m: f64, _speed_mps: f64) -> Option<CoefficientScales> {
         None
     }
+
+    /// Air data at an altitude (m) and speed (m/s): the speed of sound and the dynamic
+    /// pressure, for reports (Mach number, q̄). Default: none, and a report then leaves
+    /// them out; a vehicle with an atmosphere model should return them.
+    fn air_data(&self, _altitude_m: f64, _speed_mps: f64) -> Option<AirData> {
+        None
+    }
+}
+
+/// Air data at one operating point, for reports.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct AirData {
+    /// Speed of sound, m/s (the Mach number is `V / speed_of_sound_mps`).
+    pub speed_of_sound_mps: f64,
+    /// Dynamic pressure `q̄ = ½ ρ V²`, Pa.
+    pub dynamic_pressure_pa: f64,
+}
+
+impl AirData {
+    /// The air data of a vehicle file's [`Environment`] (the built-in vehicles): its constant
+    /// speed of sound and `q̄ = ½ ρ(h) V²` with the exponential density (1).
+    pub fn from_environment(env: &Environment, altitude_m: f64, speed_mps: f64) -> AirData {
+        AirData {
+            speed_of_sound_mps: env.speed_of_sound_mps,
+            dynamic_pressure_pa: env.dynamic_pressure(altitude_m, speed_mps),
+        }
+    }
 }
 
 /// Scales turning forces and moments into coefficients.
@@ -152,8 +194,12 @@ pub struct CoefficientScales {
 /// Rigid-body longitudinal dynamics (11) from forces, mass and inertia:
 ///
 /// ```text
-/// ḣ = V sin γ,  m V̇ = T − D − m g sin γ,  m V γ̇ = L − m g cos γ,  θ̇ = q,  J q̇ = M_y
+/// ḣ = V sin γ,  m V̇ = T + T_b cos α − D − m g sin γ,  m V γ̇ = L + T_b sin α − m g cos γ,
+/// θ̇ = q,  J q̇ = M_y,  α = θ − γ
 /// ```
+///
+/// with `T` the thrust along the velocity and `T_b` the thrust along the body axis
+/// ([`Forces::thrust_body_n`]; the terms are left out when it is `None`).
 #[inline]
 pub fn rigid_body<D: DualNum<Primitive = f64> + Copy>(
     x: &StateVector<D>,
@@ -198,14 +244,123 @@ pub fn rigid_body_from_inverses<D: DualNum<Primitive = f64> + Copy>(
 ) -> (StateVector<D>, D) {
     let v = x[V];
     let (sg, cg) = x[GAMMA].sin_cos();
+    let mut v_dot = (forces.thrust_n - forces.drag_n) * inv_mass - sg * gravity_mps2;
+    let mut normal = forces.lift_n * inv_mass - cg * gravity_mps2;
+    // Body-axis thrust as separate additions, so that without it the arithmetic (and the
+    // built-in vehicles' results, to the bit) is that of the velocity-aligned thrust alone.
+    if let Some(thrust_body) = forces.thrust_body_n {
+        let (sa, ca) = (x[THETA] - x[GAMMA]).sin_cos();
+        v_dot += thrust_body * ca * inv_mass;
+        normal += thrust_body * sa * inv_mass;
+    }
     (
         SVector::from([
             v * sg,
-            (forces.thrust_n - forces.drag_n) * inv_mass - sg * gravity_mps2,
-            (forces.lift_n * inv_mass - cg * gravity_mps2) * inv_speed,
+            v_dot,
+            normal * inv_speed,
             x[Q],
             forces.pitching_moment_nm * inv_pitch_inertia,
         ]),
         v * cg,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use num_dual::Dual64;
+
+    const G: f64 = 9.81;
+    const MASS: f64 = 2.0e4;
+    const INERTIA: f64 = 3.0e5;
+
+    /// A state off every special angle: γ = 0.1 rad, θ = 0.15 rad (α = 0.05 rad).
+    fn state() -> StateVector<f64> {
+        SVector::from([12_000.0, 900.0, 0.1, 0.15, 0.02])
+    }
+
+    fn forces(thrust_body_n: Option<f64>) -> Forces<f64> {
+        Forces {
+            lift_n: 1.5e5,
+            drag_n: 4.0e4,
+            thrust_n: 1.0e4,
+            thrust_body_n,
+            pitching_moment_nm: -2.0e3,
+        }
+    }
+
+    #[test]
+    fn body_thrust_is_resolved_along_and_across_the_velocity() {
+        // Closed form of (11) with T_b: m V̇ = T + T_b cos α − D − m g sin γ,
+        // m V γ̇ = L + T_b sin α − m g cos γ, written out here independently.
+        let x = state();
+        let tb = 3.0e4;
+        let f = rigid_body(&x, &forces(Some(tb)), MASS, INERTIA, G);
+        let (alpha, gamma, v) = (x[THETA] - x[GAMMA], x[GAMMA], x[V]);
+        let v_dot = (1.0e4 + tb * alpha.cos() - 4.0e4) / MASS - G * gamma.sin();
+        let gamma_dot = (1.5e5 + tb * alpha.sin() - MASS * G * gamma.cos()) / (MASS * v);
+        // Rounding only: a few ulps of the largest term (~2 m/s², ~1e-2 rad/s).
+        assert!((f[V] - v_dot).abs() < 1e-14, "{} vs {v_dot}", f[V]);
+        assert!(
+            (f[GAMMA] - gamma_dot).abs() < 1e-16,
+            "{} vs {gamma_dot}",
+            f[GAMMA]
+        );
+        assert_eq!(f[H], v * gamma.sin());
+        assert_eq!(f[THETA], x[Q]);
+        assert!((f[Q] + 2.0e3 / INERTIA).abs() < 1e-18);
+        // The body thrust changes the two force equations and nothing else.
+        let without = rigid_body(&x, &forces(None), MASS, INERTIA, G);
+        assert!((f[V] - without[V] - tb * alpha.cos() / MASS).abs() < 1e-14);
+        assert!(
+            (f[GAMMA] - without[GAMMA] - tb * alpha.sin() / (MASS * v)).abs() < 1e-16,
+            "{}",
+            f[GAMMA] - without[GAMMA]
+        );
+    }
+
+    #[test]
+    fn without_body_thrust_the_arithmetic_is_that_of_the_velocity_aligned_thrust() {
+        // The built-in vehicles' results must not move by one bit: with `None` the rigid
+        // body evaluates exactly the expression it had before the body thrust existed,
+        // written out here.
+        let x = state();
+        let f = forces(None);
+        let (inv_m, inv_v, inv_j) = (MASS.recip(), x[V].recip(), INERTIA.recip());
+        let (xdot, ground) = rigid_body_from_inverses(&x, &f, inv_m, inv_v, inv_j, G);
+        let (sg, cg) = x[GAMMA].sin_cos();
+        let old = [
+            x[V] * sg,
+            (f.thrust_n - f.drag_n) * inv_m - sg * G,
+            (f.lift_n * inv_m - cg * G) * inv_v,
+            x[Q],
+            f.pitching_moment_nm * inv_j,
+        ];
+        for (i, want) in old.iter().enumerate() {
+            assert_eq!(xdot[i].to_bits(), want.to_bits(), "component {i}");
+        }
+        assert_eq!(ground.to_bits(), (x[V] * cg).to_bits());
+    }
+
+    #[test]
+    fn body_thrust_derivative_with_respect_to_attitude_is_exact() {
+        // ∂V̇/∂θ = −T_b sin α / m and ∂γ̇/∂θ = T_b cos α / (m V) (closed form, T_b fixed).
+        let x = state();
+        let tb = 3.0e4;
+        let mut xd = x.map(Dual64::from);
+        xd[THETA].eps = 1.0;
+        let fd = Forces {
+            lift_n: Dual64::from(1.5e5),
+            drag_n: Dual64::from(4.0e4),
+            thrust_n: Dual64::from(1.0e4),
+            thrust_body_n: Some(Dual64::from(tb)),
+            pitching_moment_nm: Dual64::from(-2.0e3),
+        };
+        let f = rigid_body(&xd, &fd, Dual64::from(MASS), Dual64::from(INERTIA), G);
+        let alpha = x[THETA] - x[GAMMA];
+        let want_v = -tb * alpha.sin() / MASS;
+        let want_g = tb * alpha.cos() / (MASS * x[V]);
+        assert!((f[V].eps - want_v).abs() < 1e-15 * want_v.abs().max(1.0));
+        assert!((f[GAMMA].eps - want_g).abs() < 1e-12 * want_g.abs());
+    }
 }

@@ -244,6 +244,7 @@ impl DesignVehicle {
             lift_n: force_scale * design_lift_coefficient(&self.aero, alpha, delta),
             drag_n: force_scale * design_drag_coefficient(&self.aero, alpha, delta),
             thrust_n: rho * design_thrust_per_density(&self.propulsion, alpha) * eta,
+            thrust_body_n: None,
             pitching_moment_nm: qbar_s * cm * g.reference_length_m,
         }
     }
@@ -524,6 +525,7 @@ impl TruthVehicle {
                 lift_n: qbar_s * cl,
                 drag_n: qbar_s * cd,
                 thrust_n: thrust,
+                thrust_body_n: None,
                 pitching_moment_nm: qbar_s * cm * g.reference_length_m
                     + thrust * self.truth.thrust_offset_m,
             },

@@ -4,16 +4,17 @@ use super::table::{complex, num, KeyValues, Table};
 use super::{load_vehicle, to_json, Cli, OperatingPointArgs};
 use clap::Args;
 use serde::Serialize;
-use waverider_analysis::{linearize, Linearization, ModeKind, OperatingPoint};
+use waverider_analysis::{linearize, Linearization, OperatingPoint};
 use waverider_model::{ModelKind, TrimSettings};
 
 /// Linearise about a trim: A, B, eigenvalues, modes and transmission zeros.
 ///
 /// δẋ = A δx + B δu about the level-flight trim, state (h, V, γ, θ, q), inputs (η, δ),
 /// SI units, angles in rad (from dual numbers, no finite differences). Reports the eigenvalues of A, the modes
-/// (short period, phugoid, height mode) and the transmission zeros of δ → h (centre of
-/// mass) and δ → h_D (point D, h_D = h + l_e sin θ, lever l_e at the same trim), with the
-/// throttle held.
+/// (short period, phugoid, height mode; a short period split into two real roots is named
+/// as a real pair, a root zero to the model's accuracy as neutral) and the transmission
+/// zeros of δ → h (centre of mass) and δ → h_D (point D, h_D = h + l_e sin θ, lever l_e at
+/// the same trim), with the throttle held.
 #[derive(Debug, Args)]
 pub struct LinearizeArgs {
     #[command(flatten)]
@@ -32,15 +33,6 @@ struct LinearizeJson<'a> {
     mass_kg: f64,
     #[serde(flatten)]
     linearization: &'a Linearization,
-}
-
-fn mode_name(k: ModeKind) -> &'static str {
-    match k {
-        ModeKind::ShortPeriod => "short period",
-        ModeKind::Phugoid => "phugoid",
-        ModeKind::Height => "height mode",
-        ModeKind::Real => "real",
-    }
 }
 
 fn matrix(title: &str, m: &[Vec<f64>], rows: &[String], cols: &[String]) -> String {
@@ -122,10 +114,17 @@ pub fn run(cli: &Cli, a: &LinearizeArgs) -> anyhow::Result<String> {
             num(mode.eigenvalue.re)
         };
         m.push(vec![
-            mode_name(mode.name).to_string(),
+            // `short period (real pair, unstable: pitch divergence)`, `height mode
+            // (neutral)`, ...: Mode::label qualifies what the plain names would hide.
+            mode.label(),
             pm,
             num(mode.natural_frequency_rad_s),
-            format!("{:.5}", mode.damping_ratio),
+            // A neutral root (zero to the model's accuracy) has no damping ratio.
+            if mode.neutral {
+                "-".to_string()
+            } else {
+                format!("{:.5}", mode.damping_ratio)
+            },
             mode.period_s.map(num).unwrap_or_else(|| "-".into()),
             mode.time_constant_s.map(num).unwrap_or_else(|| "-".into()),
         ]);

@@ -5,6 +5,7 @@ use super::{load_vehicle, to_json, Cli, OperatingPointArgs};
 use clap::Args;
 use serde::Serialize;
 use waverider_analysis::{OperatingPoint, TrimReport};
+use waverider_model::plant::AirData;
 use waverider_model::{ModelKind, TrimSettings};
 
 /// Trim the vehicle in level flight at an altitude and Mach number.
@@ -27,7 +28,7 @@ pub struct TrimArgs {
 pub struct TrimJson {
     pub model: ModelKind,
     pub altitude_m: f64,
-    pub mach: f64,
+    pub mach: Option<f64>,
     pub speed_mps: f64,
     pub mass_kg: f64,
     pub alpha_deg: f64,
@@ -39,7 +40,7 @@ pub struct TrimJson {
     pub lift_n: f64,
     pub drag_n: f64,
     pub thrust_n: f64,
-    pub dynamic_pressure_pa: f64,
+    pub dynamic_pressure_pa: Option<f64>,
     pub residual_norm: f64,
     pub iterations: usize,
 }
@@ -71,7 +72,7 @@ impl TrimJson {
     pub fn table(&self) -> String {
         let mut t = KeyValues::default();
         t.row("altitude", num(self.altitude_m), "m")
-            .row("Mach", num(self.mach), "")
+            .row("Mach", or_dash(self.mach), "")
             .row("speed", num(self.speed_mps), "m/s")
             .row("mass", num(self.mass_kg), "kg")
             .row("alpha = theta", format!("{:.4}", self.alpha_deg), "deg")
@@ -81,7 +82,7 @@ impl TrimJson {
             .row("lift", num(self.lift_n), "N")
             .row("drag", num(self.drag_n), "N")
             .row("thrust", num(self.thrust_n), "N")
-            .row("dynamic pressure", num(self.dynamic_pressure_pa), "Pa")
+            .row("dynamic pressure", or_dash(self.dynamic_pressure_pa), "Pa")
             .row(
                 "residual |(dV, dgamma, dq)|",
                 format!("{:.2e}", self.residual_norm),
@@ -92,12 +93,19 @@ impl TrimJson {
     }
 }
 
+/// A number as the tables print it, or `-` when there is none.
+fn or_dash(x: Option<f64>) -> String {
+    x.map(num).unwrap_or_else(|| "-".into())
+}
+
 pub fn run(cli: &Cli, a: &TrimArgs) -> anyhow::Result<String> {
     let params = load_vehicle(cli)?;
     let kind: ModelKind = a.point.model.into();
     let op = OperatingPoint::new(&params, a.point.altitude, a.point.mach, a.point.mass);
     let (vehicle, point) = op.trim(&params, kind, &TrimSettings::default())?;
-    let report = TrimReport::new(&vehicle, &params, &point);
+    // The built-in vehicles' air data is that of the vehicle file's environment.
+    let air = AirData::from_environment(&params.environment, point.altitude_m, point.speed_mps);
+    let report = TrimReport::with_air_data(&vehicle, &point, Some(air));
     let doc = TrimJson::new(kind, &report);
     if a.json {
         to_json(&doc)

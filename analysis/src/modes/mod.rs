@@ -35,7 +35,7 @@ mod spectrum;
 mod test_support;
 mod zeros;
 
-pub use classify::{classify_modes, MODE_STATE_SCALE};
+pub use classify::{classify_modes, MODE_STATE_SCALE, NEUTRAL_REL_TOL};
 pub use spectrum::eigenvalues;
 pub use zeros::{transmission_zeros, INFINITE_ZERO_REL_TOL, ZERO_RANK_REL_TOL};
 
@@ -101,16 +101,19 @@ pub enum LinearError {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ModeKind {
-    /// The fast oscillatory pitch mode, dominated by `(θ, q)`.
+    /// The fast pitch mode, dominated by `(θ, q)`: normally an oscillatory pair; on a
+    /// statically unstable (or very heavily damped) vehicle a pair of real roots, each
+    /// listed as a mode of its own with [`Mode::real_pair`] set — a positive one is a
+    /// pitch divergence.
     ShortPeriod,
     /// The slow oscillatory speed / flight-path mode, dominated by `(V, γ)`.
     Phugoid,
     /// The slowest real mode dominated by altitude `h` (density gradient).
     Height,
-    /// Anything else: real roots that are not the height mode (a short period
-    /// split into two real roots, a pitch divergence, a spiral-like speed
-    /// root), and any oscillatory pair left over after the short period and
-    /// phugoid have been assigned.
+    /// Anything else: real roots that are neither the height mode nor a
+    /// short-period real pair (e.g. a spiral-like speed root), and any
+    /// oscillatory pair left over after the short period and phugoid have been
+    /// assigned.
     Real,
 }
 
@@ -123,17 +126,78 @@ pub struct Mode {
     pub eigenvalue: Complex,
     /// Natural frequency `ωn = |λ|`, rad/s.
     pub natural_frequency_rad_s: f64,
-    /// Damping ratio: `−re/|λ|` for a pair; `−sign(λ)` (±1, and 0 for
-    /// `λ = 0`) for a real root.
+    /// Damping ratio: `−re/|λ|` for a pair; `−sign(λ)` (±1) for a real root;
+    /// 0 for a [neutral](Mode::neutral) root.
     pub damping_ratio: f64,
-    /// Period of oscillation `2π/|im|`, s; only for oscillatory pairs.
+    /// Period of oscillation `2π/|im|`, s; only for oscillatory pairs that are
+    /// not neutral.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub period_s: Option<f64>,
-    /// Time constant `1/|λ|`, s; only for real roots with `λ != 0`.
+    /// Time constant `1/|λ|`, s; only for real roots that are not neutral.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub time_constant_s: Option<f64>,
-    /// `true` when the real part is strictly negative.
+    /// `true` when the real part is strictly negative and the root is not
+    /// neutral.
     pub stable: bool,
+    /// `true` when the root is zero to the accuracy of the model: `|λ| <=`
+    /// [`NEUTRAL_REL_TOL`] times the spectral radius of `A` (see there). Such a
+    /// root is neither stable nor unstable, and has no time constant or period.
+    #[serde(default)]
+    pub neutral: bool,
+    /// `true` when this real root is one of the two real roots into which a
+    /// normally oscillatory mode (the short period) has split; the other root is
+    /// listed separately under the same name.
+    #[serde(default)]
+    pub real_pair: bool,
+}
+
+impl Mode {
+    /// A name for people: `short period`, `phugoid`, `height mode` or `real`, qualified
+    /// for a short-period real pair (`short period (real pair, unstable: pitch
+    /// divergence)` for its positive root, `short period (real pair)` for a negative one)
+    /// and for a neutral root (`height mode (neutral)`).
+    ///
+    /// ```
+    /// use waverider_analysis::modes::{Complex, Mode, ModeKind};
+    /// let m = Mode {
+    ///     name: ModeKind::ShortPeriod,
+    ///     eigenvalue: Complex::new(0.74, 0.0),
+    ///     natural_frequency_rad_s: 0.74,
+    ///     damping_ratio: -1.0,
+    ///     period_s: None,
+    ///     time_constant_s: Some(1.0 / 0.74),
+    ///     stable: false,
+    ///     neutral: false,
+    ///     real_pair: true,
+    /// };
+    /// assert_eq!(m.label(), "short period (real pair, unstable: pitch divergence)");
+    /// ```
+    pub fn label(&self) -> String {
+        let base = match self.name {
+            ModeKind::ShortPeriod => "short period",
+            ModeKind::Phugoid => "phugoid",
+            ModeKind::Height => "height mode",
+            ModeKind::Real => "real",
+        };
+        let mut qualifiers = Vec::new();
+        if self.real_pair {
+            qualifiers.push("real pair");
+        }
+        if self.neutral {
+            qualifiers.push("neutral");
+        } else if self.real_pair && self.eigenvalue.re > 0.0 {
+            qualifiers.push(if self.name == ModeKind::ShortPeriod {
+                "unstable: pitch divergence"
+            } else {
+                "unstable"
+            });
+        }
+        if qualifiers.is_empty() {
+            base.to_string()
+        } else {
+            format!("{base} ({})", qualifiers.join(", "))
+        }
+    }
 }
 
 const H: usize = 0;
