@@ -291,17 +291,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     for m in &lin.modes {
         let detail = match (m.period_s, m.time_constant_s) {
-            (Some(p), _) => format!("period {p:.2} s"),
-            (_, Some(tc)) => format!("time constant {tc:.2} s"),
-            _ => String::new(),
+            (Some(p), _) => format!("zeta {:.4}  period {p:.2} s", m.damping_ratio),
+            (_, Some(tc)) => format!("zeta {:.4}  time constant {tc:.2} s", m.damping_ratio),
+            // Zero to the model's accuracy: neither a damping ratio nor a time constant.
+            _ => "zero to the model's accuracy".to_string(),
         };
         println!(
-            "  {:<52} {:>11.4e} {:+.5}i  omega_n {:.4e} rad/s  zeta {:.4}  {detail}",
+            "  {:<52} {:>11.4e} {:+.5}i  omega_n {:.4e} rad/s  {detail}",
             m.label(),
             m.eigenvalue.re,
             m.eigenvalue.im,
             m.natural_frequency_rad_s,
-            m.damping_ratio
         );
     }
     for z in &lin.zeros {

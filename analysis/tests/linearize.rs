@@ -225,7 +225,11 @@ fn short_period_and_phugoid_are_as_documented() {
         assert!(real[0].re < 0.0 && real[0].re > -0.01, "{:?}", real[0]);
         // An oscillatory short period and no root at round-off: the default vehicle's modes
         // carry neither qualifier, and its printed names are the plain ones.
-        assert!(lin.modes.iter().all(|m| !m.neutral && !m.real_pair), "{:?}", lin.modes);
+        assert!(
+            lin.modes.iter().all(|m| !m.neutral && !m.real_pair),
+            "{:?}",
+            lin.modes
+        );
         let labels: Vec<String> = lin.modes.iter().map(|m| m.label()).collect();
         assert_eq!(labels, ["short period", "phugoid", "height mode"]);
     }

@@ -3,7 +3,7 @@
 //! The generic layer is the longitudinal vector field `ẋ = f(x, u)` on the state
 //! `x = (h, V, γ, θ, q)` (m, m/s, rad, rad, rad/s) and the inputs `u = (η, δ)` (throttle
 //! fraction, elevator rad). Implement [`Plant`] for your own vehicle and the trim
-//! ([`crate::trim`]) and linearisation (in `waverider-analysis`) work unchanged. The narrower
+//! ([`crate::trim()`]) and linearisation (in `waverider-analysis`) work unchanged. The narrower
 //! [`ForceMoment`] trait exposes forces and the pitching moment, which the reduction-point
 //! lever ([`crate::lever`]) needs.
 //!
