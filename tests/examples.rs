@@ -227,7 +227,6 @@ fn winged_cone_eigenvalues_match_a_finite_difference_jacobian() {
 fn winged_cone_short_period_is_a_real_pair_with_a_pitch_divergence() {
     use waverider_analysis::ModeKind;
     let a = winged_cone();
-    let t = a.trim;
     let sp: Vec<_> = a
         .linearization
         .modes
@@ -260,10 +259,11 @@ fn winged_cone_short_period_is_a_real_pair_with_a_pitch_divergence() {
     // Z_α = ∂γ̇/∂α = q̄S (C_Lα + C_D)/(mV) (the body thrust's T cos α = D at the trim),
     // M_α = q̄Sc̄/I_yy (∂C_M(α)/∂α − 0.0292), M_q = q̄Sc̄/I_yy · c̄/(2V) · C_Mq(α), whose
     // roots are λ = ½(M_q − Z_α) ± √(¼(M_q + Z_α)² + M_α): real because M_α > 0 (static
-    // instability). It leaves out the speed, altitude and flight-path couplings, whose
-    // entries are ~1e-4 of the pitch ones here (A[V, θ]/V, A[γ, ·]): 5e-4 relative.
+    // instability). It leaves out the coupling through speed and altitude, whose loop gain
+    // A[γ, V]·A[V, θ] ≈ 6e-7 · 14 ≈ 9e-6 1/s² is ~1e-5 of λ² ≈ 0.6 1/s²: a relative shift
+    // of the roots of order 1e-5 to 1e-4; 5e-4 is asked.
     use winged_cone::*;
-    let al = t.alpha_rad;
+    let (al, _, _) = level_flight_trim();
     let qs = qbar_psf() * S_FT2;
     let z_alpha = qs * (0.6203 + cd(al)) / (MASS_SLUG * V_FT_S);
     let k = qs * CBAR_FT / IYY_SLUG_FT2;

@@ -20,12 +20,13 @@ pub const MODE_STATE_SCALE: [f64; 5] = [1.0 / 1000.0, 1.0 / 100.0, 1.0, 1.0, 1.0
 /// vehicle whose forces all scale with the dynamic pressure under constant
 /// gravity, where the trims at constant `q̄` form a continuous family — comes
 /// out of a linearisation at the size of the trim residual divided by a
-/// length scale and of rounding (`~1e-17` 1/s on the Winged-Cone of
+/// length scale and of rounding (`−4e-19` 1/s on the Winged-Cone of
 /// `examples/unstable_vehicle.rs`), with an arbitrary sign. Reported as a real
-/// root, it would be "stable, ζ = 1, time constant 5e16 s" or "unstable" by
+/// root, it would be "stable, ζ = 1, time constant 1e18 s" or "unstable" by
 /// chance. Below this threshold it is neither: no time constant, `ζ = 0`,
-/// [`Mode::neutral`] set. At `1e-9` the threshold lies seven or more decades
-/// above such residue (trims converge to `‖f‖ <= 1e-11` by default) and far
+/// [`Mode::neutral`] set. At `1e-9` the threshold lies far above such residue
+/// (trims converge to `‖f‖ <= 1e-11` by default, which leaves roots of order
+/// `‖f‖/H ≈ 1e-15` 1/s with a density scale height `H` of a few km) and far
 /// below any physical mode: with a 1 rad/s short period it is a time constant
 /// of 30 years.
 pub const NEUTRAL_REL_TOL: f64 = 1e-9;
