@@ -30,9 +30,11 @@ pub mod output;
 pub mod plot;
 pub mod reports;
 pub mod scenario;
+pub mod trim_report;
 pub mod vehicle;
 
 pub use error::AnalysisError;
 pub use linearize::{linearize, linearize_plant, Linearization, Output, ZeroSet};
 pub use modes::{Complex, LinearError, Mode, ModeKind};
-pub use vehicle::{reference_altitude_m, BuiltinVehicle, OperatingPoint, TrimReport};
+pub use trim_report::TrimReport;
+pub use vehicle::{reference_altitude_m, BuiltinVehicle, OperatingPoint};

@@ -9,7 +9,7 @@
 use crate::AnalysisError;
 use serde::{Deserialize, Serialize};
 use waverider_model::num_dual::DualNum;
-use waverider_model::plant::{CoefficientScales, Forces, InputLimits, TrimGuess};
+use waverider_model::plant::{AirData, CoefficientScales, Forces, InputLimits, TrimGuess};
 use waverider_model::{
     limit_violations, solve_equilibrium, trim, DesignVehicle, ForceMoment, InputVector,
     LimitViolation, MassStatePlant, MassStateVector, ModelError, ModelKind, Plant, StateVector,
@@ -142,6 +142,10 @@ impl ForceMoment for BuiltinVehicle {
     fn coefficient_scales(&self, altitude_m: f64, speed_mps: f64) -> Option<CoefficientScales> {
         dispatch!(self, v => v.coefficient_scales(altitude_m, speed_mps))
     }
+
+    fn air_data(&self, altitude_m: f64, speed_mps: f64) -> Option<AirData> {
+        dispatch!(self, v => v.air_data(altitude_m, speed_mps))
+    }
 }
 
 /// An operating-point request in user units.
@@ -240,45 +244,4 @@ pub fn reference_altitude_m(params: &VehicleParams, mach: f64) -> f64 {
         params.envelope.altitude_min_m,
         params.envelope.altitude_max_m,
     )
-}
-
-/// Useful numbers at a trim point, for reports: attitude, L/D, thrust.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct TrimReport {
-    /// The converged, feasible trim.
-    pub point: TrimPoint,
-    /// Mach number.
-    pub mach: f64,
-    /// Lift-to-drag ratio at the trim.
-    pub lift_to_drag: f64,
-    /// Lift, N.
-    pub lift_n: f64,
-    /// Drag, N.
-    pub drag_n: f64,
-    /// Thrust, N.
-    pub thrust_n: f64,
-    /// Dynamic pressure, Pa.
-    pub dynamic_pressure_pa: f64,
-}
-
-impl TrimReport {
-    /// Evaluates the forces of `vehicle` at `point`.
-    pub fn new<P: ForceMoment>(
-        vehicle: &P,
-        params: &VehicleParams,
-        point: &TrimPoint,
-    ) -> TrimReport {
-        let f = vehicle.forces(&point.state(), &point.input());
-        TrimReport {
-            point: *point,
-            mach: point.speed_mps / params.environment.speed_of_sound_mps,
-            lift_to_drag: f.lift_n / f.drag_n,
-            lift_n: f.lift_n,
-            drag_n: f.drag_n,
-            thrust_n: f.thrust_n,
-            dynamic_pressure_pa: params
-                .environment
-                .dynamic_pressure(point.altitude_m, point.speed_mps),
-        }
-    }
 }

@@ -13,7 +13,7 @@ use crate::params::{
     TruthParams, VehicleParams,
 };
 use crate::plant::{
-    rigid_body, rigid_body_from_inverses, rigid_body_with_ground_speed, CoefficientScales,
+    rigid_body, rigid_body_from_inverses, rigid_body_with_ground_speed, AirData, CoefficientScales,
     ForceMoment, Forces, InputLimits, InputVector, Plant, StateVector, TrimGuess, DELTA, ETA,
     GAMMA, H, Q, THETA, V,
 };
@@ -252,6 +252,7 @@ impl DesignVehicle {
             lift_n: force_scale * design_lift_coefficient(&self.aero, alpha, delta),
             drag_n: force_scale * design_drag_coefficient(&self.aero, alpha, delta),
             thrust_n: rho * design_thrust_per_density(&self.propulsion, alpha) * eta,
+            thrust_body_n: None,
             pitching_moment_nm: qbar_s * cm * g.reference_length_m,
         }
     }
@@ -389,6 +390,14 @@ impl ForceMoment for DesignVehicle {
         Some(coefficient_scales(
             &self.environment,
             &self.geometry,
+            altitude_m,
+            speed_mps,
+        ))
+    }
+
+    fn air_data(&self, altitude_m: f64, speed_mps: f64) -> Option<AirData> {
+        Some(AirData::from_environment(
+            &self.environment,
             altitude_m,
             speed_mps,
         ))
@@ -581,6 +590,7 @@ impl TruthVehicle {
                 lift_n: qbar_s * cl,
                 drag_n: qbar_s * cd,
                 thrust_n: thrust,
+                thrust_body_n: None,
                 pitching_moment_nm: qbar_s * cm * g.reference_length_m
                     + thrust * self.truth.thrust_offset_m,
             },
@@ -708,6 +718,14 @@ impl ForceMoment for TruthVehicle {
         Some(coefficient_scales(
             &self.environment,
             &self.geometry,
+            altitude_m,
+            speed_mps,
+        ))
+    }
+
+    fn air_data(&self, altitude_m: f64, speed_mps: f64) -> Option<AirData> {
+        Some(AirData::from_environment(
+            &self.environment,
             altitude_m,
             speed_mps,
         ))
