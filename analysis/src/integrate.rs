@@ -10,6 +10,7 @@
 //! and monomorphised over the right-hand side type `F`.
 
 use nalgebra::SVector;
+use num_dual::DualNum;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -31,21 +32,23 @@ use thiserror::Error;
 /// (integration backwards in time). No finiteness checks are performed: a
 /// non-finite derivative propagates into the returned state.
 #[must_use]
-pub fn rk4_step<const N: usize, F>(
+pub fn rk4_step<S, const N: usize, F>(
     f: &mut F,
     t: f64,
-    x: &SVector<f64, N>,
+    x: &SVector<S, N>,
     dt: f64,
-) -> SVector<f64, N>
+) -> SVector<S, N>
 where
-    F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
+    S: DualNum<Primitive = f64> + Copy,
+    F: FnMut(f64, &SVector<S, N>) -> SVector<S, N>,
 {
-    let half = 0.5 * dt;
+    // For S = f64, S::from is the identity: the same arithmetic as an f64-only RK4.
+    let half = S::from(0.5 * dt);
     let k1 = f(t, x);
-    let k2 = f(t + half, &(x + k1 * half));
-    let k3 = f(t + half, &(x + k2 * half));
-    let k4 = f(t + dt, &(x + k3 * dt));
-    x + (k1 + (k2 + k3) * 2.0 + k4) * (dt / 6.0)
+    let k2 = f(t + 0.5 * dt, &(x + k1 * half));
+    let k3 = f(t + 0.5 * dt, &(x + k2 * half));
+    let k4 = f(t + dt, &(x + k3 * S::from(dt)));
+    x + (k1 + (k2 + k3) * S::from(2.0) + k4) * S::from(dt / 6.0)
 }
 
 /// Errors reported by the integrators in this module.

@@ -12,9 +12,9 @@
 //! dual numbers give the second-order Lie derivative of θ_c exactly.
 
 use crate::law::ControlLaw;
-use crate::lyapunov::sat;
+use crate::scalar::{sat_gain, GainScalar, WithGains};
 use nalgebra::SVector;
-use num_dual::{Dual, Dual64, DualNum};
+use num_dual::{Dual, DualNum};
 use serde::{Deserialize, Serialize};
 use waverider_model::aero::{design_static_moment_coefficient, pitch_damping_coefficient};
 use waverider_model::plant::{DELTA, GAMMA, Q, THETA, V};
@@ -59,39 +59,43 @@ impl Saturations {
     }
 }
 
-/// Everything one control computation produces.
+/// Everything one control computation produces (on the scalar of the gains, `f64` by
+/// default).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct ControlOutput {
+pub struct ControlOutput<S = f64> {
     /// Throttle to apply.
-    pub eta: f64,
+    pub eta: S,
     /// Elevator to apply, rad.
-    pub delta_rad: f64,
+    pub delta_rad: S,
     /// Throttle command before saturation.
-    pub eta_command: f64,
+    pub eta_command: S,
     /// Elevator command before saturation, rad.
-    pub delta_command_rad: f64,
+    pub delta_command_rad: S,
     /// θ_c, rad.
-    pub theta_c_rad: f64,
+    pub theta_c_rad: S,
     /// θ̇_c, rad/s.
-    pub theta_c_dot_rad_s: f64,
+    pub theta_c_dot_rad_s: S,
     /// q_c, rad/s.
-    pub q_c_rad_s: f64,
+    pub q_c_rad_s: S,
     /// q̇_c, rad/s².
-    pub q_c_dot_rad_s2: f64,
+    pub q_c_dot_rad_s2: S,
     /// γ_D, rad.
-    pub gamma_d_rad: f64,
+    pub gamma_d_rad: S,
     /// Active saturations.
     pub saturations: Saturations,
 }
 
-impl ControlLaw {
+impl<G: GainScalar> ControlLaw<G> {
     /// θ_c, θ̇_c and q_c at `x` (D coordinates) with inputs `u` held, generic over the scalar.
     #[inline]
-    pub fn virtual_controls<D: DualNum<Primitive = f64> + Copy>(
+    pub fn virtual_controls<D: WithGains<G>>(
         &self,
         x: &StateVector<D>,
         u: &InputVector<D>,
-    ) -> VirtualControls<D> {
+    ) -> VirtualControls<D>
+    where
+        Dual<D>: WithGains<G>,
+    {
         let terms = self.model.feedback_form_terms(x, u);
         let f = terms.xdot;
         let xd: StateVector<Dual<D>> = SVector::from_fn(|i, _| Dual::new(x[i], f[i]));
@@ -99,10 +103,11 @@ impl ControlLaw {
         let (theta_c, theta_c_dot) = (tc.re, tc.eps);
         let g = self.model.environment.gravity_mps2;
         // g ρ(h) φ(V) sin γ / c_θ
-        let coupling = terms.density * terms.phi * terms.sin_gamma * (g / self.gains.c_theta);
-        let pitch = (x[THETA] - theta_c) * self.gains.k_theta_per_s;
-        let pitch_saturated = pitch.re().abs() > self.q_bar_rad_s;
-        let q_c = theta_c_dot - coupling - sat(pitch, -self.q_bar_rad_s, self.q_bar_rad_s);
+        let coupling =
+            (terms.density * terms.phi * terms.sin_gamma).mul_gain(G::from(g) / self.gains.c_theta);
+        let pitch = (x[THETA] - theta_c).mul_gain(self.gains.k_theta_per_s);
+        let pitch_saturated = pitch.re().abs() > self.q_bar_rad_s.re();
+        let q_c = theta_c_dot - coupling - sat_gain(pitch, self.q_bar_rad_s);
         VirtualControls {
             theta_c,
             theta_c_dot,
@@ -117,22 +122,26 @@ impl ControlLaw {
     /// `[W₀, W₁, W₂]` at the measured state `x_cm`, reusing the virtual controls of `out`
     /// (the control computed at that state): `W₁ = W₀ + (c_θ/2)(θ − θ_c)²`,
     /// `W₂ = W₁ + (c_q/2)(q − q_c)²`.
-    pub fn lyapunov_values(&self, x_cm: &StateVector<f64>, out: &ControlOutput) -> [f64; 3] {
+    pub fn lyapunov_values(&self, x_cm: &StateVector<G>, out: &ControlOutput<G>) -> [G; 3] {
         let x = self.to_feedback_coordinates(x_cm);
         let w0 = self.w0(&x);
         let e_theta = x[THETA] - out.theta_c_rad;
         let e_q = x[Q] - out.q_c_rad_s;
-        let w1 = w0 + 0.5 * self.gains.c_theta * e_theta * e_theta;
-        [w0, w1, w1 + 0.5 * self.gains.c_q * e_q * e_q]
+        let w1 = w0 + self.gains.c_theta * 0.5 * e_theta * e_theta;
+        [w0, w1, w1 + self.gains.c_q * 0.5 * e_q * e_q]
     }
 
     /// One control computation from the measured centre-of-mass state `x_cm` and the inputs
     /// applied during the last step `u_held` (used inside the Lie derivatives and for η_bal).
-    pub fn control(&self, x_cm: &StateVector<f64>, u_held: &InputVector<f64>) -> ControlOutput {
+    pub fn control(&self, x_cm: &StateVector<G>, u_held: &InputVector<G>) -> ControlOutput<G>
+    where
+        Dual<G>: WithGains<G>,
+        Dual<Dual<G>>: WithGains<G>,
+    {
         let x = self.to_feedback_coordinates(x_cm);
         let f = self.model.feedback_form(&x, u_held);
-        let xd: StateVector<Dual64> = SVector::from_fn(|i, _| Dual64::new(x[i], f[i]));
-        let ud = u_held.map(Dual64::from_re);
+        let xd: StateVector<Dual<G>> = SVector::from_fn(|i, _| Dual::new(x[i], f[i]));
+        let ud = u_held.map(Dual::from_re);
         let vc = self.virtual_controls(&xd, &ud);
         let theta_c = vc.theta_c.re;
         let q_c = vc.q_c.re;
@@ -145,24 +154,24 @@ impl ControlLaw {
         let m = &self.model;
         let alpha = x[THETA] - x[GAMMA];
         let (rho, phi) = (vc.density.re, vc.phi.re);
-        let qbar = 0.5 * rho * x[V] * x[V];
-        let cm0 = design_static_moment_coefficient(m.aero(), alpha, 0.0)
+        let qbar = rho * 0.5 * x[V] * x[V];
+        let cm0 = design_static_moment_coefficient(m.aero(), alpha, G::zero())
             + pitch_damping_coefficient(
                 m.aero().cm_q,
                 x[Q],
                 x[V].recip(),
                 m.geometry().reference_length_m,
             );
-        let delta_command = (m.pitch_inertia() * q_dot_des
+        let delta_command = (q_dot_des * m.pitch_inertia()
             / (qbar * m.geometry().reference_area_m2 * m.geometry().reference_length_m)
             - cm0)
             / m.aero().cm_delta;
         let (dlo, dhi) = self.limits.delta_rad;
-        let delta = delta_command.clamp(dlo, dhi);
+        let delta = clamp(delta_command, dlo, dhi);
 
         let eta_command = self.eta_c_at(&x, u_held[DELTA], rho, phi);
         let (elo, ehi) = self.limits.eta;
-        let eta = eta_command.clamp(elo, ehi);
+        let eta = clamp(eta_command, elo, ehi);
 
         ControlOutput {
             eta,
@@ -175,11 +184,23 @@ impl ControlLaw {
             q_c_dot_rad_s2: q_c_dot,
             gamma_d_rad: x[GAMMA],
             saturations: Saturations {
-                eta: eta != eta_command,
+                eta: eta.re() != eta_command.re(),
                 alpha: vc.alpha_saturated,
                 pitch: vc.pitch_saturated,
-                delta: delta != delta_command,
+                delta: delta.re() != delta_command.re(),
             },
         }
+    }
+}
+
+/// `x` clamped to `[lo, hi]` by its real part (`f64::clamp` for `f64`: NaN stays NaN).
+#[inline]
+fn clamp<S: DualNum<Primitive = f64> + Copy>(x: S, lo: f64, hi: f64) -> S {
+    if x.re() < lo {
+        S::from(lo)
+    } else if x.re() > hi {
+        S::from(hi)
+    } else {
+        x
     }
 }

@@ -1,43 +1,90 @@
 //! Controller gains: a settings struct with units and defaults, loadable from TOML.
 
 use crate::error::DesignError;
+use crate::scalar::GainScalar;
 use serde::{Deserialize, Serialize};
 
 /// The embedded default gains file.
 pub const DEFAULT_GAINS_TOML: &str = include_str!("../data/default-gains.toml");
 
 /// Gains of the guidance (29)–(32) and backstepping (33)–(40) laws.
+///
+/// Generic over the scalar `G` (default `f64`): with `G = DualSVec64<N>` the gains carry
+/// derivative directions, and a flight on them gives exact sensitivities (see
+/// [`Gains::map`] to seed them). Files, defaults and validation are `f64`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Gains {
+pub struct Gains<G = f64> {
     /// k_h: slope of the altitude saturation ψ'(s) = sat(k_h s, ±h̄) (default 8e-5).
-    pub k_h: f64,
+    pub k_h: G,
     /// h̄: level of the altitude saturation (default 0.04).
-    pub h_bar: f64,
+    pub h_bar: G,
     /// k_γ: flight-path damping in θ_c (32a), rad/rad (default 2.0).
-    pub k_gamma: f64,
+    pub k_gamma: G,
     /// k_η: throttle gain in (32b), e = −k_η X (default 1.0).
-    pub k_eta: f64,
+    pub k_eta: G,
     /// k_e: slope of the energy saturation ψ_e'(s) = sat(k_e s, ±Ē) (default 2e-8).
-    pub k_e: f64,
+    pub k_e: G,
     /// Ē: level of the energy saturation (default 2e-3).
-    pub e_bar: f64,
+    pub e_bar: G,
     /// k_θ: attitude gain in q_c (37), 1/s (default 1.0).
-    pub k_theta_per_s: f64,
+    pub k_theta_per_s: G,
     /// q̄: saturation of k_θ(θ − θ_c) in q_c (37), deg/s (default 5).
-    pub q_bar_deg_s: f64,
+    pub q_bar_deg_s: G,
     /// c_θ: weight of (θ − θ_c)² in W₁ (35) (default 1e4).
-    pub c_theta: f64,
+    pub c_theta: G,
     /// c_q: weight of (q − q_c)² in W₂ (38) (default 1e4).
-    pub c_q: f64,
+    pub c_q: G,
     /// k_q: pitch-rate gain in (40), 1/s (default 5.0).
-    pub k_q_per_s: f64,
+    pub k_q_per_s: G,
 }
 
 impl Default for Gains {
     fn default() -> Self {
         Gains::from_toml_str(DEFAULT_GAINS_TOML, "embedded default")
             .expect("the embedded default gains are valid")
+    }
+}
+
+/// The gain names, in file order.
+pub const GAIN_NAMES: [&str; 11] = [
+    "k_h",
+    "h_bar",
+    "k_gamma",
+    "k_eta",
+    "k_e",
+    "e_bar",
+    "k_theta_per_s",
+    "q_bar_deg_s",
+    "c_theta",
+    "c_q",
+    "k_q_per_s",
+];
+
+impl<G: Copy> Gains<G> {
+    /// Every gain through `f(name, value)`, e.g. to seed a dual-number direction per free
+    /// gain: `gains.map(|name, v| if name == "k_q_per_s" { seeded(v) } else { constant(v) })`.
+    pub fn map<H>(&self, mut f: impl FnMut(&'static str, G) -> H) -> Gains<H> {
+        Gains {
+            k_h: f("k_h", self.k_h),
+            h_bar: f("h_bar", self.h_bar),
+            k_gamma: f("k_gamma", self.k_gamma),
+            k_eta: f("k_eta", self.k_eta),
+            k_e: f("k_e", self.k_e),
+            e_bar: f("e_bar", self.e_bar),
+            k_theta_per_s: f("k_theta_per_s", self.k_theta_per_s),
+            q_bar_deg_s: f("q_bar_deg_s", self.q_bar_deg_s),
+            c_theta: f("c_theta", self.c_theta),
+            c_q: f("c_q", self.c_q),
+            k_q_per_s: f("k_q_per_s", self.k_q_per_s),
+        }
+    }
+}
+
+impl<G: GainScalar> Gains<G> {
+    /// The values (real parts) of the gains.
+    pub fn re(&self) -> Gains<f64> {
+        self.map(|_, g| g.re())
     }
 }
 

@@ -9,13 +9,14 @@
 
 use crate::law::{ControlLaw, LeverMode};
 use crate::lyapunov::sat;
+use crate::scalar::{sat_gain, GainScalar, WithGains};
 use nalgebra::SVector;
 use num_dual::DualNum;
 use waverider_model::plant::{GAMMA, H, Q, THETA, V};
 use waverider_model::propulsion::design_thrust_per_density;
 use waverider_model::{Plant, StateVector};
 
-impl ControlLaw {
+impl<G: GainScalar> ControlLaw<G> {
     /// Centre-of-mass state → D coordinates: `γ_D = γ + l_e q / V`.
     #[inline]
     pub fn to_feedback_coordinates<D: DualNum<Primitive = f64> + Copy>(
@@ -38,13 +39,14 @@ impl ControlLaw {
     /// Attitude command θ_c (32a) with the AoA saturation (32c); the flag tells whether the
     /// saturation is active. `x` in D coordinates.
     #[inline]
-    pub fn theta_c<D: DualNum<Primitive = f64> + Copy>(&self, x: &StateVector<D>) -> (D, bool) {
+    pub fn theta_c<D: WithGains<G>>(&self, x: &StateVector<D>) -> (D, bool) {
         let r = &self.reference;
         let k = &self.gains;
         let g = self.model.environment.gravity_mps2;
         let rho = self.model.environment.density(x[H]);
-        let psi_prime = sat((x[H] - r.altitude_m) * k.k_h, -k.h_bar, k.h_bar);
-        let raw = -x[V] * psi_prime / (rho * self.model.phi(x[V]) * g) - x[GAMMA] * k.k_gamma
+        let psi_prime = sat_gain((x[H] - r.altitude_m).mul_gain(k.k_h), k.h_bar);
+        let raw = -x[V] * psi_prime / (rho * self.model.phi(x[V]) * g)
+            - x[GAMMA].mul_gain(k.k_gamma)
             + r.theta0_rad;
         let alpha_c = raw - x[GAMMA];
         let (lo, hi) = self.limits.alpha_rad;
@@ -54,41 +56,33 @@ impl ControlLaw {
 
     /// `X = ∂W₀/∂V = ρ₀ Λ(V) − g cos γ + V ψ_e'(g h + V²/2 − E₀)`.
     #[inline]
-    pub fn energy_gradient<D: DualNum<Primitive = f64> + Copy>(&self, x: &StateVector<D>) -> D {
+    pub fn energy_gradient<D: WithGains<G>>(&self, x: &StateVector<D>) -> D {
         self.energy_gradient_at(x, self.model.phi(x[V]))
     }
 
     /// [`ControlLaw::energy_gradient`] with `φ(V)` already known.
     #[inline]
-    pub fn energy_gradient_at<D: DualNum<Primitive = f64> + Copy>(
-        &self,
-        x: &StateVector<D>,
-        phi: D,
-    ) -> D {
+    pub fn energy_gradient_at<D: WithGains<G>>(&self, x: &StateVector<D>, phi: D) -> D {
         let r = &self.reference;
         let k = &self.gains;
         let g = self.model.environment.gravity_mps2;
         let de = x[H] * g + x[V] * x[V] * 0.5 - r.energy0;
         // ρ₀ Λ(V) with Λ = ᾱ₀ φ(V).
         phi * (r.alpha_bar0_rad * r.rho0) - x[GAMMA].cos() * g
-            + x[V] * sat(de * k.k_e, -k.e_bar, k.e_bar)
+            + x[V] * sat_gain(de.mul_gain(k.k_e), k.e_bar)
     }
 
     /// Throttle command before saturation (32b), with η_bal at the last elevator `delta_held`:
     /// `η_c = η_bal − k_η m X / (ρ Φ(α))`.
     #[inline]
-    pub fn eta_c<D: DualNum<Primitive = f64> + Copy>(
-        &self,
-        x: &StateVector<D>,
-        delta_held: D,
-    ) -> D {
+    pub fn eta_c<D: WithGains<G>>(&self, x: &StateVector<D>, delta_held: D) -> D {
         let rho = self.model.environment.density(x[H]);
         self.eta_c_at(x, delta_held, rho, self.model.phi(x[V]))
     }
 
     /// [`ControlLaw::eta_c`] with `ρ(h)` and `φ(V)` already known.
     #[inline]
-    pub fn eta_c_at<D: DualNum<Primitive = f64> + Copy>(
+    pub fn eta_c_at<D: WithGains<G>>(
         &self,
         x: &StateVector<D>,
         delta_held: D,
@@ -98,7 +92,9 @@ impl ControlLaw {
         let alpha = x[THETA] - x[GAMMA];
         let thrust_per_density = design_thrust_per_density(self.model.propulsion(), alpha);
         self.model.balancing_throttle(x[V], alpha, delta_held)
-            - self.energy_gradient_at(x, phi) * (self.gains.k_eta * self.model.mass_kg())
+            - self
+                .energy_gradient_at(x, phi)
+                .mul_gain(self.gains.k_eta * self.model.mass_kg())
                 / (density * thrust_per_density)
     }
 }

@@ -3,6 +3,7 @@
 
 use crate::error::DesignError;
 use crate::gains::Gains;
+use crate::scalar::GainScalar;
 use serde::{Deserialize, Serialize};
 use waverider_model::{DesignVehicle, InputLimits, Plant};
 
@@ -45,27 +46,29 @@ pub struct Reference {
 ///
 /// The controller knows only the design model (possibly scaled by a model-error case); it
 /// works in D coordinates `x = (h, V, γ_D, θ, q)`, `γ_D = γ + l_e q / V`.
+///
+/// Generic over the scalar of the gains `G` (default `f64`; see [`crate::scalar`]).
 #[derive(Debug, Clone, PartialEq)]
-pub struct ControlLaw {
+pub struct ControlLaw<G: GainScalar = f64> {
     pub(crate) model: DesignVehicle,
-    pub(crate) gains: Gains,
+    pub(crate) gains: Gains<G>,
     pub(crate) limits: InputLimits,
     pub(crate) lever_mode: LeverMode,
     pub(crate) reference: Reference,
     /// q̄ in rad/s (from the gains' deg/s).
-    pub(crate) q_bar_rad_s: f64,
+    pub(crate) q_bar_rad_s: G,
 }
 
-impl ControlLaw {
+impl<G: GainScalar> ControlLaw<G> {
     /// A control law on `model` with `gains`, tracking the reference (h₀ m, V₀ m/s).
     pub fn new(
         model: DesignVehicle,
-        gains: Gains,
+        gains: Gains<G>,
         lever_mode: LeverMode,
         altitude_m: f64,
         speed_mps: f64,
-    ) -> Result<ControlLaw, DesignError> {
-        gains.validate()?;
+    ) -> Result<ControlLaw<G>, DesignError> {
+        gains.re().validate()?;
         let limits = model.limits();
         let mut law = ControlLaw {
             model,
@@ -83,7 +86,8 @@ impl ControlLaw {
                 lever_m: 0.0,
                 trim_within_alpha_limits: true,
             },
-            q_bar_rad_s: gains.q_bar_deg_s.to_radians(),
+            // `f64::to_radians` is `x · (π/180)`: the same product for every G.
+            q_bar_rad_s: gains.q_bar_deg_s * (std::f64::consts::PI / 180.0),
         };
         law.set_reference(altitude_m, speed_mps)?;
         Ok(law)
@@ -134,7 +138,7 @@ impl ControlLaw {
 
     /// The gains.
     #[inline]
-    pub fn gains(&self) -> &Gains {
+    pub fn gains(&self) -> &Gains<G> {
         &self.gains
     }
 

@@ -26,9 +26,11 @@ pub mod guidance;
 pub mod law;
 pub mod lyapunov;
 pub mod quadrature;
+pub mod scalar;
 
 pub use backstepping::{ControlOutput, Saturations, VirtualControls};
 pub use error::DesignError;
-pub use gains::{Gains, DEFAULT_GAINS_TOML};
+pub use gains::{Gains, DEFAULT_GAINS_TOML, GAIN_NAMES};
 pub use law::{ControlLaw, LeverMode, Reference};
 pub use lyapunov::{sat, saturated_integral, LyapunovRates};
+pub use scalar::{sat_gain, GainScalar, WithGains};

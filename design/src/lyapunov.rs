@@ -15,6 +15,7 @@
 
 use crate::law::ControlLaw;
 use crate::quadrature::gauss_legendre;
+use crate::scalar::{GainScalar, WithGains};
 use nalgebra::SVector;
 use num_dual::{Dual, DualNum};
 use serde::{Deserialize, Serialize};
@@ -34,12 +35,13 @@ pub fn sat<D: DualNum<Primitive = f64> + Copy>(r: D, lo: f64, hi: f64) -> D {
 }
 
 /// `∫₀^s sat(k r, −c, c) dr` in closed form: `k s²/2` where `|k s| ≤ c`, else `c|s| − c²/(2k)`.
+/// The slope `k` and the level `c` are gains (of scalar `G`, `f64` by default).
 #[inline]
-pub fn saturated_integral<D: DualNum<Primitive = f64> + Copy>(s: D, k: f64, c: f64) -> D {
-    if (s.re() * k).abs() <= c {
-        s * s * (0.5 * k)
+pub fn saturated_integral<G: GainScalar, D: WithGains<G>>(s: D, k: G, c: G) -> D {
+    if (s.re() * k.re()).abs() <= c.re() {
+        (s * s).mul_gain(k * 0.5)
     } else {
-        s.abs() * c - c * c / (2.0 * k)
+        s.abs().mul_gain(c) - D::gain(c * c / (k * 2.0))
     }
 }
 
@@ -64,15 +66,15 @@ pub struct LyapunovRates {
     pub w2_dot: f64,
 }
 
-impl ControlLaw {
+impl<G: GainScalar> ControlLaw<G> {
     /// `Λ(V) = ᾱ₀ φ(V)`.
     #[inline]
-    pub fn lambda<D: DualNum<Primitive = f64> + Copy>(&self, speed_mps: D) -> D {
+    pub fn lambda<D: WithGains<G>>(&self, speed_mps: D) -> D {
         self.model.phi(speed_mps) * self.reference.alpha_bar0_rad
     }
 
     /// The phugoid function (18): `ρ₀ ∫_{V₀}^{V} (Λ(v) − Λ₀) dv + g V (1 − cos γ)`.
-    pub fn w_phugoid<D: DualNum<Primitive = f64> + Copy>(&self, x: &StateVector<D>) -> D {
+    pub fn w_phugoid<D: WithGains<G>>(&self, x: &StateVector<D>) -> D {
         let r = &self.reference;
         let g = self.model.environment.gravity_mps2;
         let v0 = D::from(r.speed_mps);
@@ -81,7 +83,7 @@ impl ControlLaw {
     }
 
     /// (22): `W_h = W + g (Λ₀/V₀) ∫_{h₀}^{h} (ρ₀ − ρ(s)) ds` (closed-form density integral).
-    pub fn w_h<D: DualNum<Primitive = f64> + Copy>(&self, x: &StateVector<D>) -> D {
+    pub fn w_h<D: WithGains<G>>(&self, x: &StateVector<D>) -> D {
         let r = &self.reference;
         let env = &self.model.environment;
         let h0 = D::from(r.altitude_m);
@@ -90,7 +92,7 @@ impl ControlLaw {
     }
 
     /// (29): `W₀ = W_h + ψ(h − h₀) + ψ_e(g h + V²/2 − E₀)`.
-    pub fn w0<D: DualNum<Primitive = f64> + Copy>(&self, x: &StateVector<D>) -> D {
+    pub fn w0<D: WithGains<G>>(&self, x: &StateVector<D>) -> D {
         let r = &self.reference;
         let k = &self.gains;
         let g = self.model.environment.gravity_mps2;
@@ -101,24 +103,27 @@ impl ControlLaw {
     }
 
     /// (35): `W₁ = W₀ + (c_θ/2)(θ − θ_c)²`.
-    pub fn w1<D: DualNum<Primitive = f64> + Copy>(&self, x: &StateVector<D>) -> D {
+    pub fn w1<D: WithGains<G>>(&self, x: &StateVector<D>) -> D {
         let e = x[THETA] - self.theta_c(x).0;
-        self.w0(x) + e * e * (0.5 * self.gains.c_theta)
+        self.w0(x) + (e * e).mul_gain(self.gains.c_theta * 0.5)
     }
 
     /// (38): `W₂ = W₁ + (c_q/2)(q − q_c)²`; q_c contains θ̇_c along the feedback form with the
     /// inputs `u` held.
-    pub fn w2<D: DualNum<Primitive = f64> + Copy>(
-        &self,
-        x: &StateVector<D>,
-        u: &InputVector<D>,
-    ) -> D {
+    pub fn w2<D: WithGains<G>>(&self, x: &StateVector<D>, u: &InputVector<D>) -> D
+    where
+        Dual<D>: WithGains<G>,
+    {
         let vc = self.virtual_controls(x, u);
         let e = x[THETA] - vc.theta_c;
         let eq = x[Q] - vc.q_c;
-        self.w0(x) + e * e * (0.5 * self.gains.c_theta) + eq * eq * (0.5 * self.gains.c_q)
+        self.w0(x)
+            + (e * e).mul_gain(self.gains.c_theta * 0.5)
+            + (eq * eq).mul_gain(self.gains.c_q * 0.5)
     }
+}
 
+impl ControlLaw {
     /// Values and time derivatives of W_h, W₀, W₁, W₂ at the centre-of-mass state `x_cm`
     /// moving with `ẋ_cm` (any vector field: the simulated plant, the feedback form, …),
     /// inputs `u` held. One evaluation with `Dual64` at `x_cm + ε ẋ_cm`, through the change to

@@ -6,8 +6,9 @@ use crate::error::AnalysisError;
 use crate::integrate::{rk4_step, AdaptiveSettings, Dopri5};
 use crate::scenario::{ReferencePoint, Scenario};
 use nalgebra::SVector;
+use num_dual::{Dual, DualNum};
 use serde::{Deserialize, Serialize};
-use waverider_design::{ControlLaw, ControlOutput};
+use waverider_design::{ControlLaw, ControlOutput, GainScalar, WithGains};
 use waverider_model::plant::{GAMMA, THETA, V};
 use waverider_model::{InputVector, MassStatePlant, MassStateVector, StateVector, MASS};
 
@@ -54,19 +55,20 @@ pub struct Progress {
 }
 
 /// One control instant as the observers see it: the measured state, the control just
-/// computed from it (applied over the next hold interval), the law that computed it.
+/// computed from it (applied over the next hold interval), the law that computed it. On the
+/// scalar `G` of the gains (`f64`, or dual numbers carrying sensitivities to the gains).
 #[derive(Debug, Clone, Copy)]
-pub struct StepView<'a> {
+pub struct StepView<'a, G: GainScalar = f64> {
     /// Step index k (t = k dt).
     pub k: usize,
     /// Time, s.
     pub t_s: f64,
     /// `(h, V, γ, θ, q, m, distance)` in SI (m, m/s, rad, rad, rad/s, kg, m).
-    pub state: &'a SVector<f64, 7>,
+    pub state: &'a SVector<G, 7>,
     /// The control computed at this state.
-    pub control: &'a ControlOutput,
+    pub control: &'a ControlOutput<G>,
     /// The control law, with its current reference and fuel-gauge mass.
-    pub law: &'a ControlLaw,
+    pub law: &'a ControlLaw<G>,
     /// Index of the current reference segment.
     pub segment: usize,
     /// The current reference.
@@ -81,42 +83,42 @@ pub struct StepView<'a> {
     pub last: bool,
 }
 
-impl StepView<'_> {
+impl<G: GainScalar> StepView<'_, G> {
     /// The longitudinal state `(h, V, γ, θ, q)`.
     #[inline]
-    pub fn x5(&self) -> StateVector<f64> {
+    pub fn x5(&self) -> StateVector<G> {
         let x = self.state;
         SVector::from([x[0], x[1], x[2], x[3], x[4]])
     }
 
     /// The inputs applied over the next hold interval `(η, δ rad)`.
     #[inline]
-    pub fn input(&self) -> InputVector<f64> {
+    pub fn input(&self) -> InputVector<G> {
         SVector::from([self.control.eta, self.control.delta_rad])
     }
 
     /// Angle of attack θ − γ, rad.
     #[inline]
-    pub fn alpha_rad(&self) -> f64 {
+    pub fn alpha_rad(&self) -> G {
         self.state[THETA] - self.state[GAMMA]
     }
 
     /// Mach number.
     #[inline]
-    pub fn mach(&self) -> f64 {
+    pub fn mach(&self) -> G {
         self.state[V] / self.speed_of_sound_mps
     }
 }
 
 /// How a flight ended.
 #[derive(Debug, Clone, PartialEq)]
-pub struct FlightEnd {
+pub struct FlightEnd<G = f64> {
     /// Hold intervals integrated.
     pub steps: usize,
     /// Time reached, s.
     pub t_s: f64,
     /// The final state `(h, V, γ, θ, q, m, distance)`.
-    pub state: SVector<f64, 7>,
+    pub state: SVector<G, 7>,
     /// The initial mass, kg.
     pub initial_mass_kg: f64,
     /// The run reached the scenario's end.
@@ -127,39 +129,39 @@ pub struct FlightEnd {
 
 /// Something that watches a flight. Every method but [`Observer::step`] has an empty
 /// default; a tuple of observers is an observer that calls each in order.
-pub trait Observer {
+pub trait Observer<G: GainScalar = f64> {
     /// Called at every control instant, after the control is computed and before the step.
-    fn step(&mut self, view: &StepView<'_>);
+    fn step(&mut self, view: &StepView<'_, G>);
     /// Called when an event happens (also collected in [`FlightEnd::events`]).
     fn event(&mut self, _event: &Event) {}
     /// Called once at the end.
-    fn finish(&mut self, _end: &FlightEnd) {}
+    fn finish(&mut self, _end: &FlightEnd<G>) {}
 }
 
-impl<O: Observer + ?Sized> Observer for &mut O {
+impl<G: GainScalar, O: Observer<G> + ?Sized> Observer<G> for &mut O {
     #[inline]
-    fn step(&mut self, view: &StepView<'_>) {
+    fn step(&mut self, view: &StepView<'_, G>) {
         (**self).step(view)
     }
     fn event(&mut self, event: &Event) {
         (**self).event(event)
     }
-    fn finish(&mut self, end: &FlightEnd) {
+    fn finish(&mut self, end: &FlightEnd<G>) {
         (**self).finish(end)
     }
 }
 
 macro_rules! tuple_observer {
     ($($name:ident . $i:tt),+) => {
-        impl<$($name: Observer),+> Observer for ($($name,)+) {
+        impl<G: GainScalar, $($name: Observer<G>),+> Observer<G> for ($($name,)+) {
             #[inline]
-            fn step(&mut self, view: &StepView<'_>) {
+            fn step(&mut self, view: &StepView<'_, G>) {
                 $(self.$i.step(view);)+
             }
             fn event(&mut self, event: &Event) {
                 $(self.$i.event(event);)+
             }
-            fn finish(&mut self, end: &FlightEnd) {
+            fn finish(&mut self, end: &FlightEnd<G>) {
                 $(self.$i.finish(end);)+
             }
         }
@@ -173,10 +175,17 @@ tuple_observer!(A.0, B.1, C.2, D.3, E.4);
 
 /// A flight: the simulated plant, the control law, the scenario and the settings, with the
 /// initial state and held inputs. Built once ([`Flight::new`]), then flown ([`Flight::run`]).
+///
+/// Generic over the scalar of the gains `G`: with `f64` it is the simulator; with
+/// `DualSVec64<N>` gains every state, control and observed quantity carries its exact
+/// derivative with respect to the N seeded gains (forward mode through the whole flight,
+/// RK4 only). The fuel-gauge refresh hands the controller the measured mass's value: the
+/// sensitivity through the controller's mass estimate is not carried (the plant's mass
+/// itself is).
 #[derive(Debug, Clone)]
-pub struct Flight<'a, P: MassStatePlant> {
+pub struct Flight<'a, P: MassStatePlant, G: GainScalar = f64> {
     plant: &'a P,
-    law: ControlLaw,
+    law: ControlLaw<G>,
     scenario: &'a Scenario,
     settings: FlightSettings,
     speed_of_sound_mps: f64,
@@ -184,18 +193,29 @@ pub struct Flight<'a, P: MassStatePlant> {
     u0: InputVector<f64>,
 }
 
-impl<'a, P: MassStatePlant> Flight<'a, P> {
+impl<'a, P: MassStatePlant, G: GainScalar> Flight<'a, P, G>
+where
+    Dual<G>: WithGains<G>,
+    Dual<Dual<G>>: WithGains<G>,
+{
     /// The flight of `scenario` with `law` against `plant`: validates the settings and sets
     /// the initial state (a trimmed start is the plant's trim; a free start holds the
     /// plant's trim inputs at the first reference).
     pub fn new(
         plant: &'a P,
         speed_of_sound_mps: f64,
-        law: ControlLaw,
+        law: ControlLaw<G>,
         scenario: &'a Scenario,
         settings: FlightSettings,
     ) -> Result<Self, AnalysisError> {
         settings.validate(scenario.duration_s)?;
+        if G::NDERIV > 0 && settings.integrator != Integrator::Rk4 {
+            return Err(AnalysisError::InvalidInput {
+                name: "integrator".into(),
+                value: f64::NAN,
+                reason: "a flight on dual-number gains integrates with RK4 only".into(),
+            });
+        }
         let (x0, u0) = initial_conditions(plant, speed_of_sound_mps, scenario)?;
         Ok(Flight {
             plant,
@@ -224,7 +244,7 @@ impl<'a, P: MassStatePlant> Flight<'a, P> {
     }
 
     /// Flies the scenario, reporting every control instant to `observers`.
-    pub fn run<O: Observer>(&self, observers: &mut O) -> Result<FlightEnd, AnalysisError> {
+    pub fn run<O: Observer<G>>(&self, observers: &mut O) -> Result<FlightEnd<G>, AnalysisError> {
         let mut law = self.law.clone();
         let scenario = self.scenario;
         let plant = self.plant;
@@ -238,8 +258,9 @@ impl<'a, P: MassStatePlant> Flight<'a, P> {
             .map(|r| (r.t_s / dt).round() as usize)
             .collect();
         let x0 = self.x0;
-        let mut u = self.u0;
-        let mut x: SVector<f64, 7> = SVector::from([x0[0], x0[1], x0[2], x0[3], x0[4], x0[5], 0.0]);
+        let mut u: InputVector<G> = self.u0.map(G::from);
+        let mut x: SVector<G, 7> =
+            SVector::from([x0[0], x0[1], x0[2], x0[3], x0[4], x0[5], 0.0]).map(G::from);
         let dry = plant.dry_mass_kg();
         let mut events = Vec::new();
         let push = |events: &mut Vec<Event>, observers: &mut O, e: Event| {
@@ -255,7 +276,7 @@ impl<'a, P: MassStatePlant> Flight<'a, P> {
             })?),
             Integrator::Rk4 => None,
         };
-        let mut propellant_flagged = x[MASS] <= dry;
+        let mut propellant_flagged = x[MASS].re() <= dry;
         let mut steps_done = 0usize;
         let mut completed = true;
         if let Some(e) = reference_beyond_alpha_limits(&law, 0.0) {
@@ -289,9 +310,9 @@ impl<'a, P: MassStatePlant> Flight<'a, P> {
                 break;
             }
             if k > 0 && k % refresh_steps == 0 {
-                law.set_mass(x[MASS]);
+                law.set_mass(x[MASS].re());
             }
-            let x5: StateVector<f64> = SVector::from([x[0], x[1], x[2], x[3], x[4]]);
+            let x5: StateVector<G> = SVector::from([x[0], x[1], x[2], x[3], x[4]]);
             let out = law.control(&x5, &u);
             u = SVector::from([out.eta, out.delta_rad]);
             let last = k == n_steps;
@@ -316,14 +337,20 @@ impl<'a, P: MassStatePlant> Flight<'a, P> {
             }
 
             // Advance one hold interval.
-            let mut rhs = |_t: f64, z: &SVector<f64, 7>| -> SVector<f64, 7> {
-                let xm: MassStateVector<f64> = SVector::from([z[0], z[1], z[2], z[3], z[4], z[5]]);
-                let (d, ground_speed) = plant.mass_state_derivatives(&xm, &u);
-                SVector::from([d[0], d[1], d[2], d[3], d[4], d[5], ground_speed])
-            };
             let next = match dopri.as_mut() {
-                None => Ok(rk4_step(&mut rhs, t, &x, dt)),
-                Some(d) => d.integrate(&mut rhs, t, t + dt, &x).map(|(z, _)| z),
+                None => Ok(rk4_step(&mut |_t, z| flight_rhs(plant, z, &u), t, &x, dt)),
+                // Only for f64 gains (refused in `new` otherwise), where `re` and `G::from`
+                // are the identity.
+                Some(d) => {
+                    let uf = u.map(|v| v.re());
+                    d.integrate(
+                        &mut |_t, z: &SVector<f64, 7>| flight_rhs(plant, z, &uf),
+                        t,
+                        t + dt,
+                        &x.map(|v| v.re()),
+                    )
+                    .map(|(z, _)| z.map(G::from))
+                }
             };
             steps_done = k + 1;
             let t_next = t + dt;
@@ -340,8 +367,8 @@ impl<'a, P: MassStatePlant> Flight<'a, P> {
                     break;
                 }
             }
-            if x[MASS] <= dry {
-                x[MASS] = dry;
+            if x[MASS].re() <= dry {
+                x[MASS] = G::from(dry);
                 if !propellant_flagged {
                     propellant_flagged = true;
                     let e = Event {
@@ -352,9 +379,10 @@ impl<'a, P: MassStatePlant> Flight<'a, P> {
                     push(&mut events, observers, e);
                 }
             }
-            let xm: MassStateVector<f64> = SVector::from([x[0], x[1], x[2], x[3], x[4], x[5]]);
-            if let Err(e) = plant.check_domain(&xm, &u) {
-                let kind = if x.iter().all(|v| v.is_finite()) {
+            let xm: MassStateVector<f64> =
+                SVector::from([x[0], x[1], x[2], x[3], x[4], x[5]]).map(|v| v.re());
+            if let Err(e) = plant.check_domain(&xm, &u.map(|v| v.re())) {
+                let kind = if xm.iter().all(|v| v.is_finite()) {
                     EventKind::DomainExit
                 } else {
                     EventKind::NonFinite
@@ -382,8 +410,20 @@ impl<'a, P: MassStatePlant> Flight<'a, P> {
     }
 }
 
+/// The vector field of the flight state `(h, V, γ, θ, q, m, distance)` with inputs `u` held.
+#[inline]
+fn flight_rhs<P: MassStatePlant, S: DualNum<Primitive = f64> + Copy>(
+    plant: &P,
+    z: &SVector<S, 7>,
+    u: &InputVector<S>,
+) -> SVector<S, 7> {
+    let xm: MassStateVector<S> = SVector::from([z[0], z[1], z[2], z[3], z[4], z[5]]);
+    let (d, ground_speed) = plant.mass_state_derivatives(&xm, u);
+    SVector::from([d[0], d[1], d[2], d[3], d[4], d[5], ground_speed])
+}
+
 /// The event of a reference whose trim AoA lies outside the AoA limits, if it does.
-fn reference_beyond_alpha_limits(law: &ControlLaw, t_s: f64) -> Option<Event> {
+fn reference_beyond_alpha_limits<G: GainScalar>(law: &ControlLaw<G>, t_s: f64) -> Option<Event> {
     let r = law.reference();
     if r.trim_within_alpha_limits {
         return None;

@@ -9,7 +9,7 @@ use crate::error::AnalysisError;
 use crate::scenario::{Scenario, StartKind};
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
-use waverider_design::{ControlLaw, Gains, LeverMode};
+use waverider_design::{ControlLaw, GainScalar, Gains, LeverMode};
 use waverider_model::plant::{GAMMA, H, Q, THETA, V};
 use waverider_model::{
     DesignVehicle, InputVector, MassStatePlant, MassStateVector, ModelScaling, VehicleParams, MASS,
@@ -131,13 +131,13 @@ pub struct SimulationResult {
 
 /// The controller of a scenario: the design model scaled by `case`, at the start mass,
 /// tracking the first reference.
-pub fn build_control_law(
+pub fn build_control_law<G: GainScalar>(
     params: &VehicleParams,
     scenario: &Scenario,
     case: &ModelScaling,
-    gains: Gains,
+    gains: Gains<G>,
     lever_mode: LeverMode,
-) -> Result<ControlLaw, AnalysisError> {
+) -> Result<ControlLaw<G>, AnalysisError> {
     let model = DesignVehicle::with_scaling(params, scenario.start.mass_kg, case)?;
     let r0 = &scenario.references[0];
     let v0 = r0.mach * params.environment.speed_of_sound_mps;
