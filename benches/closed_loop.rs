@@ -103,5 +103,53 @@ fn paper_cruise(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, closed_loop_step, paper_cruise);
+/// The 60 s unhealthy launch (6000 steps) flown on `DualSVec64<N>` gains: every state
+/// carries its derivative with respect to N gains (the tuner's inner loop).
+fn dual_launch(c: &mut Criterion) {
+    use nalgebra::Const;
+    use num_dual::{Derivative, DualSVec64};
+    use waverider_analysis::flight::{Flight, FlightSettings, Observer, StepView};
+    struct Nothing;
+    impl<G: waverider_design::GainScalar> Observer<G> for Nothing {
+        fn step(&mut self, _: &StepView<'_, G>) {}
+    }
+    let p = VehicleParams::default_vehicle();
+    let truth = TruthVehicle::new(&p, 5000.0).unwrap();
+    let sc = Scenario::load("unhealthy-launch", &p).unwrap();
+    let case = sc.case("nominal").unwrap();
+    let mut group = c.benchmark_group("unhealthy launch 60 s, 6000 steps");
+    group.sample_size(20);
+    let law = build_control_law(&p, &sc, &case, Gains::default(), LeverMode::Reference).unwrap();
+    let flight = Flight::new(&truth, 300.0, law, &sc, FlightSettings::default()).unwrap();
+    group.bench_function("f64 gains", |b| {
+        b.iter(|| flight.run(&mut Nothing).unwrap().steps)
+    });
+    let seeded = Gains::default().map(|name, v| {
+        let mut d = DualSVec64::<10>::from(v);
+        let free = [
+            "k_h",
+            "h_bar",
+            "k_gamma",
+            "k_eta",
+            "k_e",
+            "e_bar",
+            "k_theta_per_s",
+            "q_bar_deg_s",
+            "c_theta",
+            "k_q_per_s",
+        ];
+        if let Some(i) = free.iter().position(|n| *n == name) {
+            d.eps = Derivative::derivative_generic(Const::<10>, Const::<1>, i) * v;
+        }
+        d
+    });
+    let law = build_control_law(&p, &sc, &case, seeded, LeverMode::Reference).unwrap();
+    let flight = Flight::new(&truth, 300.0, law, &sc, FlightSettings::default()).unwrap();
+    group.bench_function("DualSVec64<10> gains (10 sensitivities)", |b| {
+        b.iter(|| flight.run(&mut Nothing).unwrap().steps)
+    });
+    group.finish();
+}
+
+criterion_group!(benches, closed_loop_step, paper_cruise, dual_launch);
 criterion_main!(benches);
