@@ -3,7 +3,8 @@
 //! What users run on top of the model and the controller. Every result is plain
 //! serialisable data (serde); printing belongs to the CLI, drawing to [`plot`].
 //!
-//! * [`vehicle`]: run-time choice of the design or truth model, operating-point requests;
+//! * [`builtin_vehicle`]: run-time choice of the design or truth model;
+//! * [`operating_point`]: operating-point requests in user units, the reference schedule;
 //! * [`linearize`]: A, B, C, D from one dual-number evaluation, eigenvalues, modes, zeros;
 //! * [`modes`]: eigenvalues, mode classification and transmission zeros (faer);
 //! * [`flight`]: the flight core (a flight as a problem, stepped, watched by observers) and
@@ -18,6 +19,7 @@
 #![warn(missing_docs)]
 
 pub mod atomic;
+pub mod builtin_vehicle;
 pub mod error;
 #[cfg(feature = "plot")]
 pub mod figures;
@@ -25,16 +27,17 @@ pub mod flight;
 pub mod integrate;
 pub mod linearize;
 pub mod modes;
+pub mod operating_point;
 pub mod output;
 #[cfg(feature = "plot")]
 pub mod plot;
 pub mod reports;
 pub mod scenario;
 pub mod trim_report;
-pub mod vehicle;
 
+pub use builtin_vehicle::BuiltinVehicle;
 pub use error::AnalysisError;
 pub use linearize::{linearize, linearize_plant, Linearization, Output, ZeroSet};
 pub use modes::{Complex, LinearError, Mode, ModeKind};
+pub use operating_point::{reference_altitude_m, OperatingPoint};
 pub use trim_report::TrimReport;
-pub use vehicle::{reference_altitude_m, BuiltinVehicle, OperatingPoint};

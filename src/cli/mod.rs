@@ -8,7 +8,7 @@ mod manifold;
 mod simulate;
 mod table;
 mod trim;
-mod vehicle;
+mod vehicle_file;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
@@ -43,7 +43,7 @@ pub enum Command {
     Simulate(simulate::SimulateArgs),
     Gains(files::GainsArgs),
     Scenario(files::ScenarioArgs),
-    Vehicle(vehicle::VehicleArgs),
+    Vehicle(vehicle_file::VehicleArgs),
 }
 
 /// Which built-in model to evaluate.
@@ -116,6 +116,6 @@ pub fn run(cli: &Cli) -> anyhow::Result<String> {
         Command::Simulate(a) => simulate::run(cli, a),
         Command::Gains(a) => files::run_gains(cli, a),
         Command::Scenario(a) => files::run_scenario(cli, a),
-        Command::Vehicle(a) => vehicle::run(cli, a),
+        Command::Vehicle(a) => vehicle_file::run(cli, a),
     }
 }
