@@ -493,7 +493,7 @@ const SIMULATE: &[Case] = &[
     refused("simulate --scenario altitude-step --dt 100", 2, &["dt_s = 100"]),
     refused("simulate --scenario altitude-step --sample 0.001", 2, &["sample_s = 0.001"]),
     refused("simulate --scenario altitude-step --mass-refresh 0", 2, &["mass_refresh_s = 0"]),
-    refused("simulate --scenario altitude-step --integrator dopri5 --tolerance 0", 2, &["tolerance = 0"]),
+    refused("simulate --scenario altitude-step --integrator dopri5 --tolerance 0", 2, &["tolerance (rtol) = 0"]),
     refused("simulate --scenario altitude-step --gains {dir}/gains-negative.toml", 2, &["k_q_per_s = -5"]),
     clap("simulate --scenario altitude-step --integrator euler", &["euler", "rk4", "dopri5"]),
     clap("simulate --scenario altitude-step --plant wind-tunnel", &["wind-tunnel", "truth", "design"]),

@@ -69,8 +69,12 @@ pub enum ManifoldError {
     },
 }
 
+/// Most points a manifold may be traced with.
+pub const MAX_MANIFOLD_POINTS: usize = 10_000;
+
 /// Traces the trim manifold of `vehicle` for body-axis trim AoA `alpha_deg` over
-/// `[mach_min, mach_max]` with `n_points` points (≥ 2).
+/// `[mach_min, mach_max]` with `n_points` points (2 to [`MAX_MANIFOLD_POINTS`]; others are
+/// refused).
 pub fn trim_manifold(
     vehicle: &DesignVehicle,
     alpha_deg: f64,
@@ -78,6 +82,14 @@ pub fn trim_manifold(
     mach_max: f64,
     n_points: usize,
 ) -> Result<ManifoldCurve, ManifoldError> {
+    if !(2..=MAX_MANIFOLD_POINTS).contains(&n_points) {
+        return Err(ModelError::InvalidParameter {
+            name: "points".into(),
+            value: n_points as f64,
+            reason: format!("must lie in [2, {MAX_MANIFOLD_POINTS}]"),
+        }
+        .into());
+    }
     let env = vehicle.environment;
     let lift = vehicle.effective_lift();
     let alpha_l0_deg = lift.alpha_l0_rad.to_degrees();
@@ -112,7 +124,6 @@ pub fn trim_manifold(
         }
         .into());
     }
-    let n_points = n_points.max(2);
     let alpha_bar = (alpha_deg - alpha_l0_deg).to_radians();
     let g = env.gravity_mps2;
     // G(h, V) = ln(ρ(h) φ(V) ᾱ₀ / g).

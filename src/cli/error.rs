@@ -4,11 +4,6 @@ use thiserror::Error;
 use waverider_analysis::AnalysisError;
 use waverider_model::{ManifoldError, ModelError, TrimError};
 
-/// A request the CLI itself refuses (exit code 2).
-#[derive(Debug, Error)]
-#[error("{0}")]
-pub struct BadInput(pub String);
-
 /// A computation that ran but failed (a simulation that left the domain): what it produced
 /// goes to stdout, the message to stderr, exit code 1.
 #[derive(Debug, Error)]
@@ -24,7 +19,7 @@ pub struct FailedRun {
 /// chain.
 pub fn exit_code(e: &anyhow::Error) -> u8 {
     for cause in e.chain() {
-        if cause.is::<BadInput>() || cause.is::<ModelError>() {
+        if cause.is::<ModelError>() {
             return 2;
         }
         if let Some(a) = cause.downcast_ref::<AnalysisError>() {

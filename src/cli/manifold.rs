@@ -1,6 +1,5 @@
 //! `waverider manifold`.
 
-use super::error::BadInput;
 use super::table::{num, Table};
 use super::{load_vehicle, to_json, Cli};
 use anyhow::Context;
@@ -64,9 +63,6 @@ struct ManifoldJson<'a> {
 
 pub fn run(cli: &Cli, a: &ManifoldArgs) -> anyhow::Result<String> {
     let params = load_vehicle(cli)?;
-    if !(2..=10_000).contains(&a.points) {
-        return Err(BadInput(format!("points = {} is outside [2, 10000]", a.points)).into());
-    }
     let mass = a.mass.unwrap_or(params.mass.initial_kg);
     let vehicle = DesignVehicle::new(&params, mass).map_err(AnalysisError::from)?;
     let curves = a

@@ -1,6 +1,6 @@
 //! `waverider simulate`.
 
-use super::error::{BadInput, FailedRun};
+use super::error::FailedRun;
 use super::table::{num, KeyValues, Table};
 use super::{load_vehicle, to_json, Cli};
 use anyhow::Context;
@@ -65,7 +65,7 @@ pub struct SimulateArgs {
     /// Integrator of each hold interval: rk4 (fixed step) or dopri5 (adaptive reference).
     #[arg(long, value_enum, default_value_t = IntegratorArg::Rk4)]
     pub integrator: IntegratorArg,
-    /// Relative and absolute tolerance of dopri5.
+    /// Relative and absolute tolerance of dopri5, in (0, 1e-2) (ignored by rk4).
     #[arg(
         long,
         default_value_t = 1e-10,
@@ -187,9 +187,6 @@ pub fn run(cli: &Cli, a: &SimulateArgs) -> anyhow::Result<String> {
         Some(path) => Gains::from_file(path).map_err(AnalysisError::from)?,
         None => Gains::default(),
     };
-    if !(a.tolerance.is_finite() && a.tolerance > 0.0 && a.tolerance < 1e-2) {
-        return Err(BadInput(format!("tolerance = {} must lie in (0, 1e-2)", a.tolerance)).into());
-    }
     let settings = SimulationSettings {
         flight: FlightSettings {
             dt_s: a.dt,

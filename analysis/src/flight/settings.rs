@@ -72,6 +72,12 @@ impl FlightSettings {
             ));
         }
         if let Integrator::Dopri5 { rtol, atol } = self.integrator {
+            // An accuracy reference: a tolerance of 1 % or more is not one.
+            for (name, v) in [("tolerance (rtol)", rtol), ("tolerance (atol)", atol)] {
+                if !(v.is_finite() && v > 0.0 && v < 1e-2) {
+                    return Err(invalid(name, v, "must lie in (0, 1e-2)"));
+                }
+            }
             AdaptiveSettings {
                 rtol,
                 atol,
@@ -215,6 +221,16 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("mass_refresh_s"));
+        let mut s = SimulationSettings::default();
+        s.flight.integrator = Integrator::Dopri5 {
+            rtol: 0.5,
+            atol: 1e-9,
+        };
+        assert!(s
+            .validate(10.0)
+            .unwrap_err()
+            .to_string()
+            .contains("tolerance (rtol) = 0.5"));
         // 1e4 s at 1e-4 s is 1e8 steps: refused before any allocation.
         let mut s = SimulationSettings::default();
         s.flight.dt_s = 1e-4;
