@@ -56,15 +56,7 @@ pub fn write_json<T: Serialize + ?Sized>(value: &T, path: &Path) -> Result<(), A
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn dir_names(dir: &Path) -> Vec<String> {
-        let mut names: Vec<String> = std::fs::read_dir(dir)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect();
-        names.sort();
-        names
-    }
+    use crate::atomic::tests::dir_names;
 
     #[test]
     fn no_temporary_file_is_left_behind() {
