@@ -360,9 +360,20 @@ fn against_the_truth_model_even_the_nominal_case_keeps_an_asymptotic_error() {
             ..Default::default()
         },
     );
+    // The independently checked flight ends its first segment 201.7 m off: an offset, not
+    // convergence within the 50 m of the default criteria.
     let first = &res.summary.segments[0];
-    assert!(first.final_altitude_error_m.abs() > 20.0, "{first:?}");
-    // Beyond what the engine gives at 30 km, Mach 8: the last segment is at full throttle.
+    let tol = waverider_analysis::flight::TrackingCriteria::default().altitude_tolerance_m;
+    assert!(first.final_altitude_error_m.abs() > tol, "{first:?}");
+    assert!(!first.converged, "{first:?}");
+    // The last segment accelerates from Mach 7 to 8 while climbing to 30 km with a small
+    // thrust margin: level trim there needs η = 1.66 at 5000 kg (the `trim` command's
+    // refusal in the README) and still 0.93 at the run's final 2611 kg (the truth trim,
+    // computed here as the independent check), so the segment is flown at full throttle.
+    let p = params();
+    let light = TruthVehicle::new(&p, 2611.0).unwrap();
+    let t = waverider_model::trim(&light, 30_000.0, 2400.0, &Default::default()).unwrap();
+    assert!(t.eta > 0.9, "{t:?}");
     let last = res.summary.segments.last().unwrap();
     assert!(last.full_throttle_fraction > 0.9, "{last:?}");
 }
@@ -465,6 +476,8 @@ fn table_interpolation_changes_the_flight_only_slightly() {
         fa.altitude_m != fb.altitude_m,
         "the two sources must differ"
     );
+    // The independent implementation these flights were checked against gives −1.02 m and
+    // −7.3e-4 Mach for the same pair (to 1 m and 1e-4 Mach); the bounds allow 10 × that.
     assert!((fa.altitude_m - fb.altitude_m).abs() < 10.0);
-    assert!((fa.mach - fb.mach).abs() < 5e-3);
+    assert!((fa.mach - fb.mach).abs() < 7.3e-3);
 }
