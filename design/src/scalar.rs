@@ -79,7 +79,7 @@ pub fn sat_gain<G: GainScalar, D: WithGains<G>>(r: D, c: G) -> D {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use num_dual::{Dual64, DualVec};
+    use num_dual::{Derivative, Dual64, DualVec};
 
     #[test]
     fn gains_enter_nested_duals_as_constants_with_their_own_derivatives() {
@@ -104,13 +104,29 @@ mod tests {
 
     #[test]
     fn saturating_at_a_gain_keeps_the_gain_derivative() {
-        let c = Dual64::new(0.5, 1.0);
-        // f64 gains: the level is a plain constant.
-        assert_eq!(sat_gain(Dual64::new(2.0, 7.0), 0.5), Dual64::from(0.5));
+        let d = |v: DualSVec64<1>| {
+            v.eps
+                .unwrap_generic(nalgebra::Const::<1>, nalgebra::Const::<1>)[0]
+        };
+        // Level c = 0.5 with ∂c/∂p = 1; argument r with ∂r/∂p = 7.
+        let c: DualSVec64<1> = DualVec::new(0.5, Derivative::some(nalgebra::SVector::from([1.0])));
+        let r = |v: f64| -> DualSVec64<1> {
+            DualVec::new(v, Derivative::some(nalgebra::SVector::from([7.0])))
+        };
+        // Above the level: the result is the level, with the level's derivative.
+        let s = sat_gain(r(2.0), c);
+        assert_eq!((s.re, d(s)), (0.5, 1.0));
+        // Below −c: −c and −∂c/∂p.
+        let s = sat_gain(r(-2.0), c);
+        assert_eq!((s.re, d(s)), (-0.5, -1.0));
+        // Inside: the argument passes through with its own derivative.
+        let s = sat_gain(r(0.2), c);
+        assert_eq!((s.re, d(s)), (0.2, 7.0));
+        // f64 gains: the plain saturation.
+        // (num-dual's == compares real parts only: compare both parts explicitly.)
+        let s = sat_gain(Dual64::new(2.0, 7.0), 0.5);
+        assert_eq!((s.re, s.eps), (0.5, 0.0));
         assert_eq!(sat_gain(-2.0, 0.5), -0.5);
         assert_eq!(sat_gain(0.2, 0.5), 0.2);
-        // dual gains through the generic impl for the same scalar type is covered by the
-        // flight sensitivity tests; here the level's value is checked.
-        assert_eq!(c.re, 0.5);
     }
 }
