@@ -24,12 +24,14 @@
 //! allocated before the loop: no allocation per step.
 
 mod core;
+mod lyapunov;
 mod observers;
 mod sample;
 mod settings;
 mod simulate;
 
 pub use self::core::{Event, EventKind, Flight, FlightEnd, Observer, Progress, StepView};
+pub use lyapunov::{LyapunovObserver, LyapunovSample};
 pub use observers::{ProgressObserver, Recorder, TrackingObserver};
 pub use sample::{Sample, Trajectory};
 pub use settings::{FlightSettings, Integrator, SimulationSettings, TrackingCriteria};

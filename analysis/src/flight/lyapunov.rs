@@ -1,0 +1,193 @@
+//! The Lyapunov functions along a flight, as an observer: W₀, W₁, W₂ and their time
+//! derivatives at every control instant, by one dual-number evaluation each, along the
+//! simulated plant's flow and along the controller's own model flow.
+//!
+//! The law's W₂ contains q_c, hence θ̇_c, computed with the inputs held over the hold
+//! interval: W along the path is smooth inside an interval and is evaluated with that
+//! interval's input. The independent check ([`LyapunovObserver::max_ad_fd_rel_error`])
+//! compares, over each interval `[t_k, t_k+1]` with input `u_k`,
+//!
+//! ```text
+//! (W(x_k+1; u_k) − W(x_k; u_k)) / dt   against   (Ẇ(x_k; u_k) + Ẇ(x_k+1; u_k)) / 2
+//! ```
+//!
+//! (the trapezoid rule, error O(dt² Ẅ)), skipping intervals across which the law changed
+//! (a reference switch or a fuel-gauge refresh) or a branch of the law switched (a
+//! saturation, or the altitude and energy saturations ψ', ψ_e': W₁ and W₂ kink or jump
+//! there). The disagreement is relative to the largest
+//! |Ẇ| of that function over the flight, so that it means something where Ẇ crosses zero.
+
+use super::core::{Observer, StepView};
+use waverider_design::{LyapunovRates, Saturations};
+use waverider_model::{InputVector, MassStatePlant, MassStateVector, Plant, StateVector};
+
+/// W and Ẇ at one control instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LyapunovSample {
+    /// Time, s.
+    pub t_s: f64,
+    /// Along the simulated plant's vector field, with the input applied from this instant.
+    pub along_plant: LyapunovRates,
+    /// Along the controller's own model (what the controller believes happens).
+    pub along_model: LyapunovRates,
+    /// Saturations active in this control computation.
+    pub saturations: Saturations,
+}
+
+/// What the check keeps of the previous instant: its input, W and Ẇ along the plant with
+/// that input, the law's fingerprint (reference altitude and speed, fuel-gauge mass) and
+/// the branches of the law.
+#[derive(Debug, Clone, Copy)]
+struct Previous {
+    input: InputVector<f64>,
+    rates: LyapunovRates,
+    law: (f64, f64, f64),
+    branches: Branches,
+}
+
+/// Records [`LyapunovSample`]s and checks the dual-number Ẇ against the recorded W.
+pub struct LyapunovObserver<'p, P: MassStatePlant> {
+    plant: &'p P,
+    samples: Vec<LyapunovSample>,
+    /// The previous instant.
+    previous: Option<Previous>,
+    /// Per function (W₀, W₁, W₂): largest |AD − FD| and largest |Ẇ| seen.
+    worst_gap: [f64; 3],
+    largest_rate: [f64; 3],
+    /// Where each worst gap was found (end of the interval), s.
+    worst_at_s: [f64; 3],
+    intervals_checked: usize,
+}
+
+impl<'p, P: MassStatePlant> LyapunovObserver<'p, P> {
+    /// An observer of a flight against `plant`, with room for `n_steps + 1` samples.
+    pub fn new(plant: &'p P, n_steps: usize) -> Self {
+        LyapunovObserver {
+            plant,
+            samples: Vec::with_capacity(n_steps + 1),
+            previous: None,
+            worst_gap: [0.0; 3],
+            largest_rate: [0.0; 3],
+            worst_at_s: [0.0; 3],
+            intervals_checked: 0,
+        }
+    }
+
+    /// The samples, one per control instant.
+    pub fn samples(&self) -> &[LyapunovSample] {
+        &self.samples
+    }
+
+    /// Largest disagreement between the dual-number Ẇ and the trapezoid check over the
+    /// intervals checked, per function (W₀, W₁, W₂), relative to that function's largest
+    /// |Ẇ| over the flight; and the number of intervals checked.
+    pub fn max_ad_fd_rel_error(&self) -> ([f64; 3], usize) {
+        let rel = std::array::from_fn(|i| {
+            self.worst_gap[i] / self.largest_rate[i].max(f64::MIN_POSITIVE)
+        });
+        (rel, self.intervals_checked)
+    }
+
+    /// Where the worst disagreement of each function was found (end of its interval), s.
+    pub fn worst_at_s(&self) -> [f64; 3] {
+        self.worst_at_s
+    }
+
+    fn rates(
+        &self,
+        v: &StepView<'_>,
+        x: &MassStateVector<f64>,
+        u: &InputVector<f64>,
+    ) -> LyapunovRates {
+        let x5: StateVector<f64> = x.fixed_rows::<5>(0).into_owned();
+        let (d, _) = self.plant.mass_state_derivatives(x, u);
+        let d5: StateVector<f64> = d.fixed_rows::<5>(0).into_owned();
+        v.law.lyapunov_along(&x5, &d5, u)
+    }
+}
+
+/// Which side of every branch point of the law a state is on: the saturations of the
+/// control computation, and those of ψ'(h − h₀) = sat(k_h (h − h₀), ±h̄) and
+/// ψ_e'(ΔE) = sat(k_e ΔE, ±Ē) inside θ_c and X (h and V are the same in D coordinates).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Branches {
+    saturations: Saturations,
+    altitude_saturated: bool,
+    energy_saturated: bool,
+}
+
+fn branches(v: &StepView<'_>) -> Branches {
+    let (k, r) = (v.law.gains(), v.law.reference());
+    let g = v.law.model().environment.gravity_mps2;
+    let (h, speed) = (v.state[0], v.state[1]);
+    let de = g * h + 0.5 * speed * speed - r.energy0;
+    Branches {
+        saturations: v.control.saturations,
+        altitude_saturated: ((h - r.altitude_m) * k.k_h).abs() > k.h_bar,
+        energy_saturated: (de * k.k_e).abs() > k.e_bar,
+    }
+}
+
+fn values(r: &LyapunovRates) -> [f64; 3] {
+    [r.w0, r.w1, r.w2]
+}
+
+fn rates_of(r: &LyapunovRates) -> [f64; 3] {
+    [r.w0_dot, r.w1_dot, r.w2_dot]
+}
+
+impl<P: MassStatePlant> Observer for LyapunovObserver<'_, P> {
+    fn step(&mut self, v: &StepView<'_>) {
+        let x: MassStateVector<f64> = v.state.fixed_rows::<6>(0).into_owned();
+        let u = v.input();
+        let x5 = v.x5();
+        let along_plant = self.rates(v, &x, &u);
+        let along_model = v
+            .law
+            .lyapunov_along(&x5, &v.law.model().derivatives(&x5, &u), &u);
+        let r = v.law.reference();
+        let fingerprint = (r.altitude_m, r.speed_mps, v.law.model().mass_kg());
+        if let Some(Previous {
+            input: up,
+            rates: start,
+            law: fp,
+            branches: sat,
+        }) = self.previous
+        {
+            // A branch of the law switching inside the interval makes θ_c, q_c (and W₁, W₂)
+            // kink or jump there: such intervals are not smooth and are not checked.
+            if fp == fingerprint && sat == branches(v) {
+                // The interval just flown, with its own input u_k: W and Ẇ at its end.
+                let end = self.rates(v, &x, &up);
+                let dt = v.t_s - self.samples.last().map_or(0.0, |s| s.t_s);
+                let (w_start, rate_start) = (values(&start), rates_of(&start));
+                let (w_end, rate_end) = (values(&end), rates_of(&end));
+                for i in 0..3 {
+                    let fd = (w_end[i] - w_start[i]) / dt;
+                    let trapezoid = 0.5 * (rate_start[i] + rate_end[i]);
+                    let gap = (fd - trapezoid).abs();
+                    if gap > self.worst_gap[i] {
+                        self.worst_gap[i] = gap;
+                        self.worst_at_s[i] = v.t_s;
+                    }
+                }
+                self.intervals_checked += 1;
+            }
+        }
+        for (m, r) in self.largest_rate.iter_mut().zip(rates_of(&along_plant)) {
+            *m = m.max(r.abs());
+        }
+        self.previous = Some(Previous {
+            input: u,
+            rates: along_plant,
+            law: fingerprint,
+            branches: branches(v),
+        });
+        self.samples.push(LyapunovSample {
+            t_s: v.t_s,
+            along_plant,
+            along_model,
+            saturations: v.control.saturations,
+        });
+    }
+}
