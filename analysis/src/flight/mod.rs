@@ -32,7 +32,7 @@ mod simulate;
 
 pub use self::core::{Event, EventKind, Flight, FlightEnd, Observer, Progress, StepView};
 pub use lyapunov::{LyapunovObserver, LyapunovSample};
-pub use observers::{ProgressObserver, Recorder, TrackingObserver};
+pub use observers::{Peaks, ProgressObserver, Recorder, TrackingObserver};
 pub use sample::{Sample, Trajectory};
 pub use settings::{FlightSettings, Integrator, SimulationSettings, TrackingCriteria};
 pub use simulate::{
