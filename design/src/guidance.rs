@@ -40,18 +40,24 @@ impl<G: GainScalar> ControlLaw<G> {
     /// saturation is active. `x` in D coordinates.
     #[inline]
     pub fn theta_c<D: WithGains<G>>(&self, x: &StateVector<D>) -> (D, bool) {
+        let raw = self.theta_c_unsaturated(x);
+        let alpha_c = raw - x[GAMMA];
+        let (lo, hi) = self.limits.alpha_rad;
+        let saturated = alpha_c.re() < lo || alpha_c.re() > hi;
+        (x[GAMMA] + sat(alpha_c, lo, hi), saturated)
+    }
+
+    /// The attitude command (32a) before the AoA saturation (32c):
+    /// `θ₀ − V ψ'(h − h₀) / (g ρ(h) φ(V)) − k_γ γ`. `x` in D coordinates.
+    #[inline]
+    pub fn theta_c_unsaturated<D: WithGains<G>>(&self, x: &StateVector<D>) -> D {
         let r = &self.reference;
         let k = &self.gains;
         let g = self.model.environment.gravity_mps2;
         let rho = self.model.environment.density(x[H]);
         let psi_prime = sat_gain((x[H] - r.altitude_m).mul_gain(k.k_h), k.h_bar);
-        let raw = -x[V] * psi_prime / (rho * self.model.phi(x[V]) * g)
-            - x[GAMMA].mul_gain(k.k_gamma)
-            + r.theta0_rad;
-        let alpha_c = raw - x[GAMMA];
-        let (lo, hi) = self.limits.alpha_rad;
-        let saturated = alpha_c.re() < lo || alpha_c.re() > hi;
-        (x[GAMMA] + sat(alpha_c, lo, hi), saturated)
+        -x[V] * psi_prime / (rho * self.model.phi(x[V]) * g) - x[GAMMA].mul_gain(k.k_gamma)
+            + r.theta0_rad
     }
 
     /// `X = ∂W₀/∂V = ρ₀ Λ(V) − g cos γ + V ψ_e'(g h + V²/2 − E₀)`.

@@ -2,8 +2,9 @@
 //!
 //! The paper's control law (Poulain et al., AIAA 2009-7290) on the control-oriented model:
 //! Lyapunov functions ([`lyapunov`]), the guidance law ([`guidance`]), the backstepping
-//! attitude loop with Lie derivatives by automatic differentiation ([`backstepping`]) and
-//! the gains ([`gains`]).
+//! attitude loop with Lie derivatives by automatic differentiation ([`backstepping`]), the
+//! decomposition of the Lyapunov derivatives into the terms of the proof
+//! ([`decomposition`]) and the gains ([`gains`]).
 //!
 //! ```
 //! use waverider_design::{ControlLaw, Gains, LeverMode};
@@ -20,6 +21,7 @@
 #![warn(missing_docs)]
 
 pub mod backstepping;
+pub mod decomposition;
 pub mod error;
 pub mod gains;
 pub mod guidance;
@@ -29,6 +31,7 @@ pub mod quadrature;
 pub mod scalar;
 
 pub use backstepping::{ControlOutput, Saturations, VirtualControls};
+pub use decomposition::{LyapunovDecomposition, LyapunovFunction, LyapunovTerms, Term, N_TERMS};
 pub use error::DesignError;
 pub use gains::{Gains, DEFAULT_GAINS_TOML, GAIN_NAMES};
 pub use law::{ControlLaw, LeverMode, Reference};

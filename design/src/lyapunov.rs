@@ -125,7 +125,7 @@ impl<G: GainScalar> ControlLaw<G> {
 
 impl ControlLaw {
     /// Values and time derivatives of W_h, W₀, W₁, W₂ at the centre-of-mass state `x_cm`
-    /// moving with `ẋ_cm` (any vector field: the simulated plant, the feedback form, …),
+    /// moving with `ẋ_cm` (any vector field: the simulated plant, the controller's model, …),
     /// inputs `u` held. One evaluation with `Dual64` at `x_cm + ε ẋ_cm`, through the change to
     /// D coordinates: no hand-derived Ẇ.
     pub fn lyapunov_along(
@@ -135,11 +135,29 @@ impl ControlLaw {
         u: &InputVector<f64>,
     ) -> LyapunovRates {
         let xd: StateVector<Dual<f64>> = SVector::from_fn(|i, _| Dual::new(x_cm[i], xdot_cm[i]));
-        let x = self.to_feedback_coordinates(&xd);
+        self.lyapunov_rates_at(&self.to_feedback_coordinates(&xd), u)
+    }
+
+    /// W_h, W₀, W₁, W₂ and their time derivatives along the feedback form (15) — the vector
+    /// field the paper's proof assumes — at the D-coordinate state of `x_cm`, inputs `u` held:
+    /// one `Dual64` evaluation at `x_D + ε f(x_D, u)`.
+    pub fn lyapunov_along_feedback_form(
+        &self,
+        x_cm: &StateVector<f64>,
+        u: &InputVector<f64>,
+    ) -> LyapunovRates {
+        let x = self.to_feedback_coordinates(x_cm);
+        let f = self.model.feedback_form(&x, u);
+        let xd: StateVector<Dual<f64>> = SVector::from_fn(|i, _| Dual::new(x[i], f[i]));
+        self.lyapunov_rates_at(&xd, u)
+    }
+
+    /// The functions at a dual D-coordinate state `x = x_D + ε ẋ_D`.
+    fn lyapunov_rates_at(&self, x: &StateVector<Dual<f64>>, u: &InputVector<f64>) -> LyapunovRates {
         let ud = u.map(Dual::from_re);
-        let w_h = self.w_h(&x);
-        let w0 = self.w0(&x);
-        let vc = self.virtual_controls(&x, &ud);
+        let w_h = self.w_h(x);
+        let w0 = self.w0(x);
+        let vc = self.virtual_controls(x, &ud);
         let e = x[THETA] - vc.theta_c;
         let eq = x[Q] - vc.q_c;
         let w1 = w0 + e * e * (0.5 * self.gains.c_theta);
