@@ -10,6 +10,7 @@
 //! * [`flight`]: the flight core (a flight as a problem, stepped, watched by observers) and
 //!   `simulate`, the paper's controller against a simulated vehicle;
 //! * [`scenario`]: scenario files (start, reference schedule, model-error cases);
+//! * [`verify`]: Lyapunov decrease along flights, with the cause of every increase;
 //! * [`integrate`]: RK4 and Dormand–Prince 5(4);
 //! * [`figures`]: the paper's figures 4–7 and the Lyapunov functions along a flight;
 //! * [`atomic`]: the one writer of files, whole or not at all (`tempfile` + persist);
@@ -34,6 +35,7 @@ pub mod plot;
 pub mod reports;
 pub mod scenario;
 pub mod trim_report;
+pub mod verify;
 
 pub use builtin_vehicle::BuiltinVehicle;
 pub use error::AnalysisError;

@@ -9,6 +9,7 @@ mod simulate;
 mod table;
 mod trim;
 mod vehicle_file;
+mod verify;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::PathBuf;
@@ -44,6 +45,7 @@ pub enum Command {
     Gains(files::GainsArgs),
     Scenario(files::ScenarioArgs),
     Vehicle(vehicle_file::VehicleArgs),
+    Verify(verify::VerifyArgs),
 }
 
 /// Which built-in model to evaluate.
@@ -117,5 +119,6 @@ pub fn run(cli: &Cli) -> anyhow::Result<String> {
         Command::Gains(a) => files::run_gains(cli, a),
         Command::Scenario(a) => files::run_scenario(cli, a),
         Command::Vehicle(a) => vehicle_file::run(cli, a),
+        Command::Verify(a) => verify::run(cli, a),
     }
 }

@@ -128,6 +128,42 @@ pub enum LeverArg {
     Speed,
 }
 
+impl From<LeverArg> for LeverMode {
+    fn from(l: LeverArg) -> LeverMode {
+        match l {
+            LeverArg::Reference => LeverMode::Reference,
+            LeverArg::Speed => LeverMode::Speed,
+        }
+    }
+}
+
+/// The gains of `--gains FILE`, or the default.
+pub(super) fn load_gains(path: &Option<PathBuf>) -> anyhow::Result<Gains> {
+    Ok(match path {
+        Some(path) => Gains::from_file(path).map_err(AnalysisError::from)?,
+        None => Gains::default(),
+    })
+}
+
+/// The simulated vehicle of `--plant` and `--truth-aero` at `mass_kg`.
+pub(super) fn build_plant(
+    params: &waverider_model::VehicleParams,
+    plant: PlantArg,
+    truth_aero: TruthAeroArg,
+    mass_kg: f64,
+) -> anyhow::Result<BuiltinVehicle> {
+    Ok(match plant {
+        PlantArg::Design => BuiltinVehicle::new(params, ModelKind::Design, mass_kg),
+        PlantArg::Truth => BuiltinVehicle::new(params, ModelKind::Truth, mass_kg).map(|v| {
+            v.with_truth_aero(match truth_aero {
+                TruthAeroArg::Tables => TruthAeroSource::Tables,
+                TruthAeroArg::Formulas => TruthAeroSource::Formulas,
+            })
+        }),
+    }
+    .map_err(AnalysisError::from)?)
+}
+
 #[derive(Debug, Serialize)]
 struct SimulateJson<'a> {
     #[serde(flatten)]
@@ -137,31 +173,35 @@ struct SimulateJson<'a> {
 
 /// A progress bar on stderr, shown once a run has lasted a second (and never in --json
 /// mode when stderr is not a terminal).
-struct ProgressReporter {
+pub(super) struct ProgressReporter {
     start: Instant,
     enabled: bool,
     bar: Option<ProgressBar>,
+    verb: &'static str,
 }
 
 impl ProgressReporter {
-    fn new(json: bool) -> ProgressReporter {
+    /// A reporter whose bar reads `{verb} [====>   ] 12/60 s`.
+    pub(super) fn new(json: bool, verb: &'static str) -> ProgressReporter {
         ProgressReporter {
             start: Instant::now(),
             enabled: !json || std::io::stderr().is_terminal(),
             bar: None,
+            verb,
         }
     }
 
-    fn update(&mut self, p: Progress) {
+    pub(super) fn update(&mut self, p: Progress) {
         if !self.enabled {
             return;
         }
         if self.bar.is_none() && self.start.elapsed().as_secs_f64() > 1.0 {
             let bar = ProgressBar::new(p.duration_s.ceil() as u64);
             bar.set_style(
-                ProgressStyle::with_template(
-                    "{spinner} simulating [{bar:40}] {pos}/{len} s ({eta} left)",
-                )
+                ProgressStyle::with_template(&format!(
+                    "{{spinner}} {} [{{bar:40}}] {{pos}}/{{len}} s ({{eta}} left)",
+                    self.verb
+                ))
                 .expect("valid template")
                 .progress_chars("=> "),
             );
@@ -172,7 +212,7 @@ impl ProgressReporter {
         }
     }
 
-    fn finish(&self) {
+    pub(super) fn finish(&self) {
         if let Some(bar) = &self.bar {
             bar.finish_and_clear();
         }
@@ -183,10 +223,7 @@ pub fn run(cli: &Cli, a: &SimulateArgs) -> anyhow::Result<String> {
     let params = load_vehicle(cli)?;
     let scenario = Scenario::load(&a.scenario, &params)?;
     let case = scenario.case(&a.case)?;
-    let gains = match &a.gains {
-        Some(path) => Gains::from_file(path).map_err(AnalysisError::from)?,
-        None => Gains::default(),
-    };
+    let gains = load_gains(&a.gains)?;
     let settings = SimulationSettings {
         flight: FlightSettings {
             dt_s: a.dt,
@@ -198,10 +235,7 @@ pub fn run(cli: &Cli, a: &SimulateArgs) -> anyhow::Result<String> {
                 },
             },
             mass_refresh_s: a.mass_refresh,
-            lever_mode: match a.lever {
-                LeverArg::Reference => LeverMode::Reference,
-                LeverArg::Speed => LeverMode::Speed,
-            },
+            lever_mode: a.lever.into(),
         },
         sample_s: a.sample,
         record: a.out.is_some(),
@@ -214,18 +248,8 @@ pub fn run(cli: &Cli, a: &SimulateArgs) -> anyhow::Result<String> {
             .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
     }
 
-    let mut progress = ProgressReporter::new(a.json);
-    let plant = match a.plant {
-        PlantArg::Design => BuiltinVehicle::new(&params, ModelKind::Design, scenario.start.mass_kg),
-        PlantArg::Truth => BuiltinVehicle::new(&params, ModelKind::Truth, scenario.start.mass_kg)
-            .map(|v| {
-                v.with_truth_aero(match a.truth_aero {
-                    TruthAeroArg::Tables => TruthAeroSource::Tables,
-                    TruthAeroArg::Formulas => TruthAeroSource::Formulas,
-                })
-            }),
-    }
-    .map_err(AnalysisError::from)?;
+    let mut progress = ProgressReporter::new(a.json, "simulating");
+    let plant = build_plant(&params, a.plant, a.truth_aero, scenario.start.mass_kg)?;
     let result: SimulationResult =
         simulate(&plant, &params, law, &scenario, &a.case, &settings, |p| {
             progress.update(p)

@@ -67,6 +67,9 @@ pub struct StepView<'a, G: GainScalar = f64> {
     pub state: &'a SVector<G, 7>,
     /// The control computed at this state.
     pub control: &'a ControlOutput<G>,
+    /// The inputs the law held in that computation (inside θ̇_c, q̇_c and η_bal): those
+    /// applied over the previous hold interval (at k = 0 the scenario's initial inputs).
+    pub held_input: InputVector<G>,
     /// The control law, with its current reference and fuel-gauge mass.
     pub law: &'a ControlLaw<G>,
     /// Index of the current reference segment.
@@ -313,7 +316,8 @@ where
                 law.set_mass(x[MASS].re());
             }
             let x5: StateVector<G> = SVector::from([x[0], x[1], x[2], x[3], x[4]]);
-            let out = law.control(&x5, &u);
+            let held_input = u;
+            let out = law.control(&x5, &held_input);
             u = SVector::from([out.eta, out.delta_rad]);
             let last = k == n_steps;
             observers.step(&StepView {
@@ -321,6 +325,7 @@ where
                 t_s: t,
                 state: &x,
                 control: &out,
+                held_input,
                 law: &law,
                 segment: seg,
                 reference: scenario.references[seg],

@@ -1,6 +1,15 @@
 //! The Lyapunov functions along a flight, as an observer: W₀, W₁, W₂ and their time
 //! derivatives at every control instant, by one dual-number evaluation each, along the
-//! simulated plant's flow and along the controller's own model flow.
+//! simulated plant's flow, along the controller's own model flow (11) and along its feedback
+//! form (15), with the latter split into the terms of the proof
+//! ([`waverider_design::decomposition`]). So, exactly at every instant,
+//!
+//! ```text
+//! Ẇ(plant) = Σ terms + residual (round-off) + reduction (model (11) − (15)) + model error (plant − model)
+//! ```
+//!
+//! Where the law changes (a reference switch, a fuel-gauge refresh) W jumps; the observer
+//! records each [`Jump`] (new law minus old law at the same state).
 //!
 //! The law's W₂ contains q_c, hence θ̇_c, computed with the inputs held over the hold
 //! interval: W along the path is smooth inside an interval and is evaluated with that
@@ -18,7 +27,10 @@
 //! |Ẇ| of that function over the flight, so that it means something where Ẇ crosses zero.
 
 use super::core::{Observer, StepView};
-use waverider_design::{LyapunovRates, Saturations};
+use serde::{Deserialize, Serialize};
+use waverider_design::{
+    ControlLaw, LyapunovDecomposition, LyapunovFunction, LyapunovRates, Saturations,
+};
 use waverider_model::{InputVector, MassStatePlant, MassStateVector, Plant, StateVector};
 
 /// W and Ẇ at one control instant.
@@ -30,8 +42,56 @@ pub struct LyapunovSample {
     pub along_plant: LyapunovRates,
     /// Along the controller's own model (what the controller believes happens).
     pub along_model: LyapunovRates,
+    /// Along the feedback form (15) the proof assumes, with Ẇ split into the proof's terms.
+    pub decomposition: LyapunovDecomposition,
     /// Saturations active in this control computation.
     pub saturations: Saturations,
+    /// Index of the reference segment.
+    pub segment: usize,
+    /// The measured state `(h, V, γ, θ, q)` (centre of mass, SI).
+    pub state: StateVector<f64>,
+    /// The law changed since the previous instant (a [`Jump`] was recorded here).
+    pub law_changed: bool,
+    /// The reference (h₀, V₀) switched since the previous instant.
+    pub reference_switched: bool,
+}
+
+impl LyapunovSample {
+    /// What the reduction to point D neglects: `Ẇ` along the controller's full model (11)
+    /// minus `Ẇ` along its feedback form (15), for `f`.
+    pub fn reduction(&self, f: LyapunovFunction) -> f64 {
+        f.rate(&self.along_model) - f.rate(&self.decomposition.feedback_form)
+    }
+
+    /// The model error: `Ẇ` along the simulated plant minus `Ẇ` along the controller's
+    /// model, for `f`.
+    pub fn model_error(&self, f: LyapunovFunction) -> f64 {
+        f.rate(&self.along_plant) - f.rate(&self.along_model)
+    }
+}
+
+/// Why the law changed between two control instants.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum JumpKind {
+    /// The reference (h₀, V₀) switched.
+    ReferenceSwitch,
+    /// The fuel-gauge refresh handed the controller a new mass (θ₀, Λ₀ and l_e move).
+    MassRefresh,
+}
+
+/// A jump of W₀, W₁, W₂ where the law changed: the new law's W at the state minus the old
+/// law's, both with the inputs each held there.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Jump {
+    /// Time, s.
+    pub t_s: f64,
+    /// What changed.
+    pub kind: JumpKind,
+    /// Jump of W₀, W₁, W₂.
+    pub jump: [f64; 3],
+    /// W₀, W₁, W₂ after the jump.
+    pub after: [f64; 3],
 }
 
 /// What the check keeps of the previous instant: its input, W and Ẇ along the plant with
@@ -39,16 +99,24 @@ pub struct LyapunovSample {
 /// the branches of the law.
 #[derive(Debug, Clone, Copy)]
 struct Previous {
+    t_s: f64,
     input: InputVector<f64>,
     rates: LyapunovRates,
     law: (f64, f64, f64),
     branches: Branches,
 }
 
+/// Something that receives every [`LyapunovSample`] as it is made (e.g. the increase-interval
+/// tracker of `verify flight`), whatever the observer keeps.
+pub type LyapunovSink<'s> = &'s mut dyn FnMut(&LyapunovSample);
+
 /// Records [`LyapunovSample`]s and checks the dual-number Ẇ against the recorded W.
-pub struct LyapunovObserver<'p, P: MassStatePlant> {
+pub struct LyapunovObserver<'p, 's, P: MassStatePlant> {
     plant: &'p P,
     samples: Vec<LyapunovSample>,
+    /// Keep one sample every this many instants (1: all).
+    record_every: usize,
+    sink: Option<LyapunovSink<'s>>,
     /// The previous instant.
     previous: Option<Previous>,
     /// Per function (W₀, W₁, W₂): largest |AD − FD| and largest |Ẇ| seen.
@@ -57,25 +125,55 @@ pub struct LyapunovObserver<'p, P: MassStatePlant> {
     /// Where each worst gap was found (end of the interval), s.
     worst_at_s: [f64; 3],
     intervals_checked: usize,
+    /// The law of the previous instant, kept from its last change (for the jumps).
+    previous_law: Option<ControlLaw>,
+    jumps: Vec<Jump>,
 }
 
-impl<'p, P: MassStatePlant> LyapunovObserver<'p, P> {
-    /// An observer of a flight against `plant`, with room for `n_steps + 1` samples.
+impl<'p, 's, P: MassStatePlant> LyapunovObserver<'p, 's, P> {
+    /// An observer of a flight against `plant` that keeps every sample (room for
+    /// `n_steps + 1`).
     pub fn new(plant: &'p P, n_steps: usize) -> Self {
+        Self::with_sink(plant, n_steps, 1, None)
+    }
+
+    /// An observer that hands every sample to `sink` and keeps one every `record_every`
+    /// instants (the first and the last always), for long flights.
+    pub fn with_sink(
+        plant: &'p P,
+        n_steps: usize,
+        record_every: usize,
+        sink: Option<LyapunovSink<'s>>,
+    ) -> Self {
+        let record_every = record_every.max(1);
         LyapunovObserver {
             plant,
-            samples: Vec::with_capacity(n_steps + 1),
+            samples: Vec::with_capacity(n_steps / record_every + 2),
+            record_every,
+            sink,
             previous: None,
             worst_gap: [0.0; 3],
             largest_rate: [0.0; 3],
             worst_at_s: [0.0; 3],
             intervals_checked: 0,
+            previous_law: None,
+            jumps: Vec::new(),
         }
     }
 
-    /// The samples, one per control instant.
+    /// The samples kept (every control instant unless built with `record_every` > 1).
     pub fn samples(&self) -> &[LyapunovSample] {
         &self.samples
+    }
+
+    /// The samples kept, by value.
+    pub fn into_samples(self) -> Vec<LyapunovSample> {
+        self.samples
+    }
+
+    /// The jumps of W where the law changed (reference switches, fuel-gauge refreshes).
+    pub fn jumps(&self) -> &[Jump] {
+        &self.jumps
     }
 
     /// Largest disagreement between the dual-number Ẇ and the trapezoid check over the
@@ -136,7 +234,7 @@ fn rates_of(r: &LyapunovRates) -> [f64; 3] {
     [r.w0_dot, r.w1_dot, r.w2_dot]
 }
 
-impl<P: MassStatePlant> Observer for LyapunovObserver<'_, P> {
+impl<P: MassStatePlant> Observer for LyapunovObserver<'_, '_, P> {
     fn step(&mut self, v: &StepView<'_>) {
         let x: MassStateVector<f64> = v.state.fixed_rows::<6>(0).into_owned();
         let u = v.input();
@@ -147,7 +245,33 @@ impl<P: MassStatePlant> Observer for LyapunovObserver<'_, P> {
             .lyapunov_along(&x5, &v.law.model().derivatives(&x5, &u), &u);
         let r = v.law.reference();
         let fingerprint = (r.altitude_m, r.speed_mps, v.law.model().mass_kg());
+        let decomposition = v.law.decompose(&x5, &v.held_input, &u);
+        let mut law_changed = false;
+        let mut reference_switched = false;
+        if let (Some(p), Some(old_law)) = (&self.previous, &self.previous_law) {
+            if p.law != fingerprint {
+                law_changed = true;
+                let kind = if (p.law.0, p.law.1) != (fingerprint.0, fingerprint.1) {
+                    reference_switched = true;
+                    JumpKind::ReferenceSwitch
+                } else {
+                    JumpKind::MassRefresh
+                };
+                let before = old_law.lyapunov_along(&x5, &StateVector::zeros(), &v.held_input);
+                let jump = std::array::from_fn(|i| values(&along_plant)[i] - values(&before)[i]);
+                self.jumps.push(Jump {
+                    t_s: v.t_s,
+                    kind,
+                    jump,
+                    after: values(&along_plant),
+                });
+            }
+        }
+        if self.previous.as_ref().is_none_or(|p| p.law != fingerprint) {
+            self.previous_law = Some(v.law.clone());
+        }
         if let Some(Previous {
+            t_s: t_prev,
             input: up,
             rates: start,
             law: fp,
@@ -159,7 +283,7 @@ impl<P: MassStatePlant> Observer for LyapunovObserver<'_, P> {
             if fp == fingerprint && sat == branches(v) {
                 // The interval just flown, with its own input u_k: W and Ẇ at its end.
                 let end = self.rates(v, &x, &up);
-                let dt = v.t_s - self.samples.last().map_or(0.0, |s| s.t_s);
+                let dt = v.t_s - t_prev;
                 let (w_start, rate_start) = (values(&start), rates_of(&start));
                 let (w_end, rate_end) = (values(&end), rates_of(&end));
                 for i in 0..3 {
@@ -178,16 +302,28 @@ impl<P: MassStatePlant> Observer for LyapunovObserver<'_, P> {
             *m = m.max(r.abs());
         }
         self.previous = Some(Previous {
+            t_s: v.t_s,
             input: u,
             rates: along_plant,
             law: fingerprint,
             branches: branches(v),
         });
-        self.samples.push(LyapunovSample {
+        let sample = LyapunovSample {
             t_s: v.t_s,
             along_plant,
             along_model,
+            decomposition,
             saturations: v.control.saturations,
-        });
+            segment: v.segment,
+            state: x5,
+            law_changed,
+            reference_switched,
+        };
+        if let Some(sink) = self.sink.as_mut() {
+            sink(&sample);
+        }
+        if v.k.is_multiple_of(self.record_every) || v.last {
+            self.samples.push(sample);
+        }
     }
 }

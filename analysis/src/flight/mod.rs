@@ -31,7 +31,7 @@ mod settings;
 mod simulate;
 
 pub use self::core::{Event, EventKind, Flight, FlightEnd, Observer, Progress, StepView};
-pub use lyapunov::{LyapunovObserver, LyapunovSample};
+pub use lyapunov::{Jump, JumpKind, LyapunovObserver, LyapunovSample};
 pub use observers::{Peaks, ProgressObserver, Recorder, TrackingObserver};
 pub use sample::{Sample, Trajectory};
 pub use settings::{FlightSettings, Integrator, SimulationSettings, TrackingCriteria};

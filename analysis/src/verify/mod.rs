@@ -1,0 +1,106 @@
+//! Verification of Lyapunov decrease: where the paper's certificate holds, where it fails
+//! and why.
+//!
+//! * [`flight`]: along a flight (`waverider verify flight`): W₀, W₁, W₂ and their rates
+//!   along the simulated plant, the controller's model and the feedback form, the
+//!   decomposition of the rates into the terms of the proof, the intervals where a W
+//!   increases with the term that causes it, the jumps at reference switches.
+//!
+//! The causes an increase is attributed to ([`Cause`]) are the indefinite parts of Ẇ
+//! ([`waverider_design::decomposition`]) and the differences between the flows.
+
+pub mod flight;
+
+pub use flight::{
+    lyapunov_terms_csv_header, verify_flight, write_lyapunov_terms_csv, FlightVerification,
+    FunctionSummary, IncreaseInterval, IncreaseTolerance, Outcome, PerFunction, StateAt,
+    VerifyFlightSettings,
+};
+
+use serde::{Deserialize, Serialize};
+use waverider_design::Term;
+
+/// Why a Lyapunov function increases: the indefinite term of its rate that dominates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Cause {
+    /// The throttle at a limit (32c): e ≠ −k_η X.
+    EtaSaturation,
+    /// The attitude command held by the AoA bound (32c).
+    AlphaSaturation,
+    /// k_θ(θ − θ_c) at ±q̄ in q_c (37).
+    PitchSaturation,
+    /// The elevator at a limit (40).
+    DeltaSaturation,
+    /// The heterogeneous atmosphere: the indefinite term of (23).
+    Atmosphere,
+    /// The law holds the previous step's inputs inside θ̇_c, q̇_c and η_bal; the inputs
+    /// applied differ.
+    InputHold,
+    /// W₀ only: θ ≠ θ_c (the cross term that W₁'s backstepping cancels).
+    AttitudeLag,
+    /// W₁ only: q ≠ q_c (the cross term that W₂'s backstepping cancels).
+    PitchRateLag,
+    /// What the reduction to point D neglects: the controller's full model (11) against
+    /// its feedback form (15).
+    Reduction,
+    /// The simulated plant against the controller's model (a model-error case, the truth
+    /// model's extra physics, the fuel gauge's stale mass).
+    ModelError,
+    /// None of the above: the dual-number rate and the sum of the terms disagree. A bug or a
+    /// new finding.
+    Unexplained,
+}
+
+impl Cause {
+    /// Every cause, in a fixed order (also the colour order of the figures).
+    pub const ALL: [Cause; 11] = [
+        Cause::EtaSaturation,
+        Cause::AlphaSaturation,
+        Cause::PitchSaturation,
+        Cause::DeltaSaturation,
+        Cause::Atmosphere,
+        Cause::InputHold,
+        Cause::AttitudeLag,
+        Cause::PitchRateLag,
+        Cause::Reduction,
+        Cause::ModelError,
+        Cause::Unexplained,
+    ];
+
+    /// Kebab-case name, as in JSON and files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Cause::EtaSaturation => "eta-saturation",
+            Cause::AlphaSaturation => "alpha-saturation",
+            Cause::PitchSaturation => "pitch-saturation",
+            Cause::DeltaSaturation => "delta-saturation",
+            Cause::Atmosphere => "atmosphere",
+            Cause::InputHold => "input-hold",
+            Cause::AttitudeLag => "attitude-lag",
+            Cause::PitchRateLag => "pitch-rate-lag",
+            Cause::Reduction => "reduction",
+            Cause::ModelError => "model-error",
+            Cause::Unexplained => "unexplained",
+        }
+    }
+
+    /// The cause a term of the decomposition belongs to; `None` for the definite terms.
+    pub fn of_term(t: Term) -> Option<Cause> {
+        match t {
+            Term::Atmosphere => Some(Cause::Atmosphere),
+            Term::AlphaSaturation => Some(Cause::AlphaSaturation),
+            Term::AttitudeLag => Some(Cause::AttitudeLag),
+            Term::EtaSaturation => Some(Cause::EtaSaturation),
+            Term::ThrottleHold | Term::PitchRateHold => Some(Cause::InputHold),
+            Term::PitchSaturation => Some(Cause::PitchSaturation),
+            Term::PitchRateLag => Some(Cause::PitchRateLag),
+            Term::DeltaSaturation => Some(Cause::DeltaSaturation),
+            Term::Phugoid
+            | Term::FlightPathDamping
+            | Term::Throttle
+            | Term::Attitude
+            | Term::PitchRate => None,
+        }
+    }
+}
