@@ -34,10 +34,24 @@ impl Environment {
         (altitude_m * (-self.density_decay_per_m) + self.density_log_offset).exp()
     }
 
-    /// `∫_{h₀}^{h} ρ(s) ds = (ρ(h₀) − ρ(h)) / b`, kg/m², in closed form.
+    /// `∫_{h₀}^{h} ρ(s) ds = (ρ(h₀) − ρ(h)) / b`, kg/m², in closed form; `ρ₀ (h − h₀)` in a
+    /// homogeneous atmosphere (b = 0).
     #[inline]
     pub fn density_integral<D: DualNum<Primitive = f64> + Copy>(&self, h0: D, h: D) -> D {
+        if self.density_decay_per_m == 0.0 {
+            return (h - h0) * self.density(h0);
+        }
         (self.density(h0) - self.density(h)) / self.density_decay_per_m
+    }
+
+    /// The homogeneous atmosphere of the paper's (17)–(19): ρ(h) ≡ ρ(h₀) (b = 0,
+    /// a = ln ρ(h₀)); gravity, speed of sound and similitude unchanged.
+    pub fn homogeneous_at(&self, altitude_m: f64) -> Environment {
+        Environment {
+            density_log_offset: self.density(altitude_m).ln(),
+            density_decay_per_m: 0.0,
+            ..*self
+        }
     }
 
     /// Mach number `M = V / a_s`.
@@ -103,6 +117,20 @@ mod tests {
         }
         let simpson = s * dh / 3.0;
         assert!((e.density_integral::<f64>(h0, h) - simpson).abs() < 1e-13 * simpson.abs());
+    }
+
+    #[test]
+    fn the_homogeneous_atmosphere_has_the_reference_density_everywhere() {
+        // ρ ≡ ρ(h₀): the density at any altitude, and ∫ρ = ρ₀ (h − h₀) (closed form).
+        let e = env();
+        let h0 = 24_000.0;
+        let hom = e.homogeneous_at(h0);
+        let rho0 = e.density::<f64>(h0);
+        for h in [10_000.0, 24_000.0, 31_234.5] {
+            assert!((hom.density::<f64>(h) - rho0).abs() <= 1e-15 * rho0);
+        }
+        let i = hom.density_integral::<f64>(h0, 25_500.0);
+        assert!((i - rho0 * 1500.0).abs() <= 1e-12 * i);
     }
 
     #[test]

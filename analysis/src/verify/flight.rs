@@ -270,19 +270,7 @@ impl FlightVerification {
 
 /// Contributions per cause (index in [`Cause::ALL`]) and the definite part, for `f` at `s`.
 fn contributions(s: &LyapunovSample, f: LyapunovFunction) -> ([f64; 11], f64) {
-    let mut c = [0.0; 11];
-    let mut definite = 0.0;
-    let terms = &s.decomposition.terms;
-    for t in Term::ALL.iter().filter(|t| t.enters(f)) {
-        match Cause::of_term(*t) {
-            Some(cause) => c[cause as usize] += terms.get(*t),
-            None => definite += terms.get(*t),
-        }
-    }
-    c[Cause::Reduction as usize] = s.reduction(f);
-    c[Cause::ModelError as usize] = s.model_error(f);
-    c[Cause::Unexplained as usize] = s.decomposition.residual(f);
-    (c, definite)
+    super::contributions(&s.decomposition, f, s.reduction(f), s.model_error(f))
 }
 
 #[derive(Debug, Clone)]
@@ -336,10 +324,7 @@ impl Tracker {
             if o.rise <= self.tolerance.min_relative_rise * o.w_start.abs() || o.rise <= 0.0 {
                 return;
             }
-            let best = (0..11)
-                .filter(|&c| o.contributions[c] > 0.0)
-                .max_by(|&a, &b| o.contributions[a].total_cmp(&o.contributions[b]));
-            let cause = best.map_or(Cause::Unexplained, |c| Cause::ALL[c]);
+            let cause = super::dominant_cause(&o.contributions);
             self.intervals.push(IncreaseInterval {
                 function: LyapunovFunction::ALL[i],
                 start_s: o.start_s,

@@ -4,21 +4,61 @@
 //! * [`flight`]: along a flight (`waverider verify flight`): W₀, W₁, W₂ and their rates
 //!   along the simulated plant, the controller's model and the feedback form, the
 //!   decomposition of the rates into the terms of the proof, the intervals where a W
-//!   increases with the term that causes it, the jumps at reference switches.
+//!   increases with the term that causes it, the jumps at reference switches;
+//! * [`region`]: over a box of states around a reference (`waverider verify region`):
+//!   quasi-random samples of Ẇ₂ on the controller's model, refined, with the largest
+//!   sublevel set of W₂ on which no increase was found (sampling evidence, not a proof).
 //!
 //! The causes an increase is attributed to ([`Cause`]) are the indefinite parts of Ẇ
 //! ([`waverider_design::decomposition`]) and the differences between the flows.
 
 pub mod flight;
+pub mod region;
 
 pub use flight::{
     lyapunov_terms_csv_header, verify_flight, write_lyapunov_terms_csv, FlightVerification,
     FunctionSummary, IncreaseInterval, IncreaseTolerance, Outcome, PerFunction, StateAt,
     VerifyFlightSettings,
 };
+pub use region::{
+    verify_region, write_samples_csv, AtmosphereModel, RegionBox, RegionCenter, RegionFlow,
+    RegionOutcome, RegionPoint, RegionResult, RegionSettings,
+};
 
 use serde::{Deserialize, Serialize};
-use waverider_design::Term;
+use waverider_design::{LyapunovDecomposition, LyapunovFunction, Term};
+
+/// Ẇ of `f` split by cause (index in [`Cause::ALL`]) and its definite part (the sum of the
+/// definite terms, ≤ 0): the terms of the decomposition, the reduction and model-error
+/// differences of the flows, and the decomposition's residual as `unexplained`. The
+/// contributions and the definite part add up to Ẇ along the flow of `model_error`'s minuend.
+pub fn contributions(
+    d: &LyapunovDecomposition,
+    f: LyapunovFunction,
+    reduction: f64,
+    model_error: f64,
+) -> ([f64; 11], f64) {
+    let mut c = [0.0; 11];
+    let mut definite = 0.0;
+    for t in Term::ALL.iter().filter(|t| t.enters(f)) {
+        match Cause::of_term(*t) {
+            Some(cause) => c[cause as usize] += d.terms.get(*t),
+            None => definite += d.terms.get(*t),
+        }
+    }
+    c[Cause::Reduction as usize] = reduction;
+    c[Cause::ModelError as usize] = model_error;
+    c[Cause::Unexplained as usize] = d.residual(f);
+    (c, definite)
+}
+
+/// The cause with the largest positive contribution; `unexplained` if none is positive.
+pub fn dominant_cause(c: &[f64; 11]) -> Cause {
+    (0..11)
+        .filter(|&i| c[i] > 0.0)
+        .max_by(|&a, &b| c[a].total_cmp(&c[b]))
+        .map_or(Cause::Unexplained, |i| Cause::ALL[i])
+}
 
 /// Why a Lyapunov function increases: the indefinite term of its rate that dominates.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]

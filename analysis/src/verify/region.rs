@@ -1,0 +1,780 @@
+//! `verify region`: does Ẇ₂ < 0 hold over a box of states around a reference? Sampling
+//! evidence, not a proof.
+//!
+//! **The closed loop.** The controller's design model (scaled by the model-error case) at the
+//! reference (h₀, V₀) and mass, with the law of the paper on it. The flow is the model's full
+//! dynamics (11) (`full`, default), so that what the reduction to point D neglects shows up,
+//! or its feedback form (15) that the proof assumes (`feedback-form`). With the homogeneous
+//! atmosphere ρ(h) ≡ ρ₀ replaces the exponential one in the model, the law and the flow (the
+//! paper's case (19)).
+//!
+//! **A sample** is a point of the box of offsets `(h − h₀, V − V₀, γ_D, θ − θ_c, q − q_c)`
+//! (half-widths [`RegionBox`] about a centre [`RegionCenter`], by default the reference), in
+//! the D coordinates of the proof (γ_D = γ + l_e(V₀) q/V).
+//! θ_c is taken at the sampled (h, V, γ_D), then q_c at the resulting θ (q_c does not depend
+//! on q); a zero half-width pins that offset. The inputs: the law holds its previous inputs
+//! inside θ̇_c, q̇_c and η_bal; at a sample there is no previous step, so the inputs are the
+//! fixed point `u = control(x, u)` of the law, reached by iteration from the model's trim at
+//! the reference (the continuous-time law the proof analyses; the input-hold terms vanish).
+//!
+//! **Sampling.** An Owen-scrambled Sobol sequence (`sobol_burley`, seeded): at most 2¹⁶
+//! points per scramble, so sample i uses scramble ⌊i/2¹⁶⌋ of the seed. Each sample is
+//! evaluated on its own (rayon), the results kept in index order: identical for a given seed
+//! whatever the number of threads.
+//!
+//! **Violation.** Ẇ₂ > 1e-9 · Σ|terms| at the sample (beyond the rounding of the dual-number
+//! rate, which is a sum of products of that size; near the equilibrium Ẇ₂ → 0 and stays
+//! inside this round-off neighbourhood).
+//!
+//! **Refinement.** The samples with the largest Ẇ₂ are each the start of a compass (pattern)
+//! search that maximises Ẇ₂ inside the box (derivative-free: Ẇ₂ has kinks where a saturation
+//! switches); the refined worst state is reported with its dominant term.
+//!
+//! **Level set.** `level_set_c` is the largest c such that {W₂ < c} holds no violation found
+//! and lies inside the box as sampled: the smaller of the least W₂ of a violating point and
+//! the least W₂ on the box's surface (every sample projected radially onto it, in scaled
+//! offsets). With pinned offsets it is the level set of the slice.
+
+use super::{contributions, dominant_cause, Cause};
+use crate::error::AnalysisError;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use waverider_design::{ControlLaw, Gains, LeverMode, LyapunovFunction, Saturations, Term};
+use waverider_model::plant::{GAMMA, H, Q, THETA, V};
+use waverider_model::{
+    trim, DesignVehicle, InputVector, ModelScaling, Plant, StateVector, TrimSettings, VehicleParams,
+};
+
+/// The flow Ẇ₂ is taken along.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum RegionFlow {
+    /// The design model's full dynamics (11).
+    #[default]
+    Full,
+    /// The feedback form (15) the proof assumes.
+    FeedbackForm,
+}
+
+/// The atmosphere of the model, the law and the flow.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum AtmosphereModel {
+    /// ρ(h) = exp(a − b h), the vehicle's.
+    #[default]
+    Exponential,
+    /// ρ(h) ≡ ρ(h₀), the paper's (17)–(19).
+    Homogeneous,
+}
+
+/// Half-widths of the box of offsets (a zero pins the offset).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RegionBox {
+    /// h − h₀, m (default 2000).
+    pub altitude_m: f64,
+    /// V − V₀, m/s (default 150, half a Mach at 300 m/s).
+    pub speed_mps: f64,
+    /// γ_D, deg (default 2).
+    pub gamma_deg: f64,
+    /// θ − θ_c, deg (default 2, a fifth of the default AoA range −2 … 8°).
+    pub theta_deg: f64,
+    /// q − q_c, deg/s (default 5, half the pitch-rate limit of 10°/s).
+    pub q_deg_s: f64,
+}
+
+impl Default for RegionBox {
+    fn default() -> Self {
+        RegionBox {
+            altitude_m: 2000.0,
+            speed_mps: 150.0,
+            gamma_deg: 2.0,
+            theta_deg: 2.0,
+            q_deg_s: 5.0,
+        }
+    }
+}
+
+impl RegionBox {
+    /// The half-widths in SI (m, m/s, rad, rad, rad/s).
+    pub fn si(&self) -> [f64; 5] {
+        [
+            self.altitude_m,
+            self.speed_mps,
+            self.gamma_deg.to_radians(),
+            self.theta_deg.to_radians(),
+            self.q_deg_s.to_radians(),
+        ]
+    }
+
+    fn named(&self) -> [(&'static str, f64); 5] {
+        [
+            ("box half-width altitude_m", self.altitude_m),
+            ("box half-width speed_mps", self.speed_mps),
+            ("box half-width gamma_deg", self.gamma_deg),
+            ("box half-width theta_deg", self.theta_deg),
+            ("box half-width q_deg_s", self.q_deg_s),
+        ]
+    }
+}
+
+/// The centre of the box, as offsets from the reference (default: the reference itself).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct RegionCenter {
+    /// h − h₀ at the centre, m.
+    pub altitude_m: f64,
+    /// V − V₀ at the centre, m/s.
+    pub speed_mps: f64,
+    /// γ_D at the centre, deg.
+    pub gamma_deg: f64,
+    /// θ − θ_c at the centre, deg.
+    pub theta_deg: f64,
+    /// q − q_c at the centre, deg/s.
+    pub q_deg_s: f64,
+}
+
+impl RegionCenter {
+    fn si(&self) -> [f64; 5] {
+        RegionBox {
+            altitude_m: self.altitude_m,
+            speed_mps: self.speed_mps,
+            gamma_deg: self.gamma_deg,
+            theta_deg: self.theta_deg,
+            q_deg_s: self.q_deg_s,
+        }
+        .si()
+    }
+}
+
+/// Settings of `verify region`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RegionSettings {
+    /// Number of quasi-random samples (default 4096).
+    pub samples: usize,
+    /// Seed of the scrambled Sobol sequence (default 0).
+    pub seed: u32,
+    /// The box.
+    pub half_widths: RegionBox,
+    /// Its centre (default: the reference).
+    pub center: RegionCenter,
+    /// The flow (default full).
+    pub flow: RegionFlow,
+    /// The atmosphere (default exponential).
+    pub atmosphere: AtmosphereModel,
+    /// Samples with the largest Ẇ₂ refined by local maximisation (default 8).
+    pub refine: usize,
+    /// Evaluations allowed per refinement (default 400).
+    pub refine_evaluations: usize,
+    /// Worker threads; `None`: rayon's default (all cores).
+    pub threads: Option<usize>,
+}
+
+impl Default for RegionSettings {
+    fn default() -> Self {
+        RegionSettings {
+            samples: 4096,
+            seed: 0,
+            half_widths: RegionBox::default(),
+            center: RegionCenter::default(),
+            flow: RegionFlow::Full,
+            atmosphere: AtmosphereModel::Exponential,
+            refine: 8,
+            refine_evaluations: 400,
+            threads: None,
+        }
+    }
+}
+
+/// At most this many samples (16 scrambles of 2¹⁶).
+pub const MAX_SAMPLES: usize = 1 << 24;
+
+impl RegionSettings {
+    /// Positive sample count (≤ [`MAX_SAMPLES`]), finite non-negative half-widths, positive
+    /// thread count.
+    pub fn validate(&self) -> Result<(), AnalysisError> {
+        if self.samples == 0 || self.samples > MAX_SAMPLES {
+            return Err(AnalysisError::InvalidInput {
+                name: "samples".into(),
+                value: self.samples as f64,
+                reason: format!("must be between 1 and {MAX_SAMPLES}"),
+            });
+        }
+        for (name, v) in self.half_widths.named() {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(AnalysisError::InvalidInput {
+                    name: name.into(),
+                    value: v,
+                    reason: "must be finite and ≥ 0 (0 pins the offset)".into(),
+                });
+            }
+        }
+        let c = &self.center;
+        for (name, v) in [
+            ("box centre altitude_m", c.altitude_m),
+            ("box centre speed_mps", c.speed_mps),
+            ("box centre gamma_deg", c.gamma_deg),
+            ("box centre theta_deg", c.theta_deg),
+            ("box centre q_deg_s", c.q_deg_s),
+        ] {
+            if !v.is_finite() {
+                return Err(AnalysisError::InvalidInput {
+                    name: name.into(),
+                    value: v,
+                    reason: "must be finite".into(),
+                });
+            }
+        }
+        if self.threads == Some(0) {
+            return Err(AnalysisError::InvalidInput {
+                name: "threads".into(),
+                value: 0.0,
+                reason: "must be at least 1".into(),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// One evaluated state of the box.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RegionPoint {
+    /// Offsets (h − h₀ m, V − V₀ m/s, γ_D rad, θ − θ_c rad, q − q_c rad/s).
+    pub offsets: [f64; 5],
+    /// The state (h, V, γ, θ, q) at the centre of mass, SI.
+    pub state: [f64; 5],
+    /// W₂.
+    pub w2: f64,
+    /// Ẇ₂ along the flow.
+    pub w2_dot: f64,
+    /// Round-off scale of Ẇ₂: Σ|terms|.
+    pub scale: f64,
+    /// Contributions to Ẇ₂ by cause (order of [`Cause::ALL`]).
+    pub contributions: [f64; 11],
+    /// The definite part of Ẇ₂ (≤ 0).
+    pub definite: f64,
+    /// Saturations active at the fixed-point inputs.
+    pub saturations: Saturations,
+    /// The fixed-point iteration of the inputs converged.
+    pub inputs_converged: bool,
+}
+
+impl RegionPoint {
+    /// Ẇ₂ beyond its round-off.
+    pub fn violates(&self) -> bool {
+        self.w2_dot > VIOLATION_ROUNDING * self.scale
+    }
+
+    /// Ẇ₂/W₂ (1/s), the decay rate's opposite; −∞ where W₂ ≤ `w2_floor` (the round-off
+    /// neighbourhood of the equilibrium, excluded).
+    pub fn relative_rate(&self, w2_floor: f64) -> f64 {
+        if self.w2 > w2_floor {
+            self.w2_dot / self.w2
+        } else {
+            f64::NEG_INFINITY
+        }
+    }
+}
+
+/// The round-off neighbourhood of the equilibrium: W₂ below this fraction of the largest W₂
+/// of the samples.
+pub const EQUILIBRIUM_NEIGHBOURHOOD: f64 = 1e-9;
+
+/// Ẇ₂ is a violation when it exceeds this fraction of Σ|terms|.
+pub const VIOLATION_ROUNDING: f64 = 1e-9;
+
+/// A state in user units.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WorstState {
+    /// Altitude, m.
+    pub altitude_m: f64,
+    /// Speed, m/s.
+    pub speed_mps: f64,
+    /// Flight-path angle of the centre of mass, deg.
+    pub gamma_deg: f64,
+    /// Flight-path angle of point D (the sampled coordinate), deg.
+    pub gamma_d_deg: f64,
+    /// Pitch attitude, deg.
+    pub theta_deg: f64,
+    /// Pitch rate, deg/s.
+    pub q_deg_s: f64,
+    /// θ − θ_c, deg.
+    pub theta_offset_deg: f64,
+    /// q − q_c, deg/s.
+    pub q_offset_deg_s: f64,
+    /// W₂.
+    pub w2: f64,
+    /// Ẇ₂.
+    pub w2_dot: f64,
+    /// The dominant positive term (for a violation, its cause).
+    pub cause: Cause,
+    /// Contributions to Ẇ₂ by cause name (zeros left out).
+    pub contributions: std::collections::BTreeMap<String, f64>,
+    /// Saturations active.
+    pub saturations: Saturations,
+}
+
+impl WorstState {
+    fn of(p: &RegionPoint) -> WorstState {
+        WorstState {
+            altitude_m: p.state[H],
+            speed_mps: p.state[V],
+            gamma_deg: p.state[GAMMA].to_degrees(),
+            gamma_d_deg: p.offsets[2].to_degrees(),
+            theta_deg: p.state[THETA].to_degrees(),
+            q_deg_s: p.state[Q].to_degrees(),
+            theta_offset_deg: p.offsets[3].to_degrees(),
+            q_offset_deg_s: p.offsets[4].to_degrees(),
+            w2: p.w2,
+            w2_dot: p.w2_dot,
+            cause: dominant_cause(&p.contributions),
+            contributions: Cause::ALL
+                .iter()
+                .zip(p.contributions)
+                .filter(|(_, v)| *v != 0.0)
+                .map(|(c, v)| (c.name().to_string(), v))
+                .collect(),
+            saturations: p.saturations,
+        }
+    }
+}
+
+/// The outcome of a region check.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RegionOutcome {
+    /// A state with Ẇ₂ > 0 was found.
+    Violated,
+    /// None found: sampling evidence, not a proof.
+    NoViolationFound,
+}
+
+/// The reference of the check.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RegionReference {
+    /// h₀, m.
+    pub altitude_m: f64,
+    /// Mach number.
+    pub mach: f64,
+    /// V₀, m/s.
+    pub speed_mps: f64,
+    /// Mass, kg.
+    pub mass_kg: f64,
+    /// Trim attitude θ₀ of the controller's model, deg.
+    pub theta0_deg: f64,
+}
+
+/// The result of `verify region`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RegionResult {
+    /// The reference.
+    pub reference: RegionReference,
+    /// Model-error case of the controller's model.
+    pub case: String,
+    /// The flow.
+    pub flow: RegionFlow,
+    /// The atmosphere.
+    pub atmosphere: AtmosphereModel,
+    /// The box.
+    pub half_widths: RegionBox,
+    /// Its centre.
+    pub center: RegionCenter,
+    /// The seed.
+    pub seed: u32,
+    /// Number of samples.
+    pub samples: usize,
+    /// Samples with Ẇ₂ > 0 (beyond round-off).
+    pub violations: usize,
+    /// `violations / samples`.
+    pub violation_fraction: f64,
+    /// Refinements run.
+    pub refined: usize,
+    /// The worst state found (largest Ẇ₂, after refinement).
+    pub worst: WorstState,
+    /// Largest c with no violation in {W₂ < c} inside the box (sampled); `None` when the box
+    /// does not contain the reference (a sublevel set of W₂ surrounds the equilibrium).
+    pub level_set_c: Option<f64>,
+    /// What bounds it: `violation` or `box` (`none` without a level set).
+    pub level_set_bound: String,
+    /// Fraction of the samples with W₂ < level_set_c.
+    pub level_set_fraction: f64,
+    /// Samples whose input fixed point did not converge (their hold terms are not zero).
+    pub inputs_unconverged: usize,
+    /// The outcome.
+    pub outcome: RegionOutcome,
+    /// Always `sampling`: what the outcome rests on.
+    pub evidence: String,
+}
+
+/// The problem: the law on the controller's model at the reference, and the box.
+struct Problem {
+    law: ControlLaw,
+    model: DesignVehicle,
+    flow: RegionFlow,
+    center: [f64; 2],
+    /// Offsets of the box's centre, SI.
+    offset: [f64; 5],
+    half: [f64; 5],
+    u_trim: InputVector<f64>,
+}
+
+/// Iterations of the input fixed point at most, and its tolerance.
+const INPUT_ITERATIONS: usize = 60;
+const INPUT_TOLERANCE: f64 = 1e-13;
+
+impl Problem {
+    /// Evaluates the state at scaled offsets `s ∈ [−1, 1]⁵`.
+    fn at_scaled(&self, s: &[f64; 5]) -> RegionPoint {
+        let o: [f64; 5] = std::array::from_fn(|i| self.offset[i] + s[i] * self.half[i]);
+        self.at(o)
+    }
+
+    fn at(&self, o: [f64; 5]) -> RegionPoint {
+        let law = &self.law;
+        let (h, v, gamma_d) = (self.center[0] + o[0], self.center[1] + o[1], o[2]);
+        let lever = law.reference().lever_m;
+        let mut u = self.u_trim;
+        let mut x_cm = StateVector::zeros();
+        let mut converged = false;
+        let mut saturations = Saturations::default();
+        for _ in 0..INPUT_ITERATIONS {
+            let partial = StateVector::from([h, v, gamma_d, 0.0, 0.0]);
+            let theta = law.theta_c(&partial).0 + o[3];
+            let xd = StateVector::from([h, v, gamma_d, theta, 0.0]);
+            let q = law.virtual_controls(&xd, &u).q_c + o[4];
+            x_cm = StateVector::from([h, v, gamma_d - lever * q / v, theta, q]);
+            let out = law.control(&x_cm, &u);
+            saturations = out.saturations;
+            let next = InputVector::from([out.eta, out.delta_rad]);
+            let change = (next - u).abs().max();
+            u = next;
+            if change <= INPUT_TOLERANCE {
+                converged = true;
+                break;
+            }
+        }
+        let d = law.decompose(&x_cm, &u, &u);
+        let f = LyapunovFunction::W2;
+        let (w2_dot, reduction) = match self.flow {
+            RegionFlow::FeedbackForm => (d.feedback_form.w2_dot, 0.0),
+            RegionFlow::Full => {
+                let full = law.lyapunov_along(&x_cm, &self.model.derivatives(&x_cm, &u), &u);
+                (full.w2_dot, full.w2_dot - d.feedback_form.w2_dot)
+            }
+        };
+        let (c, definite) = contributions(&d, f, reduction, 0.0);
+        let scale: f64 = Term::ALL
+            .iter()
+            .filter(|t| t.enters(f))
+            .map(|&t| d.terms.get(t).abs())
+            .sum::<f64>()
+            + reduction.abs();
+        RegionPoint {
+            offsets: o,
+            state: [x_cm[0], x_cm[1], x_cm[2], x_cm[3], x_cm[4]],
+            w2: d.feedback_form.w2,
+            w2_dot,
+            scale,
+            contributions: c,
+            definite,
+            saturations,
+            inputs_converged: converged,
+        }
+    }
+
+    /// Compass search maximising the relative rate Ẇ₂/W₂ from scaled offsets `s0` inside
+    /// [−1, 1]⁵ (pinned directions stay put): try ± step along each free direction, move to
+    /// the best improvement, halve the step when none improves; stop below 1e-6 or after
+    /// `budget` evaluations. Points with W₂ below `w2_floor` do not count.
+    fn refine(
+        &self,
+        s0: [f64; 5],
+        first: RegionPoint,
+        budget: usize,
+        w2_floor: f64,
+    ) -> RegionPoint {
+        let free: Vec<usize> = (0..5).filter(|&i| self.half[i] > 0.0).collect();
+        let (mut s, mut best) = (s0, first);
+        let mut step = 0.25;
+        let mut used = 0;
+        while step >= 1e-6 && used < budget {
+            let mut improved: Option<([f64; 5], RegionPoint)> = None;
+            for &i in &free {
+                for sign in [1.0, -1.0] {
+                    let mut t = s;
+                    t[i] = (t[i] + sign * step).clamp(-1.0, 1.0);
+                    if t[i] == s[i] {
+                        continue;
+                    }
+                    let p = self.at_scaled(&t);
+                    used += 1;
+                    let target = improved
+                        .as_ref()
+                        .map_or(best.relative_rate(w2_floor), |(_, q)| {
+                            q.relative_rate(w2_floor)
+                        });
+                    if p.relative_rate(w2_floor) > target {
+                        improved = Some((t, p));
+                    }
+                }
+            }
+            match improved {
+                Some((t, p)) => {
+                    s = t;
+                    best = p;
+                }
+                None => step *= 0.5,
+            }
+        }
+        best
+    }
+}
+
+/// Scaled offsets of sample `i` (Owen-scrambled Sobol in [−1, 1)⁵; scramble ⌊i/2¹⁶⌋).
+fn sobol_point(i: usize, seed: u32) -> [f64; 5] {
+    let block = (i >> 16) as u32;
+    let index = (i & 0xffff) as u32;
+    let seed = seed ^ block.wrapping_mul(0x9e37_79b9);
+    std::array::from_fn(|d| 2.0 * f64::from(sobol_burley::sample(index, d as u32, seed)) - 1.0)
+}
+
+/// The radial projection of scaled offsets onto the surface of the box (largest free
+/// |s_i| = 1); `None` at the centre.
+fn to_surface(s: &[f64; 5], half: &[f64; 5]) -> Option<[f64; 5]> {
+    let m = (0..5)
+        .filter(|&i| half[i] > 0.0)
+        .map(|i| s[i].abs())
+        .fold(0.0, f64::max);
+    (m > 0.0).then(|| std::array::from_fn(|i| s[i] / m))
+}
+
+/// The region check at (h₀ m, Mach) and mass for the controller's model scaled by `case`.
+/// Returns the result and every sample (index order).
+#[allow(clippy::too_many_arguments)]
+pub fn verify_region(
+    params: &VehicleParams,
+    altitude_m: f64,
+    mach: f64,
+    mass_kg: f64,
+    case: &ModelScaling,
+    case_name: &str,
+    gains: Gains,
+    settings: &RegionSettings,
+) -> Result<(RegionResult, Vec<RegionPoint>), AnalysisError> {
+    settings.validate()?;
+    crate::OperatingPoint {
+        altitude_m,
+        mach,
+        mass_kg,
+    }
+    .validate(params)?;
+    let speed = mach * params.environment.speed_of_sound_mps;
+    let mut p = params.clone();
+    if settings.atmosphere == AtmosphereModel::Homogeneous {
+        p.environment = params.environment.homogeneous_at(altitude_m);
+    }
+    let model = DesignVehicle::with_scaling(&p, mass_kg, case)?;
+    let half = settings.half_widths.si();
+    let offset = settings.center.si();
+    // The box must lie inside the model's envelope.
+    let env = &params.envelope;
+    for (name, lo, hi, min, max) in [
+        (
+            "box altitude_m",
+            altitude_m + offset[0] - half[0],
+            altitude_m + offset[0] + half[0],
+            env.altitude_min_m,
+            env.altitude_max_m,
+        ),
+        (
+            "box mach",
+            (speed + offset[1] - half[1]) / params.environment.speed_of_sound_mps,
+            (speed + offset[1] + half[1]) / params.environment.speed_of_sound_mps,
+            env.mach_min,
+            env.mach_max,
+        ),
+    ] {
+        if lo < min || hi > max {
+            let value = if lo < min { lo } else { hi };
+            return Err(AnalysisError::InvalidInput {
+                name: name.into(),
+                value,
+                reason: format!("the box reaches outside the envelope [{min}, {max}]"),
+            });
+        }
+    }
+    let law = ControlLaw::new(
+        model.clone(),
+        gains,
+        LeverMode::Reference,
+        altitude_m,
+        speed,
+    )?;
+    let t = trim(&model, altitude_m, speed, &TrimSettings::default())?;
+    let problem = Problem {
+        law,
+        model,
+        flow: settings.flow,
+        center: [altitude_m, speed],
+        offset,
+        half,
+        u_trim: t.input(),
+    };
+    let run = || -> (Vec<RegionPoint>, Vec<RegionPoint>, f64, f64) {
+        let n = settings.samples;
+        let points: Vec<RegionPoint> = (0..n)
+            .into_par_iter()
+            .map(|i| problem.at_scaled(&sobol_point(i, settings.seed)))
+            .collect();
+        // The least W₂ on the box's surface.
+        let surface = (0..n)
+            .into_par_iter()
+            .filter_map(|i| to_surface(&sobol_point(i, settings.seed), &half))
+            .map(|s| problem.at_scaled(&s).w2)
+            .reduce(|| f64::INFINITY, f64::min);
+        // Refine the samples with the largest Ẇ₂/W₂ (ties by index).
+        let floor = EQUILIBRIUM_NEIGHBOURHOOD * points.iter().map(|p| p.w2).fold(0.0, f64::max);
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by(|&a, &b| {
+            points[b]
+                .relative_rate(floor)
+                .total_cmp(&points[a].relative_rate(floor))
+                .then(a.cmp(&b))
+        });
+        let starts: Vec<usize> = order.into_iter().take(settings.refine).collect();
+        let refined: Vec<RegionPoint> = starts
+            .par_iter()
+            .map(|&i| {
+                let s = sobol_point(i, settings.seed);
+                problem.refine(s, points[i], settings.refine_evaluations, floor)
+            })
+            .collect();
+        (points, refined, surface, floor)
+    };
+    let (points, refined, surface_min, floor) = match settings.threads {
+        None => run(),
+        Some(k) => rayon::ThreadPoolBuilder::new()
+            .num_threads(k)
+            .build()
+            .map_err(|e| AnalysisError::InvalidInput {
+                name: "threads".into(),
+                value: k as f64,
+                reason: format!("cannot start the thread pool: {e}"),
+            })?
+            .install(run),
+    };
+    let violations = points.iter().filter(|p| p.violates()).count();
+    // The worst state: the largest Ẇ₂ of a violation if there is one, else the weakest
+    // decrease relative to W₂ (where the certificate is closest to failing).
+    let worst = points
+        .iter()
+        .chain(&refined)
+        .filter(|p| p.violates())
+        .max_by(|a, b| a.w2_dot.total_cmp(&b.w2_dot))
+        .or_else(|| {
+            points
+                .iter()
+                .chain(&refined)
+                .max_by(|a, b| a.relative_rate(floor).total_cmp(&b.relative_rate(floor)))
+        })
+        .copied()
+        .expect("at least one sample");
+    let violating_min = points
+        .iter()
+        .chain(&refined)
+        .filter(|p| p.violates())
+        .map(|p| p.w2)
+        .fold(f64::INFINITY, f64::min);
+    let contains_reference = (0..5).all(|i| offset[i].abs() <= half[i]);
+    let (level_set_c, bound) = if !contains_reference {
+        (None, "none")
+    } else if violating_min < surface_min {
+        (Some(violating_min), "violation")
+    } else {
+        (Some(surface_min), "box")
+    };
+    let inside = level_set_c.map_or(0, |c| points.iter().filter(|p| p.w2 < c).count());
+    let any_violation = violations > 0 || refined.iter().any(|p| p.violates());
+    let r = problem.law.reference();
+    let result = RegionResult {
+        reference: RegionReference {
+            altitude_m,
+            mach,
+            speed_mps: speed,
+            mass_kg,
+            theta0_deg: r.theta0_rad.to_degrees(),
+        },
+        case: case_name.to_string(),
+        flow: settings.flow,
+        atmosphere: settings.atmosphere,
+        half_widths: settings.half_widths,
+        center: settings.center,
+        seed: settings.seed,
+        samples: points.len(),
+        violations,
+        violation_fraction: violations as f64 / points.len() as f64,
+        refined: refined.len(),
+        worst: WorstState::of(&worst),
+        level_set_c,
+        level_set_bound: bound.into(),
+        level_set_fraction: inside as f64 / points.len() as f64,
+        inputs_unconverged: points.iter().filter(|p| !p.inputs_converged).count(),
+        outcome: if any_violation {
+            RegionOutcome::Violated
+        } else {
+            RegionOutcome::NoViolationFound
+        },
+        evidence: "sampling".into(),
+    };
+    Ok((result, points))
+}
+
+/// The columns of `samples.csv`.
+pub const SAMPLES_CSV_HEADER: &str =
+    "index,d_altitude_m,d_speed_mps,gamma_d_deg,d_theta_deg,d_q_deg_s,\
+altitude_m,speed_mps,gamma_deg,theta_deg,q_deg_s,w2,w2_dot,relative_rate_per_s,violation,cause,\
+sat_eta,sat_alpha,sat_pitch,sat_delta,inputs_converged";
+
+/// Writes the samples as `samples.csv` (header [`SAMPLES_CSV_HEADER`]; offsets from the
+/// reference, the centre-of-mass state, W₂, Ẇ₂, Ẇ₂/W₂, the violation flag and the dominant
+/// positive term), atomically.
+pub fn write_samples_csv(
+    points: &[RegionPoint],
+    path: &std::path::Path,
+) -> Result<(), AnalysisError> {
+    use std::io::Write;
+    crate::output::write_atomic_with(path, |w| {
+        writeln!(w, "{SAMPLES_CSV_HEADER}")?;
+        for (i, p) in points.iter().enumerate() {
+            let o = &p.offsets;
+            let x = &p.state;
+            let sat = p.saturations;
+            writeln!(
+                w,
+                "{i},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                o[0],
+                o[1],
+                o[2].to_degrees(),
+                o[3].to_degrees(),
+                o[4].to_degrees(),
+                x[H],
+                x[V],
+                x[GAMMA].to_degrees(),
+                x[THETA].to_degrees(),
+                x[Q].to_degrees(),
+                p.w2,
+                p.w2_dot,
+                p.relative_rate(0.0),
+                u8::from(p.violates()),
+                dominant_cause(&p.contributions).name(),
+                u8::from(sat.eta),
+                u8::from(sat.alpha),
+                u8::from(sat.pitch),
+                u8::from(sat.delta),
+                u8::from(p.inputs_converged),
+            )?;
+        }
+        Ok(())
+    })
+}
