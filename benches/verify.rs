@@ -1,0 +1,96 @@
+//! Verification benchmarks: one Ẇ₂ evaluation with its decomposition into the proof's terms
+//! (two control computations, the dual-number rates along the feedback form, the terms), the
+//! per-instant work of `verify flight` (plus the rates along the plant and the model), and a
+//! 100,000-sample `verify region` check with refinement on all cores.
+
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
+use nalgebra::SVector;
+use waverider_analysis::flight::{build_control_law, FlightSettings};
+use waverider_analysis::scenario::Scenario;
+use waverider_analysis::verify::{
+    verify_flight, verify_region, IncreaseTolerance, RegionBox, RegionSettings,
+    VerifyFlightSettings,
+};
+use waverider_design::{Gains, LeverMode};
+use waverider_model::{trim, ModelScaling, TrimSettings, TruthVehicle, VehicleParams};
+
+fn decomposition(c: &mut Criterion) {
+    let p = VehicleParams::default_vehicle();
+    let sc = Scenario::load("altitude-step", &p).unwrap();
+    let mut law = build_control_law(
+        &p,
+        &sc,
+        &sc.case("nominal").unwrap(),
+        Gains::default(),
+        LeverMode::Reference,
+    )
+    .unwrap();
+    // Off the reference, as in the closed-loop benchmark: the step at t = 10 s.
+    law.set_reference(26_000.0, 1800.0).unwrap();
+    let truth = TruthVehicle::new(&p, 5000.0).unwrap();
+    let t = trim(&truth, 24_000.0, 1500.0, &TrimSettings::default()).unwrap();
+    let x = t.state();
+    let x5 = SVector::from([x[0], x[1], 0.01, x[3] + 0.01, 0.002]);
+    let held = t.input();
+    let out = law.control(&x5, &held);
+    let u = SVector::from([out.eta, out.delta_rad]);
+    c.bench_function("dW2/dt along (15) with its decomposition", |b| {
+        b.iter(|| law.decompose(black_box(&x5), black_box(&held), black_box(&u)))
+    });
+}
+
+fn flight(c: &mut Criterion) {
+    let p = VehicleParams::default_vehicle();
+    let sc = Scenario::load("unhealthy-launch", &p).unwrap();
+    let case = sc.case("nominal").unwrap();
+    let truth = TruthVehicle::new(&p, sc.start.mass_kg).unwrap();
+    let settings = VerifyFlightSettings {
+        flight: FlightSettings::default(),
+        tolerance: IncreaseTolerance::default(),
+        record_every: 1,
+    };
+    c.bench_function(
+        "verify flight, 60 s launch on the truth plant (6000 instants)",
+        |b| {
+            b.iter(|| {
+                let law = build_control_law(&p, &sc, &case, Gains::default(), LeverMode::Reference)
+                    .unwrap();
+                verify_flight(&truth, &p, law, &sc, "nominal", &settings, |_| {}).unwrap()
+            })
+        },
+    );
+}
+
+fn region(c: &mut Criterion) {
+    let p = VehicleParams::default_vehicle();
+    let settings = RegionSettings {
+        samples: 100_000,
+        half_widths: RegionBox {
+            theta_deg: 0.0,
+            q_deg_s: 0.0,
+            ..RegionBox::default()
+        },
+        ..RegionSettings::default()
+    };
+    let mut g = c.benchmark_group("verify region");
+    g.sample_size(10);
+    g.bench_function("100,000 samples + 8 refinements, all cores", |b| {
+        b.iter(|| {
+            verify_region(
+                &p,
+                24_000.0,
+                5.0,
+                5000.0,
+                &ModelScaling::default(),
+                "nominal",
+                Gains::default(),
+                &settings,
+            )
+            .unwrap()
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, decomposition, flight, region);
+criterion_main!(benches);
