@@ -120,10 +120,7 @@ fn dashed(label: &str, x: Vec<f64>, y: Vec<f64>) -> Series {
 }
 
 fn panel(y_label: &str, series: Vec<Series>) -> Panel {
-    Panel {
-        y_label: y_label.into(),
-        series,
-    }
+    Panel::new(y_label, series)
 }
 
 fn figure(title: String, x_label: &str, panels: Vec<Panel>) -> Figure {

@@ -89,14 +89,17 @@ pub fn manifold_figure(curves: &[ManifoldCurve]) -> Figure {
             Panel {
                 y_label: "h₀ [km]".into(),
                 series: h,
+                ..Panel::default()
             },
             Panel {
                 y_label: "δ [deg]".into(),
                 series: delta,
+                ..Panel::default()
             },
             Panel {
                 y_label: "η".into(),
                 series: eta,
+                ..Panel::default()
             },
         ],
         width_px: 900,
