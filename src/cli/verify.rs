@@ -108,6 +108,9 @@ pub struct FlightArgs {
 
 /// Rows of the CSV kept by default at most.
 const DEFAULT_MAX_ROWS: f64 = 20_000.0;
+/// Points per side of the slice grids of `verify region`.
+#[cfg(feature = "plot")]
+const SLICE_GRID: usize = 81;
 /// Intervals listed in the table at most (all are in the JSON).
 const TABLE_INTERVALS: usize = 30;
 
@@ -183,7 +186,14 @@ fn run_flight(cli: &Cli, a: &FlightArgs) -> anyhow::Result<String> {
         let json = dir.join("verification.json");
         write_json(&result, &json)?;
         files.push(json.display().to_string());
-        // FIGURE
+        #[cfg(feature = "plot")]
+        for f in
+            waverider_analysis::verify::figures::write_verification_figure(&result, &samples, dir)?
+        {
+            files.push(f.display().to_string());
+        }
+        #[cfg(not(feature = "plot"))]
+        super::note_figures_skipped();
     }
     let text = if a.json {
         to_json(&VerifyJson {
@@ -333,7 +343,8 @@ fn render(r: &FlightVerification, files: &[String]) -> String {
 /// The flow is the model's full dynamics (11) (--flow full) or the feedback form (15) the
 /// proof assumes (--flow feedback-form). Outcome: violated (exit 0; the worst state and its
 /// cause are reported) or no-violation-found — sampling evidence, not a proof. With --out
-/// DIR: samples.csv, region.json and the slice figures region_slices (PNG and SVG).
+/// DIR: samples.csv, region.json and the slice figures region_slices_altitude_speed and
+/// region_slices_altitude_gamma (PNG and SVG).
 #[derive(Debug, Args)]
 pub struct RegionArgs {
     /// Reference altitude h₀, m.
@@ -548,7 +559,19 @@ fn run_region(cli: &Cli, a: &RegionArgs) -> anyhow::Result<String> {
         let json = dir.join("region.json");
         write_json(&result, &json)?;
         files.push(json.display().to_string());
-        // REGION FIGURE
+        #[cfg(feature = "plot")]
+        {
+            let slices = waverider_analysis::verify::region_slices(
+                &params, a.altitude, a.mach, mass, &case, gains, &settings, SLICE_GRID,
+            )?;
+            for f in
+                waverider_analysis::verify::figures::write_region_figures(&result, &slices, dir)?
+            {
+                files.push(f.display().to_string());
+            }
+        }
+        #[cfg(not(feature = "plot"))]
+        super::note_figures_skipped();
     }
     Ok(if a.json {
         to_json(&RegionJson {

@@ -461,7 +461,6 @@ pub fn verify_flight<P: MassStatePlant>(
     let (ad_fd, checked) = observer.max_ad_fd_rel_error();
     let jumps = observer.jumps().to_vec();
     let samples = observer.into_samples();
-    drop(sink);
     tracker.finish(end.t_s);
 
     let n = tracker.instants.max(1) as f64;

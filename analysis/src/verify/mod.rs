@@ -12,6 +12,8 @@
 //! The causes an increase is attributed to ([`Cause`]) are the indefinite parts of Ẇ
 //! ([`waverider_design::decomposition`]) and the differences between the flows.
 
+#[cfg(feature = "plot")]
+pub mod figures;
 pub mod flight;
 pub mod region;
 
@@ -21,8 +23,8 @@ pub use flight::{
     VerifyFlightSettings,
 };
 pub use region::{
-    verify_region, write_samples_csv, AtmosphereModel, RegionBox, RegionCenter, RegionFlow,
-    RegionOutcome, RegionPoint, RegionResult, RegionSettings,
+    region_slices, verify_region, write_samples_csv, AtmosphereModel, RegionBox, RegionCenter,
+    RegionFlow, RegionOutcome, RegionPoint, RegionResult, RegionSettings, RegionSlice,
 };
 
 use serde::{Deserialize, Serialize};

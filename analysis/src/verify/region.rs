@@ -549,19 +549,114 @@ fn to_surface(s: &[f64; 5], half: &[f64; 5]) -> Option<[f64; 5]> {
     (m > 0.0).then(|| std::array::from_fn(|i| s[i] / m))
 }
 
-/// The region check at (h₀ m, Mach) and mass for the controller's model scaled by `case`.
-/// Returns the result and every sample (index order).
+/// A 2-D slice of the box through its centre: a grid of scaled offsets along two free
+/// directions, the others at the centre.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RegionSlice {
+    /// File-name part, e.g. `altitude_speed`.
+    pub stem: String,
+    /// Axis label with unit.
+    pub x_label: String,
+    /// Axis label with unit.
+    pub y_label: String,
+    /// Offsets along x, in the label's unit.
+    pub x: Vec<f64>,
+    /// Offsets along y, in the label's unit.
+    pub y: Vec<f64>,
+    /// W₂ at `(x[i], y[j])`.
+    pub w2: Vec<Vec<f64>>,
+    /// Ẇ₂/W₂, 1/s.
+    pub relative_rate: Vec<Vec<f64>>,
+    /// Ẇ₂ > 0 beyond round-off.
+    pub violates: Vec<Vec<bool>>,
+}
+
+/// The slices (h − h₀, V − V₀) and (h − h₀, γ_D) of the region check on an `n × n` grid
+/// (a slice along a pinned direction is left out), evaluated like the samples.
 #[allow(clippy::too_many_arguments)]
-pub fn verify_region(
+pub fn region_slices(
     params: &VehicleParams,
     altitude_m: f64,
     mach: f64,
     mass_kg: f64,
     case: &ModelScaling,
-    case_name: &str,
     gains: Gains,
     settings: &RegionSettings,
-) -> Result<(RegionResult, Vec<RegionPoint>), AnalysisError> {
+    n: usize,
+) -> Result<Vec<RegionSlice>, AnalysisError> {
+    let problem = build_problem(params, altitude_m, mach, mass_kg, case, gains, settings)?;
+    let axes = [
+        ("altitude", "h − h₀ [m]", 1.0),
+        ("speed", "V − V₀ [m/s]", 1.0),
+        ("gamma", "γ_D [deg]", 180.0 / std::f64::consts::PI),
+    ];
+    let n = n.max(2);
+    let grid: Vec<f64> = (0..n)
+        .map(|k| -1.0 + 2.0 * k as f64 / (n - 1) as f64)
+        .collect();
+    let run = || {
+        let mut slices = Vec::new();
+        for (a, b) in [(0usize, 1usize), (0, 2)] {
+            if problem.half[a] == 0.0 || problem.half[b] == 0.0 {
+                continue;
+            }
+            let cells: Vec<RegionPoint> = (0..n * n)
+                .into_par_iter()
+                .map(|k| {
+                    let mut s = [0.0; 5];
+                    s[a] = grid[k / n];
+                    s[b] = grid[k % n];
+                    problem.at_scaled(&s)
+                })
+                .collect();
+            let to_user = |i: usize, g: f64| (problem.offset[i] + g * problem.half[i]) * axes[i].2;
+            let table = |f: &dyn Fn(&RegionPoint) -> f64| -> Vec<Vec<f64>> {
+                (0..n)
+                    .map(|i| (0..n).map(|j| f(&cells[i * n + j])).collect())
+                    .collect()
+            };
+            slices.push(RegionSlice {
+                stem: format!("{}_{}", axes[a].0, axes[b].0),
+                x_label: axes[a].1.into(),
+                y_label: axes[b].1.into(),
+                x: grid.iter().map(|&g| to_user(a, g)).collect(),
+                y: grid.iter().map(|&g| to_user(b, g)).collect(),
+                w2: table(&|p| p.w2),
+                relative_rate: table(&|p| p.relative_rate(0.0)),
+                violates: (0..n)
+                    .map(|i| (0..n).map(|j| cells[i * n + j].violates()).collect())
+                    .collect(),
+            });
+        }
+        slices
+    };
+    match settings.threads {
+        None => Ok(run()),
+        Some(k) => Ok(pool(k)?.install(run)),
+    }
+}
+
+fn pool(threads: usize) -> Result<rayon::ThreadPool, AnalysisError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| AnalysisError::InvalidInput {
+            name: "threads".into(),
+            value: threads as f64,
+            reason: format!("cannot start the thread pool: {e}"),
+        })
+}
+
+/// The law on the controller's model at the reference, and the box, after every check.
+fn build_problem(
+    params: &VehicleParams,
+    altitude_m: f64,
+    mach: f64,
+    mass_kg: f64,
+    case: &ModelScaling,
+    gains: Gains,
+    settings: &RegionSettings,
+) -> Result<Problem, AnalysisError> {
     settings.validate()?;
     crate::OperatingPoint {
         altitude_m,
@@ -612,7 +707,7 @@ pub fn verify_region(
         speed,
     )?;
     let t = trim(&model, altitude_m, speed, &TrimSettings::default())?;
-    let problem = Problem {
+    Ok(Problem {
         law,
         model,
         flow: settings.flow,
@@ -620,7 +715,24 @@ pub fn verify_region(
         offset,
         half,
         u_trim: t.input(),
-    };
+    })
+}
+
+/// The region check at (h₀ m, Mach) and mass for the controller's model scaled by `case`.
+/// Returns the result and every sample (index order).
+#[allow(clippy::too_many_arguments)]
+pub fn verify_region(
+    params: &VehicleParams,
+    altitude_m: f64,
+    mach: f64,
+    mass_kg: f64,
+    case: &ModelScaling,
+    case_name: &str,
+    gains: Gains,
+    settings: &RegionSettings,
+) -> Result<(RegionResult, Vec<RegionPoint>), AnalysisError> {
+    let problem = build_problem(params, altitude_m, mach, mass_kg, case, gains, settings)?;
+    let (half, offset, speed) = (problem.half, problem.offset, problem.center[1]);
     let run = || -> (Vec<RegionPoint>, Vec<RegionPoint>, f64, f64) {
         let n = settings.samples;
         let points: Vec<RegionPoint> = (0..n)
@@ -654,15 +766,7 @@ pub fn verify_region(
     };
     let (points, refined, surface_min, floor) = match settings.threads {
         None => run(),
-        Some(k) => rayon::ThreadPoolBuilder::new()
-            .num_threads(k)
-            .build()
-            .map_err(|e| AnalysisError::InvalidInput {
-                name: "threads".into(),
-                value: k as f64,
-                reason: format!("cannot start the thread pool: {e}"),
-            })?
-            .install(run),
+        Some(k) => pool(k)?.install(run),
     };
     let violations = points.iter().filter(|p| p.violates()).count();
     // The worst state: the largest Ẇ₂ of a violation if there is one, else the weakest
