@@ -73,6 +73,8 @@ enum F {
     Figure,
     /// A JSON file with these paths.
     Json(&'static [(&'static str, V)]),
+    /// Nothing at this path (a refused request writes nothing, not even its directory).
+    Absent,
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -501,6 +503,96 @@ const SIMULATE: &[Case] = &[
     clap("simulate --case nominal", &["--scenario"]),
 ];
 
+/// The columns of `lyapunov_terms.csv` (README).
+const LYAPUNOV_TERMS_HEADER: &str = "t_s,segment,w0,w1,w2,w0_dot_plant,w1_dot_plant,w2_dot_plant,\
+    w0_dot_model,w1_dot_model,w2_dot_model,w0_dot_feedback_form,w1_dot_feedback_form,\
+    w2_dot_feedback_form,phugoid,flight_path_damping,atmosphere,alpha_saturation,attitude_lag,\
+    throttle,eta_saturation,throttle_hold,attitude,pitch_saturation,pitch_rate_lag,pitch_rate,\
+    delta_saturation,pitch_rate_hold,reduction_w0,reduction_w1,reduction_w2,model_error_w0,\
+    model_error_w1,model_error_w2,residual_w0,residual_w1,residual_w2,sat_eta,sat_alpha,\
+    sat_pitch,sat_delta";
+
+/// The columns of `samples.csv` (README).
+const SAMPLES_HEADER: &str = "index,d_altitude_m,d_speed_mps,gamma_d_deg,d_theta_deg,d_q_deg_s,\
+    altitude_m,speed_mps,gamma_deg,theta_deg,q_deg_s,w2,w2_dot,relative_rate_per_s,violation,\
+    cause,sat_eta,sat_alpha,sat_pitch,sat_delta,inputs_converged";
+
+#[rustfmt::skip]
+const VERIFY: &[Case] = &[
+    json("verify flight --scenario unhealthy-launch --plant design --json", &[
+        ("scenario", Str("unhealthy-launch")), ("case", Str("nominal")), ("plant", Str("design")),
+        ("dt_s", Num(0.01)), ("instants", Num(6001.0)), ("duration_s", Num(60.0)),
+        ("completed", Bool(true)), ("outcome", Str("explained-increases")),
+        ("max_ad_fd_rel_error", Number), ("ad_fd_intervals_checked", Number),
+        ("max_decomposition_residual", Number), ("tolerance.relative_rate_per_s", Num(1e-3)),
+        ("functions", Len(3)), ("functions.2.function", Str("w2")),
+        ("fraction_of_time_increasing.w0", Number), ("fraction_of_time_increasing.w1", Number),
+        ("fraction_of_time_increasing.w2", Num(0.0)),
+        ("increase_intervals.0.function", Str("w0")), ("increase_intervals.0.start_s", Number),
+        ("increase_intervals.0.end_s", Number), ("increase_intervals.0.duration_s", Number),
+        ("increase_intervals.0.rise", Number), ("increase_intervals.0.cause", Str("attitude-lag")),
+        ("increase_intervals.0.contributions", Any), ("increase_intervals.0.at_peak.altitude_m", Number),
+        ("jumps", Len(0)), ("mass_refresh_jumps", Num(6.0)), ("files", Len(0))]),
+    // The altitude step: one reference switch, listed as a jump, not an increase.
+    json("verify flight --scenario altitude-step --relative-rate 0.01 --json", &[
+        ("jumps", Len(1)), ("jumps.0.t_s", Num(10.0)), ("jumps.0.kind", Str("reference-switch")),
+        ("jumps.0.jump", Len(3)), ("tolerance.relative_rate_per_s", Num(0.01))]),
+    text("verify flight --scenario unhealthy-launch", &["Lyapunov decrease along the flight", "outcome", "increase intervals", "model-error"]),
+    Case {
+        files: &[
+            // 60 s every 0.1 s: 601 rows.
+            ("{dir}/v/lyapunov_terms.csv", F::Csv(LYAPUNOV_TERMS_HEADER, 601)),
+            ("{dir}/v/verification.json", F::Json(&[("outcome", Str("explained-increases"))])),
+            ("{dir}/v/lyapunov_verification.png", F::Figure),
+            ("{dir}/v/lyapunov_verification.svg", F::Figure),
+        ],
+        ..json("verify flight --scenario unhealthy-launch --sample 0.1 --out {dir}/v --json", &[("files", Len(4))])
+    },
+    refused("verify flight --scenario unhealthy-launch --dt 0", 2, &["dt_s = 0"]),
+    refused("verify flight --scenario unhealthy-launch --sample 0.001", 2, &["--sample", "0.001"]),
+    refused("verify flight --scenario unhealthy-launch --relative-rate -1", 2, &["relative_rate_per_s = -1"]),
+    refused("verify flight --scenario altitude-step --case windy", 2, &["windy"]),
+    json("verify region --altitude 24000 --mach 5 --box-theta-deg 0 --box-q-deg-s 0 --json", &[
+        ("reference.altitude_m", Num(24000.0)), ("reference.mach", Num(5.0)),
+        ("reference.mass_kg", Num(5000.0)), ("case", Str("nominal")), ("flow", Str("full")),
+        ("atmosphere", Str("exponential")), ("half_widths.altitude_m", Num(2000.0)),
+        ("half_widths.speed_mps", Num(150.0)), ("half_widths.gamma_deg", Num(2.0)),
+        ("half_widths.theta_deg", Num(0.0)), ("seed", Num(0.0)), ("samples", Num(4096.0)),
+        ("violations", Number), ("violation_fraction", Number), ("worst.altitude_m", Number),
+        ("worst.speed_mps", Number), ("worst.gamma_deg", Number), ("worst.theta_deg", Number),
+        ("worst.q_deg_s", Number), ("worst.w2", Number), ("worst.w2_dot", Number),
+        ("worst.cause", Str("alpha-saturation")), ("level_set_c", Number),
+        ("outcome", Str("violated")), ("evidence", Str("sampling")), ("files", Len(0))]),
+    json("verify region --altitude 24000 --mach 5 --mass 4500 --flow feedback-form --atmosphere homogeneous --box-altitude-m 100 --box-speed-mps 10 --box-gamma-deg 0.1 --box-theta-deg 0.1 --box-q-deg-s 0.2 --samples 512 --seed 7 --json", &[
+        ("reference.mass_kg", Num(4500.0)), ("flow", Str("feedback-form")),
+        ("atmosphere", Str("homogeneous")), ("samples", Num(512.0)), ("seed", Num(7.0)),
+        ("violations", Num(0.0)), ("outcome", Str("no-violation-found"))]),
+    text("verify region --altitude 24000 --mach 5 --samples 256", &["sampling evidence, not a proof", "worst state", "level set c"]),
+    Case {
+        files: &[
+            ("{dir}/r/samples.csv", F::Csv(SAMPLES_HEADER, 300)),
+            ("{dir}/r/region.json", F::Json(&[("samples", Num(300.0))])),
+            ("{dir}/r/region_slices_altitude_speed.png", F::Figure),
+            ("{dir}/r/region_slices_altitude_speed.svg", F::Figure),
+            ("{dir}/r/region_slices_altitude_gamma.png", F::Figure),
+            ("{dir}/r/region_slices_altitude_gamma.svg", F::Figure),
+        ],
+        ..json("verify region --altitude 24000 --mach 5 --samples 300 --out {dir}/r --json", &[("files", Len(6))])
+    },
+    // Bad input: exit 2 naming the quantity, and nothing written.
+    Case { files: &[("{dir}/bad", F::Absent)], ..refused("verify region --altitude 24000 --mach 5 --samples 0 --out {dir}/bad", 2, &["samples = 0"]) },
+    Case { files: &[("{dir}/bad", F::Absent)], ..refused("verify region --altitude 24000 --mach 5 --samples -3 --out {dir}/bad", 2, &["samples = -3"]) },
+    Case { files: &[("{dir}/bad", F::Absent)], ..refused("verify region --altitude 24000 --mach 5 --box-speed-mps -1 --out {dir}/bad", 2, &["speed_mps = -1"]) },
+    Case { files: &[("{dir}/bad", F::Absent)], ..refused("verify region --altitude 50000 --mach 5 --out {dir}/bad", 2, &["altitude_m = 50000", "40000"]) },
+    Case { files: &[("{dir}/bad", F::Absent)], ..refused("verify region --altitude 39000 --mach 5 --out {dir}/bad", 2, &["box altitude_m = 41000"]) },
+    Case { files: &[("{dir}/bad", F::Absent)], ..refused("verify region --altitude 24000 --mach 5 --case windy --out {dir}/bad", 2, &["windy", "paper-low-torque"]) },
+    Case { files: &[("{dir}/bad", F::Absent)], ..refused("verify region --altitude 24000 --mach 5 --mass 9000 --out {dir}/bad", 2, &["mass_kg = 9000"]) },
+    refused("verify region --altitude 24000 --mach 5 --threads 0", 2, &["threads = 0"]),
+    clap("verify region --altitude 24000 --mach 5 --flow sideways", &["sideways", "full", "feedback-form"]),
+    clap("verify region --mach 5", &["--altitude"]),
+    text("verify --help", &["Usage: waverider verify", "flight", "region"]),
+];
+
 #[rustfmt::skip]
 const HELP: &[Case] = &[
     text("--help", &["Usage: waverider", "Exit codes"]),
@@ -512,6 +604,8 @@ const HELP: &[Case] = &[
     text("vehicle --help", &["Usage: waverider vehicle"]),
     text("gains --help", &["Usage: waverider gains"]),
     text("scenario --help", &["Usage: waverider scenario"]),
+    text("verify flight --help", &["Usage: waverider verify flight", "unexplained"]),
+    text("verify region --help", &["Usage: waverider verify region", "not a proof"]),
 ];
 
 // ---------------------------------------------------------------------------------------------
@@ -577,6 +671,13 @@ fn check_json(text: &str, paths: &[(&str, V)]) -> Vec<String> {
 
 fn check_file(path: &Path, want: F) -> Vec<String> {
     let name = path.display();
+    if let F::Absent = want {
+        return if path.exists() {
+            vec![format!("{name} exists")]
+        } else {
+            Vec::new()
+        };
+    }
     let Ok(bytes) = std::fs::read(path) else {
         return vec![format!("{name} was not written")];
     };
@@ -610,6 +711,7 @@ fn check_file(path: &Path, want: F) -> Vec<String> {
             }
             e
         }
+        F::Absent => unreachable!("handled above"),
         F::CsvFirstRow(values) => {
             let row: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
             values
@@ -781,6 +883,11 @@ fn gains_and_scenarios() {
 #[test]
 fn simulate() {
     check_table(SIMULATE);
+}
+
+#[test]
+fn verify() {
+    check_table(VERIFY);
 }
 
 #[test]
