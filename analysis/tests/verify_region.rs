@@ -110,7 +110,7 @@ fn the_exponential_atmosphere_violates_where_23s_extra_term_is_positive() {
     let (r, points) = region(4500.0, placed);
     assert_eq!(r.outcome, RegionOutcome::Violated);
     assert!(r.violations > 0);
-    assert_eq!(r.worst.cause, Cause::Atmosphere);
+    assert_eq!(r.worst.cause, Some(Cause::Atmosphere));
     for p in points.iter().filter(|p| p.violates()) {
         assert!(!p.saturations.any());
         assert_eq!(
@@ -148,7 +148,7 @@ fn the_default_gains_violate_in_the_issue_box_at_24_km_mach_5_and_threads_do_not
     };
     let (one, points) = region(5000.0, settings);
     assert_eq!(one.outcome, RegionOutcome::Violated);
-    assert_eq!(one.worst.cause, Cause::AlphaSaturation);
+    assert_eq!(one.worst.cause, Some(Cause::AlphaSaturation));
     assert!(one.worst.saturations.alpha);
     assert!(points
         .iter()

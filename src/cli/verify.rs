@@ -111,8 +111,8 @@ const DEFAULT_MAX_ROWS: f64 = 20_000.0;
 /// Points per side of the slice grids of `verify region`.
 #[cfg(feature = "plot")]
 const SLICE_GRID: usize = 81;
-/// Intervals listed in the table at most (all are in the JSON).
-const TABLE_INTERVALS: usize = 30;
+/// Intervals listed in the table at most, the largest rises (all are in the JSON).
+const TABLE_INTERVALS: usize = 20;
 
 #[derive(Debug, Serialize)]
 struct VerifyJson<'a> {
@@ -281,13 +281,46 @@ fn render(r: &FlightVerification, files: &[String]) -> String {
     }
     out.push_str(&t.render());
     if !r.increase_intervals.is_empty() {
-        out.push_str(
-            "\nincrease intervals (rise = integral of dW/dt; cause = largest positive term)\n",
-        );
+        // Per function and cause: how many intervals, their total rise and duration.
+        let mut by_cause: std::collections::BTreeMap<(usize, String), (usize, f64, f64)> =
+            std::collections::BTreeMap::new();
+        for i in &r.increase_intervals {
+            let e = by_cause
+                .entry((i.function.index(), i.cause.name().to_string()))
+                .or_default();
+            e.0 += 1;
+            e.1 += i.rise;
+            e.2 += i.duration_s;
+        }
+        out.push_str("\nincrease intervals by cause (cause = largest positive term of dW/dt over the interval)\n");
+        let mut t = Table::new(&["function", "cause", "intervals", "total_rise", "total_s"]);
+        for ((f, cause), (n, rise, dur)) in &by_cause {
+            t.push(vec![
+                format!("w{f}"),
+                cause.clone(),
+                n.to_string(),
+                format!("{rise:.3e}"),
+                format!("{dur:.2}"),
+            ]);
+        }
+        out.push_str(&t.render());
+        let mut largest: Vec<&_> = r.increase_intervals.iter().collect();
+        largest.sort_by(|a, b| b.rise.total_cmp(&a.rise));
+        largest.truncate(TABLE_INTERVALS);
+        largest.sort_by(|a, b| {
+            (a.function.index(), a.start_s)
+                .partial_cmp(&(b.function.index(), b.start_s))
+                .expect("finite")
+        });
+        out.push_str(&format!(
+            "\nthe {} largest increase intervals (rise = integral of dW/dt; all {} in --json)\n",
+            largest.len(),
+            r.increase_intervals.len()
+        ));
         let mut t = Table::new(&[
             "function", "start_s", "end_s", "rise", "W_start", "cause", "share",
         ]);
-        for i in r.increase_intervals.iter().take(TABLE_INTERVALS) {
+        for i in largest {
             let positive: f64 = i.contributions.values().filter(|v| **v > 0.0).sum();
             let best = i.contributions.get(i.cause.name()).copied().unwrap_or(0.0);
             t.push(vec![
@@ -301,12 +334,6 @@ fn render(r: &FlightVerification, files: &[String]) -> String {
             ]);
         }
         out.push_str(&t.render());
-        if r.increase_intervals.len() > TABLE_INTERVALS {
-            out.push_str(&format!(
-                "  … {} more (all in --json and verification.json)\n",
-                r.increase_intervals.len() - TABLE_INTERVALS
-            ));
-        }
     }
     let switches: Vec<_> = r
         .jumps
@@ -640,7 +667,10 @@ fn render_region(r: &RegionResult, files: &[String]) -> String {
     .row(
         "  W2, dW2/dt",
         format!("{:.4e}, {:.4e}", w.w2, w.w2_dot),
-        &format!("dominant positive term: {}", w.cause.name()),
+        &match w.cause {
+            Some(c) => format!("increasing; cause: {}", c.name()),
+            None => "decreasing (the weakest decrease relative to W2)".into(),
+        },
     )
     .row(
         "level set c",

@@ -307,8 +307,11 @@ pub struct WorstState {
     pub w2: f64,
     /// Ẇ₂.
     pub w2_dot: f64,
-    /// The dominant positive term (for a violation, its cause).
-    pub cause: Cause,
+    /// Ẇ₂ > 0 beyond round-off here.
+    pub violates: bool,
+    /// For a violation, its cause: the dominant positive term (`None` when the worst state
+    /// still decreases).
+    pub cause: Option<Cause>,
     /// Contributions to Ẇ₂ by cause name (zeros left out).
     pub contributions: std::collections::BTreeMap<String, f64>,
     /// Saturations active.
@@ -328,7 +331,8 @@ impl WorstState {
             q_offset_deg_s: p.offsets[4].to_degrees(),
             w2: p.w2,
             w2_dot: p.w2_dot,
-            cause: dominant_cause(&p.contributions),
+            violates: p.violates(),
+            cause: p.violates().then(|| dominant_cause(&p.contributions)),
             contributions: Cause::ALL
                 .iter()
                 .zip(p.contributions)
