@@ -16,7 +16,7 @@
 
 use crate::error::AnalysisError;
 use crate::flight::{Sample, SimulationResult, Trajectory};
-use crate::plot::{write_figure, Figure, LineStyle, Panel, Series};
+use crate::plot::{write_figure, Figure, LineStyle, Panel, Series, YScale};
 use crate::scenario::{Scenario, StartKind};
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -349,13 +349,21 @@ pub fn lyapunov_figure(result: &SimulationResult) -> Option<Figure> {
     if w.is_empty() {
         return None;
     }
+    // W ≥ 0 spans decades (a launch from 1e3 to 1e-1, a trimmed start from 1e-13): log axes,
+    // unless a function is nowhere positive (then there is nothing to draw on a log axis).
+    let log = |mut p: Panel| {
+        if p.series.iter().any(|s| s.y.iter().any(|v| *v > 0.0)) {
+            p.y_scale = YScale::Log10;
+        }
+        p
+    };
     Some(figure(
         format!("Lyapunov functions — {}", run_label(result)),
         "t [s]",
         vec![
-            w.single("W₀ [m²/s³]", "W₀", |s| s.w0),
-            w.single("W₁ [m²/s³]", "W₁", |s| s.w1),
-            w.single("W₂ [m²/s³]", "W₂", |s| s.w2),
+            log(w.single("W₀ [m²/s³]", "W₀", |s| s.w0)),
+            log(w.single("W₁ [m²/s³]", "W₁", |s| s.w1)),
+            log(w.single("W₂ [m²/s³]", "W₂", |s| s.w2)),
         ],
     ))
 }

@@ -599,3 +599,90 @@ pub fn write_lyapunov_terms_csv(
         Ok(())
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use waverider_design::{LyapunovDecomposition, LyapunovRates, LyapunovTerms};
+    use waverider_model::StateVector;
+
+    /// A synthetic instant: W₂ = w, Ẇ₂ = rate along the plant, the model and (15); the terms
+    /// are `terms` (so the residual is `rate − Σ terms`).
+    fn sample(t_s: f64, w: f64, rate: f64, terms: [f64; N_TERMS]) -> LyapunovSample {
+        let r = LyapunovRates {
+            w2: w,
+            w2_dot: rate,
+            ..LyapunovRates::default()
+        };
+        LyapunovSample {
+            t_s,
+            along_plant: r,
+            along_model: r,
+            decomposition: LyapunovDecomposition {
+                feedback_form: r,
+                terms: LyapunovTerms { values: terms },
+            },
+            saturations: Saturations::default(),
+            segment: 0,
+            state: StateVector::from([20_000.0, 1200.0, 0.0, 0.05, 0.0]),
+            law_changed: false,
+            reference_switched: false,
+        }
+    }
+
+    fn intervals(samples: &[LyapunovSample]) -> Vec<IncreaseInterval> {
+        let mut t = Tracker::new(IncreaseTolerance::default());
+        for s in samples {
+            t.sample(s);
+        }
+        t.finish(samples.last().unwrap().t_s);
+        t.intervals
+            .into_iter()
+            .filter(|i| i.function == LyapunovFunction::W2)
+            .collect()
+    }
+
+    #[test]
+    fn an_increase_the_terms_do_not_account_for_is_unexplained_and_one_they_do_is_theirs() {
+        // W₂ rises at 1/s from 0.1 s to 0.3 s. First with no term: the whole rate is the
+        // residual of the decomposition, hence `unexplained`. Then with the rate carried by
+        // the atmosphere term plus a definite term: `atmosphere`, with rise = definite + Σ.
+        let rising = |terms: [f64; N_TERMS]| -> Vec<LyapunovSample> {
+            (0..=5)
+                .map(|k| {
+                    let t = 0.1 * k as f64;
+                    let rate = if (1..=3).contains(&k) { 1.0 } else { -1.0 };
+                    sample(
+                        t,
+                        10.0,
+                        rate,
+                        if rate > 0.0 { terms } else { [0.0; N_TERMS] },
+                    )
+                })
+                .collect()
+        };
+        let none = intervals(&rising([0.0; N_TERMS]));
+        assert_eq!(none.len(), 1);
+        assert_eq!(none[0].cause, Cause::Unexplained);
+        assert_eq!((none[0].start_s, none[0].end_s), (0.1, 0.4));
+        let mut terms = [0.0; N_TERMS];
+        terms[Term::Atmosphere as usize] = 1.5;
+        terms[Term::Phugoid as usize] = -0.5;
+        let atmosphere = intervals(&rising(terms));
+        assert_eq!(atmosphere[0].cause, Cause::Atmosphere);
+        let i = &atmosphere[0];
+        let sum: f64 = i.definite + i.contributions.values().sum::<f64>();
+        assert!((sum - i.rise).abs() < 1e-12, "{i:?}");
+        // Trapezoid over [0.1, 0.4]: rates 1, 1, 1, −1 → 0.1 (1 + 1 + 0) = 0.2.
+        assert!((i.rise - 0.2).abs() < 1e-12, "{}", i.rise);
+    }
+
+    #[test]
+    fn rates_below_the_tolerance_are_not_increases() {
+        // Ẇ = 0.5e-3 W is below τ W (τ = 1e-3 /s): no interval.
+        let s: Vec<_> = (0..10)
+            .map(|k| sample(0.1 * k as f64, 10.0, 0.5e-2, [0.0; N_TERMS]))
+            .collect();
+        assert!(intervals(&s).is_empty());
+    }
+}
