@@ -11,6 +11,8 @@
 //!   `simulate`, the paper's controller against a simulated vehicle;
 //! * [`scenario`]: scenario files (start, reference schedule, model-error cases);
 //! * [`verify`]: Lyapunov decrease along flights, with the cause of every increase;
+//! * [`tune`]: gain tuning by sequential convex programming (Clarabel QPs) under the AoA
+//!   and pitch-rate limits, with exact sensitivities from dual-number flights;
 //! * [`integrate`]: RK4 and Dormand–Prince 5(4);
 //! * [`figures`]: the paper's figures 4–7 and the Lyapunov functions along a flight;
 //! * [`atomic`]: the one writer of files, whole or not at all (`tempfile` + persist);
@@ -35,6 +37,7 @@ pub mod plot;
 pub mod reports;
 pub mod scenario;
 pub mod trim_report;
+pub mod tune;
 pub mod verify;
 
 pub use builtin_vehicle::BuiltinVehicle;
