@@ -8,6 +8,7 @@ mod manifold;
 mod simulate;
 mod table;
 mod trim;
+mod tune;
 mod vehicle_file;
 mod verify;
 
@@ -46,6 +47,7 @@ pub enum Command {
     Scenario(files::ScenarioArgs),
     Vehicle(vehicle_file::VehicleArgs),
     Verify(verify::VerifyArgs),
+    Tune(tune::TuneArgs),
 }
 
 /// Which built-in model to evaluate.
@@ -120,5 +122,6 @@ pub fn run(cli: &Cli) -> anyhow::Result<String> {
         Command::Scenario(a) => files::run_scenario(cli, a),
         Command::Vehicle(a) => vehicle_file::run(cli, a),
         Command::Verify(a) => verify::run(cli, a),
+        Command::Tune(a) => tune::run(cli, a),
     }
 }

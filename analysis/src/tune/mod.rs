@@ -38,6 +38,8 @@
 //! when the step is below 1e-3 in every log-gain and the active set is unchanged, when Δ falls
 //! below 1e-3, or at the iteration limit.
 
+#[cfg(feature = "plot")]
+pub mod figures;
 pub mod qp;
 mod run;
 

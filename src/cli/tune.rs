@@ -1,0 +1,397 @@
+//! `waverider tune`: the gains by sequential convex programming under the AoA and pitch-rate
+//! limits.
+
+use super::error::FailedRun;
+use super::simulate::load_gains;
+use super::table::{num, KeyValues, Table};
+use super::{load_vehicle, to_json, Cli};
+use anyhow::Context;
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::Serialize;
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use waverider_analysis::output::{write_atomic, write_json};
+use waverider_analysis::scenario::builtin_case;
+use waverider_analysis::tune::{
+    tune, validate_gains, Targets, TuneResult, TuneSettings, TuneStatus, Validation, ValidationRow,
+};
+use waverider_analysis::AnalysisError;
+
+/// Tune the law's saturation levels and gains by sequential convex programming: each
+/// subproblem a QP solved by Clarabel, built from exact sensitivities of dual-number flights
+/// (the launch and the altitude step × the model-error cases × full and near-dry mass, on
+/// the truth model), with α within [α_min + margin, α_max − margin] and |q| ≤ q_max − margin
+/// from the end of the recovery window on, the pitch-rate peaks inside the window penalised,
+/// and every step accepted only when it improves a merit function evaluated by simulation.
+///
+/// Prints the tuned gains, the active constraints with their multipliers, the predicted and
+/// simulated peaks, the iteration history and the default-against-tuned validation (three
+/// scenarios × three cases). --write FILE writes a complete gains file (for simulate --gains,
+/// verify --gains); --out DIR writes tune.json and the figures tune_launch,
+/// tune_altitude_step, tune_history (PNG and SVG). Exit 1 when the limits cannot be met.
+#[derive(Debug, Args)]
+pub struct TuneArgs {
+    /// Upper AoA limit, deg [default: the vehicle's].
+    #[arg(long, value_name = "A", allow_hyphen_values = true)]
+    pub alpha_max_deg: Option<f64>,
+    /// Lower AoA limit, deg [default: the vehicle's].
+    #[arg(long, value_name = "A", allow_hyphen_values = true)]
+    pub alpha_min_deg: Option<f64>,
+    /// Pitch-rate limit, deg/s [default: the vehicle's].
+    #[arg(long, value_name = "Q", allow_hyphen_values = true)]
+    pub q_max_deg_s: Option<f64>,
+    /// Margin inside each limit, deg (and deg/s).
+    #[arg(
+        long,
+        default_value_t = 0.5,
+        value_name = "M",
+        allow_hyphen_values = true
+    )]
+    pub margin_deg: f64,
+    /// Recovery window from the start of each flight, s.
+    #[arg(
+        long,
+        default_value_t = 1.0,
+        value_name = "S",
+        allow_hyphen_values = true
+    )]
+    pub window_s: f64,
+    /// Model-error cases of the tuning set, comma-separated.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "nominal,paper-low-torque,paper-high-torque"
+    )]
+    pub cases: Vec<String>,
+    /// Targets file (TOML: [free.NAME] tables with min, max, preferred, weight) [default:
+    /// the ten variables free on their default ranges].
+    #[arg(long, value_name = "FILE")]
+    pub targets: Option<PathBuf>,
+    /// Starting gains file [default: the embedded gains].
+    #[arg(long, value_name = "FILE")]
+    pub gains: Option<PathBuf>,
+    /// Iterations at most.
+    #[arg(long, default_value_t = 12, value_name = "N")]
+    pub max_iterations: usize,
+    /// Write the tuned gains to this file (a complete gains file).
+    #[arg(long, value_name = "GAINS.toml")]
+    pub write: Option<PathBuf>,
+    /// Directory for tune.json and the figures (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Print the result as JSON instead of tables.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Scenarios and cases of the validation table.
+const VALIDATION_SCENARIOS: [&str; 3] = ["unhealthy-launch", "altitude-step", "paper-cruise"];
+const VALIDATION_CASES: [&str; 3] = ["nominal", "paper-low-torque", "paper-high-torque"];
+
+#[derive(Debug, Serialize)]
+struct TuneJson<'a> {
+    #[serde(flatten)]
+    result: &'a TuneResult,
+    validation: &'a Option<Validation>,
+    files: Vec<String>,
+}
+
+pub fn run(cli: &Cli, a: &TuneArgs) -> anyhow::Result<String> {
+    let params = load_vehicle(cli)?;
+    let mut settings = TuneSettings::for_vehicle(&params);
+    if let Some(v) = a.alpha_max_deg {
+        settings.alpha_max_deg = v;
+    }
+    if let Some(v) = a.alpha_min_deg {
+        settings.alpha_min_deg = v;
+    }
+    if let Some(v) = a.q_max_deg_s {
+        settings.q_max_deg_s = v;
+    }
+    settings.margin_deg = a.margin_deg;
+    settings.window_s = a.window_s;
+    settings.max_iterations = a.max_iterations;
+    settings.cases = a.cases.clone();
+    for c in &settings.cases {
+        if builtin_case(c).is_none() {
+            return Err(AnalysisError::UnknownCase {
+                name: c.clone(),
+                known: VALIDATION_CASES.iter().map(|s| s.to_string()).collect(),
+            }
+            .into());
+        }
+    }
+    settings.validate()?;
+    let targets = match &a.targets {
+        Some(path) => Targets::from_file(path)?,
+        None => Targets::default(),
+    };
+    let start = load_gains(&a.gains)?;
+    if let Some(dir) = &a.out {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
+    }
+    let bar = (!a.json || std::io::stderr().is_terminal()).then(|| {
+        let b = ProgressBar::new(settings.max_iterations as u64);
+        b.set_style(
+            ProgressStyle::with_template("{spinner} tuning [{bar:30}] iteration {pos}/{len} {msg}")
+                .expect("valid template")
+                .progress_chars("=> "),
+        );
+        b
+    });
+    let result = tune(&params, &start, &targets, &settings, |it| {
+        if let Some(b) = &bar {
+            b.set_position(it.iteration as u64);
+            b.set_message(format!(
+                "merit {:.4}, worst {:+.2}, radius {:.3}",
+                it.merit, it.worst_violation, it.trust_radius
+            ));
+        }
+    })?;
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    let feasible = !matches!(
+        result.status,
+        TuneStatus::Infeasible { .. } | TuneStatus::QpFailed { .. }
+    );
+    let validation = if feasible {
+        Some(Validation {
+            default: validate_gains(
+                &params,
+                &result.start_gains,
+                &VALIDATION_SCENARIOS,
+                &VALIDATION_CASES,
+                settings.window_s,
+            )?,
+            tuned: validate_gains(
+                &params,
+                &result.gains,
+                &VALIDATION_SCENARIOS,
+                &VALIDATION_CASES,
+                settings.window_s,
+            )?,
+        })
+    } else {
+        None
+    };
+    let mut files = Vec::new();
+    if feasible {
+        if let Some(path) = &a.write {
+            let text = format!(
+                "# Gains tuned by `waverider tune` ({} iterations, status {}).\n{}",
+                result.iterations,
+                status_name(&result.status),
+                result.gains.to_toml_string()
+            );
+            write_atomic(path, text.as_bytes())?;
+            files.push(path.display().to_string());
+        }
+    }
+    if let Some(dir) = &a.out {
+        let json = dir.join("tune.json");
+        write_json(
+            &TuneJson {
+                result: &result,
+                validation: &validation,
+                files: Vec::new(),
+            },
+            &json,
+        )?;
+        files.push(json.display().to_string());
+        #[cfg(feature = "plot")]
+        if feasible {
+            for f in waverider_analysis::tune::figures::write_tune_figures(&params, &result, dir)? {
+                files.push(f.display().to_string());
+            }
+        }
+        #[cfg(not(feature = "plot"))]
+        super::note_figures_skipped();
+    }
+    let text = if a.json {
+        to_json(&TuneJson {
+            result: &result,
+            validation: &validation,
+            files,
+        })?
+    } else {
+        render(&result, &validation, &files)
+    };
+    match &result.status {
+        TuneStatus::Infeasible { family, condition } => Err(FailedRun {
+            output: text,
+            message: format!(
+                "the {} constraint cannot be met: {condition}",
+                family.name()
+            ),
+        }
+        .into()),
+        TuneStatus::QpFailed { status } => Err(FailedRun {
+            output: text,
+            message: format!("Clarabel could not solve a subproblem: {status:?}"),
+        }
+        .into()),
+        _ => Ok(text),
+    }
+}
+
+fn status_name(s: &TuneStatus) -> String {
+    serde_json::to_value(s)
+        .ok()
+        .and_then(|v| v.get("kind").and_then(|k| k.as_str()).map(str::to_string))
+        .unwrap_or_default()
+}
+
+fn render(r: &TuneResult, v: &Option<Validation>, files: &[String]) -> String {
+    let s = &r.settings;
+    let mut kv = KeyValues::default();
+    kv.row("status", status_name(&r.status), "")
+        .row("iterations", r.iterations, "")
+        .row(
+            "limits after the window",
+            format!(
+                "alpha in [{} + {m}, {} - {m}] deg, |q| <= {} - {m} deg/s from t = {} s",
+                num(s.alpha_min_deg),
+                num(s.alpha_max_deg),
+                num(s.q_max_deg_s),
+                num(s.window_s),
+                m = num(s.margin_deg)
+            ),
+            "",
+        )
+        .row(
+            "tuning set",
+            format!(
+                "{} x {} x {} flights",
+                s.scenarios.join(", "),
+                s.cases.join(", "),
+                s.masses_kg
+                    .iter()
+                    .map(|m| num(*m))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            "scenarios x cases x masses (kg)",
+        );
+    if let TuneStatus::Infeasible { family, condition } = &r.status {
+        kv.row("infeasible", family.name(), condition);
+    }
+    let mut out = kv.render("gain tuning (SCP, Clarabel QPs)");
+    if !r.variables.is_empty() {
+        out.push_str("\ngains (start -> tuned)\n");
+        let mut t = Table::new(&["gain", "start", "tuned", "ratio"]);
+        for (name, a, b) in &r.variables {
+            t.push(vec![
+                name.clone(),
+                format!("{a:.4e}"),
+                format!("{b:.4e}"),
+                format!("{:.3}", b / a),
+            ]);
+        }
+        out.push_str(&t.render());
+    }
+    if !r.history.is_empty() {
+        out.push_str("\niterations (simulated merit and worst constraint at the start of each)\n");
+        let mut t = Table::new(&[
+            "it",
+            "objective",
+            "merit",
+            "worst_g",
+            "radius",
+            "rows",
+            "rejected",
+            "step",
+        ]);
+        for h in &r.history {
+            t.push(vec![
+                h.iteration.to_string(),
+                format!("{:.5}", h.objective),
+                format!("{:.5}", h.merit),
+                format!("{:+.3}", h.worst_violation),
+                format!("{:.4}", h.trust_radius),
+                h.rows.to_string(),
+                h.rejected.to_string(),
+                format!("{:.4}", h.step),
+            ]);
+        }
+        out.push_str(&t.render());
+    }
+    if !r.active_constraints.is_empty() {
+        out.push_str(
+            "\nactive constraints of the last QP (multiplier: objective cost per degree)\n",
+        );
+        let mut t = Table::new(&[
+            "family",
+            "scenario",
+            "case",
+            "mass_kg",
+            "t_s",
+            "value",
+            "limit",
+            "multiplier",
+        ]);
+        for c in &r.active_constraints {
+            t.push(vec![
+                c.family.name().into(),
+                c.scenario.clone(),
+                c.case.clone(),
+                num(c.mass_kg),
+                format!("{:.2}", c.t_s),
+                format!("{:.3}", c.value),
+                format!("{:.3}", c.limit),
+                format!("{:.3e}", c.multiplier),
+            ]);
+        }
+        out.push_str(&t.render());
+    }
+    if let Some(v) = v {
+        out.push_str("\nvalidation by simulation (truth model): default | tuned\n");
+        let mut t = Table::new(&[
+            "scenario",
+            "case",
+            "q_window",
+            "q_after",
+            "alpha_after",
+            "recovery_s",
+            "step_s",
+            "final_h_err",
+            "fuel_kg",
+        ]);
+        let pair = |a: f64, b: f64, p: usize| format!("{a:.p$} | {b:.p$}");
+        for (d, n) in v.default.iter().zip(&v.tuned) {
+            t.push(vec![
+                d.scenario.clone(),
+                d.case.clone(),
+                pair(d.max_abs_q_window_deg_s, n.max_abs_q_window_deg_s, 1),
+                pair(d.max_abs_q_after_deg_s, n.max_abs_q_after_deg_s, 1),
+                format!(
+                    "{:.1}..{:.1} | {:.1}..{:.1}",
+                    d.alpha_range_after_deg.0,
+                    d.alpha_range_after_deg.1,
+                    n.alpha_range_after_deg.0,
+                    n.alpha_range_after_deg.1
+                ),
+                pair(d.alpha_recovery_s, n.alpha_recovery_s, 2),
+                step(d, n),
+                pair(d.final_errors.0, n.final_errors.0, 0),
+                pair(d.fuel_kg, n.fuel_kg, 1),
+            ]);
+        }
+        out.push_str(&t.render());
+    }
+    for f in files {
+        out.push_str(&format!("wrote {f}\n"));
+    }
+    out
+}
+
+fn step(d: &ValidationRow, n: &ValidationRow) -> String {
+    let f = |v: Option<f64>| match v {
+        Some(x) if x.is_finite() => format!("{x:.0}"),
+        Some(_) => "never".into(),
+        None => "-".into(),
+    };
+    format!("{} | {}", f(d.step_settling_s), f(n.step_settling_s))
+}
