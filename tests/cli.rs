@@ -192,7 +192,7 @@ fn fixtures() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
     let vehicle = waverider_model::DEFAULT_VEHICLE_TOML;
     let gains = waverider_design::DEFAULT_GAINS_TOML;
-    let files: [(&str, String); 9] = [
+    let files: [(&str, String); 11] = [
         ("light.toml", light_vehicle()),
         (
             "warp.toml",
@@ -214,6 +214,14 @@ fn fixtures() -> tempfile::TempDir {
         ("short.toml", SHORT_SCENARIO.into()),
         ("escape.toml", ESCAPE_SCENARIO.into()),
         ("dry.toml", DRY_SCENARIO.into()),
+        (
+            "targets-unknown.toml",
+            "[free.k_zeta]\nmin = 1.0\nmax = 2.0\n".into(),
+        ),
+        (
+            "targets-inverted.toml",
+            "[free.k_q_per_s]\nmin = 2.0\nmax = 1.0\n".into(),
+        ),
     ];
     for (name, content) in files {
         std::fs::write(dir.path().join(name), content).unwrap();
@@ -594,6 +602,28 @@ const VERIFY: &[Case] = &[
 ];
 
 #[rustfmt::skip]
+const TUNE: &[Case] = &[
+    // α_max = 1° is below every reference's trim AoA: refused before any flight, exit 1,
+    // the family and the condition named; the table still printed; no gains file written.
+    Case {
+        code: 1,
+        out: Out::Text(&["gain tuning", "infeasible"]),
+        err: Err::Line(&["alpha-max", "unhealthy-launch", "alpha ="]),
+        files: &[("{dir}/never.toml", F::Absent)],
+        ..refused("tune --alpha-max-deg 1 --write {dir}/never.toml", 1, &[])
+    },
+    refused("tune --alpha-min-deg 9", 2, &["alpha_min_deg = 9", "alpha_max_deg = 8"]),
+    refused("tune --margin-deg nan", 2, &["margin_deg = NaN"]),
+    refused("tune --margin-deg 6", 2, &["margin_deg = 6"]),
+    refused("tune --q-max-deg-s -1", 2, &["q_max_deg_s = -1"]),
+    refused("tune --cases nominal,windy", 2, &["windy", "paper-low-torque"]),
+    refused("tune --targets {dir}/targets-unknown.toml", 2, &["k_zeta"]),
+    refused("tune --targets {dir}/targets-inverted.toml", 2, &["k_q_per_s.max = 1"]),
+    refused("tune --max-iterations 0", 2, &["max_iterations = 0"]),
+    text("tune --help", &["Usage: waverider tune", "Clarabel"]),
+];
+
+#[rustfmt::skip]
 const HELP: &[Case] = &[
     text("--help", &["Usage: waverider", "Exit codes"]),
     text("trim --help", &["Usage: waverider trim"]),
@@ -888,6 +918,53 @@ fn simulate() {
 #[test]
 fn verify() {
     check_table(VERIFY);
+}
+
+#[test]
+fn tune() {
+    check_table(TUNE);
+}
+
+#[test]
+fn a_tuned_gains_file_round_trips_through_gains_and_flies() {
+    // One iteration (the round trip, not the tuning, is what is tested here): the file
+    // `tune --write` makes is accepted by `gains FILE` and by `simulate --gains`, and holds the
+    // gains `tune --json` reports.
+    let dir = fixtures();
+    let file = dir.path().join("tuned.toml");
+    let f = file.display().to_string();
+    let o = run(&["tune", "--max-iterations", "1", "--write", &f, "--json"].map(String::from));
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let tuned: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let o = run(&["gains", &f, "--json"].map(String::from));
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let back: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(back, tuned["gains"]);
+    let o = run(&[
+        "simulate",
+        "--scenario",
+        "unhealthy-launch",
+        "--gains",
+        &f,
+        "--json",
+    ]
+    .map(String::from));
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
 }
 
 #[test]
