@@ -14,7 +14,8 @@ use std::path::PathBuf;
 use waverider_analysis::output::{write_atomic, write_json};
 use waverider_analysis::scenario::builtin_case;
 use waverider_analysis::tune::{
-    tune, validate_gains, Targets, TuneResult, TuneSettings, TuneStatus, Validation, ValidationRow,
+    region_comparison, tune, validate_gains, Targets, TuneResult, TuneSettings, TuneStatus,
+    Validation, ValidationRow,
 };
 use waverider_analysis::AnalysisError;
 
@@ -172,6 +173,12 @@ pub fn run(cli: &Cli, a: &TuneArgs) -> anyhow::Result<String> {
                 &VALIDATION_SCENARIOS,
                 &VALIDATION_CASES,
                 settings.window_s,
+            )?,
+            region: region_comparison(
+                &params,
+                &result.start_gains,
+                &result.gains,
+                &settings.scenarios,
             )?,
         })
     } else {
@@ -380,6 +387,23 @@ fn render(r: &TuneResult, v: &Option<Validation>, files: &[String]) -> String {
             ]);
         }
         out.push_str(&t.render());
+        if !v.region.is_empty() {
+            out.push_str("\nverify region at the tuning references (default box, 4096 samples): default | tuned\n");
+            let mut t = Table::new(&["altitude_m", "Mach", "violation_fraction", "level_set_c"]);
+            let c = |v: Option<f64>| v.map_or("none".to_string(), |c| format!("{c:.3e}"));
+            for r in &v.region {
+                t.push(vec![
+                    num(r.altitude_m),
+                    num(r.mach),
+                    format!(
+                        "{:.4} | {:.4}",
+                        r.default_violation_fraction, r.tuned_violation_fraction
+                    ),
+                    format!("{} | {}", c(r.default_level_set_c), c(r.tuned_level_set_c)),
+                ]);
+            }
+            out.push_str(&t.render());
+        }
     }
     for f in files {
         out.push_str(&format!("wrote {f}\n"));

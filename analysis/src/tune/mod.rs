@@ -43,7 +43,9 @@ pub mod figures;
 pub mod qp;
 mod run;
 
-pub use run::{tune, validate_gains, Validation, ValidationRow};
+pub use run::{
+    region_comparison, tune, validate_gains, RegionComparison, Validation, ValidationRow,
+};
 
 use crate::error::AnalysisError;
 use serde::{Deserialize, Serialize};

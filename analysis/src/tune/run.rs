@@ -865,6 +865,61 @@ pub struct Validation {
     pub default: Vec<ValidationRow>,
     /// With the tuned gains.
     pub tuned: Vec<ValidationRow>,
+    /// `verify region` at the tuning references, with both.
+    pub region: Vec<RegionComparison>,
+}
+
+/// The region check (default box and sampling, nominal case, initial mass) at one reference,
+/// with the starting and the tuned gains.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RegionComparison {
+    /// Reference altitude, m.
+    pub altitude_m: f64,
+    /// Reference Mach number.
+    pub mach: f64,
+    /// Violation fraction with the starting gains.
+    pub default_violation_fraction: f64,
+    /// With the tuned gains.
+    pub tuned_violation_fraction: f64,
+    /// Level set with the starting gains.
+    pub default_level_set_c: Option<f64>,
+    /// With the tuned gains.
+    pub tuned_level_set_c: Option<f64>,
+}
+
+/// [`RegionComparison`] at every distinct reference of `scenarios`.
+pub fn region_comparison(
+    params: &VehicleParams,
+    start: &Gains,
+    tuned: &Gains,
+    scenarios: &[String],
+) -> Result<Vec<RegionComparison>, AnalysisError> {
+    use crate::verify::{verify_region, RegionSettings};
+    let mut refs: Vec<(f64, f64)> = Vec::new();
+    for name in scenarios {
+        for r in &Scenario::load(name, params)?.references {
+            if !refs.contains(&(r.altitude_m, r.mach)) {
+                refs.push((r.altitude_m, r.mach));
+            }
+        }
+    }
+    let settings = RegionSettings::default();
+    let m = params.mass.initial_kg;
+    let nominal = ModelScaling::default();
+    refs.iter()
+        .map(|&(h, mach)| {
+            let (d, _) = verify_region(params, h, mach, m, &nominal, "nominal", *start, &settings)?;
+            let (t, _) = verify_region(params, h, mach, m, &nominal, "nominal", *tuned, &settings)?;
+            Ok(RegionComparison {
+                altitude_m: h,
+                mach,
+                default_violation_fraction: d.violation_fraction,
+                tuned_violation_fraction: t.violation_fraction,
+                default_level_set_c: d.level_set_c,
+                tuned_level_set_c: t.level_set_c,
+            })
+        })
+        .collect()
 }
 
 struct Watch {
