@@ -33,6 +33,34 @@ use waverider_model::{ModelKind, TruthAeroSource};
 /// without the `plot` feature) are written.
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
+    #[command(flatten)]
+    pub flight: FlightOptions,
+    /// Record one trajectory sample every S seconds [default: every step].
+    #[arg(long, value_name = "S", allow_hyphen_values = true)]
+    pub sample: Option<f64>,
+    /// Integrator of each hold interval: rk4 (fixed step) or dopri5 (adaptive reference).
+    #[arg(long, value_enum, default_value_t = IntegratorArg::Rk4)]
+    pub integrator: IntegratorArg,
+    /// Relative and absolute tolerance of dopri5, in (0, 1e-2) (ignored by rk4).
+    #[arg(
+        long,
+        default_value_t = 1e-10,
+        value_name = "TOL",
+        allow_hyphen_values = true
+    )]
+    pub tolerance: f64,
+    /// Directory for trajectory.csv, summary.json and the figures (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Print the summary as JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The flight options shared by `simulate` and `verify flight`: what flies, against what,
+/// with which gains and step.
+#[derive(Debug, Args)]
+pub struct FlightOptions {
     /// Embedded scenario name (paper-cruise, altitude-step, unhealthy-launch) or a scenario
     /// TOML file.
     #[arg(long, value_name = "NAME|FILE")]
@@ -59,20 +87,6 @@ pub struct SimulateArgs {
         allow_hyphen_values = true
     )]
     pub dt: f64,
-    /// Record one trajectory sample every S seconds [default: every step].
-    #[arg(long, value_name = "S", allow_hyphen_values = true)]
-    pub sample: Option<f64>,
-    /// Integrator of each hold interval: rk4 (fixed step) or dopri5 (adaptive reference).
-    #[arg(long, value_enum, default_value_t = IntegratorArg::Rk4)]
-    pub integrator: IntegratorArg,
-    /// Relative and absolute tolerance of dopri5, in (0, 1e-2) (ignored by rk4).
-    #[arg(
-        long,
-        default_value_t = 1e-10,
-        value_name = "TOL",
-        allow_hyphen_values = true
-    )]
-    pub tolerance: f64,
     /// Lever of point D: frozen at the reference speed (the paper's choice) or following V.
     #[arg(long, value_enum, default_value_t = LeverArg::Reference)]
     pub lever: LeverArg,
@@ -84,12 +98,6 @@ pub struct SimulateArgs {
         allow_hyphen_values = true
     )]
     pub mass_refresh: f64,
-    /// Directory for trajectory.csv, summary.json and the figures (created if missing).
-    #[arg(long, value_name = "DIR")]
-    pub out: Option<PathBuf>,
-    /// Print the summary as JSON instead of a table.
-    #[arg(long)]
-    pub json: bool,
 }
 
 /// The simulated vehicle.
@@ -221,12 +229,12 @@ impl ProgressReporter {
 
 pub fn run(cli: &Cli, a: &SimulateArgs) -> anyhow::Result<String> {
     let params = load_vehicle(cli)?;
-    let scenario = Scenario::load(&a.scenario, &params)?;
-    let case = scenario.case(&a.case)?;
-    let gains = load_gains(&a.gains)?;
+    let scenario = Scenario::load(&a.flight.scenario, &params)?;
+    let case = scenario.case(&a.flight.case)?;
+    let gains = load_gains(&a.flight.gains)?;
     let settings = SimulationSettings {
         flight: FlightSettings {
-            dt_s: a.dt,
+            dt_s: a.flight.dt,
             integrator: match a.integrator {
                 IntegratorArg::Rk4 => Integrator::Rk4,
                 IntegratorArg::Dopri5 => Integrator::Dopri5 {
@@ -234,8 +242,8 @@ pub fn run(cli: &Cli, a: &SimulateArgs) -> anyhow::Result<String> {
                     atol: a.tolerance,
                 },
             },
-            mass_refresh_s: a.mass_refresh,
-            lever_mode: a.lever.into(),
+            mass_refresh_s: a.flight.mass_refresh,
+            lever_mode: a.flight.lever.into(),
         },
         sample_s: a.sample,
         record: a.out.is_some(),
@@ -249,11 +257,21 @@ pub fn run(cli: &Cli, a: &SimulateArgs) -> anyhow::Result<String> {
     }
 
     let mut progress = ProgressReporter::new(a.json, "simulating");
-    let plant = build_plant(&params, a.plant, a.truth_aero, scenario.start.mass_kg)?;
-    let result: SimulationResult =
-        simulate(&plant, &params, law, &scenario, &a.case, &settings, |p| {
-            progress.update(p)
-        })?;
+    let plant = build_plant(
+        &params,
+        a.flight.plant,
+        a.flight.truth_aero,
+        scenario.start.mass_kg,
+    )?;
+    let result: SimulationResult = simulate(
+        &plant,
+        &params,
+        law,
+        &scenario,
+        &a.flight.case,
+        &settings,
+        |p| progress.update(p),
+    )?;
     progress.finish();
 
     let mut files = Vec::new();

@@ -1,9 +1,7 @@
 //! `waverider verify`: where the Lyapunov certificate holds, where it fails and why.
 
 use super::error::FailedRun;
-use super::simulate::{
-    build_plant, load_gains, LeverArg, PlantArg, ProgressReporter, TruthAeroArg,
-};
+use super::simulate::{build_plant, load_gains, FlightOptions, ProgressReporter};
 use super::table::{num, KeyValues, Table};
 use super::{load_vehicle, to_json, Cli};
 use anyhow::Context;
@@ -49,42 +47,8 @@ pub enum VerifyCommand {
 /// lyapunov_verification (PNG and SVG).
 #[derive(Debug, Args)]
 pub struct FlightArgs {
-    /// Embedded scenario name (paper-cruise, altitude-step, unhealthy-launch) or a scenario
-    /// TOML file.
-    #[arg(long, value_name = "NAME|FILE")]
-    pub scenario: String,
-    /// Model-error case: nominal, paper-low-torque, paper-high-torque, or one defined in the
-    /// scenario file.
-    #[arg(long, default_value = "nominal")]
-    pub case: String,
-    /// Simulated vehicle.
-    #[arg(long, value_enum, default_value_t = PlantArg::Truth)]
-    pub plant: PlantArg,
-    /// Aerodynamics of the truth plant.
-    #[arg(long, value_enum, default_value_t = TruthAeroArg::Tables)]
-    pub truth_aero: TruthAeroArg,
-    /// Gains file (TOML).
-    #[arg(long, value_name = "FILE")]
-    pub gains: Option<PathBuf>,
-    /// Control period and RK4 step, s.
-    #[arg(
-        long,
-        default_value_t = 0.01,
-        value_name = "S",
-        allow_hyphen_values = true
-    )]
-    pub dt: f64,
-    /// Lever of point D.
-    #[arg(long, value_enum, default_value_t = LeverArg::Reference)]
-    pub lever: LeverArg,
-    /// Period of the controller's fuel-gauge refresh, s.
-    #[arg(
-        long,
-        default_value_t = 10.0,
-        value_name = "S",
-        allow_hyphen_values = true
-    )]
-    pub mass_refresh: f64,
+    #[command(flatten)]
+    pub flight: FlightOptions,
     /// τ of the increase test Ẇ > τ W, 1/s.
     #[arg(
         long,
@@ -130,14 +94,14 @@ pub fn run(cli: &Cli, a: &VerifyArgs) -> anyhow::Result<String> {
 
 fn run_flight(cli: &Cli, a: &FlightArgs) -> anyhow::Result<String> {
     let params = load_vehicle(cli)?;
-    let scenario = Scenario::load(&a.scenario, &params)?;
-    let case = scenario.case(&a.case)?;
-    let gains = load_gains(&a.gains)?;
+    let scenario = Scenario::load(&a.flight.scenario, &params)?;
+    let case = scenario.case(&a.flight.case)?;
+    let gains = load_gains(&a.flight.gains)?;
     let flight = FlightSettings {
-        dt_s: a.dt,
+        dt_s: a.flight.dt,
         integrator: Integrator::Rk4,
-        mass_refresh_s: a.mass_refresh,
-        lever_mode: a.lever.into(),
+        mass_refresh_s: a.flight.mass_refresh,
+        lever_mode: a.flight.lever.into(),
     };
     flight.validate(scenario.duration_s)?;
     let tolerance = IncreaseTolerance {
@@ -145,18 +109,21 @@ fn run_flight(cli: &Cli, a: &FlightArgs) -> anyhow::Result<String> {
         ..IncreaseTolerance::default()
     };
     tolerance.validate()?;
-    let n_steps = (scenario.duration_s / a.dt).round().max(1.0);
+    let n_steps = (scenario.duration_s / a.flight.dt).round().max(1.0);
     let record_every = match a.sample {
         Some(s) => {
-            if !(s.is_finite() && s >= a.dt) {
+            if !(s.is_finite() && s >= a.flight.dt) {
                 return Err(AnalysisError::InvalidInput {
                     name: "sample period (--sample), s".into(),
                     value: s,
-                    reason: format!("must be finite and at least the step --dt = {} s", a.dt),
+                    reason: format!(
+                        "must be finite and at least the step --dt = {} s",
+                        a.flight.dt
+                    ),
                 }
                 .into());
             }
-            (s / a.dt).round() as usize
+            (s / a.flight.dt).round() as usize
         }
         None => (n_steps / DEFAULT_MAX_ROWS).ceil().max(1.0) as usize,
     };
@@ -166,16 +133,26 @@ fn run_flight(cli: &Cli, a: &FlightArgs) -> anyhow::Result<String> {
         record_every,
     };
     let law = build_control_law(&params, &scenario, &case, gains, flight.lever_mode)?;
-    let plant = build_plant(&params, a.plant, a.truth_aero, scenario.start.mass_kg)?;
+    let plant = build_plant(
+        &params,
+        a.flight.plant,
+        a.flight.truth_aero,
+        scenario.start.mass_kg,
+    )?;
     if let Some(dir) = &a.out {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
     }
     let mut progress = ProgressReporter::new(a.json, "verifying");
-    let (result, samples) =
-        verify_flight(&plant, &params, law, &scenario, &a.case, &settings, |p| {
-            progress.update(p)
-        })?;
+    let (result, samples) = verify_flight(
+        &plant,
+        &params,
+        law,
+        &scenario,
+        &a.flight.case,
+        &settings,
+        |p| progress.update(p),
+    )?;
     progress.finish();
 
     let mut files = Vec::new();

@@ -1052,6 +1052,36 @@ mod tests {
         }
     }
 
+    /// [`fly`] without fuel-gauge refresh (it carries the mass's value only).
+    fn fly_without_refresh<G: GainScalar>(
+        p: &VehicleParams,
+        spec: &Spec,
+        g: Gains<G>,
+    ) -> Recorder<G>
+    where
+        Dual<G>: WithGains<G>,
+        Dual<Dual<G>>: WithGains<G>,
+    {
+        let plant = TruthVehicle::new(p, spec.mass_kg).unwrap();
+        let law =
+            build_control_law(p, &spec.scenario, &spec.case, g, LeverMode::Reference).unwrap();
+        let st = FlightSettings {
+            mass_refresh_s: 1000.0,
+            ..FlightSettings::default()
+        };
+        let f = Flight::new(&plant, 300.0, law, &spec.scenario, st).unwrap();
+        let mut rec = Recorder {
+            stride: STRIDE,
+            t: vec![],
+            alpha: vec![],
+            q: vec![],
+            h_err: vec![],
+            mach_err: vec![],
+        };
+        f.run(&mut rec).unwrap();
+        rec
+    }
+
     fn log_gains(g: &Gains) -> [f64; N] {
         std::array::from_fn(|i| super::super::variable_value(g, VARIABLES[i]).ln())
     }
@@ -1070,48 +1100,9 @@ mod tests {
         let x = log_gains(&base);
         let all = [true; N];
         let spec = launch(5000.0);
-        let fly_with = |g: Gains<D>| -> Recorder<D> {
-            let plant = TruthVehicle::new(&p, spec.mass_kg).unwrap();
-            let law =
-                build_control_law(&p, &spec.scenario, &spec.case, g, LeverMode::Reference).unwrap();
-            let st = FlightSettings {
-                mass_refresh_s: 1000.0,
-                ..FlightSettings::default()
-            };
-            let f = Flight::new(&plant, 300.0, law, &spec.scenario, st).unwrap();
-            let mut rec = Recorder {
-                stride: STRIDE,
-                t: vec![],
-                alpha: vec![],
-                q: vec![],
-                h_err: vec![],
-                mach_err: vec![],
-            };
-            f.run(&mut rec).unwrap();
-            rec
-        };
-        let fly_f64 = |x: &[f64; N]| -> Recorder<f64> {
-            let g = gains_at(&base, x, &all, |v, _| v);
-            let plant = TruthVehicle::new(&p, spec.mass_kg).unwrap();
-            let law =
-                build_control_law(&p, &spec.scenario, &spec.case, g, LeverMode::Reference).unwrap();
-            let st = FlightSettings {
-                mass_refresh_s: 1000.0,
-                ..FlightSettings::default()
-            };
-            let f = Flight::new(&plant, 300.0, law, &spec.scenario, st).unwrap();
-            let mut rec = Recorder {
-                stride: STRIDE,
-                t: vec![],
-                alpha: vec![],
-                q: vec![],
-                h_err: vec![],
-                mach_err: vec![],
-            };
-            f.run(&mut rec).unwrap();
-            rec
-        };
-        let dual = fly_with(gains_at(&base, &x, &all, seed_dual));
+        let fly_f64 =
+            |x: &[f64; N]| fly_without_refresh(&p, &spec, gains_at(&base, x, &all, |v, _| v));
+        let dual = fly_without_refresh(&p, &spec, gains_at(&base, &x, &all, seed_dual));
         let at = [10usize, 40, 600]; // samples at 0.5 s, 2 s, 30 s
         let h = 1e-5;
         for (i, name) in VARIABLES.iter().enumerate() {
