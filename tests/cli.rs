@@ -601,6 +601,48 @@ const VERIFY: &[Case] = &[
     text("verify --help", &["Usage: waverider verify", "flight", "region"]),
 ];
 
+/// The columns of `schedule.csv` (README).
+const SCHEDULE_HEADER: &str = "model,mass_kg,mach,altitude_m,alpha_deg,delta_deg,eta,lift_to_drag,\
+    feasible,lever_m,short_period_omega_rad_s,short_period_zeta,phugoid_omega_rad_s,phugoid_zeta,\
+    phugoid_period_s,height_time_constant_s,rhp_zero_h,rhp_zero_h_d";
+
+#[rustfmt::skip]
+const SCHEDULE: &[Case] = &[
+    // Default: Mach 4 … 8 in 17 points × two masses × two models.
+    json("schedule --json", &[
+        ("settings.mach_min", Num(4.0)), ("settings.mach_max", Num(8.0)), ("settings.points", Num(17.0)),
+        ("settings.masses_kg", Len(2)), ("settings.models", Strs(&["design", "truth"])),
+        ("points", Len(68)), ("points.0.model", Str("design")), ("points.0.mass_kg", Num(5000.0)),
+        ("points.0.mach", Num(4.0)), ("points.0.altitude_m", Num(20_000.0)),
+        ("points.0.alpha_deg", Number), ("points.0.delta_deg", Number), ("points.0.eta", Number),
+        ("points.0.lift_to_drag", Number), ("points.0.feasible", Bool(true)), ("points.0.lever_m", Number),
+        ("points.0.modes", Any), ("points.0.zeros_h", Any), ("points.0.zeros_h_d", Any),
+        ("files", Len(0))]),
+    json("schedule --mach-min 5 --mach-max 6 --points 3 --masses 4000 --model truth --json", &[
+        ("points", Len(3)), ("points.1.mach", Num(5.5)), ("points.1.model", Str("truth")),
+        ("points.1.mass_kg", Num(4000.0)), ("points.1.altitude_m", Num(23_750.0))]),
+    text("schedule --points 3", &["reference schedule", "SP_wn", "eta = ", "exceeds its maximum 1"]),
+    Case {
+        files: &[
+            ("{dir}/s/schedule.csv", F::Csv(SCHEDULE_HEADER, 2 * 2 * 5)),
+            ("{dir}/s/schedule.json", F::Json(&[("points", Len(20))])),
+            ("{dir}/s/schedule_trim.png", F::Figure),
+            ("{dir}/s/schedule_trim.svg", F::Figure),
+            ("{dir}/s/schedule_eigenvalues.png", F::Figure),
+            ("{dir}/s/schedule_eigenvalues.svg", F::Figure),
+            ("{dir}/s/schedule_zeros.png", F::Figure),
+            ("{dir}/s/schedule_zeros.svg", F::Figure),
+        ],
+        ..json("schedule --points 5 --out {dir}/s --json", &[("files", Len(8))])
+    },
+    Case { files: &[("{dir}/bad", F::Absent)], ..refused("schedule --mach-min 7 --mach-max 5 --out {dir}/bad", 2, &["mach_min = 7"]) },
+    Case { files: &[("{dir}/bad", F::Absent)], ..refused("schedule --points 1 --out {dir}/bad", 2, &["points = 1"]) },
+    Case { files: &[("{dir}/bad", F::Absent)], ..refused("schedule --mach-max 12 --out {dir}/bad", 2, &["mach_max = 12", "9"]) },
+    Case { files: &[("{dir}/bad", F::Absent)], ..refused("schedule --masses 5000,9000 --out {dir}/bad", 2, &["mass_kg = 9000"]) },
+    clap("schedule --model wind-tunnel", &["wind-tunnel", "design", "truth"]),
+    text("schedule --help", &["Usage: waverider schedule", "reference schedule"]),
+];
+
 #[rustfmt::skip]
 const TUNE: &[Case] = &[
     // α_max = 1° is below every reference's trim AoA: refused before any flight, exit 1,
@@ -918,6 +960,11 @@ fn simulate() {
 #[test]
 fn verify() {
     check_table(VERIFY);
+}
+
+#[test]
+fn schedule() {
+    check_table(SCHEDULE);
 }
 
 #[test]

@@ -9,6 +9,7 @@
 //! * [`modes`]: eigenvalues, mode classification and transmission zeros (faer);
 //! * [`flight`]: the flight core (a flight as a problem, stepped, watched by observers) and
 //!   `simulate`, the paper's controller against a simulated vehicle;
+//! * [`schedule`]: trim, lever, modes and zeros along the reference schedule;
 //! * [`scenario`]: scenario files (start, reference schedule, model-error cases);
 //! * [`verify`]: Lyapunov decrease along flights, with the cause of every increase;
 //! * [`tune`]: gain tuning by sequential convex programming (Clarabel QPs) under the AoA
@@ -36,6 +37,7 @@ pub mod output;
 pub mod plot;
 pub mod reports;
 pub mod scenario;
+pub mod schedule;
 pub mod trim_report;
 pub mod tune;
 pub mod verify;

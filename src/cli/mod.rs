@@ -5,6 +5,7 @@ mod files;
 mod lever;
 mod linearize;
 mod manifold;
+mod schedule;
 mod simulate;
 mod table;
 mod trim;
@@ -47,6 +48,7 @@ pub enum Command {
     Scenario(files::ScenarioArgs),
     Vehicle(vehicle_file::VehicleArgs),
     Verify(verify::VerifyArgs),
+    Schedule(schedule::ScheduleArgs),
     Tune(tune::TuneArgs),
 }
 
@@ -122,6 +124,7 @@ pub fn run(cli: &Cli) -> anyhow::Result<String> {
         Command::Scenario(a) => files::run_scenario(cli, a),
         Command::Vehicle(a) => vehicle_file::run(cli, a),
         Command::Verify(a) => verify::run(cli, a),
+        Command::Schedule(a) => schedule::run(cli, a),
         Command::Tune(a) => tune::run(cli, a),
     }
 }

@@ -1,0 +1,183 @@
+//! `waverider schedule`: trim and linearisation along the reference schedule.
+
+use super::table::{num, Table};
+use super::{load_vehicle, to_json, Cli, ModelArg};
+use anyhow::Context;
+use clap::Args;
+use serde::Serialize;
+use std::path::PathBuf;
+use waverider_analysis::modes::ModeKind;
+use waverider_analysis::output::write_json;
+use waverider_analysis::schedule::{schedule, write_schedule_csv, SchedulePoint, ScheduleSettings};
+
+/// Trim, lever, modes and zeros along the reference schedule h(M) = 20000 + 2500 (M − 4) m
+/// (clamped to [20 km, 30 km] and the envelope), for each mass, for the design and the truth
+/// model side by side.
+///
+/// Per point: the equilibrium (solved even where it needs a value beyond a limit, which is
+/// named), α, δ, η, L/D, the lever l_e (14), the short period (ω_n, ζ), the phugoid (period,
+/// ζ), the height mode (time constant) and the right-half-plane zeros of δ → h and δ → h_D.
+/// With --out DIR: schedule.csv, schedule.json and the figures schedule_trim,
+/// schedule_eigenvalues, schedule_zeros (PNG and SVG).
+#[derive(Debug, Args)]
+pub struct ScheduleArgs {
+    /// Lowest Mach number.
+    #[arg(
+        long,
+        default_value_t = 4.0,
+        value_name = "X",
+        allow_hyphen_values = true
+    )]
+    pub mach_min: f64,
+    /// Highest Mach number.
+    #[arg(
+        long,
+        default_value_t = 8.0,
+        value_name = "X",
+        allow_hyphen_values = true
+    )]
+    pub mach_max: f64,
+    /// Grid points (2 … 1000).
+    #[arg(
+        long,
+        default_value_t = 17,
+        value_name = "N",
+        allow_hyphen_values = true
+    )]
+    pub points: i64,
+    /// Masses, kg, comma-separated [default: full and dry + 10 % of the propellant].
+    #[arg(
+        long,
+        value_delimiter = ',',
+        value_name = "LIST",
+        allow_hyphen_values = true
+    )]
+    pub masses: Option<Vec<f64>>,
+    /// One model only [default: design and truth].
+    #[arg(long, value_enum)]
+    pub model: Option<ModelArg>,
+    /// Directory for schedule.csv, schedule.json and the figures (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Serialize)]
+struct ScheduleJson<'a> {
+    settings: &'a ScheduleSettings,
+    points: &'a [SchedulePoint],
+    files: Vec<String>,
+}
+
+pub fn run(cli: &Cli, a: &ScheduleArgs) -> anyhow::Result<String> {
+    let params = load_vehicle(cli)?;
+    let mut settings = ScheduleSettings::for_vehicle(&params);
+    settings.mach_min = a.mach_min;
+    settings.mach_max = a.mach_max;
+    if a.points < 2 {
+        return Err(waverider_analysis::AnalysisError::InvalidInput {
+            name: "points".into(),
+            value: a.points as f64,
+            reason: "must be between 2 and 1000".into(),
+        }
+        .into());
+    }
+    settings.points = a.points as usize;
+    if let Some(m) = &a.masses {
+        settings.masses_kg = m.clone();
+    }
+    if let Some(m) = a.model {
+        settings.models = vec![m.into()];
+    }
+    settings.validate(&params)?;
+    let points = schedule(&params, &settings)?;
+    let mut files = Vec::new();
+    if let Some(dir) = &a.out {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
+        let csv = dir.join("schedule.csv");
+        write_schedule_csv(&points, &csv)?;
+        files.push(csv.display().to_string());
+        let json = dir.join("schedule.json");
+        write_json(
+            &ScheduleJson {
+                settings: &settings,
+                points: &points,
+                files: Vec::new(),
+            },
+            &json,
+        )?;
+        files.push(json.display().to_string());
+        #[cfg(feature = "plot")]
+        for f in waverider_analysis::schedule::write_schedule_figures(&points, &params, dir)? {
+            files.push(f.display().to_string());
+        }
+        #[cfg(not(feature = "plot"))]
+        super::note_figures_skipped();
+    }
+    if a.json {
+        return to_json(&ScheduleJson {
+            settings: &settings,
+            points: &points,
+            files,
+        });
+    }
+    let mut t = Table::new(&[
+        "model",
+        "mass_kg",
+        "Mach",
+        "h_m",
+        "alpha_deg",
+        "delta_deg",
+        "eta",
+        "L/D",
+        "l_e_m",
+        "SP_wn",
+        "SP_zeta",
+        "ph_period_s",
+        "ph_zeta",
+        "height_tau_s",
+        "rhp_h",
+        "rhp_hD",
+        "trim",
+    ]);
+    let f = |v: Option<f64>, p: usize| v.map_or("-".to_string(), |x| format!("{x:.p$}"));
+    for p in &points {
+        let sp = p.mode(ModeKind::ShortPeriod);
+        let ph = p.mode(ModeKind::Phugoid);
+        let hm = p.mode(ModeKind::Height);
+        t.push(vec![
+            p.model.to_string(),
+            num(p.mass_kg),
+            format!("{:.2}", p.mach),
+            format!("{:.0}", p.altitude_m),
+            format!("{:.3}", p.alpha_deg),
+            format!("{:.3}", p.delta_deg),
+            format!("{:.4}", p.eta),
+            format!("{:.2}", p.lift_to_drag),
+            format!("{:.3}", p.lever_m),
+            f(sp.map(|m| m.natural_frequency_rad_s), 3),
+            f(sp.map(|m| m.damping_ratio), 3),
+            f(ph.and_then(|m| m.period_s), 1),
+            f(ph.map(|m| m.damping_ratio), 4),
+            f(hm.and_then(|m| m.time_constant_s), 0),
+            f(p.rhp_zero_h(), 3),
+            f(p.rhp_zero_h_d(), 3),
+            if p.feasible {
+                "ok".into()
+            } else {
+                p.violations.join("; ")
+            },
+        ]);
+    }
+    let mut out = String::from(
+        "trim and linearisation along the reference schedule (SP: short period, ph: phugoid; rhp: largest right-half-plane zero, 1/s)\n",
+    );
+    out.push_str(&t.render());
+    for f in files {
+        out.push_str(&format!("wrote {f}\n"));
+    }
+    Ok(out)
+}
