@@ -17,7 +17,7 @@ use num_dual::{Derivative, Dual, DualSVec64};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use waverider_design::{GainScalar, Gains, LeverMode, WithGains};
-use waverider_model::{trim, ModelScaling, TrimSettings, TruthVehicle, VehicleParams};
+use waverider_model::{ModelScaling, TrimSettings, TruthVehicle, VehicleParams};
 
 /// Number of dual directions (one per variable).
 const N: usize = 10;
@@ -526,15 +526,17 @@ pub fn tune(
         settings: settings.clone(),
     };
     // Feasibility before any flight: every reference must trim inside the AoA band.
+    // The equilibrium is solved even where it needs a value beyond a limit (e.g. η > 1), so
+    // that its AoA is known at every reference.
     for spec in &specs {
-        let plant = TruthVehicle::new(params, spec.mass_kg)?;
         for r in &spec.scenario.references {
-            let v = r.mach * params.environment.speed_of_sound_mps;
-            let t = trim(&plant, r.altitude_m, v, &TrimSettings::default());
-            let alpha = match t {
-                Ok(t) => t.alpha_rad.to_degrees(),
-                Err(_) => continue,
-            };
+            let op = crate::OperatingPoint::new(params, r.altitude_m, r.mach, Some(spec.mass_kg));
+            let (_, point, _) = op.equilibrium(
+                params,
+                waverider_model::ModelKind::Truth,
+                &TrimSettings::default(),
+            )?;
+            let alpha = point.alpha_rad.to_degrees();
             let (lo, hi) = (
                 settings.alpha_min_deg + settings.margin_deg,
                 settings.alpha_max_deg - settings.margin_deg,
