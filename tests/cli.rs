@@ -192,7 +192,7 @@ fn fixtures() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
     let vehicle = waverider_model::DEFAULT_VEHICLE_TOML;
     let gains = waverider_design::DEFAULT_GAINS_TOML;
-    let files: [(&str, String); 11] = [
+    let files: [(&str, String); 13] = [
         ("light.toml", light_vehicle()),
         (
             "warp.toml",
@@ -214,6 +214,18 @@ fn fixtures() -> tempfile::TempDir {
         ("short.toml", SHORT_SCENARIO.into()),
         ("escape.toml", ESCAPE_SCENARIO.into()),
         ("dry.toml", DRY_SCENARIO.into()),
+        (
+            "campaign-unknown.toml",
+            waverider_analysis::montecarlo::Campaign::default_toml() + "\n[wind]\nspeed = 3.0\n",
+        ),
+        (
+            "campaign-inverted.toml",
+            waverider_analysis::montecarlo::Campaign::default_toml().replacen(
+                "[factors.drag]\nmin = 0.76",
+                "[factors.drag]\nmin = 2.0",
+                1,
+            ),
+        ),
         (
             "targets-unknown.toml",
             "[free.k_zeta]\nmin = 1.0\nmax = 2.0\n".into(),
@@ -644,6 +656,33 @@ const SCHEDULE: &[Case] = &[
 ];
 
 #[rustfmt::skip]
+const MONTECARLO: &[Case] = &[
+    json("montecarlo --scenario unhealthy-launch --runs 20 --seed 3 --json", &[
+        ("scenario", Str("unhealthy-launch")), ("runs", Num(20.0)), ("seed", Num(3.0)),
+        ("summary.runs", Num(20.0)), ("summary.successes", Number), ("summary.success_rate", Number),
+        ("summary.success_interval_95", Len(2)), ("summary.max_abs_q_deg_s.p50", Number),
+        ("summary.abs_final_altitude_error_m.p95", Number), ("summary.worst", Len(5)),
+        ("summary.worst.0.index", Number), ("summary.worst.0.seed", Number), ("files", Len(0))]),
+    text("montecarlo --scenario unhealthy-launch --runs 10", &["Monte Carlo campaign", "Wilson", "worst runs"]),
+    text("montecarlo --print-default", &["[factors.lift]", "min = 0.68", "[success]"]),
+    Case {
+        files: &[
+            ("{dir}/mc/runs.csv", F::Csv("index,seed,lift,drag,moment,thrust,", 12)),
+            ("{dir}/mc/montecarlo.json", F::Json(&[("runs", Num(12.0)), ("seed", Num(1.0))])),
+            ("{dir}/mc/summary.json", F::Json(&[("runs", Num(12.0))])),
+        ],
+        ..json("montecarlo --scenario unhealthy-launch --runs 12 --seed 1 --out {dir}/mc --json", &[("replay", Len(5)), ("files", Len(7))])
+    },
+    refused("montecarlo --scenario unhealthy-launch --runs 0", 2, &["runs = 0"]),
+    refused("montecarlo --scenario unhealthy-launch --runs 5 --shard 3/2", 2, &["3/2", "1 ≤ I ≤ N"]),
+    refused("montecarlo --scenario unhealthy-launch --runs 5 --threads 0", 2, &["threads = 0"]),
+    refused("montecarlo --scenario unhealthy-launch --runs 5 --campaign {dir}/campaign-unknown.toml", 2, &["wind"]),
+    refused("montecarlo --scenario unhealthy-launch --runs 5 --campaign {dir}/campaign-inverted.toml", 2, &["factors.drag.min = 2"]),
+    refused("montecarlo --scenario nowhere --runs 5", 2, &["nowhere"]),
+    clap("montecarlo --runs 5", &["--scenario"]),
+];
+
+#[rustfmt::skip]
 const TUNE: &[Case] = &[
     // α_max = 1° is below every reference's trim AoA: refused before any flight, exit 1,
     // the family and the condition named; the table still printed; no gains file written.
@@ -965,6 +1004,109 @@ fn verify() {
 #[test]
 fn schedule() {
     check_table(SCHEDULE);
+}
+
+#[test]
+fn montecarlo() {
+    check_table(MONTECARLO);
+}
+
+fn json_of(args: &[&str]) -> Value {
+    let o = run(&args.iter().map(|s| s.to_string()).collect::<Vec<_>>());
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    serde_json::from_slice(&o.stdout).unwrap()
+}
+
+#[test]
+fn campaigns_are_identical_whatever_the_threads_shards_and_resumes_and_replay_exactly() {
+    // The README's promises: one seed, one result — with 1 or 2 threads, as two shards
+    // merged, or interrupted (a truncated runs.csv) and resumed; and a worst run's replay
+    // file flown by `simulate` gives that run's final error to the last digit.
+    let dir = fixtures();
+    let d = |n: &str| dir.path().join(n).display().to_string();
+    let base = [
+        "montecarlo",
+        "--scenario",
+        "unhealthy-launch",
+        "--runs",
+        "24",
+        "--seed",
+        "5",
+    ];
+    let with = |extra: &[&str]| -> Vec<String> {
+        base.iter().chain(extra).map(|s| s.to_string()).collect()
+    };
+    let one = json_of(
+        &with(&["--threads", "1", "--out", &d("one"), "--json"])
+            .iter()
+            .map(|s| s.as_str())
+            .collect::<Vec<_>>(),
+    );
+    let two = json_of(
+        &with(&["--threads", "2", "--json"])
+            .iter()
+            .map(|s| s.as_str())
+            .collect::<Vec<_>>(),
+    );
+    assert_eq!(one["summary"], two["summary"]);
+    for s in ["1/2", "2/2"] {
+        let name = format!("shard{}", &s[..1]);
+        json_of(
+            &with(&["--shard", s, "--out", &d(&name), "--json"])
+                .iter()
+                .map(|s| s.as_str())
+                .collect::<Vec<_>>(),
+        );
+    }
+    let merged = json_of(&[
+        "montecarlo",
+        "--merge",
+        &d("shard1"),
+        &d("shard2"),
+        "--out",
+        &d("merged"),
+        "--json",
+    ]);
+    assert_eq!(merged["summary"], one["summary"]);
+    let runs = std::fs::read(dir.path().join("one/runs.csv")).unwrap();
+    assert_eq!(
+        std::fs::read(dir.path().join("merged/runs.csv")).unwrap(),
+        runs
+    );
+    // Interrupted: shard 1's file with its last line cut, then resumed as the whole campaign.
+    let path = dir.path().join("shard1/runs.csv");
+    let text = std::fs::read(&path).unwrap();
+    std::fs::write(&path, &text[..text.len() - 25]).unwrap();
+    let resumed = json_of(
+        &with(&["--resume", &d("shard1"), "--json"])
+            .iter()
+            .map(|s| s.as_str())
+            .collect::<Vec<_>>(),
+    );
+    assert_eq!(resumed["summary"], one["summary"]);
+    assert_eq!(std::fs::read(&path).unwrap(), runs);
+    // The worst run, replayed.
+    let worst = &one["summary"]["worst"][0];
+    let i = worst["index"].as_u64().unwrap();
+    let replay = d(&format!("one/replay-{i}.toml"));
+    let sim = json_of(&[
+        "simulate",
+        "--scenario",
+        &replay,
+        "--case",
+        &format!("run-{i}"),
+        "--json",
+    ]);
+    let segs = sim["segments"].as_array().unwrap();
+    assert_eq!(
+        segs.last().unwrap()["final_altitude_error_m"],
+        worst["final_altitude_error_m"]
+    );
 }
 
 #[test]

@@ -10,6 +10,7 @@
 //! * [`flight`]: the flight core (a flight as a problem, stepped, watched by observers) and
 //!   `simulate`, the paper's controller against a simulated vehicle;
 //! * [`schedule`]: trim, lever, modes and zeros along the reference schedule;
+//! * [`montecarlo`]: robustness campaigns, deterministic whatever the thread count;
 //! * [`scenario`]: scenario files (start, reference schedule, model-error cases);
 //! * [`verify`]: Lyapunov decrease along flights, with the cause of every increase;
 //! * [`tune`]: gain tuning by sequential convex programming (Clarabel QPs) under the AoA
@@ -31,6 +32,7 @@ pub mod flight;
 pub mod integrate;
 pub mod linearize;
 pub mod modes;
+pub mod montecarlo;
 pub mod operating_point;
 pub mod output;
 #[cfg(feature = "plot")]

@@ -5,6 +5,7 @@ mod files;
 mod lever;
 mod linearize;
 mod manifold;
+mod montecarlo;
 mod schedule;
 mod simulate;
 mod table;
@@ -49,6 +50,7 @@ pub enum Command {
     Vehicle(vehicle_file::VehicleArgs),
     Verify(verify::VerifyArgs),
     Schedule(schedule::ScheduleArgs),
+    Montecarlo(montecarlo::MonteCarloArgs),
     Tune(tune::TuneArgs),
 }
 
@@ -125,6 +127,7 @@ pub fn run(cli: &Cli) -> anyhow::Result<String> {
         Command::Vehicle(a) => vehicle_file::run(cli, a),
         Command::Verify(a) => verify::run(cli, a),
         Command::Schedule(a) => schedule::run(cli, a),
+        Command::Montecarlo(a) => montecarlo::run(cli, a),
         Command::Tune(a) => tune::run(cli, a),
     }
 }

@@ -1,0 +1,562 @@
+//! Robustness campaigns (`waverider montecarlo`): a scenario flown many times with random
+//! model-error factors of the controller's model and perturbed initial conditions.
+//!
+//! **Randomness.** Run i draws from its own generator, SplitMix64 seeded with
+//! `mix(seed, i)` (never one generator shared between threads): a run's draws depend only
+//! on the campaign seed and its index. Runs are evaluated in parallel (rayon) and kept in
+//! index order, so the results are identical whatever the number of threads, for any shard
+//! and after any resume.
+//!
+//! **Draws.** Each factor (lift, drag, moment, thrust) is uniform on its range and scales
+//! the controller's model like a model-error case; the start's altitude and Mach are offset
+//! uniformly within their half-widths; a free start's γ, θ, q too (a trimmed start is
+//! turned into a free start at the plant's trim when those half-widths are not zero).
+//!
+//! **Success.** The run completed, α stayed within the vehicle's limits after the
+//! `alpha_window_s`, and the final errors of the last segment are within the tolerances.
+
+use crate::error::AnalysisError;
+use crate::flight::{build_control_law, simulate, SimulationSettings, TrackingCriteria};
+use crate::scenario::{Scenario, StartKind};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use waverider_design::{Gains, LeverMode};
+use waverider_model::{trim, ModelScaling, TrimSettings, TruthVehicle, VehicleParams};
+
+/// A uniform range.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Range {
+    /// Lower end.
+    pub min: f64,
+    /// Upper end (≥ min).
+    pub max: f64,
+}
+
+/// The model-error factors of the controller's model.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Factors {
+    /// Lift (default 0.68 … 1.0, the paper's).
+    pub lift: Range,
+    /// Drag (default 0.76 … 1.24).
+    pub drag: Range,
+    /// Pitching moment (default 0.8 … 1.5).
+    pub moment: Range,
+    /// Thrust (default 0.5 … 1.5).
+    pub thrust: Range,
+}
+
+/// Half-widths of the uniform offsets of the start.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialOffsets {
+    /// Altitude, m (default 200).
+    pub altitude_m: f64,
+    /// Mach number (default 0.05).
+    pub mach: f64,
+    /// Flight-path angle, deg (default 0.5).
+    pub gamma_deg: f64,
+    /// Pitch attitude, deg (default 1).
+    pub theta_deg: f64,
+    /// Pitch rate, deg/s (default 1).
+    pub q_deg_s: f64,
+}
+
+/// When a run succeeds.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SuccessCriteria {
+    /// α must stay within its limits from this time on, s (default 1).
+    pub alpha_window_s: f64,
+    /// Largest |h − h₀| at the end, m (default 1000).
+    pub altitude_tolerance_m: f64,
+    /// Largest |M − M₀| at the end (default 0.05).
+    pub mach_tolerance: f64,
+}
+
+/// A campaign file.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Campaign {
+    /// The factors.
+    pub factors: Factors,
+    /// The start's offsets.
+    pub initial: InitialOffsets,
+    /// Success.
+    pub success: SuccessCriteria,
+}
+
+impl Default for Campaign {
+    fn default() -> Self {
+        let r = |min, max| Range { min, max };
+        Campaign {
+            factors: Factors {
+                lift: r(0.68, 1.0),
+                drag: r(0.76, 1.24),
+                moment: r(0.8, 1.5),
+                thrust: r(0.5, 1.5),
+            },
+            initial: InitialOffsets {
+                altitude_m: 200.0,
+                mach: 0.05,
+                gamma_deg: 0.5,
+                theta_deg: 1.0,
+                q_deg_s: 1.0,
+            },
+            success: SuccessCriteria {
+                alpha_window_s: 1.0,
+                altitude_tolerance_m: 1000.0,
+                mach_tolerance: 0.05,
+            },
+        }
+    }
+}
+
+impl Campaign {
+    /// The default campaign as a commented TOML file.
+    pub fn default_toml() -> String {
+        let body = toml::to_string(&Campaign::default()).expect("serialisable");
+        format!(
+            "# waverider montecarlo campaign: uniform model-error factors of the controller's model,\n\
+             # uniform offsets of the start (half-widths), and the success criteria.\n{body}"
+        )
+    }
+
+    /// Parses a campaign file (unknown keys refused).
+    pub fn from_toml_str(text: &str, source: &str) -> Result<Campaign, AnalysisError> {
+        let c: Campaign = toml::from_str(text).map_err(|e| AnalysisError::InvalidInput {
+            name: format!("campaign file {source}"),
+            value: f64::NAN,
+            reason: e.message().to_string(),
+        })?;
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// Finite ranges in order with positive factors, non-negative half-widths and
+    /// tolerances.
+    pub fn validate(&self) -> Result<(), AnalysisError> {
+        let f = &self.factors;
+        for (name, r) in [
+            ("lift", f.lift),
+            ("drag", f.drag),
+            ("moment", f.moment),
+            ("thrust", f.thrust),
+        ] {
+            if !(r.min.is_finite() && r.max.is_finite() && r.min > 0.0 && r.max >= r.min) {
+                return Err(AnalysisError::InvalidInput {
+                    name: format!("campaign factors.{name}.min"),
+                    value: r.min,
+                    reason: format!("need 0 < min ≤ max (max = {})", r.max),
+                });
+            }
+        }
+        let i = &self.initial;
+        let s = &self.success;
+        for (name, v) in [
+            ("initial.altitude_m", i.altitude_m),
+            ("initial.mach", i.mach),
+            ("initial.gamma_deg", i.gamma_deg),
+            ("initial.theta_deg", i.theta_deg),
+            ("initial.q_deg_s", i.q_deg_s),
+            ("success.alpha_window_s", s.alpha_window_s),
+            ("success.altitude_tolerance_m", s.altitude_tolerance_m),
+            ("success.mach_tolerance", s.mach_tolerance),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(AnalysisError::InvalidInput {
+                    name: format!("campaign {name}"),
+                    value: v,
+                    reason: "must be finite and ≥ 0".into(),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// SplitMix64 (Steele, Lea, Flood 2014): a small, well-mixed 64-bit generator.
+#[derive(Debug, Clone)]
+pub struct SplitMix64(u64);
+
+impl SplitMix64 {
+    /// A generator from a seed.
+    pub fn new(seed: u64) -> Self {
+        SplitMix64(seed)
+    }
+
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform on [0, 1) with 53 random bits.
+    pub fn uniform(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+}
+
+/// The seed of run `index` of a campaign seeded with `seed`.
+pub fn run_seed(seed: u64, index: usize) -> u64 {
+    let mut g = SplitMix64::new(seed ^ (index as u64).wrapping_mul(0xD1B5_4A32_D192_ED03));
+    g.next_u64()
+}
+
+/// One run: its draws and what it did (a row of `runs.csv`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunResult {
+    /// Run index in the campaign.
+    pub index: usize,
+    /// The run's own seed (from the campaign seed and the index).
+    pub seed: u64,
+    /// Lift factor of the controller's model.
+    pub lift: f64,
+    /// Drag factor.
+    pub drag: f64,
+    /// Moment factor.
+    pub moment: f64,
+    /// Thrust factor.
+    pub thrust: f64,
+    /// Start altitude offset, m.
+    pub d_altitude_m: f64,
+    /// Start Mach offset.
+    pub d_mach: f64,
+    /// Start γ offset, deg.
+    pub d_gamma_deg: f64,
+    /// Start θ offset, deg.
+    pub d_theta_deg: f64,
+    /// Start q offset, deg/s.
+    pub d_q_deg_s: f64,
+    /// The run reached the scenario's end.
+    pub completed: bool,
+    /// The success criteria hold.
+    pub success: bool,
+    /// Largest |q| over the run, deg/s.
+    pub max_abs_q_deg_s: f64,
+    /// Largest |q| after the AoA window, deg/s.
+    pub max_abs_q_after_window_deg_s: f64,
+    /// Smallest α after the window, deg.
+    pub min_alpha_after_window_deg: f64,
+    /// Largest α after the window, deg.
+    pub max_alpha_after_window_deg: f64,
+    /// h − h₀ at the end of the last segment, m.
+    pub final_altitude_error_m: f64,
+    /// M − M₀ at the end of the last segment.
+    pub final_mach_error: f64,
+    /// Fuel used, kg.
+    pub fuel_kg: f64,
+}
+
+/// The perturbed scenario and the controller's model-error case of run `index`.
+pub fn run_setup(
+    params: &VehicleParams,
+    scenario: &Scenario,
+    campaign: &Campaign,
+    seed: u64,
+    index: usize,
+) -> Result<(Scenario, ModelScaling, [f64; 5], u64), AnalysisError> {
+    let s = run_seed(seed, index);
+    let mut g = SplitMix64::new(s);
+    let mut draw = |r: Range| r.min + (r.max - r.min) * g.uniform();
+    let f = &campaign.factors;
+    let case = ModelScaling {
+        lift: draw(f.lift),
+        drag: draw(f.drag),
+        moment: draw(f.moment),
+        thrust: draw(f.thrust),
+    };
+    let i = &campaign.initial;
+    let mut sym = |h: f64| h * (2.0 * g.uniform() - 1.0);
+    let d = [
+        sym(i.altitude_m),
+        sym(i.mach),
+        sym(i.gamma_deg),
+        sym(i.theta_deg),
+        sym(i.q_deg_s),
+    ];
+    let mut sc = scenario.clone();
+    let st = &mut sc.start;
+    let angles = i.gamma_deg > 0.0 || i.theta_deg > 0.0 || i.q_deg_s > 0.0;
+    if st.kind == StartKind::Trimmed && angles {
+        // The plant's trim at the (unperturbed) start, as a free start.
+        let plant = TruthVehicle::new(params, st.mass_kg)?;
+        let t = trim(
+            &plant,
+            st.altitude_m,
+            st.mach * params.environment.speed_of_sound_mps,
+            &TrimSettings::default(),
+        )?;
+        st.kind = StartKind::Free;
+        st.gamma_deg = Some(0.0);
+        st.theta_deg = Some(t.alpha_rad.to_degrees());
+        st.q_deg_s = Some(0.0);
+    }
+    st.altitude_m += d[0];
+    st.mach += d[1];
+    if st.kind == StartKind::Free {
+        st.gamma_deg = Some(st.gamma_deg.unwrap_or(0.0) + d[2]);
+        st.theta_deg = Some(st.theta_deg.unwrap_or(0.0) + d[3]);
+        st.q_deg_s = Some(st.q_deg_s.unwrap_or(0.0) + d[4]);
+    }
+    sc.name = format!("{}-run-{index}", scenario.name);
+    sc.validate(params)?;
+    Ok((sc, case, d, s))
+}
+
+/// Flies run `index`.
+pub fn run_one(
+    params: &VehicleParams,
+    scenario: &Scenario,
+    campaign: &Campaign,
+    gains: &Gains,
+    seed: u64,
+    index: usize,
+) -> Result<RunResult, AnalysisError> {
+    let (sc, case, d, s) = run_setup(params, scenario, campaign, seed, index)?;
+    let plant = TruthVehicle::new(params, sc.start.mass_kg)?;
+    let law = build_control_law(params, &sc, &case, *gains, LeverMode::Reference)?;
+    let settings = SimulationSettings {
+        record: false,
+        criteria: TrackingCriteria {
+            settling_time_s: campaign.success.alpha_window_s,
+            ..TrackingCriteria::default()
+        },
+        ..SimulationSettings::default()
+    };
+    let sum = simulate(&plant, params, law, &sc, "campaign", &settings, |_| {})?.summary;
+    let last = sum.segments.last();
+    let (h_err, m_err) = last.map_or((f64::NAN, f64::NAN), |l| {
+        (l.final_altitude_error_m, l.final_mach_error)
+    });
+    let l = &params.limits;
+    let ok = &campaign.success;
+    let success = sum.completed
+        && sum.min_alpha_deg_after_1s >= l.alpha_min_deg
+        && sum.max_alpha_deg_after_1s <= l.alpha_max_deg
+        && h_err.abs() <= ok.altitude_tolerance_m
+        && m_err.abs() <= ok.mach_tolerance;
+    Ok(RunResult {
+        index,
+        seed: s,
+        lift: case.lift,
+        drag: case.drag,
+        moment: case.moment,
+        thrust: case.thrust,
+        d_altitude_m: d[0],
+        d_mach: d[1],
+        d_gamma_deg: d[2],
+        d_theta_deg: d[3],
+        d_q_deg_s: d[4],
+        completed: sum.completed,
+        success,
+        max_abs_q_deg_s: sum.max_abs_q_deg_s,
+        max_abs_q_after_window_deg_s: sum.max_abs_q_deg_s_after_1s,
+        min_alpha_after_window_deg: sum.min_alpha_deg_after_1s,
+        max_alpha_after_window_deg: sum.max_alpha_deg_after_1s,
+        final_altitude_error_m: h_err,
+        final_mach_error: m_err,
+        fuel_kg: sum.fuel_used_kg,
+    })
+}
+
+/// The indices of shard `shard` (1-based) of `count` over `runs` runs: i with
+/// i mod count = shard − 1.
+pub fn shard_indices(runs: usize, shard: usize, count: usize) -> Vec<usize> {
+    (0..runs).filter(|i| i % count == shard - 1).collect()
+}
+
+#[allow(clippy::too_many_arguments)]
+/// Flies the runs `indices` in parallel (`threads` workers, or all cores), calling
+/// `on_run` as each finishes (from a worker thread), and returns them in index order.
+pub fn run_campaign(
+    params: &VehicleParams,
+    scenario: &Scenario,
+    campaign: &Campaign,
+    gains: &Gains,
+    seed: u64,
+    indices: &[usize],
+    threads: Option<usize>,
+    on_run: &(dyn Fn(&RunResult) + Sync),
+) -> Result<Vec<RunResult>, AnalysisError> {
+    campaign.validate()?;
+    let work = || -> Result<Vec<RunResult>, AnalysisError> {
+        indices
+            .par_iter()
+            .map(|&i| {
+                let r = run_one(params, scenario, campaign, gains, seed, i)?;
+                on_run(&r);
+                Ok(r)
+            })
+            .collect()
+    };
+    match threads {
+        None => work(),
+        Some(0) => Err(AnalysisError::InvalidInput {
+            name: "threads".into(),
+            value: 0.0,
+            reason: "must be at least 1".into(),
+        }),
+        Some(k) => rayon::ThreadPoolBuilder::new()
+            .num_threads(k)
+            .build()
+            .map_err(|e| AnalysisError::InvalidInput {
+                name: "threads".into(),
+                value: k as f64,
+                reason: format!("cannot start the thread pool: {e}"),
+            })?
+            .install(work),
+    }
+}
+
+/// The 95 % Wilson score interval of `successes` out of `n`.
+pub fn wilson_interval(successes: usize, n: usize) -> (f64, f64) {
+    if n == 0 {
+        return (0.0, 1.0);
+    }
+    let z = 1.959_963_984_540_054;
+    let (n, p) = (n as f64, successes as f64 / n as f64);
+    let denom = 1.0 + z * z / n;
+    let centre = (p + z * z / (2.0 * n)) / denom;
+    let half = z * (p * (1.0 - p) / n + z * z / (4.0 * n * n)).sqrt() / denom;
+    ((centre - half).max(0.0), (centre + half).min(1.0))
+}
+
+/// Percentiles by linear interpolation between order statistics (the "type 7" rule).
+pub fn percentile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let h = (sorted.len() - 1) as f64 * p;
+    let (lo, hi) = (h.floor() as usize, h.ceil() as usize);
+    sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo])
+}
+
+/// 5th, 50th and 95th percentiles and the largest value.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Spread {
+    /// 5th percentile.
+    pub p5: f64,
+    /// Median.
+    pub p50: f64,
+    /// 95th percentile.
+    pub p95: f64,
+    /// Largest.
+    pub max: f64,
+}
+
+fn spread(values: impl Iterator<Item = f64>) -> Spread {
+    let mut v: Vec<f64> = values.filter(|x| x.is_finite()).collect();
+    v.sort_by(f64::total_cmp);
+    Spread {
+        p5: percentile(&v, 0.05),
+        p50: percentile(&v, 0.5),
+        p95: percentile(&v, 0.95),
+        max: v.last().copied().unwrap_or(f64::NAN),
+    }
+}
+
+/// The summary of a campaign.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CampaignSummary {
+    /// Runs summarised.
+    pub runs: usize,
+    /// Runs that succeeded.
+    pub successes: usize,
+    /// `successes / runs`.
+    pub success_rate: f64,
+    /// 95 % Wilson interval of the success rate.
+    pub success_interval_95: (f64, f64),
+    /// Largest |q| over each run, deg/s.
+    pub max_abs_q_deg_s: Spread,
+    /// Largest |q| after the window, deg/s.
+    pub max_abs_q_after_window_deg_s: Spread,
+    /// |final altitude error|, m.
+    pub abs_final_altitude_error_m: Spread,
+    /// |final Mach error|.
+    pub abs_final_mach_error: Spread,
+    /// The worst runs (failures first, then by |final altitude error|), at most 5.
+    pub worst: Vec<RunResult>,
+}
+
+/// Summarises runs.
+pub fn summarise(runs: &[RunResult]) -> CampaignSummary {
+    let n = runs.len();
+    let successes = runs.iter().filter(|r| r.success).count();
+    let mut worst: Vec<RunResult> = runs.to_vec();
+    worst.sort_by(|a, b| {
+        a.success
+            .cmp(&b.success)
+            .then(
+                b.final_altitude_error_m
+                    .abs()
+                    .total_cmp(&a.final_altitude_error_m.abs()),
+            )
+            .then(a.index.cmp(&b.index))
+    });
+    worst.truncate(5);
+    CampaignSummary {
+        runs: n,
+        successes,
+        success_rate: if n == 0 {
+            f64::NAN
+        } else {
+            successes as f64 / n as f64
+        },
+        success_interval_95: wilson_interval(successes, n),
+        max_abs_q_deg_s: spread(runs.iter().map(|r| r.max_abs_q_deg_s)),
+        max_abs_q_after_window_deg_s: spread(runs.iter().map(|r| r.max_abs_q_after_window_deg_s)),
+        abs_final_altitude_error_m: spread(runs.iter().map(|r| r.final_altitude_error_m.abs())),
+        abs_final_mach_error: spread(runs.iter().map(|r| r.final_mach_error.abs())),
+        worst,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_wilson_interval_matches_its_closed_form_values() {
+        // Wilson (1927), z = 1.96, the closed form evaluated independently (by hand in
+        // Python): 8 of 10 → [0.4902, 0.9433]; 0 of 20 → [0, 0.1611]; 50 of 50 → [0.9287, 1].
+        let (a, b) = wilson_interval(8, 10);
+        assert!(
+            (a - 0.4902).abs() < 1e-4 && (b - 0.9433).abs() < 1e-4,
+            "{a} {b}"
+        );
+        let (a, b) = wilson_interval(0, 20);
+        assert!(a == 0.0 && (b - 0.1611).abs() < 1e-4, "{a} {b}");
+        let (a, b) = wilson_interval(50, 50);
+        assert!((a - 0.9287).abs() < 1e-4 && b == 1.0, "{a} {b}");
+    }
+
+    #[test]
+    fn percentiles_interpolate_between_order_statistics() {
+        let v = [1.0, 2.0, 3.0, 4.0, 5.0];
+        assert_eq!(percentile(&v, 0.5), 3.0);
+        assert_eq!(percentile(&v, 0.25), 2.0);
+        assert!((percentile(&v, 0.05) - 1.2).abs() < 1e-12);
+        assert_eq!(percentile(&v, 1.0), 5.0);
+    }
+
+    #[test]
+    fn splitmix_reproduces_its_reference_output_and_draws_depend_on_the_index_only() {
+        // Reference: SplitMix64 seeded with 1234567 (Rosetta Code, "Pseudo-random
+        // numbers/Splitmix64"): 6457827717110365317, 3203168211198807973.
+        let mut g = SplitMix64::new(1_234_567);
+        assert_eq!(g.next_u64(), 6_457_827_717_110_365_317);
+        assert_eq!(g.next_u64(), 3_203_168_211_198_807_973);
+        assert_eq!(run_seed(7, 3), run_seed(7, 3));
+        assert_ne!(run_seed(7, 3), run_seed(7, 4));
+        assert_ne!(run_seed(7, 3), run_seed(8, 3));
+        let shards: Vec<usize> = (1..=3).flat_map(|s| shard_indices(10, s, 3)).collect();
+        let mut all = shards.clone();
+        all.sort();
+        assert_eq!(all, (0..10).collect::<Vec<_>>());
+    }
+}
