@@ -25,6 +25,7 @@ fn thousand_launches(c: &mut Criterion) {
                     0,
                     &indices,
                     Some(threads),
+                    0,
                     &|_| {},
                 )
                 .unwrap()

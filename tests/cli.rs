@@ -670,8 +670,12 @@ const MONTECARLO: &[Case] = &[
             ("{dir}/mc/runs.csv", F::Csv("index,seed,lift,drag,moment,thrust,", 12)),
             ("{dir}/mc/montecarlo.json", F::Json(&[("runs", Num(12.0)), ("seed", Num(1.0))])),
             ("{dir}/mc/summary.json", F::Json(&[("runs", Num(12.0))])),
+            ("{dir}/mc/montecarlo_bands.png", F::Figure),
+            ("{dir}/mc/montecarlo_bands.svg", F::Figure),
+            ("{dir}/mc/montecarlo_histogram_q.png", F::Figure),
+            ("{dir}/mc/montecarlo_histogram_altitude.svg", F::Figure),
         ],
-        ..json("montecarlo --scenario unhealthy-launch --runs 12 --seed 1 --out {dir}/mc --json", &[("replay", Len(5)), ("files", Len(7))])
+        ..json("montecarlo --scenario unhealthy-launch --runs 12 --seed 1 --out {dir}/mc --json", &[("replay", Len(5)), ("files", Len(13))])
     },
     refused("montecarlo --scenario unhealthy-launch --runs 0", 2, &["runs = 0"]),
     refused("montecarlo --scenario unhealthy-launch --runs 5 --shard 3/2", 2, &["3/2", "1 ≤ I ≤ N"]),

@@ -308,7 +308,11 @@ pub fn run_setup(
     Ok((sc, case, d, s))
 }
 
-/// Flies run `index`.
+/// A run's coarse trajectory: `(t s, h m, Mach, α deg)` at evenly spaced instants.
+pub type Trace = Vec<[f64; 4]>;
+
+/// Flies run `index`; with `trace_points` > 0 also records its [`Trace`] at that many
+/// intervals of the scenario's duration (plus the start).
 pub fn run_one(
     params: &VehicleParams,
     scenario: &Scenario,
@@ -316,19 +320,28 @@ pub fn run_one(
     gains: &Gains,
     seed: u64,
     index: usize,
-) -> Result<RunResult, AnalysisError> {
+    trace_points: usize,
+) -> Result<(RunResult, Trace), AnalysisError> {
     let (sc, case, d, s) = run_setup(params, scenario, campaign, seed, index)?;
     let plant = TruthVehicle::new(params, sc.start.mass_kg)?;
     let law = build_control_law(params, &sc, &case, *gains, LeverMode::Reference)?;
     let settings = SimulationSettings {
-        record: false,
+        record: trace_points > 0,
+        sample_s: (trace_points > 0).then(|| sc.duration_s / trace_points as f64),
         criteria: TrackingCriteria {
             settling_time_s: campaign.success.alpha_window_s,
             ..TrackingCriteria::default()
         },
         ..SimulationSettings::default()
     };
-    let sum = simulate(&plant, params, law, &sc, "campaign", &settings, |_| {})?.summary;
+    let result = simulate(&plant, params, law, &sc, "campaign", &settings, |_| {})?;
+    let trace: Trace = result
+        .trajectory
+        .samples
+        .iter()
+        .map(|x| [x.t_s, x.altitude_m, x.mach, x.alpha_deg])
+        .collect();
+    let sum = result.summary;
     let last = sum.segments.last();
     let (h_err, m_err) = last.map_or((f64::NAN, f64::NAN), |l| {
         (l.final_altitude_error_m, l.final_mach_error)
@@ -340,28 +353,31 @@ pub fn run_one(
         && sum.max_alpha_deg_after_1s <= l.alpha_max_deg
         && h_err.abs() <= ok.altitude_tolerance_m
         && m_err.abs() <= ok.mach_tolerance;
-    Ok(RunResult {
-        index,
-        seed: s,
-        lift: case.lift,
-        drag: case.drag,
-        moment: case.moment,
-        thrust: case.thrust,
-        d_altitude_m: d[0],
-        d_mach: d[1],
-        d_gamma_deg: d[2],
-        d_theta_deg: d[3],
-        d_q_deg_s: d[4],
-        completed: sum.completed,
-        success,
-        max_abs_q_deg_s: sum.max_abs_q_deg_s,
-        max_abs_q_after_window_deg_s: sum.max_abs_q_deg_s_after_1s,
-        min_alpha_after_window_deg: sum.min_alpha_deg_after_1s,
-        max_alpha_after_window_deg: sum.max_alpha_deg_after_1s,
-        final_altitude_error_m: h_err,
-        final_mach_error: m_err,
-        fuel_kg: sum.fuel_used_kg,
-    })
+    Ok((
+        RunResult {
+            index,
+            seed: s,
+            lift: case.lift,
+            drag: case.drag,
+            moment: case.moment,
+            thrust: case.thrust,
+            d_altitude_m: d[0],
+            d_mach: d[1],
+            d_gamma_deg: d[2],
+            d_theta_deg: d[3],
+            d_q_deg_s: d[4],
+            completed: sum.completed,
+            success,
+            max_abs_q_deg_s: sum.max_abs_q_deg_s,
+            max_abs_q_after_window_deg_s: sum.max_abs_q_deg_s_after_1s,
+            min_alpha_after_window_deg: sum.min_alpha_deg_after_1s,
+            max_alpha_after_window_deg: sum.max_alpha_deg_after_1s,
+            final_altitude_error_m: h_err,
+            final_mach_error: m_err,
+            fuel_kg: sum.fuel_used_kg,
+        },
+        trace,
+    ))
 }
 
 /// The indices of shard `shard` (1-based) of `count` over `runs` runs: i with
@@ -372,7 +388,8 @@ pub fn shard_indices(runs: usize, shard: usize, count: usize) -> Vec<usize> {
 
 #[allow(clippy::too_many_arguments)]
 /// Flies the runs `indices` in parallel (`threads` workers, or all cores), calling
-/// `on_run` as each finishes (from a worker thread), and returns them in index order.
+/// `on_run` as each finishes (from a worker thread), and returns them in index order, each
+/// with its [`Trace`] (empty unless `trace_points` > 0).
 pub fn run_campaign(
     params: &VehicleParams,
     scenario: &Scenario,
@@ -381,15 +398,16 @@ pub fn run_campaign(
     seed: u64,
     indices: &[usize],
     threads: Option<usize>,
+    trace_points: usize,
     on_run: &(dyn Fn(&RunResult) + Sync),
-) -> Result<Vec<RunResult>, AnalysisError> {
+) -> Result<Vec<(RunResult, Trace)>, AnalysisError> {
     campaign.validate()?;
-    let work = || -> Result<Vec<RunResult>, AnalysisError> {
+    let work = || -> Result<Vec<(RunResult, Trace)>, AnalysisError> {
         indices
             .par_iter()
             .map(|&i| {
-                let r = run_one(params, scenario, campaign, gains, seed, i)?;
-                on_run(&r);
+                let r = run_one(params, scenario, campaign, gains, seed, i, trace_points)?;
+                on_run(&r.0);
                 Ok(r)
             })
             .collect()
@@ -516,6 +534,147 @@ pub fn summarise(runs: &[RunResult]) -> CampaignSummary {
     }
 }
 
+/// Per instant of the traces (those of full length only), the 5th, 50th and 95th percentile
+/// of h, Mach and α: `(t, [[p5, p50, p95]; 3])`.
+pub fn trace_bands(traces: &[Trace]) -> Vec<(f64, [[f64; 3]; 3])> {
+    let n = traces.iter().map(|t| t.len()).max().unwrap_or(0);
+    let full: Vec<&Trace> = traces.iter().filter(|t| t.len() == n).collect();
+    (0..n)
+        .map(|k| {
+            let band = |c: usize| {
+                let mut v: Vec<f64> = full
+                    .iter()
+                    .map(|t| t[k][c])
+                    .filter(|x| x.is_finite())
+                    .collect();
+                v.sort_by(f64::total_cmp);
+                [
+                    percentile(&v, 0.05),
+                    percentile(&v, 0.5),
+                    percentile(&v, 0.95),
+                ]
+            };
+            (full[0][k][0], [band(1), band(2), band(3)])
+        })
+        .collect()
+}
+
+/// `(bin centres, counts)` of `values` in `bins` equal bins over their range.
+pub fn histogram(values: &[f64], bins: usize) -> (Vec<f64>, Vec<f64>) {
+    let v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
+    if v.is_empty() || bins == 0 {
+        return (Vec::new(), Vec::new());
+    }
+    let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let width = if hi > lo {
+        (hi - lo) / bins as f64
+    } else {
+        1.0
+    };
+    let mut counts = vec![0.0; bins];
+    for x in v {
+        let b = (((x - lo) / width) as usize).min(bins - 1);
+        counts[b] += 1.0;
+    }
+    (
+        (0..bins).map(|b| lo + (b as f64 + 0.5) * width).collect(),
+        counts,
+    )
+}
+
+/// The campaign's figures, written into the existing directory `dir`:
+/// `montecarlo_bands` (5–95 % bands and median of h, Mach and α over time, from `traces`;
+/// skipped without traces) and `montecarlo_histograms_q`, `montecarlo_histograms_altitude`
+/// (histograms of the largest |q| and of the final |h − h₀|, as steps).
+#[cfg(feature = "plot")]
+pub fn write_campaign_figures(
+    runs: &[RunResult],
+    traces: &[Trace],
+    scenario: &str,
+    dir: &std::path::Path,
+) -> Result<Vec<std::path::PathBuf>, AnalysisError> {
+    use crate::plot::{write_figure, Figure, LineStyle, Panel, Series};
+    let line = |label: &str, x: Vec<f64>, y: Vec<f64>, style: LineStyle| Series {
+        label: label.into(),
+        x,
+        y,
+        style,
+    };
+    let mut paths = Vec::new();
+    let bands = trace_bands(traces);
+    if !bands.is_empty() {
+        let t: Vec<f64> = bands.iter().map(|b| b.0).collect();
+        let panel = |label: &str, c: usize| {
+            // One dashed series for both band edges (NaN between them), the median solid.
+            let mut x = t.clone();
+            x.push(f64::NAN);
+            x.extend(t.iter().copied());
+            let mut y: Vec<f64> = bands.iter().map(|b| b.1[c][0]).collect();
+            y.push(f64::NAN);
+            y.extend(bands.iter().map(|b| b.1[c][2]));
+            Panel::new(
+                label,
+                vec![
+                    line(
+                        "median",
+                        t.clone(),
+                        bands.iter().map(|b| b.1[c][1]).collect(),
+                        LineStyle::Solid,
+                    ),
+                    line("5 % and 95 %", x, y, LineStyle::Dashed),
+                ],
+            )
+        };
+        let fig = Figure {
+            title: format!("{scenario}: {} runs, percentile bands", traces.len()),
+            x_label: "t [s]".into(),
+            panels: vec![panel("h [m]", 0), panel("Mach", 1), panel("α [deg]", 2)],
+            width_px: 1200,
+            height_px: 120 + 3 * 220,
+        };
+        paths.extend(write_figure(&fig, &dir.join("montecarlo_bands"))?);
+    }
+    for (stem, label, values) in [
+        (
+            "montecarlo_histogram_q",
+            "largest |q| of a run [deg/s]",
+            runs.iter().map(|r| r.max_abs_q_deg_s).collect::<Vec<_>>(),
+        ),
+        (
+            "montecarlo_histogram_altitude",
+            "|final altitude error| [m]",
+            runs.iter()
+                .map(|r| r.final_altitude_error_m.abs())
+                .collect(),
+        ),
+    ] {
+        let (c, n) = histogram(&values, 30);
+        if c.is_empty() {
+            continue;
+        }
+        // Steps: each bin drawn flat across its width.
+        let w = if c.len() > 1 { c[1] - c[0] } else { 1.0 };
+        let (mut x, mut y) = (Vec::new(), Vec::new());
+        for (ci, ni) in c.iter().zip(&n) {
+            x.extend([ci - w / 2.0, ci + w / 2.0]);
+            y.extend([*ni, *ni]);
+        }
+        let fig = Figure {
+            title: format!("{scenario}: {} runs", runs.len()),
+            x_label: label.into(),
+            panels: vec![Panel::new(
+                "runs per bin",
+                vec![line("", x, y, LineStyle::Solid)],
+            )],
+            width_px: 900,
+            height_px: 500,
+        };
+        paths.extend(write_figure(&fig, &dir.join(stem))?);
+    }
+    Ok(paths)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -533,6 +692,27 @@ mod tests {
         assert!(a == 0.0 && (b - 0.1611).abs() < 1e-4, "{a} {b}");
         let (a, b) = wilson_interval(50, 50);
         assert!((a - 0.9287).abs() < 1e-4 && b == 1.0, "{a} {b}");
+    }
+
+    #[test]
+    fn histograms_count_every_value_once_and_bands_are_the_percentiles_per_instant() {
+        // 0, 1, …, 9 in 5 bins of width 1.8: two values per bin, centres 0.9, 2.7, …
+        let v: Vec<f64> = (0..10).map(f64::from).collect();
+        let (c, n) = histogram(&v, 5);
+        assert_eq!(n, vec![2.0; 5]);
+        assert!(
+            (c[0] - 0.9).abs() < 1e-12 && (c[4] - 8.1).abs() < 1e-12,
+            "{c:?}"
+        );
+        // Three traces of two instants: h = 1, 2, 3 at both; the median is 2, the 5 % and
+        // 95 % points interpolate: 1.1 and 2.9.
+        let traces: Vec<Trace> = (1..=3)
+            .map(|k| vec![[0.0, k as f64, 4.0, 1.0], [1.0, k as f64, 4.0, 1.0]])
+            .collect();
+        let b = trace_bands(&traces);
+        assert_eq!(b.len(), 2);
+        let [p5, p50, p95] = b[1].1[0];
+        assert!((p5 - 1.1).abs() < 1e-12 && p50 == 2.0 && (p95 - 2.9).abs() < 1e-12);
     }
 
     #[test]

@@ -68,6 +68,11 @@ pub struct MonteCarloArgs {
     pub json: bool,
 }
 
+/// Runs of one invocation that keep a trajectory for the percentile bands, at most.
+const TRACED_RUNS: usize = 5000;
+/// Intervals of a run's trace (101 instants).
+const BAND_POINTS: usize = 100;
+
 /// What identifies a campaign (checked on resume and merge).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct Meta {
@@ -283,9 +288,24 @@ pub fn run(cli: &Cli, a: &MonteCarloArgs) -> anyhow::Result<String> {
             b.inc(1);
         }
     };
-    let new = run_campaign(
-        &params, &scenario, &campaign, &gains, a.seed, &todo, a.threads, &on_run,
+    // Traces for the percentile bands, for at most TRACED_RUNS runs of this invocation.
+    let trace_points = if dir.is_some() && todo.len() <= TRACED_RUNS {
+        BAND_POINTS
+    } else {
+        0
+    };
+    let flown = run_campaign(
+        &params,
+        &scenario,
+        &campaign,
+        &gains,
+        a.seed,
+        &todo,
+        a.threads,
+        trace_points,
+        &on_run,
     )?;
+    let (new, traces): (Vec<RunResult>, Vec<_>) = flown.into_iter().unzip();
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
@@ -300,18 +320,21 @@ pub fn run(cli: &Cli, a: &MonteCarloArgs) -> anyhow::Result<String> {
         &meta,
         shard,
         &results,
+        &traces,
         dir.as_deref(),
         a.json,
     )
 }
 
 /// The summary, the replay files and the output of a campaign's runs.
+#[allow(clippy::too_many_arguments)]
 fn finish(
     params: &waverider_model::VehicleParams,
     scenario: &Scenario,
     meta: &Meta,
     shard: Option<(usize, usize)>,
     results: &[RunResult],
+    traces: &[waverider_analysis::montecarlo::Trace],
     dir: Option<&Path>,
     json: bool,
 ) -> anyhow::Result<String> {
@@ -356,6 +379,20 @@ fn finish(
         let s = d.join("summary.json");
         write_json(&summary, &s)?;
         files.push(s.display().to_string());
+        #[cfg(feature = "plot")]
+        for f in waverider_analysis::montecarlo::write_campaign_figures(
+            results,
+            traces,
+            &meta.scenario,
+            d,
+        )? {
+            files.push(f.display().to_string());
+        }
+        #[cfg(not(feature = "plot"))]
+        {
+            let _ = traces;
+            super::note_figures_skipped();
+        }
     }
     if json {
         return to_json(&MonteCarloJson {
@@ -485,5 +522,14 @@ fn merge(params: &waverider_model::VehicleParams, a: &MonteCarloArgs) -> anyhow:
             meta.runs
         );
     }
-    finish(params, &scenario, &meta, None, &results, Some(out), a.json)
+    finish(
+        params,
+        &scenario,
+        &meta,
+        None,
+        &results,
+        &[],
+        Some(out),
+        a.json,
+    )
 }
