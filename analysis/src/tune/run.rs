@@ -679,38 +679,28 @@ pub fn tune(
             rejected += 1;
             radius *= 0.25;
         }
+        // The iteration's record before any step is taken.
+        let without_step = Iteration {
+            iteration: it,
+            objective: start_eval.0,
+            merit: start_eval.1,
+            worst_violation: start_eval.2,
+            trust_radius: radius,
+            qp_status,
+            rows: rows_n,
+            rejected,
+            step: 0.0,
+            predicted_reduction: 0.0,
+            actual_reduction: 0.0,
+        };
         if !qp_status.solved() {
             status = TuneStatus::QpFailed { status: qp_status };
-            history.push(Iteration {
-                iteration: it,
-                objective: start_eval.0,
-                merit: start_eval.1,
-                worst_violation: start_eval.2,
-                trust_radius: radius,
-                qp_status,
-                rows: rows_n,
-                rejected,
-                step: 0.0,
-                predicted_reduction: 0.0,
-                actual_reduction: 0.0,
-            });
+            history.push(without_step);
             break;
         }
         match accepted {
             None => {
-                history.push(Iteration {
-                    iteration: it,
-                    objective: start_eval.0,
-                    merit: start_eval.1,
-                    worst_violation: start_eval.2,
-                    trust_radius: radius,
-                    qp_status,
-                    rows: rows_n,
-                    rejected,
-                    step: 0.0,
-                    predicted_reduction: 0.0,
-                    actual_reduction: 0.0,
-                });
+                history.push(without_step);
                 progress(history.last().expect("pushed"));
                 status = if current.worst <= 1e-6 {
                     TuneStatus::Converged
@@ -737,17 +727,12 @@ pub fn tune(
                     .map(|&i| (trial[i] - x[i]).abs())
                     .fold(0.0, f64::max);
                 history.push(Iteration {
-                    iteration: it,
-                    objective: start_eval.0,
-                    merit: start_eval.1,
-                    worst_violation: start_eval.2,
-                    trust_radius: radius,
                     qp_status: st,
                     rows: rows_n,
-                    rejected,
                     step,
                     predicted_reduction: predicted,
                     actual_reduction: actual,
+                    ..without_step
                 });
                 progress(history.last().expect("pushed"));
                 let settled = step < 1e-3 && set == previous_active_set;
