@@ -35,6 +35,7 @@ pub mod modes;
 pub mod montecarlo;
 pub mod operating_point;
 pub mod output;
+pub mod parallel;
 #[cfg(feature = "plot")]
 pub mod plot;
 pub mod reports;

@@ -412,23 +412,7 @@ pub fn run_campaign(
             })
             .collect()
     };
-    match threads {
-        None => work(),
-        Some(0) => Err(AnalysisError::InvalidInput {
-            name: "threads".into(),
-            value: 0.0,
-            reason: "must be at least 1".into(),
-        }),
-        Some(k) => rayon::ThreadPoolBuilder::new()
-            .num_threads(k)
-            .build()
-            .map_err(|e| AnalysisError::InvalidInput {
-                name: "threads".into(),
-                value: k as f64,
-                reason: format!("cannot start the thread pool: {e}"),
-            })?
-            .install(work),
-    }
+    crate::parallel::on_threads(threads, work)?
 }
 
 /// The 95 % Wilson score interval of `successes` out of `n`.

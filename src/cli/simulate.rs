@@ -100,6 +100,18 @@ pub struct FlightOptions {
     pub mass_refresh: f64,
 }
 
+impl FlightOptions {
+    /// The flight settings of these options with `integrator` (not yet validated).
+    pub(super) fn settings(&self, integrator: Integrator) -> FlightSettings {
+        FlightSettings {
+            dt_s: self.dt,
+            integrator,
+            mass_refresh_s: self.mass_refresh,
+            lever_mode: self.lever.into(),
+        }
+    }
+}
+
 /// The simulated vehicle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum PlantArg {
@@ -233,18 +245,13 @@ pub fn run(cli: &Cli, a: &SimulateArgs) -> anyhow::Result<String> {
     let case = scenario.case(&a.flight.case)?;
     let gains = load_gains(&a.flight.gains)?;
     let settings = SimulationSettings {
-        flight: FlightSettings {
-            dt_s: a.flight.dt,
-            integrator: match a.integrator {
-                IntegratorArg::Rk4 => Integrator::Rk4,
-                IntegratorArg::Dopri5 => Integrator::Dopri5 {
-                    rtol: a.tolerance,
-                    atol: a.tolerance,
-                },
+        flight: a.flight.settings(match a.integrator {
+            IntegratorArg::Rk4 => Integrator::Rk4,
+            IntegratorArg::Dopri5 => Integrator::Dopri5 {
+                rtol: a.tolerance,
+                atol: a.tolerance,
             },
-            mass_refresh_s: a.flight.mass_refresh,
-            lever_mode: a.flight.lever.into(),
-        },
+        }),
         sample_s: a.sample,
         record: a.out.is_some(),
         criteria: TrackingCriteria::default(),

@@ -8,7 +8,7 @@ use anyhow::Context;
 use clap::{Args, Subcommand};
 use serde::Serialize;
 use std::path::PathBuf;
-use waverider_analysis::flight::{build_control_law, FlightSettings, Integrator, JumpKind};
+use waverider_analysis::flight::{build_control_law, Integrator, JumpKind};
 use waverider_analysis::output::write_json;
 use waverider_analysis::scenario::Scenario;
 use waverider_analysis::scenario::{builtin_case, BUILTIN_CASES};
@@ -97,12 +97,7 @@ fn run_flight(cli: &Cli, a: &FlightArgs) -> anyhow::Result<String> {
     let scenario = Scenario::load(&a.flight.scenario, &params)?;
     let case = scenario.case(&a.flight.case)?;
     let gains = load_gains(&a.flight.gains)?;
-    let flight = FlightSettings {
-        dt_s: a.flight.dt,
-        integrator: Integrator::Rk4,
-        mass_refresh_s: a.flight.mass_refresh,
-        lever_mode: a.flight.lever.into(),
-    };
+    let flight = a.flight.settings(Integrator::Rk4);
     flight.validate(scenario.duration_s)?;
     let tolerance = IncreaseTolerance {
         relative_rate_per_s: a.relative_rate,

@@ -119,6 +119,7 @@ fn fly<G: GainScalar>(
     params: &VehicleParams,
     spec: &Spec,
     gains: Gains<G>,
+    settings: FlightSettings,
 ) -> Result<Recorder<G>, AnalysisError>
 where
     Dual<G>: WithGains<G>,
@@ -137,7 +138,7 @@ where
         params.environment.speed_of_sound_mps,
         law,
         &spec.scenario,
-        FlightSettings::default(),
+        settings,
     )?;
     let mut rec = Recorder {
         stride: STRIDE,
@@ -324,7 +325,7 @@ impl Problem<'_> {
             .par_iter()
             .map(|spec| {
                 let g = gains_at(&self.base, x, &self.free, |v, _| v);
-                let rec = fly(self.params, spec, g)?;
+                let rec = fly(self.params, spec, g, FlightSettings::default())?;
                 let t = terms(&rec, self.settings);
                 let k = self.residual_scale;
                 let obj = 0.5
@@ -354,7 +355,7 @@ impl Problem<'_> {
             .par_iter()
             .map(|spec| {
                 let g = gains_at(&self.base, x, &self.free, seed_dual);
-                let rec = fly(self.params, spec, g)?;
+                let rec = fly(self.params, spec, g, FlightSettings::default())?;
                 let mut t = terms(&rec, self.settings);
                 let k = self.residual_scale;
                 for r in &mut t.residuals {
@@ -1049,24 +1050,11 @@ mod tests {
         Dual<G>: WithGains<G>,
         Dual<Dual<G>>: WithGains<G>,
     {
-        let plant = TruthVehicle::new(p, spec.mass_kg).unwrap();
-        let law =
-            build_control_law(p, &spec.scenario, &spec.case, g, LeverMode::Reference).unwrap();
         let st = FlightSettings {
             mass_refresh_s: 1000.0,
             ..FlightSettings::default()
         };
-        let f = Flight::new(&plant, 300.0, law, &spec.scenario, st).unwrap();
-        let mut rec = Recorder {
-            stride: STRIDE,
-            t: vec![],
-            alpha: vec![],
-            q: vec![],
-            h_err: vec![],
-            mach_err: vec![],
-        };
-        f.run(&mut rec).unwrap();
-        rec
+        fly(p, spec, g, st).unwrap()
     }
 
     fn log_gains(g: &Gains) -> [f64; N] {

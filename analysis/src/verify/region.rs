@@ -634,21 +634,7 @@ pub fn region_slices(
         }
         slices
     };
-    match settings.threads {
-        None => Ok(run()),
-        Some(k) => Ok(pool(k)?.install(run)),
-    }
-}
-
-fn pool(threads: usize) -> Result<rayon::ThreadPool, AnalysisError> {
-    rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .map_err(|e| AnalysisError::InvalidInput {
-            name: "threads".into(),
-            value: threads as f64,
-            reason: format!("cannot start the thread pool: {e}"),
-        })
+    crate::parallel::on_threads(settings.threads, run)
 }
 
 /// The law on the controller's model at the reference, and the box, after every check.
@@ -768,10 +754,7 @@ pub fn verify_region(
             .collect();
         (points, refined, surface, floor)
     };
-    let (points, refined, surface_min, floor) = match settings.threads {
-        None => run(),
-        Some(k) => pool(k)?.install(run),
-    };
+    let (points, refined, surface_min, floor) = crate::parallel::on_threads(settings.threads, run)?;
     let violations = points.iter().filter(|p| p.violates()).count();
     // The worst state: the largest Ẇ₂ of a violation if there is one, else the weakest
     // decrease relative to W₂ (where the certificate is closest to failing).
