@@ -107,6 +107,7 @@ fn certificate(c: &mut Criterion) {
         &ModelScaling::default(),
         Gains::default(),
         &RegionSettings::default(),
+        0.0,
     )
     .unwrap();
     let b = ScaledBox {
@@ -136,6 +137,7 @@ fn certificate(c: &mut Criterion) {
                 "nominal",
                 Gains::default(),
                 &RegionSettings::default(),
+                0.0,
                 &bnb,
             )
             .unwrap()

@@ -17,6 +17,7 @@ fn problem(samples_box: RegionSettings) -> CertifyProblem {
         &builtin_case("nominal").unwrap(),
         Gains::default(),
         &samples_box,
+        0.0,
     )
     .unwrap()
 }
@@ -43,7 +44,9 @@ proptest! {
         prop_assume!(e.undecided == 0);
         for ti in &t {
             let s: [f64; 5] = std::array::from_fn(|i| lo[i] + ti[i] * (hi[i] - lo[i]));
-            let (w2, w2_dot) = p.sample(&s);
+            // `verify region`'s evaluation (W₂ recomputed from the state, no known offsets).
+            let pt = p.point(&s);
+            let (w2, w2_dot) = (pt.w2, pt.w2_dot);
             prop_assert!(e.w2[0] <= w2 && w2 <= e.w2[1], "W2 {w2} outside {:?} on {b:?}", e.w2);
             prop_assert!(
                 e.w2_dot[0] <= w2_dot && w2_dot <= e.w2_dot[1],
@@ -52,6 +55,28 @@ proptest! {
             );
         }
     }
+}
+
+/// The certificate's `f64` function (the state built from known offsets, W₂'s value
+/// `W₀ + (c_θ/2) o₃² + (c_q/2) o₄²`) against `verify region`'s (θ_c, q_c and W₂ recomputed
+/// from the state through the change of coordinates): the identities behind the known
+/// offsets hold (q_c does not depend on q, the round trip to D coordinates is exact).
+#[test]
+fn known_offsets_give_the_recomputed_w2_and_rate() {
+    let p = problem(RegionSettings::default());
+    let mut worst = [0.0f64; 2];
+    for k in 0..400 {
+        let s: [f64; 5] =
+            std::array::from_fn(|i| ((k * 7 + i * 13) as f64 * 0.618_034).fract() * 2.0 - 1.0);
+        let (w, wd) = p.sample(&s);
+        let pt = p.point(&s);
+        worst[0] = worst[0].max((w - pt.w2).abs() / pt.w2.abs().max(1.0));
+        worst[1] = worst[1].max((wd - pt.w2_dot).abs() / pt.w2_dot.abs().max(1.0));
+    }
+    assert!(
+        worst[0] < 1e-11 && worst[1] < 1e-9,
+        "relative differences {worst:?}"
+    );
 }
 
 #[test]
@@ -145,7 +170,10 @@ impl Phugoid {
             inputs: [[0.0; 2]; 2],
             undecided,
             w2_dot_width_by_variable: [0.0; 7],
+            w2_width_by_variable: [0.0; 7],
+            w2_mid: 0.5 * (w.lo() + w.hi()),
             natural_extension_only: false,
+            w2_may_jump: false,
         }
     }
 
@@ -246,6 +274,7 @@ fn a_shell_that_sampling_shows_violated_is_not_certified() {
         "nominal",
         Gains::default(),
         &region,
+        0.0,
         &bnb,
     )
     .unwrap();
@@ -277,6 +306,7 @@ fn check_certificate_accepts_the_leaves_and_rejects_an_altered_one() {
         "nominal",
         Gains::default(),
         &RegionSettings::default(),
+        0.0,
         &bnb,
     )
     .unwrap();
@@ -424,4 +454,71 @@ fn enclosures_hold_on_boxes_aimed_at_every_switch_of_the_law() {
         hit.iter().all(|&h| h > 0),
         "every saturation's switch was straddled: {hit:?}"
     );
+}
+
+/// The tiling check rebuilds a bisection tree from its leaves whatever rule chose the
+/// directions: random trees (random directions and depths) pass; a missing, duplicated,
+/// moved or overlapping leaf is named.
+#[test]
+fn tiling_is_checked_for_any_split_rule() {
+    use waverider_analysis::verify::certify::{tiling_problem, Leaf};
+    let half = [1.0, 1.0, 1.0, 0.0, 1.0];
+    let root = ScaledBox::whole(&half);
+    let mut seed: u64 = 0x9E37_79B9_7F4A_7C15;
+    let mut next = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        seed
+    };
+    for _ in 0..20 {
+        let mut leaves = Vec::new();
+        let mut stack = vec![(root, 0usize)];
+        while let Some((b, d)) = stack.pop() {
+            if d >= 2 && (next() % 3 == 0 || d >= 9) {
+                leaves.push(Leaf {
+                    scaled: b,
+                    kind: LeafKind::Outside,
+                    enclosure: None,
+                });
+            } else {
+                let free = [0usize, 1, 2, 4];
+                let i = free[(next() % 4) as usize];
+                stack.extend(b.split(i).map(|c| (c, d + 1)));
+            }
+        }
+        assert_eq!(
+            tiling_problem(root, 30, &leaves),
+            None,
+            "{} leaves",
+            leaves.len()
+        );
+        assert!(tiling_problem(root, 5, &leaves).is_some(), "depth limit");
+        let k = (next() as usize) % leaves.len();
+        let mut missing = leaves.clone();
+        missing.remove(k);
+        assert!(tiling_problem(root, 30, &missing).is_some(), "missing leaf");
+        let mut twice = leaves.clone();
+        twice.push(leaves[k]);
+        assert!(
+            tiling_problem(root, 30, &twice).is_some(),
+            "duplicated leaf"
+        );
+        let mut moved = leaves.clone();
+        moved[k].scaled.lo[0] += 1e-3;
+        assert!(tiling_problem(root, 30, &moved).is_some(), "moved leaf");
+        let mut overlap = leaves.clone();
+        overlap.push(Leaf {
+            scaled: ScaledBox {
+                lo: [-0.1, -0.1, -0.1, 0.0, -0.1],
+                hi: [0.1, 0.1, 0.1, 0.0, 0.1],
+            },
+            kind: LeafKind::Outside,
+            enclosure: None,
+        });
+        assert!(
+            tiling_problem(root, 30, &overlap).is_some(),
+            "overlapping leaf"
+        );
+    }
 }

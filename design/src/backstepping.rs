@@ -96,6 +96,22 @@ impl<G: GainScalar> ControlLaw<G> {
     where
         Dual<D>: WithGains<G>,
     {
+        self.virtual_controls_with(x, u, |e| e)
+    }
+
+    /// [`Self::virtual_controls`] with the attitude error `θ − θ_c` passed through `error`
+    /// before the pitch term of (37) uses it: a caller that built `x` from a known error
+    /// replaces the recomputed difference (on intervals, twice as wide as θ_c) by it.
+    #[inline]
+    pub fn virtual_controls_with<D: WithGains<G>>(
+        &self,
+        x: &StateVector<D>,
+        u: &InputVector<D>,
+        error: impl Fn(D) -> D,
+    ) -> VirtualControls<D>
+    where
+        Dual<D>: WithGains<G>,
+    {
         let terms = self.model.feedback_form_terms(x, u);
         let f = terms.xdot;
         let xd: StateVector<Dual<D>> = SVector::from_fn(|i, _| Dual::new(x[i], f[i]));
@@ -105,7 +121,7 @@ impl<G: GainScalar> ControlLaw<G> {
         // g ρ(h) φ(V) sin γ / c_θ
         let coupling =
             (terms.density * terms.phi * terms.sin_gamma).mul_gain(G::from(g) / self.gains.c_theta);
-        let pitch = (x[THETA] - theta_c).mul_gain(self.gains.k_theta_per_s);
+        let pitch = error(x[THETA] - theta_c).mul_gain(self.gains.k_theta_per_s);
         let q_bar = self.q_bar_rad_s.re();
         let pitch_saturated = certainly_above(&pitch, q_bar) || certainly_below(&pitch, -q_bar);
         let q_c = theta_c_dot - coupling - sat_gain(pitch, self.q_bar_rad_s);

@@ -9,7 +9,7 @@
 
 use crate::law::{ControlLaw, LeverMode};
 use crate::lyapunov::sat;
-use crate::scalar::{certainly_above, certainly_below, sat_gain, GainScalar, WithGains};
+use crate::scalar::{certainly_above, certainly_below, sat_gain, GainScalar, Side, WithGains};
 use nalgebra::SVector;
 use num_dual::DualNum;
 use waverider_model::plant::{GAMMA, H, Q, THETA, V};
@@ -45,6 +45,23 @@ impl<G: GainScalar> ControlLaw<G> {
         let (lo, hi) = self.limits.alpha_rad;
         let saturated = certainly_below(&alpha_c, lo) || certainly_above(&alpha_c, hi);
         (x[GAMMA] + sat(alpha_c, lo, hi), saturated)
+    }
+
+    /// Whether `x` (a box, for interval types) may contain a kink of θ_c: the AoA command
+    /// `θ_c − γ_D` at a limit of (32c), or `|k_h (h − h₀)| = h̄` in ψ'. There θ̇_c, and with it
+    /// q_c (37) and W₂ (38), *jump*, so Ẇ₂ < 0 on both sides does not prove that W₂
+    /// decreases across. Always `false` for point types.
+    pub fn theta_c_may_kink<D: WithGains<G>>(&self, x: &StateVector<D>) -> bool {
+        if D::POINT {
+            return false;
+        }
+        let alpha_c = self.theta_c_unsaturated(x) - x[GAMMA];
+        let (lo, hi) = self.limits.alpha_rad;
+        let dh = (x[H] - self.reference.altitude_m).mul_gain(self.gains.k_h);
+        let h_bar = self.gains.h_bar.re();
+        [(alpha_c, lo), (alpha_c, hi), (dh, h_bar), (dh, -h_bar)]
+            .iter()
+            .any(|(v, at)| v.side(*at) == Side::Straddles)
     }
 
     /// The attitude command (32a) before the AoA saturation (32c):

@@ -35,5 +35,5 @@ pub use decomposition::{LyapunovDecomposition, LyapunovFunction, LyapunovTerms, 
 pub use error::DesignError;
 pub use gains::{Gains, DEFAULT_GAINS_TOML, GAIN_NAMES};
 pub use law::{ControlLaw, LeverMode, Reference};
-pub use lyapunov::{sat, saturated_integral, LyapunovRates};
+pub use lyapunov::{sat, saturated_integral, KnownOffsets, LyapunovRates};
 pub use scalar::{sat_gain, GainScalar, WithGains};

@@ -48,17 +48,34 @@ pub fn saturated_integral<G: GainScalar, D: WithGains<G>>(s: D, k: G, c: G) -> D
             linear()
         };
     }
-    let ks = s.mul_gain(k);
-    let c0 = c.re();
-    let inside = !certainly_below(&ks, -c0) && matches!(ks.side(c0), Side::Below | Side::At);
-    if inside {
-        quadratic()
-    } else if certainly_below(&ks, -c0) || certainly_above(&ks, c0) {
-        linear()
-    } else {
-        waverider_interval::note_straddle();
-        quadratic().hull(&linear())
-    }
+    // The function is C¹ across |k s| = c (both forms have value c²/(2k) and slope ±c there),
+    // so the hull of the two forms encloses its values and its derivatives, and a mean-value
+    // form across the switch stays valid: the straddles inside (of the switch, and of |s| in
+    // the linear form) are not reported.
+    waverider_interval::joined_smoothly(|| {
+        let ks = s.mul_gain(k);
+        let c0 = c.re();
+        let inside = !certainly_below(&ks, -c0) && matches!(ks.side(c0), Side::Below | Side::At);
+        if inside {
+            quadratic()
+        } else if certainly_below(&ks, -c0) || certainly_above(&ks, c0) {
+            linear()
+        } else {
+            quadratic().hull(&linear())
+        }
+    })
+}
+
+/// Offsets that a caller built a state from, and so knows exactly (see
+/// [`ControlLaw::w2_along`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct KnownOffsets<D> {
+    /// γ_D, rad.
+    pub gamma_d_rad: D,
+    /// θ − θ_c, rad.
+    pub theta_error_rad: D,
+    /// q − q_c, rad/s.
+    pub q_error_rad_s: D,
 }
 
 /// Values of the Lyapunov functions and their time derivatives along a vector field.
@@ -124,6 +141,21 @@ impl<G: GainScalar> ControlLaw<G> {
         self.w0(x) + (e * e).mul_gain(self.gains.c_theta * 0.5)
     }
 
+    /// The cross term `C = k_h (h − h₀) V₀ sin γ_D` (m²/s⁴) of the strict function
+    /// `W_τ = W₂ + τ C` (τ in s; `C ≈ ψ'(h − h₀) ḣ` inside the altitude saturation).
+    ///
+    /// Why: along the feedback form (15) Ẇ₂ is only negative *semi*definite: it vanishes on
+    /// the curve `γ_D = 0, X = 0, θ = θ_c, q = q_c` at every altitude (the convergence of h is
+    /// LaSalle's argument, not strict decrease). On that curve
+    /// `Ċ = k_h (h − h₀) V₀ γ̇_D` with `V γ̇_D = (ρ(h) − ρ₀) Λ(V) − V ψ_e' − V ψ'/g`, which has
+    /// the sign of `−(h − h₀)`: a small τ > 0 makes the decrease strict there, at the price
+    /// of the indefinite terms `τ k_h V₀ (V sin² γ_D + (h − h₀) (γ̇_D − γ̇_D|curve))` elsewhere,
+    /// which the certificate has to dominate.
+    pub fn strict_cross_term<D: WithGains<G>>(&self, x: &StateVector<D>) -> D {
+        let r = &self.reference;
+        (x[H] - r.altitude_m).mul_gain(self.gains.k_h) * x[GAMMA].sin() * r.speed_mps
+    }
+
     /// (38): `W₂ = W₁ + (c_q/2)(q − q_c)²`; q_c contains θ̇_c along the feedback form with the
     /// inputs `u` held.
     pub fn w2<D: WithGains<G>>(&self, x: &StateVector<D>, u: &InputVector<D>) -> D
@@ -168,22 +200,50 @@ impl ControlLaw {
         self.lyapunov_rates_at(&xd, u)
     }
 
-    /// `(W₂, Ẇ₂)` at the centre-of-mass state `x_cm` moving with `ẋ_cm`, inputs `u` held,
-    /// generic over the scalar: the same evaluation as [`Self::lyapunov_along`] (one dual
-    /// number through the change to D coordinates), on intervals for the certificate.
+    /// `(W_τ, Ẇ_τ)` with `W_τ = W₂ + τ C` ([`Self::strict_cross_term`]; `τ = 0` is the paper's
+    /// W₂) at the centre-of-mass state `x_cm` moving with `ẋ_cm`, inputs `u` held, generic
+    /// over the scalar: the same evaluation as [`Self::lyapunov_along`] (one dual number
+    /// through the change to D coordinates), on intervals for the certificate.
+    ///
+    /// `known`: the D-coordinate flight-path angle and the errors `θ − θ_c`, `q − q_c` of
+    /// `x_cm` when the caller built the state from them (and so knows them exactly). They
+    /// replace the recomputed values, whose interval enclosures would carry the widths of
+    /// the lever term, θ_c and q_c twice (once in the state, once subtracted); their time
+    /// derivatives are computed as without them. With them, W₂'s value is
+    /// `W₀(h, V, γ_D) + (c_θ/2) e_θ² + (c_q/2) e_q² (+ τ C)`: no saturation of the law
+    /// enters it.
     pub fn w2_along<D: WithGains<f64>>(
         &self,
         x_cm: &StateVector<D>,
         xdot_cm: &StateVector<D>,
         u: &InputVector<D>,
+        cross_time_s: f64,
+        known: Option<&KnownOffsets<D>>,
     ) -> (D, D)
     where
         Dual<D>: WithGains<f64>,
         Dual<Dual<D>>: WithGains<f64>,
     {
         let xd: StateVector<Dual<D>> = SVector::from_fn(|i, _| Dual::new(x_cm[i], xdot_cm[i]));
-        let [_, _, _, w2] = self.lyapunov_duals(&self.to_feedback_coordinates(&xd), u);
-        (w2.re, w2.eps)
+        let mut x = self.to_feedback_coordinates(&xd);
+        let ud = u.map(Dual::from_re);
+        let with = |e: Dual<D>, value: Option<D>| match value {
+            Some(v) => Dual::new(v, e.eps),
+            None => e,
+        };
+        x[GAMMA] = with(x[GAMMA], known.map(|k| k.gamma_d_rad));
+        let e_theta = known.map(|k| k.theta_error_rad);
+        let vc = self.virtual_controls_with(&x, &ud, |e| with(e, e_theta));
+        let e = with(x[THETA] - vc.theta_c, e_theta);
+        let eq = with(x[Q] - vc.q_c, known.map(|k| k.q_error_rad_s));
+        let w2 =
+            self.w0(&x) + e * e * (0.5 * self.gains.c_theta) + eq * eq * (0.5 * self.gains.c_q);
+        let w = if cross_time_s == 0.0 {
+            w2
+        } else {
+            w2 + self.strict_cross_term(&x) * cross_time_s
+        };
+        (w.re, w.eps)
     }
 
     /// `[W_h, W₀, W₁, W₂]` at a dual D-coordinate state `x = x_D + ε ẋ_D`, inputs `u` held.

@@ -120,7 +120,7 @@ pub fn sat_with<D: Piecewise + DualNum<Primitive = f64> + Copy>(
         (_, Side::Above) => high(),
         (Side::At | Side::Above, Side::Below | Side::At) => r,
         _ => {
-            waverider_interval::note_straddle();
+            waverider_interval::note_straddle(D::NESTING);
             let mut v = r;
             if !matches!(at_lo, Side::At | Side::Above) {
                 v = v.hull(&low());

@@ -588,3 +588,68 @@ proptest! {
         prop_assert!(at(dh, dv, gamma) > 0.0);
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    /// The strict function `W_τ = W₂ + τ k_h (h − h₀) V₀ sin γ_D`: its value is W₂ plus the
+    /// closed-form cross term, and its rate (one dual evaluation) is the central difference
+    /// of its value along the design model's flow, inputs held.
+    #[test]
+    fn the_strict_function_is_w2_plus_the_cross_term_and_its_rate_is_d_dt(
+        dh in -400.0f64..400.0, dv in -30.0f64..30.0, gamma in -0.02f64..0.02,
+        dtheta in -0.02f64..0.02, q in -0.02f64..0.02, tau in 0.0f64..10.0,
+    ) {
+        let law = law_at(24_000.0, 5.0, 5000.0);
+        let model = law.model().clone();
+        let r = *law.reference();
+        let x = state_near(&law, (dh, dv, gamma, dtheta, q));
+        let u = InputVector::from([0.5, 0.02]);
+        let f = model.derivatives(&x, &u);
+        let (w2, _) = law.w2_along(&x, &f, &u, 0.0, None);
+        let (w, w_dot) = law.w2_along(&x, &f, &u, tau, None);
+        let gamma_d = x[2] + r.lever_m * x[4] / x[V];
+        let cross = doc::K_H * dh * r.speed_mps * gamma_d.sin();
+        prop_assert!((w - (w2 + tau * cross)).abs() <= 1e-12 * w.abs().max(1.0), "{w} vs {w2} + {tau}·{cross}");
+        let fd = central(|t| law.w2_along(&along(&x, &f, t), &f, &u, tau, None).0, TAU);
+        prop_assert!(
+            (w_dot - fd).abs() <= FD_REL * w_dot.abs() + 10.0 * fd_rounding(x[V]),
+            "{w_dot} vs {fd}"
+        );
+    }
+}
+
+/// Boxes where θ_c has a kink (and W₂, through θ̇_c in q_c, jumps): the AoA command at a
+/// limit of (32c), or |k_h (h − h₀)| = h̄. Never for a point.
+#[test]
+fn theta_c_may_kink_exactly_on_boxes_across_the_aoa_and_altitude_switches() {
+    use waverider_interval::Interval;
+    let law = law_at(24_000.0, 5.0, 5000.0);
+    let r = *law.reference();
+    let iv = |lo: f64, hi: f64| Interval::try_new(lo, hi).unwrap();
+    let boxed = |dh: (f64, f64), gamma: (f64, f64)| -> StateVector<Interval> {
+        SVector::from([
+            iv(r.altitude_m + dh.0, r.altitude_m + dh.1),
+            Interval::point(r.speed_mps),
+            iv(gamma.0, gamma.1),
+            Interval::point(0.0),
+            Interval::point(0.0),
+        ])
+    };
+    // The AoA command at h = h₀ is θ₀ − (1 + k_γ) γ: at the 8° limit for
+    // γ* = (θ₀ − 8°)/(1 + k_γ) (doc constants), at −2° for (θ₀ + 2°)/(1 + k_γ).
+    let hi_switch = (r.theta0_rad - doc::ALPHA_MAX) / (1.0 + doc::K_GAMMA);
+    let lo_switch = (r.theta0_rad - doc::ALPHA_MIN) / (1.0 + doc::K_GAMMA);
+    let h_switch = doc::H_BAR / doc::K_H;
+    assert!(law.theta_c_may_kink(&boxed((-1.0, 1.0), (hi_switch - 1e-4, hi_switch + 1e-4))));
+    assert!(law.theta_c_may_kink(&boxed((-1.0, 1.0), (lo_switch - 1e-4, lo_switch + 1e-4))));
+    assert!(!law.theta_c_may_kink(&boxed((-1.0, 1.0), (hi_switch + 1e-3, lo_switch - 1e-3))));
+    assert!(!law.theta_c_may_kink(&boxed((-1.0, 1.0), (hi_switch - 2e-3, hi_switch - 1e-3))));
+    // Across |k_h (h − h₀)| = h̄, γ inside the AoA range.
+    assert!(law.theta_c_may_kink(&boxed((h_switch - 1.0, h_switch + 1.0), (-1e-4, 1e-4))));
+    assert!(law.theta_c_may_kink(&boxed((-h_switch - 1.0, -h_switch + 1.0), (-1e-4, 1e-4))));
+    assert!(!law.theta_c_may_kink(&boxed((h_switch - 20.0, h_switch - 10.0), (-1e-4, 1e-4))));
+    // Points never.
+    let x = state_near(&law, (h_switch, 0.0, hi_switch, 0.0, 0.0));
+    assert!(!law.theta_c_may_kink(&x));
+}

@@ -33,6 +33,13 @@ pub struct Tally {
     /// switch only if the function is continuous there, which the caller must know). Not
     /// part of [`Tally::total`].
     pub straddles: usize,
+    /// The straddles by the nesting of the joined value's type
+    /// ([`crate::Piecewise::NESTING`]; the last entry counts every deeper level). A join at
+    /// the nesting of the outermost type is a kink of the computed function (continuous: the
+    /// values of both branches agree at the switch); a join at a deeper level joins
+    /// derivative parts, which jump at the switch, and whatever uses them as values jumps
+    /// with them (a Lie derivative of a saturated command, say).
+    pub straddles_by_nesting: [usize; 4],
 }
 
 impl Tally {
@@ -40,10 +47,30 @@ impl Tally {
     pub fn total(&self) -> usize {
         self.branches + self.domain
     }
+
+    /// Straddles joined at a nesting deeper than `outer`: where a function computed on a
+    /// type of nesting `outer` may jump.
+    pub fn straddles_deeper_than(&self, outer: u8) -> usize {
+        let from = (usize::from(outer) + 1).min(self.straddles_by_nesting.len());
+        self.straddles_by_nesting[from..].iter().sum()
+    }
+
+    fn add(&self, other: &Tally) -> Tally {
+        Tally {
+            branches: self.branches.saturating_add(other.branches),
+            domain: self.domain.saturating_add(other.domain),
+            straddles: self.straddles.saturating_add(other.straddles),
+            straddles_by_nesting: std::array::from_fn(|i| {
+                self.straddles_by_nesting[i].saturating_add(other.straddles_by_nesting[i])
+            }),
+        }
+    }
 }
 
 thread_local! {
-    static TALLY: Cell<Tally> = const { Cell::new(Tally { branches: 0, domain: 0, straddles: 0 }) };
+    static TALLY: Cell<Tally> = const {
+        Cell::new(Tally { branches: 0, domain: 0, straddles: 0, straddles_by_nesting: [0; 4] })
+    };
 }
 
 pub(crate) fn count_branch() {
@@ -54,13 +81,16 @@ pub(crate) fn count_branch() {
     });
 }
 
-/// Records that a branch was joined by its hull on a straddling box (see
-/// [`Tally::straddles`]); [`crate::piecewise`] calls it, and so should any other sound
-/// branching written on [`crate::Piecewise::side`].
-pub fn note_straddle() {
+/// Records that a branch was joined by its hull on a straddling box, for a value whose type
+/// has [`crate::Piecewise::NESTING`] `nesting` (see [`Tally::straddles`]);
+/// [`crate::piecewise`] calls it, and so should any other sound branching written on
+/// [`crate::Piecewise::side`].
+pub fn note_straddle(nesting: u8) {
     TALLY.with(|t| {
         let mut v = t.get();
         v.straddles = v.straddles.saturating_add(1);
+        let level = usize::from(nesting).min(v.straddles_by_nesting.len() - 1);
+        v.straddles_by_nesting[level] = v.straddles_by_nesting[level].saturating_add(1);
         t.set(v);
     });
 }
@@ -99,11 +129,7 @@ impl Drop for Restore {
     fn drop(&mut self) {
         TALLY.with(|t| {
             let inner = t.get();
-            t.set(Tally {
-                branches: self.outer.branches.saturating_add(inner.branches),
-                domain: self.outer.domain.saturating_add(inner.domain),
-                straddles: self.outer.straddles.saturating_add(inner.straddles),
-            });
+            t.set(self.outer.add(&inner));
         });
     }
 }
@@ -115,6 +141,24 @@ pub(crate) fn silently<R>(f: impl FnOnce() -> R) -> R {
     let outer = TALLY.with(|t| t.get());
     let r = f();
     TALLY.with(|t| t.set(outer));
+    r
+}
+
+/// Runs `f` keeping its undecided decisions but not the straddles it notes: for a function
+/// that is continuously differentiable across its switches (e.g. `∫ sat`), whose hull of
+/// branches encloses its values *and* its derivatives, so that a mean-value form over a box
+/// across the switch stays valid. The caller vouches for that smoothness.
+pub fn joined_smoothly<R>(f: impl FnOnce() -> R) -> R {
+    let outer = TALLY.with(|t| t.replace(Tally::default()));
+    let r = f();
+    TALLY.with(|t| {
+        let inner = t.get();
+        t.set(outer.add(&Tally {
+            straddles: 0,
+            straddles_by_nesting: [0; 4],
+            ..inner
+        }));
+    });
     r
 }
 

@@ -113,7 +113,8 @@ mod interval;
 mod piecewise;
 
 pub use decisions::{
-    note_straddle, reset_undecided, track, track_decisions, undecided_count, undecided_tally, Tally,
+    joined_smoothly, note_straddle, reset_undecided, track, track_decisions, undecided_count,
+    undecided_tally, Tally,
 };
 pub use elementary::{CBRT_STEPS, LIBM_STEPS};
 pub use interval::{Interval, IntervalError};

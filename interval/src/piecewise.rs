@@ -34,6 +34,10 @@ pub trait Piecewise: Sized {
     /// may decide on the real part directly; `false` for intervals and duals over them. A
     /// constant, so that a branch on it costs nothing.
     const POINT: bool;
+    /// How many dual-number layers wrap the innermost real type: 0 for `f64` and
+    /// [`Interval`], one more for each `Dual`/`DualVec` around it. Straddles are tallied by
+    /// it (see [`crate::Tally::straddles_by_nesting`]).
+    const NESTING: u8;
     /// Where the (innermost real part of the) value lies relative to `at`. Never counts as an
     /// undecided decision.
     fn side(&self, at: f64) -> Side;
@@ -44,6 +48,7 @@ pub trait Piecewise: Sized {
 
 impl Piecewise for f64 {
     const POINT: bool = true;
+    const NESTING: u8 = 0;
 
     /// `Below` if `x < at`, `At` if `x == at`, `Above` if `x > at`; `Straddles` only when
     /// `x` or `at` is NaN.
@@ -75,6 +80,7 @@ impl Piecewise for f64 {
 
 impl Piecewise for Interval {
     const POINT: bool = false;
+    const NESTING: u8 = 0;
 
     /// `Below` if `hi < at`; `At` if the interval is the point `at`; `Above` if `lo >= at`
     /// (otherwise); `Straddles` if `lo < at <= hi` or `at` is NaN.
@@ -101,6 +107,7 @@ impl Piecewise for Interval {
 
 impl<T: Piecewise + DualNum> Piecewise for Dual<T> {
     const POINT: bool = T::POINT;
+    const NESTING: u8 = T::NESTING + 1;
 
     /// The side of the real part (recursively down to the innermost real part).
     #[inline]
@@ -119,6 +126,7 @@ where
     DefaultAllocator: Allocator<D>,
 {
     const POINT: bool = T::POINT;
+    const NESTING: u8 = T::NESTING + 1;
 
     /// The side of the real part.
     #[inline]
@@ -178,7 +186,7 @@ pub fn piecewise<D: Piecewise>(
         Side::Below => below(),
         Side::At | Side::Above => at_or_above(),
         Side::Straddles => {
-            crate::note_straddle();
+            crate::note_straddle(D::NESTING);
             let b = below();
             let a = at_or_above();
             b.hull(&a)

@@ -9,8 +9,8 @@ use nalgebra::{Const, SVector, U1};
 use num_dual::{Derivative, Dual, Dual64, DualNum, DualNumCopy, DualSVec, DualStruct, DualVec};
 use num_traits::{Signed, Zero};
 use waverider_interval::{
-    clamp_sound, piecewise, reset_undecided, track, track_decisions, undecided_count, Interval,
-    Piecewise, Side,
+    clamp_sound, joined_smoothly, piecewise, reset_undecided, track, track_decisions,
+    undecided_count, Interval, Piecewise, Side,
 };
 
 fn iv(lo: f64, hi: f64) -> Interval {
@@ -366,6 +366,54 @@ fn piecewise_hull_contains_both_branches_and_the_f64_values() {
     assert!(g[0].identical(&Interval::ZERO));
     assert!(g[1].identical(&iv(0.0, 3.0)));
     assert!(h.re.contains_interval(&iv(-3.0, 5.0)));
+}
+
+/// Straddles are tallied by the nesting of the joined type: |x| of an interval is a kink of
+/// the value (nesting 0); |x| of the time-derivative layer `Dual<Interval>` joins derivative
+/// parts (nesting 1), so a computation on `Interval` that uses that derivative as a value
+/// (a Lie derivative) may jump: `straddles_deeper_than(0)` sees it, not a kink of the value.
+#[test]
+fn straddles_are_tallied_by_nesting_and_smooth_joins_are_dropped() {
+    assert_eq!(<f64 as Piecewise>::NESTING, 0);
+    assert_eq!(<Interval as Piecewise>::NESTING, 0);
+    assert_eq!(<Dual<Interval> as Piecewise>::NESTING, 1);
+    assert_eq!(<Dual<Dual<Interval>> as Piecewise>::NESTING, 2);
+    assert_eq!(<DualSVec<Interval, 3> as Piecewise>::NESTING, 1);
+    let b = iv(-1.0, 2.0);
+    let (_, t) = track(|| abs_pw(b));
+    assert_eq!((t.straddles, t.straddles_by_nesting), (1, [1, 0, 0, 0]));
+    assert_eq!(t.straddles_deeper_than(0), 0);
+    // d/dt |x(t)| along ẋ = 1 with x ∈ b: the derivative jumps from −1 to +1.
+    let (rate, t) = track(|| abs_pw(Dual::new(b, Interval::ONE)).eps);
+    assert!(rate.identical(&iv(-1.0, 1.0)));
+    assert_eq!(t.straddles_by_nesting, [0, 1, 0, 0]);
+    assert_eq!(t.straddles_deeper_than(0), 1);
+    assert_eq!(t.straddles_deeper_than(1), 0);
+    // Deeper levels accumulate in the last entry.
+    let d1 = Dual::new(b, Interval::ONE);
+    let d2 = Dual::new(d1, Dual::zero());
+    let d3 = Dual::new(d2, Dual::zero());
+    let d4 = Dual::new(d3, Dual::zero());
+    let (_, t) = track(|| abs_pw(d4));
+    assert_eq!(t.straddles_by_nesting, [0, 0, 0, 1]);
+    // A join vouched smooth keeps its undecided decisions but not its straddles.
+    let (_, t) = track(|| {
+        joined_smoothly(|| {
+            let _ = abs_pw(b);
+            let _ = b.re() < 0.5; // an undecided point decision
+        })
+    });
+    assert_eq!(
+        (t.straddles, t.straddles_by_nesting, t.branches),
+        (0, [0; 4], 1)
+    );
+    // Nested tracks add up.
+    let (_, t) = track(|| {
+        let _ = abs_pw(b);
+        let (_, inner) = track(|| abs_pw(Dual::new(b, Interval::ONE)));
+        assert_eq!(inner.straddles_by_nesting, [0, 1, 0, 0]);
+    });
+    assert_eq!(t.straddles_by_nesting, [1, 1, 0, 0]);
 }
 
 #[test]

@@ -744,6 +744,16 @@ pub struct CertifyArgs {
     /// Outer level c₂ of the shell [default: verify region's level_set_c on the box].
     #[arg(long, value_name = "C", allow_hyphen_values = true)]
     pub c2: Option<f64>,
+    /// τ of the certified function W₂ + τ·k_h (h − h₀) V₀ sin γ_D, s. 0 certifies the paper's
+    /// W₂, whose decrease is only semidefinite (zero on γ_D = 0, X = 0, θ = θ_c, q = q_c at
+    /// every altitude); τ > 0 makes it strict there.
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        value_name = "S",
+        allow_hyphen_values = true
+    )]
+    pub cross_time_s: f64,
     /// Boxes evaluated at most.
     #[arg(
         long,
@@ -867,6 +877,7 @@ fn run_certify(cli: &Cli, a: &CertifyArgs) -> anyhow::Result<String> {
         &pr.case,
         gains,
         &region,
+        a.cross_time_s,
         &bnb,
     )?;
     let seconds = t0.elapsed().as_secs_f64();
@@ -992,6 +1003,8 @@ fn render_certify(j: &CertifyJson) -> String {
                 format!("{:.4e}", f.center_w2_dot),
                 if f.center_w2_dot > 0.0 {
                     "violation".into()
+                } else if f.enclosure.w2_may_jump {
+                    "W2 may jump (AoA or altitude switch)".into()
                 } else {
                     "overestimation".into()
                 },

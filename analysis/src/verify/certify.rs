@@ -28,9 +28,9 @@ use nalgebra::{Const, SVector};
 use num_dual::{Derivative, Dual, DualVec};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use waverider_design::{Gains, WithGains};
-use waverider_interval::{track, track_decisions, Interval};
-use waverider_model::{InputVector, ModelScaling, Plant, VehicleParams};
+use waverider_design::{Gains, KnownOffsets, WithGains};
+use waverider_interval::{track, track_decisions, Interval, Piecewise};
+use waverider_model::{InputVector, ModelScaling, Plant, StateVector, VehicleParams};
 
 /// The scalar of the gradient enclosures: 5 scaled offsets and 2 inputs.
 type Grad = DualVec<Interval, Const<7>>;
@@ -102,14 +102,29 @@ pub struct BoxEnclosure {
     /// Width that each variable adds to Ẇ₂'s mean-value enclosure,
     /// `mag(∂Ẇ₂/∂z_j) · width(z_j)`, for the five scaled offsets then η and δ: what makes
     /// the enclosure wide.
+    /// (For a box with [`Self::natural_extension_only`], the same product from the
+    /// derivative parts, which then only guide the split.)
     #[serde(default)]
     pub w2_dot_width_by_variable: [f64; 7],
+    /// The same for W₂'s mean-value enclosure, `mag(∂W₂/∂z_j) · width(z_j)`.
+    #[serde(default)]
+    pub w2_width_by_variable: [f64; 7],
+    /// W₂ at the box's midpoint (inputs at the midpoint of their enclosure): whether the
+    /// box's centre lies in the shell, for the choice of the split.
+    #[serde(default)]
+    pub w2_mid: f64,
     /// The box straddles a switch of the law where W₂ or Ẇ₂ may jump (the derivative of a
     /// saturation taken inside a Lie derivative or inside Ẇ₂ itself): the mean-value forms do
     /// not hold across a jump, so the enclosure is the natural extension alone (the hull of
     /// the branches).
     #[serde(default)]
     pub natural_extension_only: bool,
+    /// The box may contain a kink of θ_c (the AoA saturation of (32c) or the altitude
+    /// saturation of ψ' switching), where θ̇_c, q_c and W₂ itself jump: Ẇ₂ < 0 on both sides
+    /// says nothing of the jump, so such a box is never proven (it can still be outside the
+    /// shell). See [`waverider_design::ControlLaw::theta_c_may_kink`].
+    #[serde(default)]
+    pub w2_may_jump: bool,
 }
 
 impl BoxEnclosure {
@@ -121,17 +136,23 @@ impl BoxEnclosure {
             inputs: [[f64::NEG_INFINITY, f64::INFINITY]; 2],
             undecided: undecided.max(1),
             w2_dot_width_by_variable: [f64::INFINITY; 7],
+            w2_width_by_variable: [f64::INFINITY; 7],
+            w2_mid: f64::NAN,
             natural_extension_only: true,
+            w2_may_jump: true,
         }
     }
 }
+
+/// Krawczyk steps on the input enclosure at most.
+const KRAWCZYK_STEPS: usize = 4;
 
 /// Contractions of the input enclosure at most.
 const INPUT_CONTRACTIONS: usize = 40;
 
 /// `(W₂, Ẇ₂)` at `z = (s, u)` along the design model's full flow (11), generic over the
 /// scalar.
-fn w2_and_rate<D: WithGains<f64>>(p: &Problem, z: &[D; 7]) -> (D, D)
+fn w2_and_rate<D: WithGains<f64>>(p: &Problem, cross_time_s: f64, z: &[D; 7]) -> (D, D)
 where
     Dual<D>: WithGains<f64>,
     Dual<Dual<D>>: WithGains<f64>,
@@ -140,7 +161,14 @@ where
     let u = InputVector::from([z[5], z[6]]);
     let x = state_at_offsets(&p.law, p.center, &o, &u);
     let f = p.model.derivatives(&x, &u);
-    p.law.w2_along(&x, &f, &u)
+    // γ_D = o₂, θ − θ_c = o₃ and q − q_c = o₄ by construction of the state (q_c does not
+    // depend on q along the feedback form, so the state's q_c is W₂'s).
+    let known = KnownOffsets {
+        gamma_d_rad: o[2],
+        theta_error_rad: o[3],
+        q_error_rad_s: o[4],
+    };
+    p.law.w2_along(&x, &f, &u, cross_time_s, Some(&known))
 }
 
 /// `a ∩ b`, `None` when empty.
@@ -148,8 +176,13 @@ fn meet(a: Interval, b: Interval) -> Option<Interval> {
     a.intersect(&b)
 }
 
-/// The law, the model and the box of a certificate, for enclosures of single boxes.
-pub struct CertifyProblem(Problem);
+/// The law, the model, the box and the function of a certificate, for enclosures of single
+/// boxes.
+pub struct CertifyProblem {
+    problem: Problem,
+    /// τ of the function `W_τ = W₂ + τ C` that is certified (0: the paper's W₂), s.
+    cross_time_s: f64,
+}
 
 impl CertifyProblem {
     /// The problem at (h₀ m, Mach, mass kg) with `verify region`'s box and model settings.
@@ -162,6 +195,7 @@ impl CertifyProblem {
         case: &ModelScaling,
         gains: Gains,
         region: &RegionSettings,
+        cross_time_s: f64,
     ) -> Result<CertifyProblem, AnalysisError> {
         if region.flow != RegionFlow::Full {
             return Err(AnalysisError::invalid_input(
@@ -170,45 +204,68 @@ impl CertifyProblem {
                 "the certificate is along the full flow (11) only",
             ));
         }
-        Ok(CertifyProblem(build_problem(
-            params, altitude_m, mach, mass_kg, case, gains, region,
-        )?))
+        check_cross_time(cross_time_s)?;
+        Ok(CertifyProblem {
+            problem: build_problem(params, altitude_m, mach, mass_kg, case, gains, region)?,
+            cross_time_s,
+        })
     }
 
     /// The enclosure of one box.
     pub fn enclose(&self, b: &ScaledBox) -> BoxEnclosure {
-        enclose_box(&self.0, b)
+        enclose_box(&self.problem, self.cross_time_s, b)
     }
 
-    /// `(W₂, Ẇ₂)` at scaled offsets `s` in `f64`, inputs at the fixed point (the
-    /// sample of `verify region`).
+    /// `(W_τ, Ẇ_τ)` at scaled offsets `s` in `f64`, inputs at the fixed point: for τ = 0
+    /// the `(W₂, Ẇ₂)` of `verify region`'s sample there.
     pub fn sample(&self, s: &[f64; 5]) -> (f64, f64) {
-        let pt = self.0.at_scaled(s);
-        (pt.w2, pt.w2_dot)
+        let p = &self.problem;
+        let o: [f64; 5] = std::array::from_fn(|i| p.offset[i] + s[i] * p.half[i]);
+        let (_, u, _, _) = p.fixed_point(&o);
+        let z: [f64; 7] = std::array::from_fn(|j| if j < 5 { s[j] } else { u[j - 5] });
+        w2_and_rate(p, self.cross_time_s, &z)
     }
 
     /// The whole `f64` sample at scaled offsets `s` (`verify region`'s): the state, W₂, Ẇ₂,
     /// the saturations active and whether the input fixed point converged.
     pub fn point(&self, s: &[f64; 5]) -> super::RegionPoint {
-        self.0.at_scaled(s)
+        self.problem.at_scaled(s)
     }
 
     /// The whole box.
     pub fn whole(&self) -> ScaledBox {
-        ScaledBox::whole(&self.0.half)
+        ScaledBox::whole(&self.problem.half)
+    }
+
+    /// τ of the certified function `W₂ + τ C`, s.
+    pub fn cross_time_s(&self) -> f64 {
+        self.cross_time_s
+    }
+}
+
+/// τ of `W₂ + τ C` must be finite and at least 0.
+fn check_cross_time(cross_time_s: f64) -> Result<(), AnalysisError> {
+    if cross_time_s.is_finite() && cross_time_s >= 0.0 {
+        Ok(())
+    } else {
+        Err(AnalysisError::invalid_input(
+            "cross time (s)",
+            cross_time_s,
+            "must be finite and at least 0",
+        ))
     }
 }
 
 /// The enclosure of one box (see the module documentation).
-fn enclose_box(p: &Problem, b: &ScaledBox) -> BoxEnclosure {
-    let (r, undecided) = track_decisions(|| enclose_inner(p, b));
+fn enclose_box(p: &Problem, tau: f64, b: &ScaledBox) -> BoxEnclosure {
+    let (r, undecided) = track_decisions(|| enclose_inner(p, tau, b));
     match r {
         Some(e) if undecided == 0 => e,
         _ => BoxEnclosure::unknown(undecided),
     }
 }
 
-fn enclose_inner(p: &Problem, b: &ScaledBox) -> Option<BoxEnclosure> {
+fn enclose_inner(p: &Problem, tau: f64, b: &ScaledBox) -> Option<BoxEnclosure> {
     let s = b.intervals();
     let o: [Interval; 5] = std::array::from_fn(|i| s[i] * p.half[i] + p.offset[i]);
     let lim = p.law.limits();
@@ -217,6 +274,14 @@ fn enclose_inner(p: &Problem, b: &ScaledBox) -> Option<BoxEnclosure> {
         Interval::try_new(lim.delta_rad.0, lim.delta_rad.1).ok()?,
     ];
     let u = contract_inputs(p, &o, u0)?;
+    let u = refine_inputs(p, &s, u)?;
+    let w2_may_jump = p.law.theta_c_may_kink(&StateVector::from([
+        o[0] + p.center[0],
+        o[1] + p.center[1],
+        o[2],
+        Interval::point(0.0),
+        Interval::point(0.0),
+    ]));
     let z: [Interval; 7] = std::array::from_fn(|j| if j < 5 { s[j] } else { u[j - 5] });
     let mid: [f64; 7] = std::array::from_fn(|j| z[j].mid());
     let seeded: [Grad; 7] = std::array::from_fn(|j| {
@@ -224,24 +289,16 @@ fn enclose_inner(p: &Problem, b: &ScaledBox) -> Option<BoxEnclosure> {
         e[j] = Interval::point(1.0);
         DualVec::new(z[j], Derivative::some(e))
     });
-    let ((w2, w2_dot), tally) = track(|| w2_and_rate::<Grad>(p, &seeded));
-    if tally.straddles > 0 {
-        // A switch inside the box: W₂ and Ẇ₂ may jump there (θ̇_c, q_c and Ẇ₂ carry the
-        // derivatives of the saturations), so only the values of the branches' hull hold.
-        return Some(BoxEnclosure {
-            w2: [w2.re.lo(), w2.re.hi()],
-            w2_dot: [w2_dot.re.lo(), w2_dot.re.hi()],
-            inputs: [[u[0].lo(), u[0].hi()], [u[1].lo(), u[1].hi()]],
-            undecided: 0,
-            w2_dot_width_by_variable: [0.0; 7],
-            natural_extension_only: true,
-        });
-    }
+    let ((w2, w2_dot), tally) = track(|| w2_and_rate::<Grad>(p, tau, &seeded));
+    let rate_may_jump = tally.straddles_deeper_than(<Grad as Piecewise>::NESTING) > 0;
     let g_w2 = w2.eps.unwrap_generic(Const::<7>, Const::<1>);
     let g_rate = w2_dot.eps.unwrap_generic(Const::<7>, Const::<1>);
 
-    // (a) Mean-value form in (s, u) over S × U, u treated as free within U.
-    let at_mid = w2_and_rate::<Interval>(p, &std::array::from_fn(|j| Interval::point(mid[j])));
+    // (a) Mean-value form in (s, u) over S × U, u treated as free within U. For W₂ it always
+    // holds: with the offsets known, W₂(z) = W₀(h, V, γ_D) + (c_θ/2) o₃² + (c_q/2) o₄² + τ C
+    // is C¹ in z (the saturations enter only through ψ and ψ_e, which are C¹), and its
+    // enclosed gradient contains the true one at every point.
+    let at_mid = w2_and_rate::<Interval>(p, tau, &std::array::from_fn(|j| Interval::point(mid[j])));
     let free = |center: Interval, grad: &SVector<Interval, 7>| -> Interval {
         let mut acc = center;
         for j in 0..7 {
@@ -250,8 +307,27 @@ fn enclose_inner(p: &Problem, b: &ScaledBox) -> Option<BoxEnclosure> {
         acc
     };
     let mut w2e = meet(free(at_mid.0, &g_w2), w2.re).unwrap_or(w2.re);
-    let mut w2de = meet(free(at_mid.1, &g_rate), w2_dot.re).unwrap_or(w2_dot.re);
+    let w2_width_by_variable: [f64; 7] = std::array::from_fn(|j| g_w2[j].mag() * z[j].width());
     let mut by_variable: [f64; 7] = std::array::from_fn(|j| g_rate[j].mag() * z[j].width());
+    let w2_mid = at_mid.0.mid();
+    if rate_may_jump {
+        // A switch of the law inside the box where a derivative part was joined (θ̇_c, q_c,
+        // q̇_c and Ẇ₂ carry the derivatives of the saturations): Ẇ₂ may jump there, so only
+        // the value of the branches' hull holds. (Joins of values alone, such as the input
+        // clamps, are kinks: the mean-value forms hold across them.)
+        return Some(BoxEnclosure {
+            w2: [w2e.lo(), w2e.hi()],
+            w2_dot: [w2_dot.re.lo(), w2_dot.re.hi()],
+            inputs: [[u[0].lo(), u[0].hi()], [u[1].lo(), u[1].hi()]],
+            undecided: 0,
+            w2_dot_width_by_variable: by_variable,
+            w2_width_by_variable,
+            w2_mid,
+            natural_extension_only: true,
+            w2_may_jump,
+        });
+    }
+    let mut w2de = meet(free(at_mid.1, &g_rate), w2_dot.re).unwrap_or(w2_dot.re);
 
     // (b) Mean-value form in s alone along the fixed point u*(s): by the implicit function
     // theorem du*/ds = (I − ∂C/∂u)⁻¹ ∂C/∂s over S × U (C the control map), so
@@ -263,7 +339,7 @@ fn enclose_inner(p: &Problem, b: &ScaledBox) -> Option<BoxEnclosure> {
         let um = contract_inputs(p, &om, u);
         if let Some(um) = um {
             let zm: [Interval; 7] = std::array::from_fn(|j| if j < 5 { m[j] } else { um[j - 5] });
-            let (cw, cr) = w2_and_rate::<Interval>(p, &zm);
+            let (cw, cr) = w2_and_rate::<Interval>(p, tau, &zm);
             let along = |center: Interval, grad: &[Interval; 5]| -> Interval {
                 let mut acc = center;
                 for i in 0..5 {
@@ -291,7 +367,10 @@ fn enclose_inner(p: &Problem, b: &ScaledBox) -> Option<BoxEnclosure> {
         inputs: [[u[0].lo(), u[0].hi()], [u[1].lo(), u[1].hi()]],
         undecided: 0,
         w2_dot_width_by_variable: by_variable,
+        w2_width_by_variable,
+        w2_mid,
         natural_extension_only: false,
+        w2_may_jump,
     })
 }
 
@@ -315,6 +394,119 @@ fn contract_inputs(p: &Problem, o: &[Interval; 5], u0: [Interval; 2]) -> Option<
     Some(u)
 }
 
+/// The rows `[∂η/∂z, ∂δ/∂z]` of the control map `C(s, u) = control(x(s, u), u)` enclosed
+/// over the box `z = (S, U)` (seeded), or `None` where `C` may jump inside it (a derivative
+/// part joined across a switch: q̇_c carries the derivatives of the pitch and AoA
+/// saturations). The input clamps are kinks, across which the enclosure of the derivative
+/// parts contains Clarke's generalized Jacobian.
+fn control_jacobian(p: &Problem, z: &[Grad; 7]) -> Option<[SVector<Interval, 7>; 2]> {
+    let o: [Grad; 5] = std::array::from_fn(|i| z[i] * p.half[i] + p.offset[i]);
+    let u = InputVector::from([z[5], z[6]]);
+    let (out, tally) = track(|| {
+        let x = state_at_offsets(&p.law, p.center, &o, &u);
+        p.law.control(&x, &u)
+    });
+    if tally.straddles_deeper_than(<Grad as Piecewise>::NESTING) > 0 {
+        return None;
+    }
+    Some([
+        out.eta.eps.unwrap_generic(Const::<7>, Const::<1>),
+        out.delta_rad.eps.unwrap_generic(Const::<7>, Const::<1>),
+    ])
+}
+
+/// Krawczyk steps on the input enclosure `U` over the box `S`. With `F(s, u) = u − C(s, u)`,
+/// `ũ` the `f64` fixed point at the midpoint `s_m` and `Y ≈ (I − ∂C/∂u)⁻¹` at the midpoint,
+/// every fixed point `u*(s)`, `s ∈ S`, lies in
+/// `K = ũ − Y (F(s_m, ũ) − C_s (S − s_m)) + (I − Y (I − C_u)) (U − ũ)`
+/// (mean-value forms in s and in u, with `C_s`, `C_u` enclosed over `S × U`), so `U ∩ K`
+/// does. Much tighter than the plain contraction, whose natural extension of the law over
+/// the box does not shrink with it. Stops when a step no longer shrinks `U`, or where `C`
+/// may jump.
+fn refine_inputs(p: &Problem, s: &[Interval; 5], u: [Interval; 2]) -> Option<[Interval; 2]> {
+    let s_m: [f64; 5] = std::array::from_fn(|i| s[i].mid());
+    let o_m: [f64; 5] = std::array::from_fn(|i| p.offset[i] + s_m[i] * p.half[i]);
+    let (_, u_fixed, _, _) = p.fixed_point(&o_m);
+    let mut u = u;
+    for _ in 0..KRAWCZYK_STEPS {
+        let u_t: [f64; 2] = std::array::from_fn(|k| {
+            if u[k].contains(u_fixed[k]) {
+                u_fixed[k]
+            } else {
+                u[k].mid()
+            }
+        });
+        let z: [Grad; 7] = std::array::from_fn(|j| {
+            let mut e = SVector::<Interval, 7>::from_element(Interval::point(0.0));
+            e[j] = Interval::point(1.0);
+            DualVec::new(if j < 5 { s[j] } else { u[j - 5] }, Derivative::some(e))
+        });
+        let Some([ce, cd]) = control_jacobian(p, &z) else {
+            return Some(u);
+        };
+        // C at (s_m, ũ), on point intervals.
+        let om: [Interval; 5] = std::array::from_fn(|i| Interval::point(o_m[i]));
+        let ut = InputVector::from(u_t.map(Interval::point));
+        let (c_m, undecided) = track_decisions(|| {
+            let x = state_at_offsets(&p.law, p.center, &om, &ut);
+            let out = p.law.control(&x, &ut);
+            [out.eta, out.delta_rad]
+        });
+        if undecided > 0 {
+            return Some(u);
+        }
+        let rows = [ce, cd];
+        // F(S, ũ) ⊂ ũ − C(s_m, ũ) − C_s (S − s_m).
+        let f: [Interval; 2] = std::array::from_fn(|k| {
+            let mut acc = Interval::point(u_t[k]) - c_m[k];
+            for i in 0..5 {
+                acc -= rows[k][i] * (s[i] - s_m[i]);
+            }
+            acc
+        });
+        // J = I − C_u over S × U; Y = mid(J)⁻¹.
+        let j: [[Interval; 2]; 2] = std::array::from_fn(|k| {
+            std::array::from_fn(|l| {
+                let id = Interval::point(if k == l { 1.0 } else { 0.0 });
+                id - rows[k][5 + l]
+            })
+        });
+        let jm: [[f64; 2]; 2] = std::array::from_fn(|k| std::array::from_fn(|l| j[k][l].mid()));
+        let det = jm[0][0] * jm[1][1] - jm[0][1] * jm[1][0];
+        if !(det.is_finite() && det.abs() > 1e-12) {
+            return Some(u);
+        }
+        let y = [
+            [jm[1][1] / det, -jm[0][1] / det],
+            [-jm[1][0] / det, jm[0][0] / det],
+        ];
+        let k_box: [Interval; 2] = std::array::from_fn(|k| {
+            let mut acc = Interval::point(u_t[k]);
+            for l in 0..2 {
+                acc -= f[l] * y[k][l];
+            }
+            for l in 0..2 {
+                // (I − Y J)_{kl}
+                let mut m = Interval::point(if k == l { 1.0 } else { 0.0 });
+                for r in 0..2 {
+                    m -= j[r][l] * y[k][r];
+                }
+                acc += m * (u[l] - u_t[l]);
+            }
+            acc
+        });
+        let next = [meet(k_box[0], u[0])?, meet(k_box[1], u[1])?];
+        let shrink = (0..2)
+            .map(|k| next[k].width() / u[k].width().max(f64::MIN_POSITIVE))
+            .fold(0.0, f64::max);
+        u = next;
+        if shrink > 0.9 {
+            break;
+        }
+    }
+    Some(u)
+}
+
 /// The total gradients over the box of W₂ and Ẇ₂ with respect to the scaled offsets along
 /// the fixed point, `∂g/∂s + ∂g/∂u (I − C_u)⁻¹ C_s`; `None` when `I − C_u` may be singular.
 fn along_fixed_point(
@@ -323,19 +515,7 @@ fn along_fixed_point(
     g_w2: &SVector<Interval, 7>,
     g_rate: &SVector<Interval, 7>,
 ) -> Option<([Interval; 5], [Interval; 5])> {
-    let o: [Grad; 5] = std::array::from_fn(|i| z[i] * p.half[i] + p.offset[i]);
-    let u = InputVector::from([z[5], z[6]]);
-    let (out, tally) = track(|| {
-        let x = state_at_offsets(&p.law, p.center, &o, &u);
-        p.law.control(&x, &u)
-    });
-    if tally.straddles > 0 {
-        // The control map may jump inside the box (q̇_c carries the derivative of the
-        // pitch and AoA saturations): no implicit-function gradient across it.
-        return None;
-    }
-    let ce = out.eta.eps.unwrap_generic(Const::<7>, Const::<1>);
-    let cd = out.delta_rad.eps.unwrap_generic(Const::<7>, Const::<1>);
+    let [ce, cd] = control_jacobian(p, z)?;
     // J = I − ∂C/∂u (2 × 2), its inverse by the adjugate.
     let one = Interval::point(1.0);
     let (a, b, c, d) = (one - ce[5], -ce[6], -cd[5], one - cd[6]);
@@ -512,7 +692,7 @@ pub fn branch_and_bound(
                     enclosure: Some(e),
                 }),
                 None if d < s.max_depth => {
-                    next.extend(b.split(b.widest()).map(|c| (c, d + 1)));
+                    next.extend(b.split(split_direction(&b, &e, s)).map(|c| (c, d + 1)));
                 }
                 None => leaves.push(Leaf {
                     scaled: b,
@@ -598,13 +778,32 @@ fn evaluate_generation(
         .collect()
 }
 
+/// The direction to bisect an unclassified box along: the *smear* rule (the scaled offset
+/// that adds most width to the enclosure that failed). If the box's midpoint lies outside
+/// the shell, the box is probably outside it and W₂'s enclosure is what is too wide;
+/// otherwise Ẇ₂'s. Directions of zero width are never chosen; without usable widths (an
+/// undecided box) the widest direction.
+pub fn split_direction(b: &ScaledBox, e: &BoxEnclosure, s: &BnbSettings) -> usize {
+    let in_shell = e.w2_mid >= s.c1 && e.w2_mid <= s.c2;
+    let widths = if in_shell {
+        &e.w2_dot_width_by_variable
+    } else {
+        &e.w2_width_by_variable
+    };
+    (0..5)
+        .filter(|&i| b.hi[i] > b.lo[i] && widths[i].is_finite())
+        .max_by(|&i, &j| widths[i].total_cmp(&widths[j]))
+        .filter(|&i| widths[i] > 0.0)
+        .unwrap_or_else(|| b.widest())
+}
+
 /// Outside, proven, or neither (`None`) — never decided from an invalid enclosure.
 fn classify(e: &BoxEnclosure, s: &BnbSettings) -> Option<LeafKind> {
     if e.undecided > 0 {
         None
     } else if e.w2[0] > s.c2 || e.w2[1] < s.c1 {
         Some(LeafKind::Outside)
-    } else if e.w2_dot[1] < 0.0 {
+    } else if e.w2_dot[1] < 0.0 && !e.w2_may_jump {
         Some(LeafKind::Proven)
     } else {
         None
@@ -620,9 +819,72 @@ pub struct LeafCheck {
     pub problem: Option<String>,
 }
 
+/// Why `leaves` are not exactly the leaves of a bisection tree of `root` of depth at most
+/// `max_depth` (`None` when they are), whatever rule chose the split directions.
+///
+/// The tree is rebuilt top-down: a node equal to a leaf is that leaf (and must contain no
+/// other); any other node must be bisected along a direction whose midpoint separates
+/// every leaf inside it (each lies in one half), and the halves are rebuilt in turn. When
+/// the leaves come from a tree, any separating direction works (restricting that tree to
+/// a half gives a tree of the half with the same leaves), so the greedy choice is exact.
+pub fn tiling_problem(root: ScaledBox, max_depth: usize, leaves: &[Leaf]) -> Option<String> {
+    let mut stack: Vec<(ScaledBox, Vec<usize>, usize)> =
+        vec![(root, (0..leaves.len()).collect(), 0)];
+    let mut used = 0;
+    while let Some((b, inside, d)) = stack.pop() {
+        if let Some(&k) = inside.iter().find(|&&k| leaves[k].scaled == b) {
+            if inside.len() > 1 {
+                return Some(format!(
+                    "leaf {:?} overlaps {} other leaves",
+                    leaves[k].scaled,
+                    inside.len() - 1
+                ));
+            }
+            used += 1;
+            continue;
+        }
+        if inside.is_empty() {
+            return Some(format!("no leaf covers the box {b:?}"));
+        }
+        if d >= max_depth {
+            return Some(format!(
+                "the box {b:?} at the depth limit is not a leaf ({} leaves inside)",
+                inside.len()
+            ));
+        }
+        let separates = |i: usize| {
+            let m = 0.5 * (b.lo[i] + b.hi[i]);
+            b.hi[i] > b.lo[i]
+                && inside
+                    .iter()
+                    .all(|&k| leaves[k].scaled.hi[i] <= m || leaves[k].scaled.lo[i] >= m)
+        };
+        let Some(i) = (0..5).find(|&i| separates(i)) else {
+            return Some(format!(
+                "the {} leaves inside {b:?} are not a bisection of it",
+                inside.len()
+            ));
+        };
+        let m = 0.5 * (b.lo[i] + b.hi[i]);
+        let [lower, upper] = b.split(i);
+        let (below, above): (Vec<usize>, Vec<usize>) = inside
+            .into_iter()
+            .partition(|&k| leaves[k].scaled.hi[i] <= m);
+        stack.push((lower, below, d + 1));
+        stack.push((upper, above, d + 1));
+    }
+    (used != leaves.len()).then(|| {
+        format!(
+            "{} of {} leaves are not boxes of the bisection tree",
+            leaves.len() - used,
+            leaves.len()
+        )
+    })
+}
+
 /// Re-checks `leaves` independently of the run that made them: they must be exactly the
-/// leaves of a bisection tree of `root` (rebuilt with the same split rule, so that they
-/// tile the box without overlap), and every outside or proven leaf must be outside or
+/// leaves of a bisection tree of `root` (rebuilt from the leaves alone, see
+/// [`tiling_problem`], so that they tile the box without overlap), and every outside or proven leaf must be outside or
 /// proven again when its enclosure is recomputed by `enclose`. A certificate (no failed or
 /// open leaf) is valid only if this finds no problem.
 pub fn check_leaves(
@@ -631,47 +893,10 @@ pub fn check_leaves(
     leaves: &[Leaf],
     enclose: &(dyn Fn(&ScaledBox) -> BoxEnclosure + Sync),
 ) -> LeafCheck {
-    let key = |b: &ScaledBox| -> [u64; 10] {
-        std::array::from_fn(|i| {
-            if i < 5 {
-                b.lo[i].to_bits()
-            } else {
-                b.hi[i - 5].to_bits()
-            }
-        })
-    };
-    let mut by_box: std::collections::HashMap<[u64; 10], &Leaf> = Default::default();
-    for l in leaves {
-        if by_box.insert(key(&l.scaled), l).is_some() {
-            return LeafCheck {
-                leaves: leaves.len(),
-                problem: Some(format!("leaf {:?} appears twice", l.scaled)),
-            };
-        }
-    }
-    // Rebuild the tree: every node is a leaf or has both halves below it.
-    let mut stack = vec![(root, 0usize)];
-    let mut used = 0;
-    while let Some((b, d)) = stack.pop() {
-        if by_box.contains_key(&key(&b)) {
-            used += 1;
-        } else if d >= s.max_depth {
-            return LeafCheck {
-                leaves: leaves.len(),
-                problem: Some(format!("no leaf covers the box {b:?}")),
-            };
-        } else {
-            stack.extend(b.split(b.widest()).map(|c| (c, d + 1)));
-        }
-    }
-    if used != leaves.len() {
+    if let Some(problem) = tiling_problem(root, s.max_depth, leaves) {
         return LeafCheck {
             leaves: leaves.len(),
-            problem: Some(format!(
-                "{} of {} leaves are not boxes of the bisection tree",
-                leaves.len() - used,
-                leaves.len()
-            )),
+            problem: Some(problem),
         };
     }
     let problems: Vec<String> = leaves
@@ -746,7 +971,7 @@ pub fn check_faces(
                     failed: Some((b, e.w2)),
                 };
             }
-            next.extend(b.split(b.widest()).map(|c| (c, d + 1)));
+            next.extend(b.split(split_direction(&b, &e, s)).map(|c| (c, d + 1)));
         }
         pending = next;
     }
@@ -777,6 +1002,10 @@ pub struct Certificate {
     pub gains: Gains,
     /// The box and the model settings.
     pub region: RegionSettings,
+    /// τ of the certified function `W_τ = W₂ + τ C` (0: the paper's W₂), s; see
+    /// [`waverider_design::ControlLaw::strict_cross_term`].
+    #[serde(default)]
+    pub cross_time_s: f64,
     /// The branch and bound.
     pub result: BnbResult,
     /// `{W₂ ≤ c₂}` inside the box (only checked when the box contains the reference).
@@ -798,13 +1027,23 @@ pub fn certify(
     case_name: &str,
     gains: Gains,
     region: &RegionSettings,
+    cross_time_s: f64,
     bnb: &BnbSettings,
 ) -> Result<Certificate, AnalysisError> {
     bnb.validate()?;
-    let p = CertifyProblem::new(params, altitude_m, mach, mass_kg, case, gains, region)?;
+    let p = CertifyProblem::new(
+        params,
+        altitude_m,
+        mach,
+        mass_kg,
+        case,
+        gains,
+        region,
+        cross_time_s,
+    )?;
     let root = p.whole();
-    let half = p.0.half;
-    let contains_reference = (0..5).all(|i| p.0.offset[i].abs() <= half[i]);
+    let half = p.problem.half;
+    let contains_reference = (0..5).all(|i| p.problem.offset[i].abs() <= half[i]);
     let enclose = |b: &ScaledBox| p.enclose(b);
     let sample = |x: &[f64; 5]| p.sample(x);
     let (result, faces) = crate::parallel::on_threads(region.threads, || {
@@ -822,6 +1061,7 @@ pub fn certify(
         scaling: *case,
         gains,
         region: *region,
+        cross_time_s,
         result,
         faces,
     })
@@ -849,6 +1089,7 @@ pub fn check_certificate(
         &c.scaling,
         c.gains,
         &c.region,
+        c.cross_time_s,
     )?;
     let enclose = |b: &ScaledBox| p.enclose(b);
     crate::parallel::on_threads(c.region.threads, || {

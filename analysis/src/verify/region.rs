@@ -445,7 +445,7 @@ where
     let partial = StateVector::from([h, v, gamma_d, zero, zero]);
     let theta = law.theta_c(&partial).0 + o[3];
     let xd = StateVector::from([h, v, gamma_d, theta, zero]);
-    let q = law.virtual_controls(&xd, u).q_c + o[4];
+    let q = law.virtual_controls_with(&xd, u, |_| o[3]).q_c + o[4];
     StateVector::from([h, v, gamma_d - q * lever / v, theta, q])
 }
 
@@ -460,24 +460,34 @@ impl Problem {
         self.at(o)
     }
 
-    fn at(&self, o: [f64; 5]) -> RegionPoint {
+    /// The state at the SI offsets `o` with the inputs at the law's fixed point
+    /// `u = control(x(o, u), u)` (iterated from the trim inputs), the saturations active there
+    /// and whether the iteration converged.
+    pub(crate) fn fixed_point(
+        &self,
+        o: &[f64; 5],
+    ) -> (StateVector<f64>, InputVector<f64>, Saturations, bool) {
         let law = &self.law;
         let mut u = self.u_trim;
         let mut x_cm = StateVector::zeros();
-        let mut converged = false;
         let mut saturations = Saturations::default();
         for _ in 0..INPUT_ITERATIONS {
-            x_cm = state_at_offsets(law, self.center, &o, &u);
+            x_cm = state_at_offsets(law, self.center, o, &u);
             let out = law.control(&x_cm, &u);
             saturations = out.saturations;
             let next = InputVector::from([out.eta, out.delta_rad]);
             let change = (next - u).abs().max();
             u = next;
             if change <= INPUT_TOLERANCE {
-                converged = true;
-                break;
+                return (x_cm, u, saturations, true);
             }
         }
+        (x_cm, u, saturations, false)
+    }
+
+    fn at(&self, o: [f64; 5]) -> RegionPoint {
+        let law = &self.law;
+        let (x_cm, u, saturations, converged) = self.fixed_point(&o);
         let d = law.decompose(&x_cm, &u, &u);
         let f = LyapunovFunction::W2;
         let (w2_dot, reduction) = match self.flow {
