@@ -97,7 +97,9 @@ fn region(c: &mut Criterion) {
 /// `verify certify` default (24 km, Mach 5, default box, shell [c₂/10, c₂]) on a budget of
 /// 20,000 boxes.
 fn certificate(c: &mut Criterion) {
-    use waverider_analysis::verify::certify::{certify, BnbSettings, CertifyProblem, ScaledBox};
+    use waverider_analysis::verify::certify::{
+        certify, BnbSettings, CertifyOutcome, CertifyProblem, ScaledBox,
+    };
     let p = VehicleParams::default_vehicle();
     let problem = CertifyProblem::new(
         &p,
@@ -143,6 +145,45 @@ fn certificate(c: &mut Criterion) {
             .unwrap()
         })
     });
+    // A complete certificate: the strict function (τ = 3 s) on the default box with θ = θ_c
+    // and q = q_c pinned, shell [0.18, 1.8] (the CLI test's).
+    let slice = RegionSettings {
+        half_widths: waverider_analysis::verify::RegionBox {
+            theta_deg: 0.0,
+            q_deg_s: 0.0,
+            ..Default::default()
+        },
+        ..RegionSettings::default()
+    };
+    let strict = BnbSettings {
+        c1: 0.18,
+        c2: 1.8,
+        max_boxes: 200_000,
+        max_depth: 60,
+        max_seconds: None,
+    };
+    g.bench_function(
+        "certificate of W2 + 3 s C on (h, V, gamma_D), all cores",
+        |bch| {
+            bch.iter(|| {
+                let c = certify(
+                    &p,
+                    24_000.0,
+                    5.0,
+                    5000.0,
+                    &ModelScaling::default(),
+                    "nominal",
+                    Gains::default(),
+                    &slice,
+                    3.0,
+                    &strict,
+                )
+                .unwrap();
+                assert_eq!(c.result.outcome, CertifyOutcome::Certified);
+                c
+            })
+        },
+    );
     g.finish();
 }
 

@@ -624,6 +624,7 @@ const VERIFY: &[Case] = &[
     Case { files: &[("{dir}/bad", F::Absent)], ..refused("verify certify --altitude 24000 --mach 5 --flow feedback-form --c2 1 --out {dir}/bad", 2, &["flow", "full flow (11) only"]) },
     Case { files: &[("{dir}/bad", F::Absent)], ..refused("verify certify --altitude 24000 --mach 5 --center-altitude-m 5000 --out {dir}/bad", 2, &["c2", "give --c2"]) },
     Case { files: &[("{dir}/bad", F::Absent)], ..refused("verify certify --altitude 24000 --mach 5 --max-seconds -1 --out {dir}/bad", 2, &["max seconds = -1"]) },
+    Case { files: &[("{dir}/bad", F::Absent)], ..refused("verify certify --altitude 24000 --mach 5 --c2 1 --cross-time-s -1 --out {dir}/bad", 2, &["cross time (s) = -1", "at least 0"]) },
     refused("verify check-certificate {dir}/missing.json", 2, &["missing.json"]),
     refused("verify check-certificate {dir}/light.toml", 2, &["is not a certificate"]),
 ];
@@ -685,6 +686,64 @@ fn check_certificate_accepts_a_certificate_and_rejects_it_altered() {
     assert_eq!(bad.status.code(), Some(1));
     let err = String::from_utf8_lossy(&bad.stderr);
     assert!(err.contains("does not hold"), "{err}");
+}
+
+/// The strict function W₂ + τ k_h (h − h₀) V₀ sin γ_D (τ = 3 s) on the default box with
+/// θ = θ_c and q = q_c pinned (h, V, γ_D free), the shell 0.18 ≤ W ≤ 1.8 below the first
+/// AoA saturation: certified, {W ≤ 1.8} inside the box, and re-checked from the file with
+/// the same τ.
+#[test]
+fn the_strict_function_is_certified_on_the_altitude_speed_gamma_box() {
+    let dir = fixtures();
+    let out = dir.path().join("strict");
+    let o = run(&format!(
+        "verify certify --altitude 24000 --mach 5 --box-theta-deg 0 --box-q-deg-s 0 --c2 1.8 \
+         --cross-time-s 3 --max-depth 60 --json --out {}",
+        out.display()
+    )
+    .split_whitespace()
+    .map(String::from)
+    .collect::<Vec<_>>());
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["outcome"], "certified");
+    assert_eq!(j["faces"]["proven"], true);
+    let file = out.join("certificate.json");
+    let cert: Value = serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    assert_eq!(cert["cross_time_s"], 3.0);
+    let ok = run(&[
+        "verify".into(),
+        "check-certificate".into(),
+        file.display().to_string(),
+    ]);
+    assert_eq!(
+        ok.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    // The same shell of the paper's W₂ (τ = 0) is a different claim: re-checking the leaves
+    // of the strict function as W₂'s must not pass silently.
+    let mut as_w2 = cert.clone();
+    as_w2["cross_time_s"] = serde_json::json!(0.0);
+    let altered = dir.path().join("as_w2.json");
+    std::fs::write(&altered, serde_json::to_string(&as_w2).unwrap()).unwrap();
+    let bad = run(&[
+        "verify".into(),
+        "check-certificate".into(),
+        altered.display().to_string(),
+    ]);
+    assert_eq!(
+        bad.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&bad.stdout)
+    );
 }
 
 /// The columns of `schedule.csv` (README).

@@ -522,3 +522,96 @@ fn tiling_is_checked_for_any_split_rule() {
         );
     }
 }
+
+/// A small box across the AoA saturation's switch (at h = h₀, V = V₀ the AoA command
+/// θ₀ − (1 + k_γ) γ_D reaches 8° at γ_D* = (θ₀ − 8°)/3): Ẇ₂ < 0 on both sides, but W₂ jumps
+/// there (q_c carries θ̇_c), so the box is never proven; the same box moved off the switch is.
+#[test]
+fn a_box_across_the_aoa_switch_is_not_proven_even_where_the_rate_is_negative() {
+    let params = VehicleParams::default_vehicle();
+    let case = builtin_case("nominal").unwrap();
+    let theta0_deg = problem(RegionSettings::default()).point(&[0.0; 5]).state[3].to_degrees();
+    let gamma_switch_deg = (theta0_deg - 8.0) / 3.0;
+    let at = |gamma_deg: f64| RegionSettings {
+        center: RegionCenter {
+            gamma_deg,
+            ..RegionCenter::default()
+        },
+        half_widths: RegionBox {
+            altitude_m: 5.0,
+            speed_mps: 0.5,
+            gamma_deg: 0.01,
+            theta_deg: 0.01,
+            q_deg_s: 0.02,
+        },
+        ..RegionSettings::default()
+    };
+    let bnb = BnbSettings {
+        c1: 0.0,
+        c2: 1e9,
+        max_boxes: 2000,
+        max_depth: 5,
+        max_seconds: None,
+    };
+    let run = |region: &RegionSettings| {
+        certify(
+            &params,
+            24_000.0,
+            5.0,
+            5000.0,
+            &case,
+            "nominal",
+            Gains::default(),
+            region,
+            0.0,
+            &bnb,
+        )
+        .unwrap()
+    };
+    let across = at(gamma_switch_deg);
+    let p = problem(across);
+    let sides = [
+        p.point(&[0.0, 0.0, -1.0, 0.0, 0.0]),
+        p.point(&[0.0, 0.0, 1.0, 0.0, 0.0]),
+    ];
+    assert!(
+        sides[0].saturations.alpha && !sides[1].saturations.alpha,
+        "the box spans the switch"
+    );
+    assert!(sides.iter().all(|s| s.w2_dot < 0.0), "Ẇ₂ < 0 on both sides");
+    let c = run(&across);
+    assert_eq!(c.result.outcome, CertifyOutcome::NotCertified);
+    assert!(!c.result.failed.is_empty());
+    assert!(c
+        .result
+        .failed
+        .iter()
+        .all(|f| f.enclosure.w2_may_jump && f.center_w2_dot < 0.0));
+    let off = run(&at(gamma_switch_deg + 0.05));
+    assert_eq!(off.result.outcome, CertifyOutcome::Certified);
+}
+
+/// Enclosures that overflowed (±∞) or have no value (NaN) survive a JSON round trip, which
+/// has no such numbers: a certificate with them can be read back and re-checked.
+#[test]
+fn non_finite_enclosure_bounds_round_trip_through_json() {
+    let e = BoxEnclosure {
+        w2: [74.1, 656.5],
+        w2_dot: [f64::NEG_INFINITY, f64::INFINITY],
+        inputs: [[0.0, 1.0], [f64::NAN, 0.4]],
+        undecided: 0,
+        w2_dot_width_by_variable: [f64::INFINITY, 1.0, 0.0, 2.0, 3.0, 0.0, 0.0],
+        w2_width_by_variable: [0.5; 7],
+        w2_mid: f64::NAN,
+        natural_extension_only: true,
+        w2_may_jump: false,
+    };
+    let text = serde_json::to_string(&e).unwrap();
+    assert!(text.contains("\"-inf\"") && text.contains("\"inf\"") && text.contains("\"nan\""), "{text}");
+    let back: BoxEnclosure = serde_json::from_str(&text).unwrap();
+    assert_eq!(back.w2, e.w2);
+    assert_eq!(back.w2_dot, e.w2_dot);
+    assert!(back.inputs[1][0].is_nan() && back.inputs[1][1] == 0.4 && back.w2_mid.is_nan());
+    assert_eq!(back.w2_dot_width_by_variable, e.w2_dot_width_by_variable);
+    assert!(serde_json::from_str::<BoxEnclosure>(&text.replace("\"-inf\"", "\"minus\"")).is_err());
+}

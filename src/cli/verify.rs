@@ -721,6 +721,13 @@ fn serde_plain<T: Serialize>(v: &T) -> String {
 /// shell {c₁ ≤ W₂ ≤ c₂}, along the design model's full flow (11) with the inputs at the
 /// law's fixed point (enclosed over each box).
 ///
+/// The paper's Ẇ₂ is only semidefinite (zero on γ_D = 0, X = 0, θ = θ_c, q = q_c at every
+/// altitude: its convergence argument is LaSalle's), so its shells around the reference
+/// cannot be proven; --cross-time-s τ > 0 certifies the strict function
+/// W₂ + τ·k_h (h − h₀) V₀ sin γ_D instead (a few seconds works at the default point). W₂
+/// jumps where the AoA saturation (or ψ's altitude saturation) switches, because q_c carries
+/// θ̇_c: boxes there are never proven, so c₂ must lie below the first AoA saturation.
+///
 /// Every box is evaluated in outward-rounded interval arithmetic on the same generic model
 /// and law code (mean-value form with the gradient from interval dual numbers); boxes
 /// entirely outside the shell are discarded, boxes with Ẇ₂ < 0 on all of them are proven,
@@ -796,6 +803,8 @@ const C1_FRACTION: f64 = 0.1;
 #[derive(Debug, Serialize)]
 struct CertifyJson<'a> {
     outcome: CertifyOutcome,
+    /// τ of the certified function W₂ + τ k_h (h − h₀) V₀ sin γ_D, s (0: W₂).
+    cross_time_s: f64,
     c1: f64,
     c2: f64,
     boxes: usize,
@@ -893,7 +902,7 @@ fn run_certify(cli: &Cli, a: &CertifyArgs) -> anyhow::Result<String> {
             use waverider_analysis::verify::figures::{write_certificate_figures, CertificateZoom};
             // The slices through the centre, zoomed to where the shell's leaves are.
             let zoom = CertificateZoom::of(&cert);
-            let slices = waverider_analysis::verify::region_slices(
+            let mut slices = waverider_analysis::verify::region_slices(
                 &params,
                 pr.altitude,
                 pr.mach,
@@ -903,6 +912,18 @@ fn run_certify(cli: &Cli, a: &CertifyArgs) -> anyhow::Result<String> {
                 &zoom.region(&region),
                 SLICE_GRID,
             )?;
+            // Level sets of the certified function (W₂ + τ C), not of W₂ alone.
+            waverider_analysis::verify::certify::CertifyProblem::new(
+                &params,
+                pr.altitude,
+                pr.mach,
+                mass,
+                &case,
+                gains,
+                &region,
+                a.cross_time_s,
+            )?
+            .certified_function_slices(&mut slices);
             for f in write_certificate_figures(&cert, &slices, &zoom, dir)? {
                 files.push(f.display().to_string());
             }
@@ -913,6 +934,7 @@ fn run_certify(cli: &Cli, a: &CertifyArgs) -> anyhow::Result<String> {
     let r = &cert.result;
     let j = CertifyJson {
         outcome: r.outcome,
+        cross_time_s: a.cross_time_s,
         c1: bnb.c1,
         c2: bnb.c2,
         boxes: r.boxes,
@@ -964,7 +986,16 @@ fn render_certify(j: &CertifyJson) -> String {
             .unwrap_or_default(),
         "",
     )
-    .row("shell", format!("{:.5} <= W2 <= {:.5}", j.c1, j.c2), "")
+    .row(
+        "function W",
+        if j.cross_time_s == 0.0 {
+            "W2 (the paper's)".to_string()
+        } else {
+            format!("W2 + {} s * k_h (h - h0) V0 sin(gamma_D)", j.cross_time_s)
+        },
+        "",
+    )
+    .row("shell", format!("{:.5} <= W <= {:.5}", j.c1, j.c2), "")
     .row("boxes evaluated", j.boxes, "")
     .row("deepest bisection", j.depth, "")
     .row(
@@ -988,15 +1019,15 @@ fn render_certify(j: &CertifyJson) -> String {
     );
     if let Some(f) = j.faces {
         kv.row(
-            "W2 > c2 on every face",
+            "W > c2 on every face",
             if f.proven { "proven" } else { "not proven" },
             "",
         );
     }
-    let mut out = kv.render("interval certificate of W2 decrease");
+    let mut out = kv.render("interval certificate of Lyapunov decrease");
     if !j.failed.is_empty() {
-        out.push_str("\nfailed boxes (largest W2dot at the centre first)\n");
-        let mut t = Table::new(&["W2_centre", "W2dot_centre", "reading", "W2dot_hi"]);
+        out.push_str("\nfailed boxes (largest Wdot at the centre first)\n");
+        let mut t = Table::new(&["W_centre", "Wdot_centre", "reading", "Wdot_hi"]);
         for f in j.failed.iter().take(TABLE_INTERVALS) {
             t.push(vec![
                 format!("{:.4e}", f.center_w2),

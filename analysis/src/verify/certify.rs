@@ -1,27 +1,47 @@
-//! A proof, not a sample: interval branch and bound of Ẇ₂ < 0 over a shell of W₂
-//! (`waverider verify certify`, issue 10, in progress).
+//! A proof, not a sample: interval branch and bound of Ẇ < 0 over a shell of W
+//! (`waverider verify certify`).
+//!
+//! **The function** is `W_τ = W₂ + τ C`, `C = k_h (h − h₀) V₀ sin γ_D`
+//! ([`waverider_design::ControlLaw::strict_cross_term`]); τ = 0 (the default) is the paper's
+//! W₂. Along the feedback form Ẇ₂ is only negative *semi*definite (zero on
+//! `γ_D = 0, X = 0, θ = θ_c, q = q_c` at every altitude), so no shell of W₂ around the
+//! reference can be proven along it, and along the full flow the margin there is the
+//! reduction term's, about 1e-4; a small τ > 0 makes the decrease strict.
 //!
 //! **The box** is `verify region`'s: scaled offsets `s ∈ [−1, 1]⁵` of
 //! `(h − h₀, V − V₀, γ_D, θ − θ_c, q − q_c)` around the reference, the design model's full
 //! flow (11), the inputs at the law's fixed point `u = control(x, u)`.
 //!
-//! **One box** `S` is enclosed in three steps, all on the generic model and law code run on
+//! **One box** `S` is enclosed in these steps, all on the generic model and law code run on
 //! [`Interval`]s (outward rounded; every point decision that an interval cannot take soundly
 //! is counted by [`track_decisions`] and makes the box *undecided*):
 //! 1. *Inputs.* Every fixed point `u*(s)` for `s ∈ S` lies within the input limits `U₀` (the
 //!    law's output is saturated), and `u* = control(x(s, u*), u*) ∈ control(x(S, Uₖ), Uₖ)`:
 //!    so `Uₖ₊₁ = control(x(S, Uₖ), Uₖ) ∩ Uₖ` encloses every fixed point. It is iterated until
-//!    it stops shrinking.
+//!    it stops shrinking, then narrowed by Krawczyk steps (mean-value forms of the control
+//!    map in s and in u, see `refine_inputs`).
 //! 2. *Mean-value form.* With `z = (s, u)` over `Z = S × U` and its midpoint `m`,
-//!    `g(z) ∈ g(m) + ∇g(Z)·(Z − m)` for `g = W₂` and `g = Ẇ₂`; `∇g(Z)` comes from one
+//!    `g(z) ∈ g(m) + ∇g(Z)·(Z − m)` for `g = W` and `g = Ẇ`; `∇g(Z)` comes from one
 //!    evaluation on `DualVec<Interval, 7>` (exact derivatives enclosed over the box), `g(m)`
 //!    from one evaluation on point intervals. The result is intersected with the natural
-//!    extension (the value part of the same evaluation). Across a saturation's switch the
-//!    law takes the hull of its branches (`waverider_design::scalar::sat_with`), whose
-//!    derivative parts enclose the Clarke gradient, so the form stays valid there.
-//! 3. *Classification* against the shell `c₁ ≤ W₂ ≤ c₂`: outside (`W₂ > c₂` or `W₂ < c₁`
-//!    on all of `S`), proven (`Ẇ₂ < 0` on all of `S`), or split along its widest scaled
-//!    direction.
+//!    extension (the value part of the same evaluation). The state is built from the
+//!    offsets, which are passed to the law as known ([`KnownOffsets`]): W's value is then
+//!    `W₀(h, V, γ_D) + (c_θ/2) o₃² + (c_q/2) o₄² + τ C`, C¹ in z, and its form always holds.
+//!    Across a saturation's switch the law takes the hull of its branches
+//!    (`waverider_design::scalar::sat_with`): a join of *values* (the input clamps) is a kink,
+//!    whose hull of derivative parts encloses the Clarke gradient, and the form holds; a
+//!    join of *derivative parts* (θ̇_c, q̇_c: the AoA, altitude and pitch-rate saturations
+//!    inside a Lie derivative) may make Ẇ jump, and the box keeps Ẇ's natural extension
+//!    alone ([`waverider_interval::Tally::straddles_by_nesting`]).
+//!    Then, with the implicit-function gradient of the fixed point, a mean-value form in s
+//!    alone along `u*(s)`, intersected with the first.
+//! 3. *Classification* against the shell `c₁ ≤ W ≤ c₂`: outside (`W > c₂` or `W < c₁`
+//!    on all of `S`), proven (`Ẇ < 0` on all of `S`, and W continuous on it), or split along
+//!    the direction that adds most width to the enclosure that failed ([`split_direction`]).
+//!    Where θ_c has a kink (the AoA command at a limit, or the altitude saturation of ψ'),
+//!    θ̇_c, q_c and W itself jump along a trajectory, so Ẇ < 0 on both sides would prove
+//!    nothing: such boxes are never proven ([`BoxEnclosure::w2_may_jump`]). In practice the
+//!    certified shell must lie below the first AoA saturation.
 use super::region::{build_problem, state_at_offsets, Problem, RegionFlow, RegionSettings};
 use crate::error::AnalysisError;
 use nalgebra::{Const, SVector};
@@ -88,14 +108,104 @@ impl ScaledBox {
     }
 }
 
+/// JSON for enclosure bounds that may be infinite or NaN (an enclosure that overflowed, a box
+/// with no valid enclosure): finite numbers as numbers, the others as the strings `"inf"`,
+/// `"-inf"`, `"nan"` (JSON has no such numbers; serde_json would write `null` and could not
+/// read it back).
+mod extended_f64 {
+    use serde::de::Error;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    #[derive(Serialize, Deserialize)]
+    #[serde(untagged)]
+    enum Ext {
+        Num(f64),
+        Text(String),
+    }
+
+    fn to_ext(x: f64) -> Ext {
+        match x {
+            x if x.is_finite() => Ext::Num(x),
+            x if x.is_nan() => Ext::Text("nan".into()),
+            x if x > 0.0 => Ext::Text("inf".into()),
+            _ => Ext::Text("-inf".into()),
+        }
+    }
+
+    fn from_ext<E: Error>(e: Ext) -> Result<f64, E> {
+        match e {
+            Ext::Num(x) => Ok(x),
+            Ext::Text(t) => match t.as_str() {
+                "inf" => Ok(f64::INFINITY),
+                "-inf" => Ok(f64::NEG_INFINITY),
+                "nan" => Ok(f64::NAN),
+                other => Err(E::custom(format!("not a number: {other:?}"))),
+            },
+        }
+    }
+
+    fn array<E: Error, const N: usize>(v: Vec<Ext>) -> Result<[f64; N], E> {
+        if v.len() != N {
+            return Err(E::custom(format!("{} numbers where {N} were expected", v.len())));
+        }
+        let mut out = [0.0; N];
+        for (o, e) in out.iter_mut().zip(v) {
+            *o = from_ext(e)?;
+        }
+        Ok(out)
+    }
+
+    /// `[f64; N]`.
+    pub mod arr {
+        use super::*;
+        pub fn serialize<S: Serializer, const N: usize>(v: &[f64; N], s: S) -> Result<S::Ok, S::Error> {
+            v.map(to_ext).serialize(s)
+        }
+        pub fn deserialize<'de, D: Deserializer<'de>, const N: usize>(d: D) -> Result<[f64; N], D::Error> {
+            array(Vec::<Ext>::deserialize(d)?)
+        }
+    }
+
+    /// `[[f64; 2]; 2]`.
+    pub mod arr2x2 {
+        use super::*;
+        pub fn serialize<S: Serializer>(v: &[[f64; 2]; 2], s: S) -> Result<S::Ok, S::Error> {
+            v.map(|r| r.map(to_ext)).serialize(s)
+        }
+        pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<[[f64; 2]; 2], D::Error> {
+            let rows = Vec::<Vec<Ext>>::deserialize(d)?;
+            if rows.len() != 2 {
+                return Err(D::Error::custom("2 rows expected"));
+            }
+            let mut it = rows.into_iter();
+            let (a, b) = (it.next().unwrap_or_default(), it.next().unwrap_or_default());
+            Ok([array(a)?, array(b)?])
+        }
+    }
+
+    /// `f64`.
+    pub mod scalar {
+        use super::*;
+        pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+            to_ext(*v).serialize(s)
+        }
+        pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+            from_ext(Ext::deserialize(d)?)
+        }
+    }
+}
+
 /// What is known of W₂ and Ẇ₂ on one box.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct BoxEnclosure {
     /// Enclosure of W₂, `[lo, hi]`.
+    #[serde(with = "extended_f64::arr")]
     pub w2: [f64; 2],
     /// Enclosure of Ẇ₂.
+    #[serde(with = "extended_f64::arr")]
     pub w2_dot: [f64; 2],
     /// Enclosure of the fixed-point inputs `[η, δ]`.
+    #[serde(with = "extended_f64::arr2x2")]
     pub inputs: [[f64; 2]; 2],
     /// Point decisions that could not be taken soundly (0 for a valid enclosure).
     pub undecided: usize,
@@ -104,14 +214,14 @@ pub struct BoxEnclosure {
     /// the enclosure wide.
     /// (For a box with [`Self::natural_extension_only`], the same product from the
     /// derivative parts, which then only guide the split.)
-    #[serde(default)]
+    #[serde(default, with = "extended_f64::arr")]
     pub w2_dot_width_by_variable: [f64; 7],
     /// The same for W₂'s mean-value enclosure, `mag(∂W₂/∂z_j) · width(z_j)`.
-    #[serde(default)]
+    #[serde(default, with = "extended_f64::arr")]
     pub w2_width_by_variable: [f64; 7],
     /// W₂ at the box's midpoint (inputs at the midpoint of their enclosure): whether the
     /// box's centre lies in the shell, for the choice of the split.
-    #[serde(default)]
+    #[serde(default, with = "extended_f64::scalar")]
     pub w2_mid: f64,
     /// The box straddles a switch of the law where W₂ or Ẇ₂ may jump (the derivative of a
     /// saturation taken inside a Lie derivative or inside Ẇ₂ itself): the mean-value forms do
@@ -145,7 +255,7 @@ impl BoxEnclosure {
 }
 
 /// Krawczyk steps on the input enclosure at most.
-const KRAWCZYK_STEPS: usize = 4;
+const KRAWCZYK_STEPS: usize = 2;
 
 /// Contractions of the input enclosure at most.
 const INPUT_CONTRACTIONS: usize = 40;
@@ -241,6 +351,41 @@ impl CertifyProblem {
     pub fn cross_time_s(&self) -> f64 {
         self.cross_time_s
     }
+
+    /// `τ C` at `h − h₀` (m) and γ_D (rad): what the certified function adds to W₂.
+    pub fn cross_term(&self, altitude_offset_m: f64, gamma_d_rad: f64) -> f64 {
+        if self.cross_time_s == 0.0 {
+            return 0.0;
+        }
+        let law = &self.problem.law;
+        let r = law.reference();
+        let x = StateVector::from([
+            r.altitude_m + altitude_offset_m,
+            r.speed_mps,
+            gamma_d_rad,
+            0.0,
+            0.0,
+        ]);
+        self.cross_time_s * law.strict_cross_term(&x)
+    }
+
+    /// Turns `verify region`'s slices of W₂ (through this box's centre) into slices of the
+    /// certified function `W₂ + τ C`, for drawing its level sets.
+    pub fn certified_function_slices(&self, slices: &mut [super::RegionSlice]) {
+        let gamma_center = self.problem.offset[2];
+        for sl in slices.iter_mut() {
+            for (i, &x) in sl.x.iter().enumerate() {
+                for (j, &y) in sl.y.iter().enumerate() {
+                    let add = match sl.stem.as_str() {
+                        "altitude_speed" => self.cross_term(x, gamma_center),
+                        "altitude_gamma" => self.cross_term(x, y.to_radians()),
+                        _ => continue,
+                    };
+                    sl.w2[i][j] += add;
+                }
+            }
+        }
+    }
 }
 
 /// τ of `W₂ + τ C` must be finite and at least 0.
@@ -274,7 +419,8 @@ fn enclose_inner(p: &Problem, tau: f64, b: &ScaledBox) -> Option<BoxEnclosure> {
         Interval::try_new(lim.delta_rad.0, lim.delta_rad.1).ok()?,
     ];
     let u = contract_inputs(p, &o, u0)?;
-    let u = refine_inputs(p, &s, u)?;
+    let refined = refine_inputs(p, &s, u)?;
+    let u = refined.u;
     let w2_may_jump = p.law.theta_c_may_kink(&StateVector::from([
         o[0] + p.center[0],
         o[1] + p.center[1],
@@ -336,7 +482,10 @@ fn enclose_inner(p: &Problem, tau: f64, b: &ScaledBox) -> Option<BoxEnclosure> {
     if let Some(total) = along_fixed_point(p, &seeded, &g_w2, &g_rate) {
         let m: [Interval; 5] = std::array::from_fn(|i| Interval::point(mid[i]));
         let om: [Interval; 5] = std::array::from_fn(|i| m[i] * p.half[i] + p.offset[i]);
-        let um = contract_inputs(p, &om, u);
+        let um = match refined.at_mid {
+            Some(v) => Some(v),
+            None => contract_inputs(p, &om, u),
+        };
         if let Some(um) = um {
             let zm: [Interval; 7] = std::array::from_fn(|j| if j < 5 { m[j] } else { um[j - 5] });
             let (cw, cr) = w2_and_rate::<Interval>(p, tau, &zm);
@@ -423,11 +572,15 @@ fn control_jacobian(p: &Problem, z: &[Grad; 7]) -> Option<[SVector<Interval, 7>;
 /// does. Much tighter than the plain contraction, whose natural extension of the law over
 /// the box does not shrink with it. Stops when a step no longer shrinks `U`, or where `C`
 /// may jump.
-fn refine_inputs(p: &Problem, s: &[Interval; 5], u: [Interval; 2]) -> Option<[Interval; 2]> {
+///
+/// Also returns, when a step ran, the enclosure of the fixed points at `s_m` alone: the same
+/// operator without the `S − s_m` term, iterated on `U` (no further evaluation of the law).
+fn refine_inputs(p: &Problem, s: &[Interval; 5], u: [Interval; 2]) -> Option<RefinedInputs> {
     let s_m: [f64; 5] = std::array::from_fn(|i| s[i].mid());
     let o_m: [f64; 5] = std::array::from_fn(|i| p.offset[i] + s_m[i] * p.half[i]);
     let (_, u_fixed, _, _) = p.fixed_point(&o_m);
     let mut u = u;
+    let mut at_mid = None;
     for _ in 0..KRAWCZYK_STEPS {
         let u_t: [f64; 2] = std::array::from_fn(|k| {
             if u[k].contains(u_fixed[k]) {
@@ -442,7 +595,7 @@ fn refine_inputs(p: &Problem, s: &[Interval; 5], u: [Interval; 2]) -> Option<[In
             DualVec::new(if j < 5 { s[j] } else { u[j - 5] }, Derivative::some(e))
         });
         let Some([ce, cd]) = control_jacobian(p, &z) else {
-            return Some(u);
+            return Some(RefinedInputs { u, at_mid });
         };
         // C at (s_m, ũ), on point intervals.
         let om: [Interval; 5] = std::array::from_fn(|i| Interval::point(o_m[i]));
@@ -453,7 +606,7 @@ fn refine_inputs(p: &Problem, s: &[Interval; 5], u: [Interval; 2]) -> Option<[In
             [out.eta, out.delta_rad]
         });
         if undecided > 0 {
-            return Some(u);
+            return Some(RefinedInputs { u, at_mid });
         }
         let rows = [ce, cd];
         // F(S, ũ) ⊂ ũ − C(s_m, ũ) − C_s (S − s_m).
@@ -474,27 +627,39 @@ fn refine_inputs(p: &Problem, s: &[Interval; 5], u: [Interval; 2]) -> Option<[In
         let jm: [[f64; 2]; 2] = std::array::from_fn(|k| std::array::from_fn(|l| j[k][l].mid()));
         let det = jm[0][0] * jm[1][1] - jm[0][1] * jm[1][0];
         if !(det.is_finite() && det.abs() > 1e-12) {
-            return Some(u);
+            return Some(RefinedInputs { u, at_mid });
         }
         let y = [
             [jm[1][1] / det, -jm[0][1] / det],
             [-jm[1][0] / det, jm[0][0] / det],
         ];
-        let k_box: [Interval; 2] = std::array::from_fn(|k| {
-            let mut acc = Interval::point(u_t[k]);
-            for l in 0..2 {
-                acc -= f[l] * y[k][l];
-            }
-            for l in 0..2 {
-                // (I − Y J)_{kl}
-                let mut m = Interval::point(if k == l { 1.0 } else { 0.0 });
-                for r in 0..2 {
-                    m -= j[r][l] * y[k][r];
+        // K(f, V) = ũ − Y f + (I − Y J)(V − ũ).
+        let krawczyk = |f: &[Interval; 2], v: &[Interval; 2]| -> [Interval; 2] {
+            std::array::from_fn(|k| {
+                let mut acc = Interval::point(u_t[k]);
+                for l in 0..2 {
+                    acc -= f[l] * y[k][l];
                 }
-                acc += m * (u[l] - u_t[l]);
-            }
-            acc
-        });
+                for l in 0..2 {
+                    // (I − Y J)_{kl}
+                    let mut m = Interval::point(if k == l { 1.0 } else { 0.0 });
+                    for r in 0..2 {
+                        m -= j[r][l] * y[k][r];
+                    }
+                    acc += m * (v[l] - u_t[l]);
+                }
+                acc
+            })
+        };
+        // At s_m alone: F(s_m, ũ) = ũ − C(s_m, ũ).
+        let f_m: [Interval; 2] = std::array::from_fn(|k| Interval::point(u_t[k]) - c_m[k]);
+        let mut v = at_mid.unwrap_or(u);
+        for _ in 0..KRAWCZYK_STEPS {
+            let k_v = krawczyk(&f_m, &v);
+            v = [meet(k_v[0], v[0])?, meet(k_v[1], v[1])?];
+        }
+        at_mid = Some(v);
+        let k_box = krawczyk(&f, &u);
         let next = [meet(k_box[0], u[0])?, meet(k_box[1], u[1])?];
         let shrink = (0..2)
             .map(|k| next[k].width() / u[k].width().max(f64::MIN_POSITIVE))
@@ -504,7 +669,13 @@ fn refine_inputs(p: &Problem, s: &[Interval; 5], u: [Interval; 2]) -> Option<[In
             break;
         }
     }
-    Some(u)
+    Some(RefinedInputs { u, at_mid })
+}
+
+/// The input enclosures of [`refine_inputs`]: over the box, and at its midpoint.
+struct RefinedInputs {
+    u: [Interval; 2],
+    at_mid: Option<[Interval; 2]>,
 }
 
 /// The total gradients over the box of W₂ and Ẇ₂ with respect to the scaled offsets along
@@ -621,9 +792,11 @@ pub struct FailedBox {
     /// Its enclosure.
     pub enclosure: BoxEnclosure,
     /// W₂ at the centre (f64 evaluation, inputs at the fixed point).
+    #[serde(with = "extended_f64::scalar")]
     pub center_w2: f64,
     /// Ẇ₂ at the centre: positive means a true violation, negative that the enclosure was
     /// too wide (overestimation).
+    #[serde(with = "extended_f64::scalar")]
     pub center_w2_dot: f64,
 }
 

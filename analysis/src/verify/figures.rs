@@ -333,9 +333,15 @@ fn certificate_slice_figure(
                 .all(|i| l.scaled.lo[i] <= 0.0 && 0.0 <= l.scaled.hi[i])
         })
         .collect();
+    let w = if c.cross_time_s == 0.0 {
+        "W₂".to_string()
+    } else {
+        format!("W₂ + {} s·C", c.cross_time_s)
+    };
+    let proven = format!("proven: d({w})/dt < 0");
     let kinds = [
         (LeafKind::Outside, "outside the shell"),
-        (LeafKind::Proven, "proven: dW₂/dt < 0"),
+        (LeafKind::Proven, proven.as_str()),
         (LeafKind::Failed, "failed at the depth limit"),
         (LeafKind::Open, "open: budget exhausted"),
     ];
@@ -380,7 +386,7 @@ fn certificate_slice_figure(
         series.extend(contour_series(
             s,
             level,
-            &format!("W₂ = {name} = {level:.3e}"),
+            &format!("{w} = {name} = {level:.3e}"),
         ));
     }
     Figure {
