@@ -607,7 +607,10 @@ fn non_finite_enclosure_bounds_round_trip_through_json() {
         w2_may_jump: false,
     };
     let text = serde_json::to_string(&e).unwrap();
-    assert!(text.contains("\"-inf\"") && text.contains("\"inf\"") && text.contains("\"nan\""), "{text}");
+    assert!(
+        text.contains("\"-inf\"") && text.contains("\"inf\"") && text.contains("\"nan\""),
+        "{text}"
+    );
     let back: BoxEnclosure = serde_json::from_str(&text).unwrap();
     assert_eq!(back.w2, e.w2);
     assert_eq!(back.w2_dot, e.w2_dot);

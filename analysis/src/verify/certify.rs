@@ -146,7 +146,10 @@ mod extended_f64 {
 
     fn array<E: Error, const N: usize>(v: Vec<Ext>) -> Result<[f64; N], E> {
         if v.len() != N {
-            return Err(E::custom(format!("{} numbers where {N} were expected", v.len())));
+            return Err(E::custom(format!(
+                "{} numbers where {N} were expected",
+                v.len()
+            )));
         }
         let mut out = [0.0; N];
         for (o, e) in out.iter_mut().zip(v) {
@@ -158,10 +161,15 @@ mod extended_f64 {
     /// `[f64; N]`.
     pub mod arr {
         use super::*;
-        pub fn serialize<S: Serializer, const N: usize>(v: &[f64; N], s: S) -> Result<S::Ok, S::Error> {
+        pub fn serialize<S: Serializer, const N: usize>(
+            v: &[f64; N],
+            s: S,
+        ) -> Result<S::Ok, S::Error> {
             v.map(to_ext).serialize(s)
         }
-        pub fn deserialize<'de, D: Deserializer<'de>, const N: usize>(d: D) -> Result<[f64; N], D::Error> {
+        pub fn deserialize<'de, D: Deserializer<'de>, const N: usize>(
+            d: D,
+        ) -> Result<[f64; N], D::Error> {
             array(Vec::<Ext>::deserialize(d)?)
         }
     }
@@ -279,6 +287,13 @@ where
         q_error_rad_s: o[4],
     };
     p.law.w2_along(&x, &f, &u, cross_time_s, Some(&known))
+}
+
+/// The largest ratio of new to old width over the two inputs (1: no progress).
+fn shrink_ratio(next: &[Interval; 2], old: &[Interval; 2]) -> f64 {
+    (0..2)
+        .map(|k| next[k].width() / old[k].width().max(f64::MIN_POSITIVE))
+        .fold(0.0, f64::max)
 }
 
 /// `a ∩ b`, `None` when empty.
@@ -532,9 +547,7 @@ fn contract_inputs(p: &Problem, o: &[Interval; 5], u0: [Interval; 2]) -> Option<
         let x = state_at_offsets(&p.law, p.center, o, &uv);
         let out = p.law.control(&x, &uv);
         let next = [meet(out.eta, u[0])?, meet(out.delta_rad, u[1])?];
-        let shrink = (0..2)
-            .map(|k| next[k].width() / u[k].width().max(f64::MIN_POSITIVE))
-            .fold(0.0, f64::max);
+        let shrink = shrink_ratio(&next, &u);
         u = next;
         if shrink > 0.99 {
             break;
@@ -661,9 +674,7 @@ fn refine_inputs(p: &Problem, s: &[Interval; 5], u: [Interval; 2]) -> Option<Ref
         at_mid = Some(v);
         let k_box = krawczyk(&f, &u);
         let next = [meet(k_box[0], u[0])?, meet(k_box[1], u[1])?];
-        let shrink = (0..2)
-            .map(|k| next[k].width() / u[k].width().max(f64::MIN_POSITIVE))
-            .fold(0.0, f64::max);
+        let shrink = shrink_ratio(&next, &u);
         u = next;
         if shrink > 0.9 {
             break;
