@@ -618,3 +618,41 @@ fn non_finite_enclosure_bounds_round_trip_through_json() {
     assert_eq!(back.w2_dot_width_by_variable, e.w2_dot_width_by_variable);
     assert!(serde_json::from_str::<BoxEnclosure>(&text.replace("\"-inf\"", "\"minus\"")).is_err());
 }
+
+/// The smear rule: the direction that adds most width to the enclosure that failed — W's
+/// when the box's midpoint lies outside the shell, Ẇ's when inside — never a pinned
+/// direction; the widest one when no width is usable.
+#[test]
+fn the_split_follows_the_enclosure_that_failed() {
+    use waverider_analysis::verify::certify::split_direction;
+    let b = ScaledBox {
+        lo: [-1.0, -1.0, -1.0, 0.0, -1.0],
+        hi: [1.0, 1.0, 1.0, 0.0, 0.5],
+    };
+    let s = BnbSettings {
+        c1: 1.0,
+        c2: 2.0,
+        max_boxes: 1,
+        max_depth: 1,
+        max_seconds: None,
+    };
+    let mut e = BoxEnclosure {
+        w2: [0.5, 3.0],
+        w2_dot: [-1.0, 1.0],
+        inputs: [[0.0, 1.0], [0.0, 0.1]],
+        undecided: 0,
+        w2_dot_width_by_variable: [0.1, 0.2, 5.0, 0.0, 0.3, 9.0, 9.0],
+        w2_width_by_variable: [0.1, 4.0, 0.2, 7.0, 0.3, 9.0, 9.0],
+        w2_mid: 1.5,
+        natural_extension_only: false,
+        w2_may_jump: false,
+    };
+    // Midpoint in the shell: Ẇ's widths; the inputs (5, 6) are not box directions.
+    assert_eq!(split_direction(&b, &e, &s), 2);
+    // Midpoint outside: W's widths, but direction 3 is pinned (zero width).
+    e.w2_mid = 2.5;
+    assert_eq!(split_direction(&b, &e, &s), 1);
+    // No usable widths (an undecided box): the widest direction.
+    e.w2_width_by_variable = [f64::INFINITY; 7];
+    assert_eq!(split_direction(&b, &e, &s), b.widest());
+}
