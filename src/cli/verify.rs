@@ -731,7 +731,8 @@ fn serde_plain<T: Serialize>(v: &T) -> String {
 /// Every box is evaluated in outward-rounded interval arithmetic on the same generic model
 /// and law code (mean-value form with the gradient from interval dual numbers); boxes
 /// entirely outside the shell are discarded, boxes with Ẇ₂ < 0 on all of them are proven,
-/// the others are bisected along their widest scaled direction, in parallel, up to
+/// the others are bisected along the direction that adds most width to the enclosure that
+/// failed (W₂'s or Ẇ₂'s), in parallel, up to
 /// --max-depth and --max-boxes. The inner set W₂ < c₁ is excluded because Ẇ₂ → 0 at the
 /// equilibrium. Defaults: c₂ is `verify region`'s largest sampled safe level (level_set_c)
 /// on the box, c₁ = c₂/10. When the shell is certified and the box contains the reference,

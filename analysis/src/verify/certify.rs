@@ -231,10 +231,10 @@ pub struct BoxEnclosure {
     /// box's centre lies in the shell, for the choice of the split.
     #[serde(default, with = "extended_f64::scalar")]
     pub w2_mid: f64,
-    /// The box straddles a switch of the law where W₂ or Ẇ₂ may jump (the derivative of a
-    /// saturation taken inside a Lie derivative or inside Ẇ₂ itself): the mean-value forms do
-    /// not hold across a jump, so the enclosure is the natural extension alone (the hull of
-    /// the branches).
+    /// The box straddles a switch of the law where Ẇ₂ may jump (a derivative part joined
+    /// across a saturation: θ̇_c, q̇_c inside a Lie derivative, or Ẇ₂ itself): the mean-value
+    /// forms of Ẇ₂ do not hold across a jump, so its enclosure is the natural extension alone
+    /// (the hull of the branches). W₂'s mean-value form still holds (C¹ in the offsets).
     #[serde(default)]
     pub natural_extension_only: bool,
     /// The box may contain a kink of θ_c (the AoA saturation of (32c) or the altitude
@@ -836,8 +836,8 @@ pub struct BnbResult {
 
 /// The branch and bound of Ẇ₂ < 0 over the shell `c₁ ≤ W₂ ≤ c₂` within `root`: boxes
 /// are evaluated a generation at a time in parallel; a box entirely outside the shell is a
-/// leaf, one with `Ẇ₂ < 0` on all of it is a proven leaf, others are bisected along their
-/// widest scaled direction ([`ScaledBox::widest`]) up to `max_depth`. `sample` gives
+/// leaf, one with `Ẇ₂ < 0` on all of it is a proven leaf, others are bisected along the
+/// direction [`split_direction`] chooses, up to `max_depth`. `sample` gives
 /// `(W₂, Ẇ₂)` at a point, for the failed boxes' centres.
 pub fn branch_and_bound(
     root: ScaledBox,
