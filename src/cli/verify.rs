@@ -914,17 +914,8 @@ fn run_certify(cli: &Cli, a: &CertifyArgs) -> anyhow::Result<String> {
                 SLICE_GRID,
             )?;
             // Level sets of the certified function (W₂ + τ C), not of W₂ alone.
-            waverider_analysis::verify::certify::CertifyProblem::new(
-                &params,
-                pr.altitude,
-                pr.mach,
-                mass,
-                &case,
-                gains,
-                &region,
-                a.cross_time_s,
-            )?
-            .certified_function_slices(&mut slices);
+            waverider_analysis::verify::certify::CertifyProblem::of_certificate(&params, &cert)?
+                .certified_function_slices(&mut slices);
             for f in write_certificate_figures(&cert, &slices, &zoom, dir)? {
                 files.push(f.display().to_string());
             }

@@ -336,6 +336,23 @@ impl CertifyProblem {
         })
     }
 
+    /// The problem a certificate was computed on, rebuilt from the file's fields alone.
+    pub fn of_certificate(
+        params: &VehicleParams,
+        c: &Certificate,
+    ) -> Result<CertifyProblem, AnalysisError> {
+        CertifyProblem::new(
+            params,
+            c.altitude_m,
+            c.mach,
+            c.mass_kg,
+            &c.scaling,
+            c.gains,
+            &c.region,
+            c.cross_time_s,
+        )
+    }
+
     /// The enclosure of one box.
     pub fn enclose(&self, b: &ScaledBox) -> BoxEnclosure {
         enclose_box(&self.problem, self.cross_time_s, b)
@@ -1265,16 +1282,7 @@ pub fn check_certificate(
         ));
     }
     c.result.settings.validate()?;
-    let p = CertifyProblem::new(
-        params,
-        c.altitude_m,
-        c.mach,
-        c.mass_kg,
-        &c.scaling,
-        c.gains,
-        &c.region,
-        c.cross_time_s,
-    )?;
+    let p = CertifyProblem::of_certificate(params, c)?;
     let enclose = |b: &ScaledBox| p.enclose(b);
     crate::parallel::on_threads(c.region.threads, || {
         check_leaves(p.whole(), &c.result.settings, &c.result.leaves, &enclose)
