@@ -120,6 +120,43 @@ fn certificate(c: &mut Criterion) {
     g.bench_function("one box enclosure (W2, W2dot, inputs)", |bch| {
         bch.iter(|| problem.enclose(&b))
     });
+    // A box of the 5-D shell of the strict function (W = 1.07 at its centre, half-width
+    // 1/80 of the box), where the first-order forms leave Ẇ's sign open and the
+    // second-order form proves Ẇ < 0.
+    let strict_problem = CertifyProblem::new(
+        &p,
+        24_000.0,
+        5.0,
+        5000.0,
+        &ModelScaling::default(),
+        Gains::default(),
+        &RegionSettings::default(),
+        3.0,
+    )
+    .unwrap();
+    let centre = [0.021, 0.033, 0.083, 0.104, 0.046];
+    let shell_box = ScaledBox {
+        lo: centre.map(|c| c - 0.0125),
+        hi: centre.map(|c| c + 0.0125),
+    };
+    g.bench_function("one shell box with the second-order form", |bch| {
+        bch.iter(|| strict_problem.enclose(&shell_box))
+    });
+    let first_order = CertifyProblem::new(
+        &p,
+        24_000.0,
+        5.0,
+        5000.0,
+        &ModelScaling::default(),
+        Gains::default(),
+        &RegionSettings::default(),
+        3.0,
+    )
+    .unwrap()
+    .first_order_only();
+    g.bench_function("the same box, first-order forms only", |bch| {
+        bch.iter(|| first_order.enclose(&shell_box))
+    });
     g.sample_size(10);
     let bnb = BnbSettings {
         c1: 0.757,

@@ -65,11 +65,16 @@ where
     let mut prefix = std::ffi::OsString::from(".");
     prefix.push(name);
     prefix.push(".");
-    let tmp = tempfile::Builder::new()
-        .prefix(&prefix)
-        .suffix(".tmp")
-        .tempfile_in(dir)
-        .map_err(err)?;
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(&prefix).suffix(".tmp");
+    // The mode a plain `File::create` gets (0o666 less the umask), not tempfile's private
+    // 0o600: the result is an output file like any other.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    let tmp = builder.tempfile_in(dir).map_err(err)?;
     // The open file for the writer, and the path that deletes the file when dropped (on
     // every early return below) unless persisted.
     let (file, tmp_path) = tmp.into_parts();
@@ -90,6 +95,21 @@ pub fn write(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
+
+    /// A written file has the permissions of a file created by `File::create` in the same
+    /// place (the umask applies), not the temporary file's owner-only mode.
+    #[cfg(unix)]
+    #[test]
+    fn written_files_get_the_mode_of_a_created_file() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let plain = dir.path().join("plain.txt");
+        std::fs::File::create(&plain).unwrap();
+        let written = dir.path().join("written.txt");
+        write(&written, b"x").unwrap();
+        let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode(&written), mode(&plain));
+    }
 
     /// The sorted file names in `dir` (shared by the output tests).
     pub(crate) fn dir_names(dir: &Path) -> Vec<String> {

@@ -53,6 +53,19 @@ pub fn write_json<T: Serialize + ?Sized>(value: &T, path: &Path) -> Result<(), A
     })
 }
 
+/// Writes `value` to `path` as compact JSON (one line, then a newline), atomically: for
+/// large machine-read files such as a certificate's leaves, where pretty printing would
+/// put every number on a line of its own.
+pub fn write_json_compact<T: Serialize + ?Sized>(
+    value: &T,
+    path: &Path,
+) -> Result<(), AnalysisError> {
+    write_atomic_with(path, |w| {
+        serde_json::to_writer(&mut *w, value)?;
+        w.write_all(b"\n")
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

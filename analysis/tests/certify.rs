@@ -656,3 +656,94 @@ fn the_split_follows_the_enclosure_that_failed() {
     e.w2_width_by_variable = [f64::INFINITY; 7];
     assert_eq!(split_direction(&b, &e, &s), b.widest());
 }
+
+/// The second-order form on boxes of the 5-D shell of the strict function (τ = 3 s): boxes
+/// around points where W = 1, of half-widths 1/80 and 1/40 of the box, where the
+/// first-order forms leave Ẇ's sign open. The enclosure contains the `f64` values (inputs
+/// at the fixed point solved at each point; that function is checked against
+/// `verify region`'s above) at the corners and at random points, and proves Ẇ < 0 on boxes that the first-order forms alone cannot (the
+/// sampled Ẇ is negative all over them).
+#[test]
+fn the_second_order_form_proves_shell_boxes_the_first_order_forms_leave_open() {
+    let mk = || {
+        CertifyProblem::new(
+            &VehicleParams::default_vehicle(),
+            24_000.0,
+            5.0,
+            5000.0,
+            &builtin_case("nominal").unwrap(),
+            Gains::default(),
+            &RegionSettings::default(),
+            3.0,
+        )
+        .unwrap()
+    };
+    let (p2, p1) = (mk(), mk().first_order_only());
+    let mut rng = waverider_analysis::montecarlo::SplitMix64::new(29);
+    let mut uniform = || 2.0 * (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64 - 1.0;
+    let (mut open_first, mut proven_second, mut boxes) = (0, 0, 0);
+    let mut worst_ratio = 0.0f64;
+    for _ in 0..6 {
+        let dir: [f64; 5] = std::array::from_fn(|_| uniform());
+        let (mut lo, mut hi) = (0.0, 1.0);
+        if p2.sample(&dir).0 < 1.0 {
+            continue;
+        }
+        for _ in 0..40 {
+            let t = 0.5 * (lo + hi);
+            if p2.sample(&dir.map(|d| d * t)).0 < 1.0 {
+                lo = t;
+            } else {
+                hi = t;
+            }
+        }
+        let c = dir.map(|d| d * lo);
+        for r in [1.0 / 80.0, 1.0 / 40.0] {
+            let b = ScaledBox {
+                lo: std::array::from_fn(|i| (c[i] - r).max(-1.0)),
+                hi: std::array::from_fn(|i| (c[i] + r).min(1.0)),
+            };
+            let (e1, e2) = (p1.enclose(&b), p2.enclose(&b));
+            assert_eq!(e2.undecided, 0);
+            boxes += 1;
+            let mut points: Vec<[f64; 5]> = (0..32)
+                .map(|k| std::array::from_fn(|i| if k >> i & 1 == 0 { b.lo[i] } else { b.hi[i] }))
+                .collect();
+            points.extend((0..16).map(|_| {
+                std::array::from_fn(|i| b.lo[i] + 0.5 * (uniform() + 1.0) * (b.hi[i] - b.lo[i]))
+            }));
+            let mut rate_max = f64::NEG_INFINITY;
+            for s in &points {
+                let (w, wd) = p2.sample(s);
+                rate_max = rate_max.max(wd);
+                assert!(
+                    e2.w2[0] <= w && w <= e2.w2[1],
+                    "W {w} outside {:?} on {b:?}",
+                    e2.w2
+                );
+                assert!(
+                    e2.w2_dot[0] <= wd && wd <= e2.w2_dot[1],
+                    "Wdot {wd} outside {:?} on {b:?}",
+                    e2.w2_dot
+                );
+            }
+            let width = |e: &BoxEnclosure| e.w2_dot[1] - e.w2_dot[0];
+            worst_ratio = worst_ratio.max(width(&e2) / width(&e1));
+            if e1.w2_dot[1] >= 0.0 {
+                open_first += 1;
+                if e2.w2_dot[1] < 0.0 {
+                    proven_second += 1;
+                    assert!(rate_max < 0.0);
+                }
+            }
+            eprintln!(
+                "half-width {r:.4}: first-order Wdot {:?}, second-order {:?}, sampled max {rate_max:.3}",
+                e1.w2_dot, e2.w2_dot
+            );
+        }
+    }
+    eprintln!("{boxes} boxes: {open_first} left open by the first-order forms, {proven_second} of them proven by the second-order form");
+    assert!(boxes >= 6, "{boxes}");
+    assert!(proven_second >= 3, "{proven_second} of {open_first}");
+    assert!(worst_ratio < 0.4, "second-order width / first-order width up to {worst_ratio}");
+}

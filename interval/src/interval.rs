@@ -404,6 +404,19 @@ impl Interval {
         }
         // A product 0 * inf is NaN and ignored by min/max: the same bound is reached by the
         // product of that 0 with the other (finite or same-signed) end point.
+        let (a, b, c, d) = (
+            self.lo * o.lo,
+            self.lo * o.hi,
+            self.hi * o.lo,
+            self.hi * o.hi,
+        );
+        let lo = a.min(b).min(c.min(d));
+        let hi = a.max(b).max(c.max(d));
+        if lo != 0.0 && hi != 0.0 {
+            // The common case: no zero bound, so no underflow to tell from an exact zero
+            // (NaN bounds, from all four products NaN, become infinite in `from_bounds`).
+            return Interval::from_bounds(dn(lo), up(hi));
+        }
         let p = |a: f64, b: f64| {
             let v = a * b;
             // Inexact zero: underflow of a product of two nonzero factors.

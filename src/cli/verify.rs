@@ -896,7 +896,7 @@ fn run_certify(cli: &Cli, a: &CertifyArgs) -> anyhow::Result<String> {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
         let path = dir.join("certificate.json");
-        write_json(&cert, &path)?;
+        waverider_analysis::output::write_json_compact(&cert, &path)?;
         files.push(path.display().to_string());
         #[cfg(feature = "plot")]
         {

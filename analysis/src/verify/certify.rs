@@ -35,7 +35,16 @@
 //!    alone ([`waverider_interval::Tally::straddles_by_nesting`]).
 //!    Then, with the implicit-function gradient of the fixed point, a mean-value form in s
 //!    alone along `u*(s)`, intersected with the first.
-//! 3. *Classification* against the shell `c₁ ≤ W ≤ c₂`: outside (`W > c₂` or `W < c₁`
+//! 3. *Second-order form*, where the first-order forms leave Ẇ's sign open (and W may be in
+//!    the shell): `g(s) ∈ g(m) + g_s(m)·(s − m) + ½ (s − m)ᵀ g_ss(S) (s − m)` along `u*(s)`,
+//!    with the gradient at the midpoint alone and the Hessian (of W, Ẇ and the control map,
+//!    chained through the implicit function's second derivatives) enclosed over the box by
+//!    one evaluation on `DualVec<DualVec<Interval, 7>, 7>`. The first-order forms are wide
+//!    because interval dependency widens the gradient over a box (large terms such as
+//!    `c_q e_q (q̇ − q̇_c)`, with δ set to cancel q̇, cancel at a point but not over a box);
+//!    here that widening only enters times the squared half-widths. Valid where nothing of
+//!    the law or the model switches inside the box (see `second_order_along_fixed_point`).
+//! 4. *Classification* against the shell `c₁ ≤ W ≤ c₂`: outside (`W > c₂` or `W < c₁`
 //!    on all of `S`), proven (`Ẇ < 0` on all of `S`, and W continuous on it), or split along
 //!    the direction that adds most width to the enclosure that failed ([`split_direction`]).
 //!    Where θ_c has a kink (the AoA command at a limit, or the altitude saturation of ψ'),
@@ -307,6 +316,9 @@ pub struct CertifyProblem {
     problem: Problem,
     /// τ of the function `W_τ = W₂ + τ C` that is certified (0: the paper's W₂), s.
     cross_time_s: f64,
+    /// Whether boxes whose first-order forms leave Ẇ's sign open get the second-order form
+    /// (on by default; off only to measure what it adds).
+    second_order: bool,
 }
 
 impl CertifyProblem {
@@ -333,7 +345,17 @@ impl CertifyProblem {
         Ok(CertifyProblem {
             problem: build_problem(params, altitude_m, mach, mass_kg, case, gains, region)?,
             cross_time_s,
+            second_order: true,
         })
+    }
+
+    /// The same problem with the first-order forms alone (no second-order form): for
+    /// measuring what the second-order form adds; certificates are computed with it.
+    pub fn first_order_only(self) -> CertifyProblem {
+        CertifyProblem {
+            second_order: false,
+            ..self
+        }
     }
 
     /// The problem a certificate was computed on, rebuilt from the file's fields alone.
@@ -353,9 +375,22 @@ impl CertifyProblem {
         )
     }
 
-    /// The enclosure of one box.
+    /// The enclosure of one box, with every form that applies.
     pub fn enclose(&self, b: &ScaledBox) -> BoxEnclosure {
-        enclose_box(&self.problem, self.cross_time_s, b)
+        enclose_box(&self.problem, self.cross_time_s, self.second_order, None, b)
+    }
+
+    /// The enclosure of one box for the shell `c₁ ≤ W ≤ c₂`: as [`Self::enclose`], except that
+    /// the (costly) second-order form is skipped where the first-order forms already put W
+    /// outside the shell. What the branch and bound and the re-check of a certificate use.
+    pub fn enclose_in_shell(&self, b: &ScaledBox, c1: f64, c2: f64) -> BoxEnclosure {
+        enclose_box(
+            &self.problem,
+            self.cross_time_s,
+            self.second_order,
+            Some((c1, c2)),
+            b,
+        )
     }
 
     /// `(W_τ, Ẇ_τ)` at scaled offsets `s` in `f64`, inputs at the fixed point: for τ = 0
@@ -434,15 +469,27 @@ fn check_cross_time(cross_time_s: f64) -> Result<(), AnalysisError> {
 }
 
 /// The enclosure of one box (see the module documentation).
-fn enclose_box(p: &Problem, tau: f64, b: &ScaledBox) -> BoxEnclosure {
-    let (r, undecided) = track_decisions(|| enclose_inner(p, tau, b));
+fn enclose_box(
+    p: &Problem,
+    tau: f64,
+    second_order: bool,
+    shell: Option<(f64, f64)>,
+    b: &ScaledBox,
+) -> BoxEnclosure {
+    let (r, undecided) = track_decisions(|| enclose_inner(p, tau, second_order, shell, b));
     match r {
         Some(e) if undecided == 0 => e,
         _ => BoxEnclosure::unknown(undecided),
     }
 }
 
-fn enclose_inner(p: &Problem, tau: f64, b: &ScaledBox) -> Option<BoxEnclosure> {
+fn enclose_inner(
+    p: &Problem,
+    tau: f64,
+    second_order: bool,
+    shell: Option<(f64, f64)>,
+    b: &ScaledBox,
+) -> Option<BoxEnclosure> {
     let s = b.intervals();
     let o: [Interval; 5] = std::array::from_fn(|i| s[i] * p.half[i] + p.offset[i]);
     let lim = p.law.limits();
@@ -485,7 +532,7 @@ fn enclose_inner(p: &Problem, tau: f64, b: &ScaledBox) -> Option<BoxEnclosure> {
         acc
     };
     let mut w2e = meet(free(at_mid.0, &g_w2), w2.re).unwrap_or(w2.re);
-    let w2_width_by_variable: [f64; 7] = std::array::from_fn(|j| g_w2[j].mag() * z[j].width());
+    let mut w2_width_by_variable: [f64; 7] = std::array::from_fn(|j| g_w2[j].mag() * z[j].width());
     let mut by_variable: [f64; 7] = std::array::from_fn(|j| g_rate[j].mag() * z[j].width());
     let w2_mid = at_mid.0.mid();
     if rate_may_jump {
@@ -540,6 +587,33 @@ fn enclose_inner(p: &Problem, tau: f64, b: &ScaledBox) -> Option<BoxEnclosure> {
                 });
             }
             w2de = meet(w2de, rate).unwrap_or(w2de);
+            // (c) Where Ẇ's first-order forms leave its sign open (and W may be in the
+            // shell), the second-order form.
+            let may_be_in_shell = shell.is_none_or(|(c1, c2)| w2e.lo() <= c2 && w2e.hi() >= c1);
+            if second_order && w2de.hi() >= 0.0 && !w2_may_jump && may_be_in_shell {
+                if let Some(t) = second_order_along_fixed_point(p, tau, &s, &u, &um) {
+                    if t.w2.width() < w2e.width() {
+                        w2_width_by_variable = std::array::from_fn(|j| {
+                            if j < 5 {
+                                t.w2_width_by_variable[j]
+                            } else {
+                                0.0
+                            }
+                        });
+                    }
+                    w2e = meet(w2e, t.w2).unwrap_or(w2e);
+                    if t.w2_dot.width() < w2de.width() {
+                        by_variable = std::array::from_fn(|j| {
+                            if j < 5 {
+                                t.w2_dot_width_by_variable[j]
+                            } else {
+                                0.0
+                            }
+                        });
+                    }
+                    w2de = meet(w2de, t.w2_dot).unwrap_or(w2de);
+                }
+            }
         }
     }
     Some(BoxEnclosure {
@@ -715,21 +789,237 @@ fn along_fixed_point(
     g_rate: &SVector<Interval, 7>,
 ) -> Option<([Interval; 5], [Interval; 5])> {
     let [ce, cd] = control_jacobian(p, z)?;
-    // J = I − ∂C/∂u (2 × 2), its inverse by the adjugate.
-    let one = Interval::point(1.0);
+    let (_, du) = implicit_inputs(&ce, &cd)?;
+    let total = |g: &SVector<Interval, 7>| -> [Interval; 5] {
+        std::array::from_fn(|i| g[i] + g[5] * du[0][i] + g[6] * du[1][i])
+    };
+    Some((total(g_w2), total(g_rate)))
+}
+
+/// The scalar of the Hessian enclosures: gradients of gradients in `z = (s, u)`.
+type Hess = DualVec<Grad, Const<7>>;
+
+/// `z` seeded for [`Hess`]: the value part of variable `j` is `(Z_j, e_j)` and its outer
+/// derivative part `e_j`, so that a result's `eps[j].eps[k]` is `∂²/∂z_j∂z_k` enclosed over
+/// the box.
+fn seeded_hessian(z: &[Interval; 7]) -> [Hess; 7] {
+    let unit = |j: usize| {
+        let mut e = SVector::<Interval, 7>::from_element(Interval::ZERO);
+        e[j] = Interval::ONE;
+        e
+    };
+    std::array::from_fn(|j| {
+        let inner = DualVec::new(z[j], Derivative::some(unit(j)));
+        let mut outer =
+            SVector::<Grad, 7>::from_element(DualVec::new(Interval::ZERO, Derivative::none()));
+        outer[j] = DualVec::new(Interval::ONE, Derivative::none());
+        DualVec::new(inner, Derivative::some(outer))
+    })
+}
+
+/// The gradient and Hessian parts of a [`Hess`] result (absent parts are zero).
+fn hessian_parts(r: &Hess) -> (SVector<Interval, 7>, [[Interval; 7]; 7]) {
+    let g = r.re.eps.unwrap_generic(Const::<7>, Const::<1>);
+    let outer = r.eps.unwrap_generic(Const::<7>, Const::<1>);
+    let h = std::array::from_fn(|j| {
+        let row = outer[j].eps.unwrap_generic(Const::<7>, Const::<1>);
+        std::array::from_fn(|k| row[k])
+    });
+    (g, h)
+}
+
+/// The second-order forms of W and Ẇ along the fixed point, with what each scaled offset
+/// adds to their widths.
+struct SecondOrder {
+    w2: Interval,
+    w2_dot: Interval,
+    w2_width_by_variable: [f64; 5],
+    w2_dot_width_by_variable: [f64; 5],
+}
+
+/// The second-order (Taylor) form along the fixed point `u*(s)`: for `g(s) = G(s, u*(s))`,
+/// `G ∈ {W, Ẇ}`, and every `s ∈ S` with midpoint `m`,
+/// `g(s) ∈ g(m) + g_s(m)·(s − m) + ½ (s − m)ᵀ g_ss(S) (s − m)`
+/// (Taylor's theorem with the integral remainder, `∫₀¹ (1 − t) dt = ½`). The centre value and
+/// gradient are enclosed at the point `m` (its fixed point in `um`), so the interval
+/// dependency that widens the gradient over a box enters only through the Hessian, times the
+/// squared half-widths. By the implicit function theorem (`u = C(s, u)`, `J = I − C_u`):
+/// `u_s = J⁻¹ C_s`, `J u_ss^k… = C_ss + C_su u_s + u_sᵀ C_us + u_sᵀ C_uu u_s` for each input,
+/// and `g_ss = G_ss + G_su u_s + u_sᵀ G_us + u_sᵀ G_uu u_s + Σ_k G_{u_k} u*_k,ss`, with every
+/// derivative of `G` and `C` enclosed over `S × U` by one evaluation on [`Hess`].
+///
+/// Valid only where `g` is C¹ with an absolutely continuous gradient along every segment of
+/// `S`, which holds when no branch of the law or of the model is joined anywhere in the box
+/// (a kink of a value, such as an input clamp, puts a jump into the gradient): `None` when
+/// any join is tallied, when `J` may be singular, or when a point decision is undecided.
+fn second_order_along_fixed_point(
+    p: &Problem,
+    tau: f64,
+    s: &[Interval; 5],
+    u: &[Interval; 2],
+    um: &[Interval; 2],
+) -> Option<SecondOrder> {
+    let t = taylor_parts_along_fixed_point(p, tau, s, u, um)?;
+    let mid: [f64; 5] = std::array::from_fn(|i| s[i].mid());
+    let d_s: [Interval; 5] = std::array::from_fn(|i| s[i] - mid[i]);
+    let form = |part: &TaylorParts| {
+        let mut acc = part.center;
+        let mut by: [f64; 5] = [0.0; 5];
+        for i in 0..5 {
+            acc += part.gradient[i] * d_s[i];
+            by[i] += part.gradient[i].mag() * d_s[i].width();
+            // ½ H_ii d_i² + Σ_{j>i} H_ij d_i d_j, H_ij enclosed by both H_ij and H_ji.
+            let h = &part.hessian;
+            acc += h[i][i] * d_s[i].sqr() * 0.5;
+            by[i] += 0.5 * h[i][i].mag() * d_s[i].sqr().width();
+            for j in (i + 1)..5 {
+                let hij = meet(h[i][j], h[j][i]).unwrap_or(h[i][j]);
+                let t = hij * (d_s[i] * d_s[j]);
+                acc += t;
+                by[i] += 0.5 * t.width();
+                by[j] += 0.5 * t.width();
+            }
+        }
+        (acc, by)
+    };
+    let (w2, w2_by) = form(&t[0]);
+    let (w2_dot, rate_by) = form(&t[1]);
+    Some(SecondOrder {
+        w2,
+        w2_dot,
+        w2_width_by_variable: w2_by,
+        w2_dot_width_by_variable: rate_by,
+    })
+}
+
+/// The parts of a second-order form of `g(s) = G(s, u*(s))` over a box `S` with midpoint
+/// `m`: `g(m)`, `g_s(m)` (both enclosed at the point) and `g_ss` enclosed over `S`.
+struct TaylorParts {
+    center: Interval,
+    gradient: [Interval; 5],
+    hessian: [[Interval; 5]; 5],
+}
+
+/// [`TaylorParts`] of W and Ẇ along the fixed point (see
+/// [`second_order_along_fixed_point`]).
+fn taylor_parts_along_fixed_point(
+    p: &Problem,
+    tau: f64,
+    s: &[Interval; 5],
+    u: &[Interval; 2],
+    um: &[Interval; 2],
+) -> Option<[TaylorParts; 2]> {
+    let mid: [f64; 5] = std::array::from_fn(|i| s[i].mid());
+    // (1) At the midpoint: g(m) and g_s(m) = G_s + G_u u_s, all on (m, U_m).
+    let zm: [Interval; 7] = std::array::from_fn(|j| {
+        if j < 5 {
+            Interval::point(mid[j])
+        } else {
+            um[j - 5]
+        }
+    });
+    let seeded_m: [Grad; 7] = std::array::from_fn(|j| {
+        let mut e = SVector::<Interval, 7>::from_element(Interval::ZERO);
+        e[j] = Interval::ONE;
+        DualVec::new(zm[j], Derivative::some(e))
+    });
+    let ((wm, rm), tally_m) = track(|| w2_and_rate::<Grad>(p, tau, &seeded_m));
+    if tally_m.straddles > 0 {
+        return None;
+    }
+    let (cm, tally_cm) = track(|| control_jacobian(p, &seeded_m));
+    if tally_cm.straddles > 0 {
+        return None;
+    }
+    let [ce_m, cd_m] = cm?;
+    let (_, du_m) = implicit_inputs(&ce_m, &cd_m)?;
+    let total_m = |g: &SVector<Interval, 7>| -> [Interval; 5] {
+        std::array::from_fn(|i| g[i] + g[5] * du_m[0][i] + g[6] * du_m[1][i])
+    };
+    let gw_m = total_m(&wm.eps.unwrap_generic(Const::<7>, Const::<1>));
+    let gr_m = total_m(&rm.eps.unwrap_generic(Const::<7>, Const::<1>));
+
+    // (2) Over the box S × U: G and C with their Hessians.
+    let z: [Interval; 7] = std::array::from_fn(|j| if j < 5 { s[j] } else { u[j - 5] });
+    let zh = seeded_hessian(&z);
+    let ((w, r), tally) = track(|| w2_and_rate::<Hess>(p, tau, &zh));
+    if tally.straddles > 0 {
+        return None;
+    }
+    let (out, tally_c) = track(|| {
+        let o: [Hess; 5] = std::array::from_fn(|i| zh[i] * p.half[i] + p.offset[i]);
+        let uv = InputVector::from([zh[5], zh[6]]);
+        let x = state_at_offsets(&p.law, p.center, &o, &uv);
+        p.law.control(&x, &uv)
+    });
+    if tally_c.straddles > 0 {
+        return None;
+    }
+    let (ce, ce2) = hessian_parts(&out.eta);
+    let (cd, cd2) = hessian_parts(&out.delta_rad);
+    let c2 = [ce2, cd2];
+    let (jinv, us) = implicit_inputs(&ce, &cd)?;
+    // The second derivative along the fixed point of a function F of z with Hessian `h`,
+    // without the term in u_ss: F_ss + F_su u_s + u_sᵀ F_us + u_sᵀ F_uu u_s.
+    let chain = |h: &[[Interval; 7]; 7]| -> [[Interval; 5]; 5] {
+        std::array::from_fn(|i| {
+            std::array::from_fn(|j| {
+                let mut acc = h[i][j];
+                for k in 0..2 {
+                    acc += h[i][5 + k] * us[k][j] + us[k][i] * h[5 + k][j];
+                    for l in 0..2 {
+                        acc += us[k][i] * h[5 + k][5 + l] * us[l][j];
+                    }
+                }
+                acc
+            })
+        })
+    };
+    let q = [chain(&c2[0]), chain(&c2[1])];
+    let uss: [[[Interval; 5]; 5]; 2] = std::array::from_fn(|k| {
+        std::array::from_fn(|i| {
+            std::array::from_fn(|j| jinv[k][0] * q[0][i][j] + jinv[k][1] * q[1][i][j])
+        })
+    });
+    let along = |g: &SVector<Interval, 7>, h: &[[Interval; 7]; 7]| -> [[Interval; 5]; 5] {
+        let base = chain(h);
+        std::array::from_fn(|i| {
+            std::array::from_fn(|j| base[i][j] + g[5] * uss[0][i][j] + g[6] * uss[1][i][j])
+        })
+    };
+    let (gw, hw) = hessian_parts(&w);
+    let (gr, hr) = hessian_parts(&r);
+    Some([
+        TaylorParts {
+            center: wm.re,
+            gradient: gw_m,
+            hessian: along(&gw, &hw),
+        },
+        TaylorParts {
+            center: rm.re,
+            gradient: gr_m,
+            hessian: along(&gr, &hr),
+        },
+    ])
+}
+
+/// `(J⁻¹, du*/ds = J⁻¹ C_s)` with `J = I − C_u`, from the control map's rows
+/// `[∂η/∂z, ∂δ/∂z]`; `None` when `J` may be singular.
+#[allow(clippy::type_complexity)]
+fn implicit_inputs(
+    ce: &SVector<Interval, 7>,
+    cd: &SVector<Interval, 7>,
+) -> Option<([[Interval; 2]; 2], [[Interval; 5]; 2])> {
+    let one = Interval::ONE;
     let (a, b, c, d) = (one - ce[5], -ce[6], -cd[5], one - cd[6]);
     let det = a * d - b * c;
     if det.contains(0.0) {
         return None;
     }
     let inv = [[d / det, -b / det], [-c / det, a / det]];
-    // du/ds = J⁻¹ C_s.
-    let du: [[Interval; 5]; 2] =
+    let du =
         std::array::from_fn(|r| std::array::from_fn(|i| inv[r][0] * ce[i] + inv[r][1] * cd[i]));
-    let total = |g: &SVector<Interval, 7>| -> [Interval; 5] {
-        std::array::from_fn(|i| g[i] + g[5] * du[0][i] + g[6] * du[1][i])
-    };
-    Some((total(g_w2), total(g_rate)))
+    Some((inv, du))
 }
 
 /// Settings of the branch and bound.
@@ -1245,7 +1535,7 @@ pub fn certify(
     let root = p.whole();
     let half = p.problem.half;
     let contains_reference = (0..5).all(|i| p.problem.offset[i].abs() <= half[i]);
-    let enclose = |b: &ScaledBox| p.enclose(b);
+    let enclose = |b: &ScaledBox| p.enclose_in_shell(b, bnb.c1, bnb.c2);
     let sample = |x: &[f64; 5]| p.sample(x);
     let (result, faces) = crate::parallel::on_threads(region.threads, || {
         let result = branch_and_bound(root, &half, bnb, &enclose, &sample);
@@ -1283,8 +1573,119 @@ pub fn check_certificate(
     }
     c.result.settings.validate()?;
     let p = CertifyProblem::of_certificate(params, c)?;
-    let enclose = |b: &ScaledBox| p.enclose(b);
+    let s = &c.result.settings;
+    let enclose = |b: &ScaledBox| p.enclose_in_shell(b, s.c1, s.c2);
     crate::parallel::on_threads(c.region.threads, || {
         check_leaves(p.whole(), &c.result.settings, &c.result.leaves, &enclose)
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn problem(tau: f64) -> CertifyProblem {
+        CertifyProblem::new(
+            &VehicleParams::default_vehicle(),
+            24_000.0,
+            5.0,
+            5000.0,
+            &ModelScaling::default(),
+            Gains::default(),
+            &RegionSettings::default(),
+            tau,
+        )
+        .unwrap()
+    }
+
+    /// The Taylor parts of the second-order form on a tiny box against finite differences
+    /// of the `f64` function along the fixed point (solved again at every point): the
+    /// gradient at the midpoint (central differences) and the Hessian (second differences),
+    /// which checks the seeding of the nested duals and the implicit function's second
+    /// derivatives.
+    #[test]
+    fn taylor_parts_match_finite_differences_along_the_fixed_point() {
+        let cp = problem(3.0);
+        let p = &cp.problem;
+        let g = |s: &[f64; 5]| cp.sample(s);
+        for dir in [
+            [0.3, -0.5, 0.8, 0.2, -0.4],
+            [-0.6, 0.2, -0.3, -0.7, 0.5],
+            [0.1, 0.9, 0.4, -0.2, 0.3],
+        ] {
+            // Scale the direction to W ≈ 1 (inside the certified shell).
+            let (mut lo, mut hi) = (0.0, 1.0);
+            for _ in 0..50 {
+                let t = 0.5 * (lo + hi);
+                if g(&dir.map(|d| d * t)).0 < 1.0 {
+                    lo = t;
+                } else {
+                    hi = t;
+                }
+            }
+            let c = dir.map(|d| d * lo);
+            let r = 1e-7;
+            let s: [Interval; 5] =
+                std::array::from_fn(|i| Interval::try_new(c[i] - r, c[i] + r).unwrap());
+            let o: [Interval; 5] = std::array::from_fn(|i| s[i] * p.half[i] + p.offset[i]);
+            let lim = p.law.limits();
+            let u0 = [
+                Interval::try_new(lim.eta.0, lim.eta.1).unwrap(),
+                Interval::try_new(lim.delta_rad.0, lim.delta_rad.1).unwrap(),
+            ];
+            let u = contract_inputs(p, &o, u0).unwrap();
+            let refined = refine_inputs(p, &s, u).unwrap();
+            let um = refined.at_mid.unwrap();
+            let (parts, undecided) =
+                track_decisions(|| taylor_parts_along_fixed_point(p, 3.0, &s, &refined.u, &um));
+            assert_eq!(undecided, 0);
+            let parts = parts.expect("no switch near a point of W = 1");
+            for (k, part) in parts.iter().enumerate() {
+                let f = |x: &[f64; 5]| if k == 0 { g(x).0 } else { g(x).1 };
+                let at = |steps: &[(usize, f64)]| {
+                    let mut x = c;
+                    for &(i, h) in steps {
+                        x[i] += h;
+                    }
+                    f(&x)
+                };
+                let scale = part
+                    .hessian
+                    .iter()
+                    .flatten()
+                    .map(|h| h.mag())
+                    .fold(1.0, f64::max);
+                let mut worst = 0.0f64;
+                for i in 0..5 {
+                    let h = 1e-5;
+                    let fd = (at(&[(i, h)]) - at(&[(i, -h)])) / (2.0 * h);
+                    let gi = part.gradient[i].mid();
+                    assert!(
+                        (fd - gi).abs() <= 1e-5 * scale.max(gi.abs()),
+                        "{} gradient {i}: {gi} against the central difference {fd}",
+                        ["W", "Wdot"][k]
+                    );
+                    for j in 0..5 {
+                        let h = 1e-3;
+                        let fd = (at(&[(i, h), (j, h)])
+                            - at(&[(i, h), (j, -h)])
+                            - at(&[(i, -h), (j, h)])
+                            + at(&[(i, -h), (j, -h)]))
+                            / (4.0 * h * h);
+                        let hij = part.hessian[i][j].mid();
+                        worst = worst.max((fd - hij).abs() / scale);
+                        assert!(
+                            (fd - hij).abs() <= 1e-6 * scale,
+                            "{} Hessian ({i}, {j}): {hij} against the second difference {fd} (scale {scale})",
+                            ["W", "Wdot"][k]
+                        );
+                    }
+                }
+                eprintln!(
+                    "{}: Hessian scale {scale:.3e}, worst second difference off by {worst:.2e} of it",
+                    ["W", "Wdot"][k]
+                );
+            }
+        }
+    }
 }
