@@ -713,6 +713,11 @@ fn the_strict_function_is_certified_on_the_altitude_speed_gamma_box() {
     let j: Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(j["outcome"], "certified");
     assert_eq!(j["faces"]["proven"], true);
+    // The certificate proves every box of the shell, and no proven box contains a switch of
+    // θ_c, so the switches found along rays (in the same box) must lie outside the shell:
+    // W there above c₂ (the inner shell W < c₁ is far from the AoA limits and h̄).
+    let switch = j["first_switch_w"].as_f64().unwrap();
+    assert!(switch > 1.8, "first switch of theta_c at W = {switch}");
     let file = out.join("certificate.json");
     let cert: Value = serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
     assert_eq!(cert["cross_time_s"], 3.0);

@@ -745,5 +745,8 @@ fn the_second_order_form_proves_shell_boxes_the_first_order_forms_leave_open() {
     eprintln!("{boxes} boxes: {open_first} left open by the first-order forms, {proven_second} of them proven by the second-order form");
     assert!(boxes >= 6, "{boxes}");
     assert!(proven_second >= 3, "{proven_second} of {open_first}");
-    assert!(worst_ratio < 0.4, "second-order width / first-order width up to {worst_ratio}");
+    assert!(
+        worst_ratio < 0.4,
+        "second-order width / first-order width up to {worst_ratio}"
+    );
 }

@@ -749,7 +749,9 @@ pub struct CertifyArgs {
     /// Inner level c₁ of the shell [default: c₂/10].
     #[arg(long, value_name = "C", allow_hyphen_values = true)]
     pub c1: Option<f64>,
-    /// Outer level c₂ of the shell [default: verify region's level_set_c on the box].
+    /// Outer level c₂ of the shell [default: verify region's level_set_c on the box, at most
+    /// 0.75 × the lowest W found (along 65,536 rays from the reference) where θ_c switches: the
+    /// AoA limit or ψ's altitude saturation, where W jumps and no shell can be proven].
     #[arg(long, value_name = "C", allow_hyphen_values = true)]
     pub c2: Option<f64>,
     /// τ of the certified function W₂ + τ·k_h (h − h₀) V₀ sin γ_D, s. 0 certifies the paper's
@@ -765,13 +767,13 @@ pub struct CertifyArgs {
     /// Boxes evaluated at most.
     #[arg(
         long,
-        default_value_t = 200_000,
+        default_value_t = 1_000_000,
         value_name = "N",
         allow_hyphen_values = true
     )]
     pub max_boxes: i64,
     /// Bisections of one box at most.
-    #[arg(long, default_value_t = 30, value_name = "D")]
+    #[arg(long, default_value_t = 60, value_name = "D")]
     pub max_depth: usize,
     /// Wall time at most, s (checked between generations of boxes) [default: no limit].
     #[arg(long, value_name = "S", allow_hyphen_values = true)]
@@ -801,6 +803,12 @@ pub struct CheckCertificateArgs {
 /// The default c₁ as a fraction of c₂.
 const C1_FRACTION: f64 = 0.1;
 
+/// Rays along which the first switch of θ_c is searched (for the default c₂).
+const SWITCH_RAYS: usize = 65_536;
+
+/// The default c₂ at most this fraction of the lowest W found at a switch of θ_c.
+const SWITCH_MARGIN: f64 = 0.75;
+
 #[derive(Debug, Serialize)]
 struct CertifyJson<'a> {
     outcome: CertifyOutcome,
@@ -808,6 +816,9 @@ struct CertifyJson<'a> {
     cross_time_s: f64,
     c1: f64,
     c2: f64,
+    /// The lowest W found where θ_c first switches (AoA limit or ψ's altitude saturation)
+    /// along rays from the reference: W jumps there, so a certified shell lies below it.
+    first_switch_w: Option<f64>,
     boxes: usize,
     depth: usize,
     leaves_outside: usize,
@@ -849,6 +860,18 @@ fn run_certify(cli: &Cli, a: &CertifyArgs) -> anyhow::Result<String> {
         }
     }
     let mass = pr.mass.unwrap_or(params.mass.initial_kg);
+    // Where θ_c first switches (W jumps there): the default c₂ stays below it.
+    let switch_level = waverider_analysis::verify::certify::CertifyProblem::new(
+        &params,
+        pr.altitude,
+        pr.mach,
+        mass,
+        &case,
+        gains,
+        &region,
+        a.cross_time_s,
+    )?
+    .first_switch_level(SWITCH_RAYS);
     let c2 = match a.c2 {
         Some(c) => c,
         None => {
@@ -862,11 +885,15 @@ fn run_certify(cli: &Cli, a: &CertifyArgs) -> anyhow::Result<String> {
                 gains,
                 &region,
             )?;
-            r.level_set_c.ok_or_else(|| AnalysisError::InvalidInput {
+            let level = r.level_set_c.ok_or_else(|| AnalysisError::InvalidInput {
                 name: "c2".into(),
                 value: f64::NAN,
                 reason: "the box does not contain the reference, so verify region gives no level set: give --c2".into(),
-            })?
+            })?;
+            match switch_level {
+                Some(w) => level.min(SWITCH_MARGIN * w),
+                None => level,
+            }
         }
     };
     let bnb = BnbSettings {
@@ -929,6 +956,7 @@ fn run_certify(cli: &Cli, a: &CertifyArgs) -> anyhow::Result<String> {
         cross_time_s: a.cross_time_s,
         c1: bnb.c1,
         c2: bnb.c2,
+        first_switch_w: switch_level,
         boxes: r.boxes,
         depth: r.depth,
         leaves_outside: r.counts[0],
@@ -988,6 +1016,14 @@ fn render_certify(j: &CertifyJson) -> String {
         "",
     )
     .row("shell", format!("{:.5} <= W <= {:.5}", j.c1, j.c2), "")
+    .row(
+        "first switch of theta_c (sampled)",
+        match j.first_switch_w {
+            Some(w) => format!("W = {w:.5} (W jumps there; the shell must lie below)"),
+            None => "none found in the box".to_string(),
+        },
+        "",
+    )
     .row("boxes evaluated", j.boxes, "")
     .row("deepest bisection", j.depth, "")
     .row(

@@ -409,6 +409,85 @@ impl CertifyProblem {
         self.problem.at_scaled(s)
     }
 
+    /// Whether θ_c is smooth at scaled offsets `s`: the AoA command `θ_c − γ_D` of (32c)
+    /// strictly inside its limits and `|k_h (h − h₀)| < h̄` in ψ' (the complement of where
+    /// [`waverider_design::ControlLaw::theta_c_may_kink`] holds on a box).
+    fn theta_c_smooth_at(&self, s: &[f64; 5]) -> bool {
+        let p = &self.problem;
+        let o: [f64; 5] = std::array::from_fn(|i| p.offset[i] + s[i] * p.half[i]);
+        let x = StateVector::from([o[0] + p.center[0], o[1] + p.center[1], o[2], 0.0, 0.0]);
+        let alpha_c = p.law.theta_c_unsaturated(&x) - o[2];
+        let (lo, hi) = p.law.limits().alpha_rad;
+        let k = p.law.gains();
+        lo < alpha_c && alpha_c < hi && (k.k_h * o[0]).abs() < k.h_bar
+    }
+
+    /// The lowest W found where θ_c first switches (the AoA limit or ψ's altitude
+    /// saturation) along `rays` rays from the reference across the box: W jumps there (see
+    /// [`BoxEnclosure::w2_may_jump`]), so no shell reaching that level can be certified.
+    /// Each ray is marched in 64 steps to the box's edge and the switch located by
+    /// bisection; `None` if no ray meets a switch inside the box, or the box does not
+    /// contain the reference. A sampled bound: the true lowest level may be lower.
+    pub fn first_switch_level(&self, rays: usize) -> Option<f64> {
+        let p = &self.problem;
+        if (0..5).any(|i| p.offset[i].abs() > p.half[i]) {
+            return None;
+        }
+        // The reference in scaled offsets (pinned directions stay at 0).
+        let s_ref: [f64; 5] = std::array::from_fn(|i| {
+            if p.half[i] > 0.0 {
+                -p.offset[i] / p.half[i]
+            } else {
+                0.0
+            }
+        });
+        let levels: Vec<f64> = (0..rays)
+            .into_par_iter()
+            .filter_map(|k| {
+                let mut rng = crate::montecarlo::SplitMix64::new(0x5eed ^ k as u64);
+                let d: [f64; 5] = std::array::from_fn(|i| {
+                    let u = 2.0 * (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64 - 1.0;
+                    if p.half[i] > 0.0 {
+                        u
+                    } else {
+                        0.0
+                    }
+                });
+                // The largest t with s_ref + t d in [-1, 1]⁵.
+                let t_max = (0..5)
+                    .filter(|&i| d[i] != 0.0)
+                    .map(|i| ((d[i].signum() - s_ref[i]) / d[i]).max(0.0))
+                    .fold(f64::INFINITY, f64::min);
+                if !t_max.is_finite() {
+                    return None;
+                }
+                let at = |t: f64| -> [f64; 5] { std::array::from_fn(|i| s_ref[i] + t * d[i]) };
+                let steps = 64;
+                let mut inside = 0.0;
+                for j in 1..=steps {
+                    let t = t_max * j as f64 / steps as f64;
+                    if self.theta_c_smooth_at(&at(t)) {
+                        inside = t;
+                        continue;
+                    }
+                    let (mut lo, mut hi) = (inside, t);
+                    for _ in 0..40 {
+                        let m = 0.5 * (lo + hi);
+                        if self.theta_c_smooth_at(&at(m)) {
+                            lo = m;
+                        } else {
+                            hi = m;
+                        }
+                    }
+                    return Some(self.sample(&at(hi)).0);
+                }
+                None
+            })
+            .filter(|w| w.is_finite())
+            .collect();
+        levels.into_iter().reduce(f64::min)
+    }
+
     /// The whole box.
     pub fn whole(&self) -> ScaledBox {
         ScaledBox::whole(&self.problem.half)
