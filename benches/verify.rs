@@ -93,25 +93,31 @@ fn region(c: &mut Criterion) {
 }
 
 /// The interval certificate: one box enclosure (input fixed-point enclosure, one point and
-/// one `DualVec<Interval, 7>` evaluation of W₂ and Ẇ₂), and the branch and bound of the
-/// `verify certify` default (24 km, Mach 5, default box, shell [c₂/10, c₂]) on a budget of
-/// 20,000 boxes.
+/// one `DualVec<Interval, 7>` evaluation of W₂ and Ẇ₂); one 5-D shell box with the
+/// second-order form and with the first-order forms alone; the branch and bound of the
+/// default box with the shell [0.757, 7.57] on a budget of 20,000 boxes; and the complete
+/// (h, V, γ_D) certificate of W₂ + 3 s·C. (The 5-D certificate, about 5 minutes, is timed
+/// by one CLI run in the README, not here.)
 fn certificate(c: &mut Criterion) {
     use waverider_analysis::verify::certify::{
         certify, BnbSettings, CertifyOutcome, CertifyProblem, ScaledBox,
     };
     let p = VehicleParams::default_vehicle();
-    let problem = CertifyProblem::new(
-        &p,
-        24_000.0,
-        5.0,
-        5000.0,
-        &ModelScaling::default(),
-        Gains::default(),
-        &RegionSettings::default(),
-        0.0,
-    )
-    .unwrap();
+    // The problem at (24 km, Mach 5, 5000 kg) on the default box, for W₂ + τ C.
+    let problem_with = |cross_time_s: f64| {
+        CertifyProblem::new(
+            &p,
+            24_000.0,
+            5.0,
+            5000.0,
+            &ModelScaling::default(),
+            Gains::default(),
+            &RegionSettings::default(),
+            cross_time_s,
+        )
+        .unwrap()
+    };
+    let problem = problem_with(0.0);
     let b = ScaledBox {
         lo: [0.2, -0.3, 0.3, 0.0, -0.2],
         hi: [0.325, -0.175, 0.425, 0.125, -0.075],
@@ -123,17 +129,7 @@ fn certificate(c: &mut Criterion) {
     // A box of the 5-D shell of the strict function (W = 1.07 at its centre, half-width
     // 1/80 of the box), where the first-order forms leave Ẇ's sign open and the
     // second-order form proves Ẇ < 0.
-    let strict_problem = CertifyProblem::new(
-        &p,
-        24_000.0,
-        5.0,
-        5000.0,
-        &ModelScaling::default(),
-        Gains::default(),
-        &RegionSettings::default(),
-        3.0,
-    )
-    .unwrap();
+    let strict_problem = problem_with(3.0);
     let centre = [0.021, 0.033, 0.083, 0.104, 0.046];
     let shell_box = ScaledBox {
         lo: centre.map(|c| c - 0.0125),
@@ -142,18 +138,7 @@ fn certificate(c: &mut Criterion) {
     g.bench_function("one shell box with the second-order form", |bch| {
         bch.iter(|| strict_problem.enclose(&shell_box))
     });
-    let first_order = CertifyProblem::new(
-        &p,
-        24_000.0,
-        5.0,
-        5000.0,
-        &ModelScaling::default(),
-        Gains::default(),
-        &RegionSettings::default(),
-        3.0,
-    )
-    .unwrap()
-    .first_order_only();
+    let first_order = problem_with(3.0).first_order_only();
     g.bench_function("the same box, first-order forms only", |bch| {
         bch.iter(|| first_order.enclose(&shell_box))
     });

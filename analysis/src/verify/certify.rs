@@ -226,9 +226,11 @@ pub struct BoxEnclosure {
     pub inputs: [[f64; 2]; 2],
     /// Point decisions that could not be taken soundly (0 for a valid enclosure).
     pub undecided: usize,
-    /// Width that each variable adds to Ẇ₂'s mean-value enclosure,
-    /// `mag(∂Ẇ₂/∂z_j) · width(z_j)`, for the five scaled offsets then η and δ: what makes
-    /// the enclosure wide.
+    /// Width that each variable adds to Ẇ₂'s enclosure, for the five scaled offsets then η
+    /// and δ: what makes the enclosure wide. From the form that gave the narrowest
+    /// enclosure: `mag(∂Ẇ₂/∂z_j) · width(z_j)` for a mean-value form (along the fixed point
+    /// the inputs add none of their own), the first- and second-order terms of direction j
+    /// for the second-order form.
     /// (For a box with [`Self::natural_extension_only`], the same product from the
     /// derivative parts, which then only guide the split.)
     #[serde(default, with = "extended_f64::arr")]
@@ -657,13 +659,8 @@ fn enclose_inner(
             w2e = meet(w2e, along(cw, &total.0)).unwrap_or(w2e);
             let rate = along(cr, &total.1);
             if rate.width() < w2de.width() {
-                by_variable = std::array::from_fn(|j| {
-                    if j < 5 {
-                        total.1[j].mag() * s[j].width()
-                    } else {
-                        0.0
-                    }
-                });
+                by_variable =
+                    state_widths(std::array::from_fn(|i| total.1[i].mag() * s[i].width()));
             }
             w2de = meet(w2de, rate).unwrap_or(w2de);
             // (c) Where Ẇ's first-order forms leave its sign open (and W may be in the
@@ -672,23 +669,11 @@ fn enclose_inner(
             if second_order && w2de.hi() >= 0.0 && !w2_may_jump && may_be_in_shell {
                 if let Some(t) = second_order_along_fixed_point(p, tau, &s, &u, &um) {
                     if t.w2.width() < w2e.width() {
-                        w2_width_by_variable = std::array::from_fn(|j| {
-                            if j < 5 {
-                                t.w2_width_by_variable[j]
-                            } else {
-                                0.0
-                            }
-                        });
+                        w2_width_by_variable = state_widths(t.w2_width_by_variable);
                     }
                     w2e = meet(w2e, t.w2).unwrap_or(w2e);
                     if t.w2_dot.width() < w2de.width() {
-                        by_variable = std::array::from_fn(|j| {
-                            if j < 5 {
-                                t.w2_dot_width_by_variable[j]
-                            } else {
-                                0.0
-                            }
-                        });
+                        by_variable = state_widths(t.w2_dot_width_by_variable);
                     }
                     w2de = meet(w2de, t.w2_dot).unwrap_or(w2de);
                 }
@@ -706,6 +691,12 @@ fn enclose_inner(
         natural_extension_only: false,
         w2_may_jump,
     })
+}
+
+/// Widths added by the five scaled offsets, as the seven of (offsets, inputs) of a
+/// [`BoxEnclosure`]: along the fixed point the inputs add none of their own.
+fn state_widths(by: [f64; 5]) -> [f64; 7] {
+    std::array::from_fn(|j| if j < 5 { by[j] } else { 0.0 })
 }
 
 /// `Uₖ₊₁ = control(x(O, Uₖ), Uₖ) ∩ Uₖ` from `u0` until it stops shrinking; `None` if it
