@@ -590,11 +590,7 @@ fn enclose_inner(
     ]));
     let z: [Interval; 7] = std::array::from_fn(|j| if j < 5 { s[j] } else { u[j - 5] });
     let mid: [f64; 7] = std::array::from_fn(|j| z[j].mid());
-    let seeded: [Grad; 7] = std::array::from_fn(|j| {
-        let mut e = SVector::<Interval, 7>::from_element(Interval::point(0.0));
-        e[j] = Interval::point(1.0);
-        DualVec::new(z[j], Derivative::some(e))
-    });
+    let seeded = seeded_gradient(&z);
     let ((w2, w2_dot), tally) = track(|| w2_and_rate::<Grad>(p, tau, &seeded));
     let rate_may_jump = tally.straddles_deeper_than(<Grad as Piecewise>::NESTING) > 0;
     let g_w2 = w2.eps.unwrap_generic(Const::<7>, Const::<1>);
@@ -763,11 +759,9 @@ fn refine_inputs(p: &Problem, s: &[Interval; 5], u: [Interval; 2]) -> Option<Ref
                 u[k].mid()
             }
         });
-        let z: [Grad; 7] = std::array::from_fn(|j| {
-            let mut e = SVector::<Interval, 7>::from_element(Interval::point(0.0));
-            e[j] = Interval::point(1.0);
-            DualVec::new(if j < 5 { s[j] } else { u[j - 5] }, Derivative::some(e))
-        });
+        let z = seeded_gradient(&std::array::from_fn(
+            |j| if j < 5 { s[j] } else { u[j - 5] },
+        ));
         let Some([ce, cd]) = control_jacobian(p, &z) else {
             return Some(RefinedInputs { u, at_mid });
         };
@@ -866,6 +860,16 @@ fn along_fixed_point(
     Some((total(g_w2), total(g_rate)))
 }
 
+/// `z` seeded for [`Grad`]: variable `j` is `(Z_j, e_j)`, so that a result's `eps[j]` is
+/// `∂/∂z_j` enclosed over the box.
+fn seeded_gradient(z: &[Interval; 7]) -> [Grad; 7] {
+    std::array::from_fn(|j| {
+        let mut e = SVector::<Interval, 7>::from_element(Interval::ZERO);
+        e[j] = Interval::ONE;
+        DualVec::new(z[j], Derivative::some(e))
+    })
+}
+
 /// The scalar of the Hessian enclosures: gradients of gradients in `z = (s, u)`.
 type Hess = DualVec<Grad, Const<7>>;
 
@@ -873,17 +877,12 @@ type Hess = DualVec<Grad, Const<7>>;
 /// derivative part `e_j`, so that a result's `eps[j].eps[k]` is `∂²/∂z_j∂z_k` enclosed over
 /// the box.
 fn seeded_hessian(z: &[Interval; 7]) -> [Hess; 7] {
-    let unit = |j: usize| {
-        let mut e = SVector::<Interval, 7>::from_element(Interval::ZERO);
-        e[j] = Interval::ONE;
-        e
-    };
+    let inner = seeded_gradient(z);
     std::array::from_fn(|j| {
-        let inner = DualVec::new(z[j], Derivative::some(unit(j)));
         let mut outer =
             SVector::<Grad, 7>::from_element(DualVec::new(Interval::ZERO, Derivative::none()));
         outer[j] = DualVec::new(Interval::ONE, Derivative::none());
-        DualVec::new(inner, Derivative::some(outer))
+        DualVec::new(inner[j], Derivative::some(outer))
     })
 }
 
@@ -988,11 +987,7 @@ fn taylor_parts_along_fixed_point(
             um[j - 5]
         }
     });
-    let seeded_m: [Grad; 7] = std::array::from_fn(|j| {
-        let mut e = SVector::<Interval, 7>::from_element(Interval::ZERO);
-        e[j] = Interval::ONE;
-        DualVec::new(zm[j], Derivative::some(e))
-    });
+    let seeded_m = seeded_gradient(&zm);
     let ((wm, rm), tally_m) = track(|| w2_and_rate::<Grad>(p, tau, &seeded_m));
     if tally_m.straddles > 0 {
         return None;
