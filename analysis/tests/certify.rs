@@ -389,7 +389,7 @@ fn enclosures_hold_on_boxes_aimed_at_every_switch_of_the_law() {
         ..RegionSettings::default()
     };
     let mut rng = waverider_analysis::montecarlo::SplitMix64::new(17);
-    let mut uniform = || 2.0 * (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64 - 1.0;
+    let mut uniform = || 2.0 * rng.uniform() - 1.0;
     let mut hit = [0usize; 4];
     let mut checked = 0;
     let problems = [problem(RegionSettings::default()), problem(wide)];
@@ -680,7 +680,7 @@ fn the_second_order_form_proves_shell_boxes_the_first_order_forms_leave_open() {
     };
     let (p2, p1) = (mk(), mk().first_order_only());
     let mut rng = waverider_analysis::montecarlo::SplitMix64::new(29);
-    let mut uniform = || 2.0 * (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64 - 1.0;
+    let mut uniform = || 2.0 * rng.uniform() - 1.0;
     let (mut open_first, mut proven_second, mut boxes) = (0, 0, 0);
     let mut worst_ratio = 0.0f64;
     for _ in 0..6 {

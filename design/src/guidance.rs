@@ -55,13 +55,23 @@ impl<G: GainScalar> ControlLaw<G> {
         if D::POINT {
             return false;
         }
+        self.theta_c_switch_arguments(x)
+            .iter()
+            .any(|(v, (lo, hi))| v.side(*lo) == Side::Straddles || v.side(*hi) == Side::Straddles)
+    }
+
+    /// The arguments of θ_c's saturations with their switch points: the AoA command
+    /// `θ_c − γ_D` of (32c) with the AoA limits, and `k_h (h − h₀)` of ψ' with `±h̄`. θ_c is
+    /// smooth where each argument lies strictly between its two switch points (or beyond
+    /// both); it has a kink where one equals a switch point. `x` in D coordinates.
+    pub fn theta_c_switch_arguments<D: WithGains<G>>(
+        &self,
+        x: &StateVector<D>,
+    ) -> [(D, (f64, f64)); 2] {
         let alpha_c = self.theta_c_unsaturated(x) - x[GAMMA];
-        let (lo, hi) = self.limits.alpha_rad;
         let dh = (x[H] - self.reference.altitude_m).mul_gain(self.gains.k_h);
         let h_bar = self.gains.h_bar.re();
-        [(alpha_c, lo), (alpha_c, hi), (dh, h_bar), (dh, -h_bar)]
-            .iter()
-            .any(|(v, at)| v.side(*at) == Side::Straddles)
+        [(alpha_c, self.limits.alpha_rad), (dh, (-h_bar, h_bar))]
     }
 
     /// The attitude command (32a) before the AoA saturation (32c):

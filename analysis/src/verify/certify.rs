@@ -411,17 +411,18 @@ impl CertifyProblem {
         self.problem.at_scaled(s)
     }
 
-    /// Whether θ_c is smooth at scaled offsets `s`: the AoA command `θ_c − γ_D` of (32c)
-    /// strictly inside its limits and `|k_h (h − h₀)| < h̄` in ψ' (the complement of where
-    /// [`waverider_design::ControlLaw::theta_c_may_kink`] holds on a box).
+    /// Whether θ_c is in its unsaturated range at scaled offsets `s`: the AoA command
+    /// `θ_c − γ_D` of (32c) strictly inside its limits and `|k_h (h − h₀)| < h̄` in ψ'
+    /// ([`waverider_design::ControlLaw::theta_c_switch_arguments`], whose switch points
+    /// [`waverider_design::ControlLaw::theta_c_may_kink`] checks on a box).
     fn theta_c_smooth_at(&self, s: &[f64; 5]) -> bool {
         let p = &self.problem;
         let o: [f64; 5] = std::array::from_fn(|i| p.offset[i] + s[i] * p.half[i]);
         let x = StateVector::from([o[0] + p.center[0], o[1] + p.center[1], o[2], 0.0, 0.0]);
-        let alpha_c = p.law.theta_c_unsaturated(&x) - o[2];
-        let (lo, hi) = p.law.limits().alpha_rad;
-        let k = p.law.gains();
-        lo < alpha_c && alpha_c < hi && (k.k_h * o[0]).abs() < k.h_bar
+        p.law
+            .theta_c_switch_arguments(&x)
+            .iter()
+            .all(|&(v, (lo, hi))| lo < v && v < hi)
     }
 
     /// The lowest W found where θ_c first switches (the AoA limit or ψ's altitude
@@ -443,12 +444,12 @@ impl CertifyProblem {
                 0.0
             }
         });
-        let levels: Vec<f64> = (0..rays)
+        (0..rays)
             .into_par_iter()
             .filter_map(|k| {
                 let mut rng = crate::montecarlo::SplitMix64::new(0x5eed ^ k as u64);
                 let d: [f64; 5] = std::array::from_fn(|i| {
-                    let u = 2.0 * (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64 - 1.0;
+                    let u = 2.0 * rng.uniform() - 1.0;
                     if p.half[i] > 0.0 {
                         u
                     } else {
@@ -486,8 +487,7 @@ impl CertifyProblem {
                 None
             })
             .filter(|w| w.is_finite())
-            .collect();
-        levels.into_iter().reduce(f64::min)
+            .reduce_with(f64::min)
     }
 
     /// The whole box.
