@@ -93,7 +93,7 @@ fn paper_cruise(c: &mut Criterion) {
         };
         group.bench_function(name, |b| {
             b.iter(|| {
-                simulate(&truth, &p, law.clone(), &sc, "nominal", &settings, |_| {})
+                simulate(&truth, law.clone(), &sc, "nominal", &settings, |_| {})
                     .unwrap()
                     .summary
                     .steps
@@ -120,7 +120,7 @@ fn dual_launch(c: &mut Criterion) {
     let mut group = c.benchmark_group("unhealthy launch 60 s, 6000 steps");
     group.sample_size(20);
     let law = build_control_law(&p, &sc, &case, Gains::default(), LeverMode::Reference).unwrap();
-    let flight = Flight::new(&truth, 300.0, law, &sc, FlightSettings::default()).unwrap();
+    let flight = Flight::new(&truth, law, &sc, FlightSettings::default()).unwrap();
     group.bench_function("f64 gains", |b| {
         b.iter(|| flight.run(&mut Nothing).unwrap().steps)
     });
@@ -144,7 +144,7 @@ fn dual_launch(c: &mut Criterion) {
         d
     });
     let law = build_control_law(&p, &sc, &case, seeded, LeverMode::Reference).unwrap();
-    let flight = Flight::new(&truth, 300.0, law, &sc, FlightSettings::default()).unwrap();
+    let flight = Flight::new(&truth, law, &sc, FlightSettings::default()).unwrap();
     group.bench_function("DualSVec64<10> gains (10 sensitivities)", |b| {
         b.iter(|| flight.run(&mut Nothing).unwrap().steps)
     });

@@ -55,7 +55,7 @@ fn flight(c: &mut Criterion) {
             b.iter(|| {
                 let law = build_control_law(&p, &sc, &case, Gains::default(), LeverMode::Reference)
                     .unwrap();
-                verify_flight(&truth, &p, law, &sc, "nominal", &settings, |_| {}).unwrap()
+                verify_flight(&truth, law, &sc, "nominal", &settings, |_| {}).unwrap()
             })
         },
     );

@@ -380,7 +380,7 @@ pub fn run_one(
         },
         ..SimulationSettings::default()
     };
-    let result = simulate(&plant, params, law, &sc, "campaign", &settings, |_| {})?;
+    let result = simulate(&plant, law, &sc, "campaign", &settings, |_| {})?;
     let trace: Trace = result
         .trajectory
         .samples

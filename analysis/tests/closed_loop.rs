@@ -31,10 +31,10 @@ fn fly(
     let law = build_control_law(&p, &sc, &scaling, Gains::default(), LeverMode::Reference).unwrap();
     let res = if design_plant {
         let plant = DesignVehicle::new(&p, p.mass.initial_kg).unwrap();
-        simulate(&plant, &p, law.clone(), &sc, case, settings, |_| {}).unwrap()
+        simulate(&plant, law.clone(), &sc, case, settings, |_| {}).unwrap()
     } else {
         let plant = TruthVehicle::new(&p, p.mass.initial_kg).unwrap();
-        simulate(&plant, &p, law.clone(), &sc, case, settings, |_| {}).unwrap()
+        simulate(&plant, law.clone(), &sc, case, settings, |_| {}).unwrap()
     };
     (law, res)
 }
@@ -464,8 +464,8 @@ fn table_interpolation_changes_the_flight_only_slightly() {
     let formulas = tables
         .clone()
         .with_aero_source(waverider_model::TruthAeroSource::Formulas);
-    let a = simulate(&tables, &p, law.clone(), &sc, "nominal", &settings, |_| {}).unwrap();
-    let b = simulate(&formulas, &p, law, &sc, "nominal", &settings, |_| {}).unwrap();
+    let a = simulate(&tables, law.clone(), &sc, "nominal", &settings, |_| {}).unwrap();
+    let b = simulate(&formulas, law, &sc, "nominal", &settings, |_| {}).unwrap();
     let (fa, fb) = (a.summary.r#final, b.summary.r#final);
     println!(
         "tables vs formulas after 400 s: Δh {:.3} m, ΔM {:.2e}",

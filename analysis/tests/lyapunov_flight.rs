@@ -15,14 +15,7 @@ fn dual_number_rates_equal_the_change_of_the_recorded_w_along_every_embedded_sce
         let law =
             build_control_law(&p, &sc, &case, Gains::default(), LeverMode::Reference).unwrap();
         let plant = TruthVehicle::new(&p, sc.start.mass_kg).unwrap();
-        let flight = Flight::new(
-            &plant,
-            p.environment.speed_of_sound_mps,
-            law,
-            &sc,
-            FlightSettings::default(),
-        )
-        .unwrap();
+        let flight = Flight::new(&plant, law, &sc, FlightSettings::default()).unwrap();
         let mut obs = LyapunovObserver::new(&plant, flight.n_steps());
         let end = flight.run(&mut obs).unwrap();
         assert!(end.completed, "{name}");

@@ -46,7 +46,7 @@ where
         mass_refresh_s: 100.0,
         ..FlightSettings::default()
     };
-    let flight = Flight::new(plant, p.environment.speed_of_sound_mps, law, &sc, settings).unwrap();
+    let flight = Flight::new(plant, law, &sc, settings).unwrap();
     let mut probe = Probe {
         at_steps: steps.to_vec(),
         values: Vec::new(),

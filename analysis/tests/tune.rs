@@ -40,7 +40,7 @@ fn the_tuned_gains_hold_the_limits_in_every_tuning_flight_and_lower_the_launch_p
                     criteria,
                     ..SimulationSettings::default()
                 };
-                let sum = simulate(&plant, &p, law, &sc, case_name, &settings, |_| {})
+                let sum = simulate(&plant, law, &sc, case_name, &settings, |_| {})
                     .unwrap()
                     .summary;
                 let what = format!("{name} / {case_name} / {m} kg");

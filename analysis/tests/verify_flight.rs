@@ -33,7 +33,7 @@ fn verify(
         tolerance,
         record_every: 1,
     };
-    verify_flight(&plant, &p, law, &sc, case, &settings, |_| {}).unwrap()
+    verify_flight(&plant, law, &sc, case, &settings, |_| {}).unwrap()
 }
 
 #[test]

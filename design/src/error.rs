@@ -23,6 +23,17 @@ pub enum DesignError {
         /// What it must satisfy.
         reason: String,
     },
+    /// An analysis needs a capability the law does not have (see
+    /// [`crate::FlightLaw::paper_structure`]).
+    #[error("law {law:?} has no {capability}, which {workflow} needs")]
+    MissingCapability {
+        /// The law's name.
+        law: &'static str,
+        /// The capability asked for.
+        capability: &'static str,
+        /// The workflow that asked.
+        workflow: &'static str,
+    },
     /// The model layer refused something (reference outside the envelope, …).
     #[error(transparent)]
     Model(#[from] waverider_model::ModelError),

@@ -4,7 +4,8 @@
 //! Lyapunov functions ([`lyapunov`]), the guidance law ([`guidance`]), the backstepping
 //! attitude loop with Lie derivatives by automatic differentiation ([`backstepping`]), the
 //! decomposition of the Lyapunov derivatives into the terms of the proof
-//! ([`decomposition`]) and the gains ([`gains`]).
+//! ([`decomposition`]) and the gains ([`gains`]). [`FlightLaw`] is what the flight core
+//! and every workflow of `waverider-analysis` need of a law; the paper's law implements it.
 //!
 //! ```
 //! use waverider_design::{ControlLaw, Gains, LeverMode};
@@ -23,6 +24,7 @@
 pub mod backstepping;
 pub mod decomposition;
 pub mod error;
+pub mod flight_law;
 pub mod gains;
 pub mod guidance;
 pub mod law;
@@ -33,6 +35,7 @@ pub mod scalar;
 pub use backstepping::{ControlOutput, Saturations, VirtualControls};
 pub use decomposition::{LyapunovDecomposition, LyapunovFunction, LyapunovTerms, Term, N_TERMS};
 pub use error::DesignError;
+pub use flight_law::FlightLaw;
 pub use gains::{Gains, DEFAULT_GAINS_TOML, GAIN_NAMES};
 pub use law::{ControlLaw, LeverMode, Reference};
 pub use lyapunov::{sat, saturated_integral, KnownOffsets, LyapunovRates};

@@ -270,15 +270,10 @@ pub fn run(cli: &Cli, a: &SimulateArgs) -> anyhow::Result<String> {
         a.flight.truth_aero,
         scenario.start.mass_kg,
     )?;
-    let result: SimulationResult = simulate(
-        &plant,
-        &params,
-        law,
-        &scenario,
-        &a.flight.case,
-        &settings,
-        |p| progress.update(p),
-    )?;
+    let result: SimulationResult =
+        simulate(&plant, law, &scenario, &a.flight.case, &settings, |p| {
+            progress.update(p)
+        })?;
     progress.finish();
 
     let mut files = Vec::new();

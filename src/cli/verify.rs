@@ -146,15 +146,10 @@ fn run_flight(cli: &Cli, a: &FlightArgs) -> anyhow::Result<String> {
             .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
     }
     let mut progress = ProgressReporter::new(a.json, "verifying");
-    let (result, samples) = verify_flight(
-        &plant,
-        &params,
-        law,
-        &scenario,
-        &a.flight.case,
-        &settings,
-        |p| progress.update(p),
-    )?;
+    let (result, samples) =
+        verify_flight(&plant, law, &scenario, &a.flight.case, &settings, |p| {
+            progress.update(p)
+        })?;
     progress.finish();
 
     let mut files = Vec::new();

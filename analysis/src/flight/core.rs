@@ -6,9 +6,9 @@ use crate::error::AnalysisError;
 use crate::integrate::{rk4_step, AdaptiveSettings, Dopri5};
 use crate::scenario::{ReferencePoint, Scenario};
 use nalgebra::SVector;
-use num_dual::{Dual, DualNum};
+use num_dual::DualNum;
 use serde::{Deserialize, Serialize};
-use waverider_design::{ControlLaw, ControlOutput, GainScalar, WithGains};
+use waverider_design::{ControlLaw, ControlOutput, FlightLaw, GainScalar};
 use waverider_model::plant::{GAMMA, THETA, V};
 use waverider_model::{InputVector, MassStatePlant, MassStateVector, StateVector, MASS};
 
@@ -57,7 +57,7 @@ pub struct Progress {
 /// One control instant as the observers see it: the measured state, the control just
 /// computed from it (applied over the next hold interval), the law that computed it. On the
 /// scalar `G` of the gains (`f64`, or dual numbers carrying sensitivities to the gains).
-#[derive(Debug, Clone, Copy)]
+#[derive(Clone, Copy)]
 pub struct StepView<'a, G: GainScalar = f64> {
     /// Step index k (t = k dt).
     pub k: usize,
@@ -70,8 +70,9 @@ pub struct StepView<'a, G: GainScalar = f64> {
     /// The inputs the law held in that computation (inside θ̇_c, q̇_c and η_bal): those
     /// applied over the previous hold interval (at k = 0 the scenario's initial inputs).
     pub held_input: InputVector<G>,
-    /// The control law, with its current reference and fuel-gauge mass.
-    pub law: &'a ControlLaw<G>,
+    /// The control law, with its current reference and fuel-gauge mass (analyses that need
+    /// the paper's structure ask for [`FlightLaw::paper_structure`]).
+    pub law: &'a dyn FlightLaw<Gain = G>,
     /// Index of the current reference segment.
     pub segment: usize,
     /// The current reference.
@@ -84,6 +85,22 @@ pub struct StepView<'a, G: GainScalar = f64> {
     pub speed_of_sound_mps: f64,
     /// This is the scenario's last instant: no step follows.
     pub last: bool,
+}
+
+impl<G: GainScalar> std::fmt::Debug for StepView<'_, G> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("StepView")
+            .field("k", &self.k)
+            .field("t_s", &self.t_s)
+            .field("state", self.state)
+            .field("control", self.control)
+            .field("held_input", &self.held_input)
+            .field("law", &self.law.name())
+            .field("segment", &self.segment)
+            .field("reference", &self.reference)
+            .field("last", &self.last)
+            .finish_non_exhaustive()
+    }
 }
 
 impl<G: GainScalar> StepView<'_, G> {
@@ -179,16 +196,18 @@ tuple_observer!(A.0, B.1, C.2, D.3, E.4);
 /// A flight: the simulated plant, the control law, the scenario and the settings, with the
 /// initial state and held inputs. Built once ([`Flight::new`]), then flown ([`Flight::run`]).
 ///
-/// Generic over the scalar of the gains `G`: with `f64` it is the simulator; with
+/// The plant is any [`MassStatePlant`] (the built-in truth or design vehicle, or a user's
+/// own), the law any [`FlightLaw`] (the paper's [`ControlLaw`] by default). Generic over
+/// the scalar of the law's gains `G = L::Gain`: with `f64` it is the simulator; with
 /// `DualSVec64<N>` gains every state, control and observed quantity carries its exact
 /// derivative with respect to the N seeded gains (forward mode through the whole flight,
 /// RK4 only). The fuel-gauge refresh hands the controller the measured mass's value: the
 /// sensitivity through the controller's mass estimate is not carried (the plant's mass
 /// itself is).
 #[derive(Debug, Clone)]
-pub struct Flight<'a, P: MassStatePlant, G: GainScalar = f64> {
+pub struct Flight<'a, P: MassStatePlant, L: FlightLaw + Clone = ControlLaw> {
     plant: &'a P,
-    law: ControlLaw<G>,
+    law: L,
     scenario: &'a Scenario,
     settings: FlightSettings,
     speed_of_sound_mps: f64,
@@ -196,22 +215,19 @@ pub struct Flight<'a, P: MassStatePlant, G: GainScalar = f64> {
     u0: InputVector<f64>,
 }
 
-impl<'a, P: MassStatePlant, G: GainScalar> Flight<'a, P, G>
-where
-    Dual<G>: WithGains<G>,
-    Dual<Dual<G>>: WithGains<G>,
-{
+impl<'a, P: MassStatePlant, G: GainScalar, L: FlightLaw<Gain = G> + Clone> Flight<'a, P, L> {
     /// The flight of `scenario` with `law` against `plant`: validates the settings and sets
     /// the initial state (a trimmed start is the plant's trim; a free start holds the
-    /// plant's trim inputs at the first reference).
+    /// plant's trim inputs at the first reference). The scenario's Mach numbers are turned
+    /// into speeds with the law's speed of sound ([`FlightLaw::speed_of_sound_mps`]).
     pub fn new(
         plant: &'a P,
-        speed_of_sound_mps: f64,
-        law: ControlLaw<G>,
+        law: L,
         scenario: &'a Scenario,
         settings: FlightSettings,
     ) -> Result<Self, AnalysisError> {
         settings.validate(scenario.duration_s)?;
+        let speed_of_sound_mps = law.speed_of_sound_mps();
         if G::NDERIV > 0 && settings.integrator != Integrator::Rk4 {
             return Err(AnalysisError::InvalidInput {
                 name: "integrator".into(),
@@ -244,6 +260,16 @@ where
     /// The settings.
     pub fn settings(&self) -> &FlightSettings {
         &self.settings
+    }
+
+    /// The law as built (before the flight changes its reference or mass).
+    pub fn law(&self) -> &L {
+        &self.law
+    }
+
+    /// Speed of sound of the scenario's Mach numbers (the law's), m/s.
+    pub fn speed_of_sound_mps(&self) -> f64 {
+        self.speed_of_sound_mps
     }
 
     /// Flies the scenario, reporting every control instant to `observers`.
@@ -428,7 +454,7 @@ fn flight_rhs<P: MassStatePlant, S: DualNum<Primitive = f64> + Copy>(
 }
 
 /// The event of a reference whose trim AoA lies outside the AoA limits, if it does.
-fn reference_beyond_alpha_limits<G: GainScalar>(law: &ControlLaw<G>, t_s: f64) -> Option<Event> {
+fn reference_beyond_alpha_limits<L: FlightLaw>(law: &L, t_s: f64) -> Option<Event> {
     let r = law.reference();
     if r.trim_within_alpha_limits {
         return None;

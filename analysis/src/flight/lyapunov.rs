@@ -193,14 +193,14 @@ impl<'p, 's, P: MassStatePlant> LyapunovObserver<'p, 's, P> {
 
     fn rates(
         &self,
-        v: &StepView<'_>,
+        law: &ControlLaw,
         x: &MassStateVector<f64>,
         u: &InputVector<f64>,
     ) -> LyapunovRates {
         let x5: StateVector<f64> = x.fixed_rows::<5>(0).into_owned();
         let (d, _) = self.plant.mass_state_derivatives(x, u);
         let d5: StateVector<f64> = d.fixed_rows::<5>(0).into_owned();
-        v.law.lyapunov_along(&x5, &d5, u)
+        law.lyapunov_along(&x5, &d5, u)
     }
 }
 
@@ -214,9 +214,9 @@ struct Branches {
     energy_saturated: bool,
 }
 
-fn branches(v: &StepView<'_>) -> Branches {
-    let (k, r) = (v.law.gains(), v.law.reference());
-    let g = v.law.model().environment.gravity_mps2;
+fn branches(law: &ControlLaw, v: &StepView<'_>) -> Branches {
+    let (k, r) = (law.gains(), law.reference());
+    let g = law.model().environment.gravity_mps2;
     let (h, speed) = (v.state[0], v.state[1]);
     let de = g * h + 0.5 * speed * speed - r.energy0;
     Branches {
@@ -236,16 +236,19 @@ fn rates_of(r: &LyapunovRates) -> [f64; 3] {
 
 impl<P: MassStatePlant> Observer for LyapunovObserver<'_, '_, P> {
     fn step(&mut self, v: &StepView<'_>) {
+        // The functions and the decomposition are the paper's: a law without its structure
+        // is refused before the flight (`verify_flight`), and observes nothing here.
+        let Some(law) = v.law.paper_structure() else {
+            return;
+        };
         let x: MassStateVector<f64> = v.state.fixed_rows::<6>(0).into_owned();
         let u = v.input();
         let x5 = v.x5();
-        let along_plant = self.rates(v, &x, &u);
-        let along_model = v
-            .law
-            .lyapunov_along(&x5, &v.law.model().derivatives(&x5, &u), &u);
-        let r = v.law.reference();
-        let fingerprint = (r.altitude_m, r.speed_mps, v.law.model().mass_kg());
-        let decomposition = v.law.decompose(&x5, &v.held_input, &u);
+        let along_plant = self.rates(law, &x, &u);
+        let along_model = law.lyapunov_along(&x5, &law.model().derivatives(&x5, &u), &u);
+        let r = law.reference();
+        let fingerprint = (r.altitude_m, r.speed_mps, law.model().mass_kg());
+        let decomposition = law.decompose(&x5, &v.held_input, &u);
         let mut law_changed = false;
         let mut reference_switched = false;
         if let (Some(p), Some(old_law)) = (&self.previous, &self.previous_law) {
@@ -268,7 +271,7 @@ impl<P: MassStatePlant> Observer for LyapunovObserver<'_, '_, P> {
             }
         }
         if self.previous.as_ref().is_none_or(|p| p.law != fingerprint) {
-            self.previous_law = Some(v.law.clone());
+            self.previous_law = Some(law.clone());
         }
         if let Some(Previous {
             t_s: t_prev,
@@ -280,9 +283,9 @@ impl<P: MassStatePlant> Observer for LyapunovObserver<'_, '_, P> {
         {
             // A branch of the law switching inside the interval makes θ_c, q_c (and W₁, W₂)
             // kink or jump there: such intervals are not smooth and are not checked.
-            if fp == fingerprint && sat == branches(v) {
+            if fp == fingerprint && sat == branches(law, v) {
                 // The interval just flown, with its own input u_k: W and Ẇ at its end.
-                let end = self.rates(v, &x, &up);
+                let end = self.rates(law, &x, &up);
                 let dt = v.t_s - t_prev;
                 let (w_start, rate_start) = (values(&start), rates_of(&start));
                 let (w_end, rate_end) = (values(&end), rates_of(&end));
@@ -306,7 +309,7 @@ impl<P: MassStatePlant> Observer for LyapunovObserver<'_, '_, P> {
             input: u,
             rates: along_plant,
             law: fingerprint,
-            branches: branches(v),
+            branches: branches(law, v),
         });
         let sample = LyapunovSample {
             t_s: v.t_s,

@@ -9,7 +9,7 @@ use crate::error::AnalysisError;
 use crate::scenario::{Scenario, StartKind};
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
-use waverider_design::{ControlLaw, GainScalar, Gains, LeverMode};
+use waverider_design::{ControlLaw, FlightLaw, GainScalar, Gains, LeverMode};
 use waverider_model::plant::{GAMMA, H, Q, THETA, V};
 use waverider_model::{
     DesignVehicle, InputVector, MassStatePlant, MassStateVector, ModelScaling, VehicleParams, MASS,
@@ -189,18 +189,20 @@ pub fn initial_conditions<P: MassStatePlant>(
 /// Flies `scenario` with `law` against `plant`, recording the trajectory (unless
 /// `settings.record` is off) and the tracking statistics. `progress` is called every 4096
 /// control instants and at the end.
-pub fn simulate<P: MassStatePlant>(
+///
+/// The plant is any [`MassStatePlant`], the law any [`FlightLaw`] (the paper's
+/// [`ControlLaw`] from [`build_control_law`], or a user's own).
+pub fn simulate<P: MassStatePlant, L: FlightLaw<Gain = f64> + Clone>(
     plant: &P,
-    params: &VehicleParams,
-    law: ControlLaw,
+    law: L,
     scenario: &Scenario,
     case_name: &str,
     settings: &SimulationSettings,
     progress: impl FnMut(Progress),
 ) -> Result<SimulationResult, AnalysisError> {
     settings.validate(scenario.duration_s)?;
-    let sos = params.environment.speed_of_sound_mps;
-    let flight = Flight::new(plant, sos, law, scenario, settings.flight)?;
+    let flight = Flight::new(plant, law, scenario, settings.flight)?;
+    let sos = flight.speed_of_sound_mps();
     let dt = settings.flight.dt_s;
     let mut tracking = TrackingObserver::new(settings.criteria, scenario);
     let mut progress = ProgressObserver::new(scenario.duration_s, progress);

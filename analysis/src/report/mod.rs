@@ -715,7 +715,7 @@ fn fly_one(
         .with_truth_aero(TruthAeroSource::Tables);
     let dir = subdir(out, &format!("flights/{scenario_name}/{case_name}"))?;
     let law = build_control_law(params, &scenario, &case, *gains, flight.lever_mode)?;
-    let result = simulate(&plant, params, law, &scenario, case_name, &settings, |_| {})?;
+    let result = simulate(&plant, law, &scenario, case_name, &settings, |_| {})?;
     let mut data = vec![dir.join("trajectory.csv"), dir.join("summary.json")];
     result.trajectory.write_csv(&data[0])?;
     write_json(&result.summary, &data[1])?;
@@ -733,15 +733,8 @@ fn fly_one(
         record_every: (n_steps / LYAPUNOV_ROWS).ceil().max(1.0) as usize,
     };
     let law = build_control_law(params, &scenario, &case, *gains, LeverMode::Reference)?;
-    let (verification, samples) = verify_flight(
-        &plant,
-        params,
-        law,
-        &scenario,
-        case_name,
-        &vsettings,
-        |_| {},
-    )?;
+    let (verification, samples) =
+        verify_flight(&plant, law, &scenario, case_name, &vsettings, |_| {})?;
     let terms = dir.join("lyapunov_terms.csv");
     write_lyapunov_terms_csv(&samples, &terms)?;
     let vjson = dir.join("verification.json");

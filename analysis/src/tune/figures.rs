@@ -23,7 +23,7 @@ fn flown(params: &VehicleParams, name: &str, gains: &Gains) -> Result<Trajectory
         record: true,
         criteria: TrackingCriteria::default(),
     };
-    Ok(simulate(&plant, params, law, &sc, "nominal", &settings, |_| {})?.trajectory)
+    Ok(simulate(&plant, law, &sc, "nominal", &settings, |_| {})?.trajectory)
 }
 
 fn line(label: &str, x: Vec<f64>, y: Vec<f64>, style: LineStyle) -> Series {

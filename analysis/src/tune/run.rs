@@ -133,13 +133,7 @@ where
         gains,
         LeverMode::Reference,
     )?;
-    let flight = Flight::new(
-        &plant,
-        params.environment.speed_of_sound_mps,
-        law,
-        &spec.scenario,
-        settings,
-    )?;
+    let flight = Flight::new(&plant, law, &spec.scenario, settings)?;
     let mut rec = Recorder {
         stride: STRIDE,
         t: Vec::new(),
@@ -988,15 +982,9 @@ pub fn validate_gains(
                 last_switch: 0.0,
                 settled_since: None,
             };
-            let flight = Flight::new(
-                &plant,
-                params.environment.speed_of_sound_mps,
-                law.clone(),
-                &sc,
-                settings.flight,
-            )?;
+            let flight = Flight::new(&plant, law.clone(), &sc, settings.flight)?;
             flight.run(&mut watch)?;
-            let sim = simulate(&plant, params, law, &sc, case_name, &settings, |_| {})?;
+            let sim = simulate(&plant, law, &sc, case_name, &settings, |_| {})?;
             let s = &sim.summary;
             let last = s.segments.last().expect("a segment");
             let sat = s.saturation_fractions;

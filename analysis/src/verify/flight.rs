@@ -45,9 +45,9 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::Path;
-use waverider_design::{ControlLaw, LyapunovFunction, Saturations, Term, N_TERMS};
+use waverider_design::{FlightLaw, LyapunovFunction, Saturations, Term, N_TERMS};
 use waverider_model::plant::{GAMMA, H, Q, THETA, V};
-use waverider_model::{MassStatePlant, VehicleParams};
+use waverider_model::MassStatePlant;
 
 /// When W counts as increasing.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -436,18 +436,21 @@ impl Tracker {
 
 /// Flies `scenario` with `law` against `plant` and checks W₀, W₁, W₂ along it. Returns the
 /// verification and the samples kept (one every `settings.record_every` instants).
-pub fn verify_flight<P: MassStatePlant>(
+///
+/// The functions, their rates and the decomposition of Ẇ₂ into the proof's terms are the
+/// paper's: the law must have [`FlightLaw::paper_structure`], or the request is refused
+/// (`AnalysisError::Design(DesignError::MissingCapability)`) before anything is flown.
+pub fn verify_flight<P: MassStatePlant, L: FlightLaw<Gain = f64> + Clone>(
     plant: &P,
-    params: &VehicleParams,
-    law: ControlLaw,
+    law: L,
     scenario: &Scenario,
     case_name: &str,
     settings: &VerifyFlightSettings,
     progress: impl FnMut(Progress),
 ) -> Result<(FlightVerification, Vec<LyapunovSample>), AnalysisError> {
     settings.tolerance.validate()?;
-    let sos = params.environment.speed_of_sound_mps;
-    let flight = Flight::new(plant, sos, law, scenario, settings.flight)?;
+    law.require_paper_structure("verify flight")?;
+    let flight = Flight::new(plant, law, scenario, settings.flight)?;
     let mut tracker = Tracker::new(settings.tolerance);
     let mut sink = |s: &LyapunovSample| tracker.sample(s);
     let mut observer = LyapunovObserver::with_sink(
