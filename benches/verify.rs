@@ -12,7 +12,7 @@ use waverider_analysis::verify::{
     VerifyFlightSettings,
 };
 use waverider_design::{Gains, LeverMode};
-use waverider_model::{trim, ModelScaling, TrimSettings, TruthVehicle, VehicleParams};
+use waverider_model::{trim, TrimSettings, TruthVehicle, VehicleParams};
 
 fn decomposition(c: &mut Criterion) {
     let p = VehicleParams::default_vehicle();
@@ -75,19 +75,7 @@ fn region(c: &mut Criterion) {
     let mut g = c.benchmark_group("verify region");
     g.sample_size(10);
     g.bench_function("100,000 samples + 8 refinements, all cores", |b| {
-        b.iter(|| {
-            verify_region(
-                &p,
-                24_000.0,
-                5.0,
-                5000.0,
-                &ModelScaling::default(),
-                "nominal",
-                Gains::default(),
-                &settings,
-            )
-            .unwrap()
-        })
+        b.iter(|| verify_region(&p, &spec_24km_mach5(settings)).unwrap())
     });
     g.finish();
 }
@@ -107,12 +95,7 @@ fn certificate(c: &mut Criterion) {
     let problem_with = |cross_time_s: f64| {
         CertifyProblem::new(
             &p,
-            24_000.0,
-            5.0,
-            5000.0,
-            &ModelScaling::default(),
-            Gains::default(),
-            &RegionSettings::default(),
+            &spec_24km_mach5(RegionSettings::default()),
             cross_time_s,
         )
         .unwrap()
@@ -151,21 +134,7 @@ fn certificate(c: &mut Criterion) {
         max_seconds: None,
     };
     g.bench_function("branch and bound, 20,000 boxes, all cores", |bch| {
-        bch.iter(|| {
-            certify(
-                &p,
-                24_000.0,
-                5.0,
-                5000.0,
-                &ModelScaling::default(),
-                "nominal",
-                Gains::default(),
-                &RegionSettings::default(),
-                0.0,
-                &bnb,
-            )
-            .unwrap()
-        })
+        bch.iter(|| certify(&p, &spec_24km_mach5(RegionSettings::default()), 0.0, &bnb).unwrap())
     });
     // A complete certificate: the strict function (τ = 3 s) on the default box with θ = θ_c
     // and q = q_c pinned, shell [0.18, 1.8] (the CLI test's).
@@ -188,25 +157,23 @@ fn certificate(c: &mut Criterion) {
         "certificate of W2 + 3 s C on (h, V, gamma_D), all cores",
         |bch| {
             bch.iter(|| {
-                let c = certify(
-                    &p,
-                    24_000.0,
-                    5.0,
-                    5000.0,
-                    &ModelScaling::default(),
-                    "nominal",
-                    Gains::default(),
-                    &slice,
-                    3.0,
-                    &strict,
-                )
-                .unwrap();
+                let c = certify(&p, &spec_24km_mach5(slice), 3.0, &strict).unwrap();
                 assert_eq!(c.result.outcome, CertifyOutcome::Certified);
                 c
             })
         },
     );
     g.finish();
+}
+
+/// The problem at (24 km, Mach 5, 5000 kg), nominal, default gains, with `region`.
+fn spec_24km_mach5(region: RegionSettings) -> waverider_analysis::verify::RegionProblem {
+    let point = waverider_analysis::OperatingPoint {
+        altitude_m: 24_000.0,
+        mach: 5.0,
+        mass_kg: 5000.0,
+    };
+    waverider_analysis::verify::RegionProblem::new(point, Gains::default()).with_settings(region)
 }
 
 criterion_group!(benches, decomposition, flight, region, certificate);

@@ -622,7 +622,7 @@ const VERIFY: &[Case] = &[
     Case { files: &[("{dir}/bad", F::Absent)], ..refused("verify certify --altitude 24000 --mach 5 --c2 nan --out {dir}/bad", 2, &["c2 = NaN"]) },
     Case { files: &[("{dir}/bad", F::Absent)], ..refused("verify certify --altitude 24000 --mach 5 --max-boxes 0 --out {dir}/bad", 2, &["max-boxes = 0"]) },
     Case { files: &[("{dir}/bad", F::Absent)], ..refused("verify certify --altitude 24000 --mach 5 --flow feedback-form --c2 1 --out {dir}/bad", 2, &["flow", "full flow (11) only"]) },
-    Case { files: &[("{dir}/bad", F::Absent)], ..refused("verify certify --altitude 24000 --mach 5 --center-altitude-m 5000 --out {dir}/bad", 2, &["c2", "give --c2"]) },
+    Case { files: &[("{dir}/bad", F::Absent)], ..refused("verify certify --altitude 24000 --mach 5 --center-altitude-m 5000 --out {dir}/bad", 2, &["c2", "give c2"]) },
     Case { files: &[("{dir}/bad", F::Absent)], ..refused("verify certify --altitude 24000 --mach 5 --max-seconds -1 --out {dir}/bad", 2, &["max seconds = -1"]) },
     Case { files: &[("{dir}/bad", F::Absent)], ..refused("verify certify --altitude 24000 --mach 5 --c2 1 --cross-time-s -1 --out {dir}/bad", 2, &["cross time (s) = -1", "at least 0"]) },
     refused("verify check-certificate {dir}/missing.json", 2, &["missing.json"]),
@@ -686,69 +686,6 @@ fn check_certificate_accepts_a_certificate_and_rejects_it_altered() {
     assert_eq!(bad.status.code(), Some(1));
     let err = String::from_utf8_lossy(&bad.stderr);
     assert!(err.contains("does not hold"), "{err}");
-}
-
-/// The strict function W₂ + τ k_h (h − h₀) V₀ sin γ_D (τ = 3 s) on the default box with
-/// θ = θ_c and q = q_c pinned (h, V, γ_D free), the shell 0.18 ≤ W ≤ 1.8 below the first
-/// AoA saturation: certified, {W ≤ 1.8} inside the box, and re-checked from the file with
-/// the same τ.
-#[test]
-fn the_strict_function_is_certified_on_the_altitude_speed_gamma_box() {
-    let dir = fixtures();
-    let out = dir.path().join("strict");
-    let o = run(&format!(
-        "verify certify --altitude 24000 --mach 5 --box-theta-deg 0 --box-q-deg-s 0 --c2 1.8 \
-         --cross-time-s 3 --max-depth 60 --json --out {}",
-        out.display()
-    )
-    .split_whitespace()
-    .map(String::from)
-    .collect::<Vec<_>>());
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let j: Value = serde_json::from_slice(&o.stdout).unwrap();
-    assert_eq!(j["outcome"], "certified");
-    assert_eq!(j["faces"]["proven"], true);
-    // The certificate proves every box of the shell, and no proven box contains a switch of
-    // θ_c, so the switches found along rays (in the same box) must lie outside the shell:
-    // W there above c₂ (the inner shell W < c₁ is far from the AoA limits and h̄).
-    let switch = j["first_switch_w"].as_f64().unwrap();
-    assert!(switch > 1.8, "first switch of theta_c at W = {switch}");
-    let file = out.join("certificate.json");
-    let cert: Value = serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
-    assert_eq!(cert["cross_time_s"], 3.0);
-    let ok = run(&[
-        "verify".into(),
-        "check-certificate".into(),
-        file.display().to_string(),
-    ]);
-    assert_eq!(
-        ok.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&ok.stderr)
-    );
-    // The same shell of the paper's W₂ (τ = 0) is a different claim: re-checking the leaves
-    // of the strict function as W₂'s must not pass silently.
-    let mut as_w2 = cert.clone();
-    as_w2["cross_time_s"] = serde_json::json!(0.0);
-    let altered = dir.path().join("as_w2.json");
-    std::fs::write(&altered, serde_json::to_string(&as_w2).unwrap()).unwrap();
-    let bad = run(&[
-        "verify".into(),
-        "check-certificate".into(),
-        altered.display().to_string(),
-    ]);
-    assert_eq!(
-        bad.status.code(),
-        Some(1),
-        "{}",
-        String::from_utf8_lossy(&bad.stdout)
-    );
 }
 
 /// The columns of `schedule.csv` (README).
@@ -863,6 +800,94 @@ const HELP: &[Case] = &[
 
 // ---------------------------------------------------------------------------------------------
 // The checker
+
+/// The subcommands a `--help` text lists under "Commands:" (without `help`).
+fn listed_subcommands(help: &str) -> Vec<String> {
+    help.lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        .filter_map(|l| l.split_whitespace().next())
+        .filter(|c| *c != "help")
+        .map(String::from)
+        .collect()
+}
+
+/// Every command of the tree, walked from `waverider --help` through each subcommand's own
+/// help: each answers `--help` with exit 0, its own usage line (`Usage: waverider <path>`),
+/// and a description for every option it lists (a line of the options block that names a
+/// flag and says nothing would be a flag without docs). The tree must contain every command
+/// of the README's tour, so a command dropped from the CLI fails here.
+#[test]
+fn help_answers_for_every_command_of_the_tree() {
+    let mut pending: Vec<Vec<String>> = vec![vec![]];
+    let mut seen: Vec<String> = Vec::new();
+    while let Some(path) = pending.pop() {
+        let mut args = path.clone();
+        args.push("--help".into());
+        let o = run(&args);
+        let name = path.join(" ");
+        assert_eq!(o.status.code(), Some(0), "{name} --help");
+        let help = String::from_utf8(o.stdout).unwrap();
+        let usage = format!("Usage: waverider {name}").trim_end().to_string();
+        assert!(help.contains(&usage), "{name}: no {usage:?} in\n{help}");
+        let options: Vec<&str> = help
+            .lines()
+            .skip_while(|l| !l.starts_with("Options:"))
+            .skip(1)
+            .take_while(|l| l.is_empty() || l.starts_with(' '))
+            .collect();
+        assert!(
+            options.iter().any(|l| l.contains("--help")),
+            "{name}: no --help option"
+        );
+        for l in &options {
+            // `  -x, --flag <V>  doc` or `      --flag <V>` followed by an indented doc line.
+            let flag = l.trim_start().starts_with('-');
+            let documented = l.trim_start().contains("  ")
+                || options
+                    .iter()
+                    .skip_while(|m| *m != l)
+                    .nth(1)
+                    .is_some_and(|next| {
+                        !next.trim_start().starts_with('-') && !next.trim().is_empty()
+                    });
+            assert!(
+                !flag || documented,
+                "{name}: option without a description: {l:?}"
+            );
+        }
+        for sub in listed_subcommands(&help) {
+            let mut p = path.clone();
+            p.push(sub);
+            pending.push(p);
+        }
+        seen.push(name);
+    }
+    for want in [
+        "trim",
+        "manifold",
+        "lever",
+        "linearize",
+        "vehicle",
+        "simulate",
+        "gains",
+        "scenario",
+        "verify flight",
+        "verify region",
+        "verify certify",
+        "verify check-certificate",
+        "schedule",
+        "montecarlo",
+        "tune",
+        "report",
+    ] {
+        assert!(
+            seen.iter().any(|s| s == want),
+            "{want} missing from the command tree: {seen:?}"
+        );
+    }
+}
 
 fn run(args: &[String]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_waverider"))

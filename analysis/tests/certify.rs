@@ -4,19 +4,24 @@
 use proptest::prelude::*;
 use waverider_analysis::scenario::builtin_case;
 use waverider_analysis::verify::certify::{CertifyProblem, ScaledBox};
-use waverider_analysis::verify::RegionSettings;
+use waverider_analysis::verify::{RegionProblem, RegionSettings};
+use waverider_analysis::OperatingPoint;
 use waverider_design::Gains;
 use waverider_model::VehicleParams;
 
 fn problem(samples_box: RegionSettings) -> CertifyProblem {
     CertifyProblem::new(
         &VehicleParams::default_vehicle(),
-        24_000.0,
-        5.0,
-        5000.0,
-        &builtin_case("nominal").unwrap(),
-        Gains::default(),
-        &samples_box,
+        &RegionProblem::new(
+            OperatingPoint {
+                altitude_m: 24_000.0,
+                mach: 5.0,
+                mass_kg: 5000.0,
+            },
+            Gains::default(),
+        )
+        .with_case("nominal", builtin_case("nominal").unwrap())
+        .with_settings(samples_box),
         0.0,
     )
     .unwrap()
@@ -107,7 +112,7 @@ fn enclosures_narrow_with_the_box() {
 
 use waverider_analysis::verify::certify::{
     branch_and_bound, certify, check_certificate, check_faces, BnbSettings, BoxEnclosure,
-    CertifyOutcome, LeafKind,
+    Certificate, CertifyOutcome, LeafKind,
 };
 use waverider_analysis::verify::{verify_region, RegionBox, RegionCenter};
 use waverider_interval::Interval;
@@ -230,13 +235,16 @@ fn a_shell_that_sampling_shows_violated_is_not_certified() {
     let case = builtin_case("nominal").unwrap();
     let (r, _) = verify_region(
         &params,
-        24_000.0,
-        5.0,
-        5000.0,
-        &case,
-        "nominal",
-        Gains::default(),
-        &RegionSettings::default(),
+        &RegionProblem::new(
+            OperatingPoint {
+                altitude_m: 24_000.0,
+                mach: 5.0,
+                mass_kg: 5000.0,
+            },
+            Gains::default(),
+        )
+        .with_case("nominal", case)
+        .with_settings(RegionSettings::default()),
     )
     .unwrap();
     let w = &r.worst;
@@ -267,13 +275,16 @@ fn a_shell_that_sampling_shows_violated_is_not_certified() {
     };
     let c = certify(
         &params,
-        24_000.0,
-        5.0,
-        5000.0,
-        &case,
-        "nominal",
-        Gains::default(),
-        &region,
+        &RegionProblem::new(
+            OperatingPoint {
+                altitude_m: 24_000.0,
+                mach: 5.0,
+                mass_kg: 5000.0,
+            },
+            Gains::default(),
+        )
+        .with_case("nominal", case)
+        .with_settings(region),
         0.0,
         &bnb,
     )
@@ -299,13 +310,16 @@ fn check_certificate_accepts_the_leaves_and_rejects_an_altered_one() {
     };
     let c = certify(
         &params,
-        24_000.0,
-        5.0,
-        5000.0,
-        &case,
-        "nominal",
-        Gains::default(),
-        &RegionSettings::default(),
+        &RegionProblem::new(
+            OperatingPoint {
+                altitude_m: 24_000.0,
+                mach: 5.0,
+                mass_kg: 5000.0,
+            },
+            Gains::default(),
+        )
+        .with_case("nominal", case)
+        .with_settings(RegionSettings::default()),
         0.0,
         &bnb,
     )
@@ -556,13 +570,16 @@ fn a_box_across_the_aoa_switch_is_not_proven_even_where_the_rate_is_negative() {
     let run = |region: &RegionSettings| {
         certify(
             &params,
-            24_000.0,
-            5.0,
-            5000.0,
-            &case,
-            "nominal",
-            Gains::default(),
-            region,
+            &RegionProblem::new(
+                OperatingPoint {
+                    altitude_m: 24_000.0,
+                    mach: 5.0,
+                    mass_kg: 5000.0,
+                },
+                Gains::default(),
+            )
+            .with_case("nominal", case)
+            .with_settings(*region),
             0.0,
             &bnb,
         )
@@ -668,12 +685,16 @@ fn the_second_order_form_proves_shell_boxes_the_first_order_forms_leave_open() {
     let mk = || {
         CertifyProblem::new(
             &VehicleParams::default_vehicle(),
-            24_000.0,
-            5.0,
-            5000.0,
-            &builtin_case("nominal").unwrap(),
-            Gains::default(),
-            &RegionSettings::default(),
+            &RegionProblem::new(
+                OperatingPoint {
+                    altitude_m: 24_000.0,
+                    mach: 5.0,
+                    mass_kg: 5000.0,
+                },
+                Gains::default(),
+            )
+            .with_case("nominal", builtin_case("nominal").unwrap())
+            .with_settings(RegionSettings::default()),
             3.0,
         )
         .unwrap()
@@ -749,4 +770,94 @@ fn the_second_order_form_proves_shell_boxes_the_first_order_forms_leave_open() {
         worst_ratio < 0.4,
         "second-order width / first-order width up to {worst_ratio}"
     );
+}
+
+/// The strict function W₂ + τ k_h (h − h₀) V₀ sin γ_D (τ = 3 s) on the default box with
+/// θ = θ_c and q = q_c pinned (h, V, γ_D free), the shell 0.18 ≤ W ≤ 1.8 below the first AoA
+/// saturation: certified, {W ≤ 1.8} inside the box (faces proven), and re-checked from the
+/// certificate alone. The same leaves read as a certificate of the paper's W₂ (τ = 0) are a
+/// different claim and must fail the re-check. (Moved here from the CLI's tests: the physics
+/// is the library's.)
+#[test]
+fn the_strict_function_is_certified_on_the_altitude_speed_gamma_box() {
+    let params = VehicleParams::default_vehicle();
+    let point = OperatingPoint::new(&params, 24_000.0, 5.0, None);
+    let region = RegionSettings {
+        half_widths: RegionBox {
+            theta_deg: 0.0,
+            q_deg_s: 0.0,
+            ..RegionBox::default()
+        },
+        ..RegionSettings::default()
+    };
+    let spec = RegionProblem::new(point, Gains::default()).with_settings(region);
+    let p = CertifyProblem::new(&params, &spec, 3.0).unwrap();
+    let shell = p.shell(None, Some(1.8)).unwrap();
+    // c₁ defaults to c₂/10; no level set is computed when c₂ is given.
+    assert_eq!((shell.c1, shell.c2, shell.level_set_c), (0.18, 1.8, None));
+    let bnb = BnbSettings {
+        c1: shell.c1,
+        c2: shell.c2,
+        max_boxes: 1_000_000,
+        max_depth: 60,
+        max_seconds: None,
+    };
+    let cert = p.certify(&bnb).unwrap();
+    assert_eq!(cert.result.outcome, CertifyOutcome::Certified);
+    assert!(
+        cert.faces.as_ref().is_some_and(|f| f.proven),
+        "{:?}",
+        cert.faces
+    );
+    // No proven box contains a switch of θ_c, so the switches found along rays (in the same
+    // box) lie outside the shell: W there above c₂ (the inner shell W < c₁ is far from the
+    // AoA limits and h̄).
+    let switch = shell
+        .first_switch_w
+        .expect("a switch of theta_c inside the box");
+    assert!(switch > 1.8, "first switch of theta_c at W = {switch}");
+    assert_eq!(check_certificate(&params, &cert).unwrap().problem, None);
+    let as_w2 = Certificate {
+        cross_time_s: 0.0,
+        ..cert
+    };
+    let bad = check_certificate(&params, &as_w2).unwrap();
+    assert!(bad.problem.is_some(), "the leaves do not certify W2 itself");
+}
+
+/// The default shell on `verify region`'s default box: c₂ is the region check's level set,
+/// capped at 0.75 of the lowest W at a switch of θ_c, and c₁ = c₂/10 (the policy the CLI's
+/// plain `verify certify` uses), recomputed here from its parts.
+#[test]
+fn the_default_shell_is_the_level_set_below_the_first_switch() {
+    let params = VehicleParams::default_vehicle();
+    let point = OperatingPoint::new(&params, 24_000.0, 5.0, None);
+    let spec = RegionProblem::new(point, Gains::default());
+    let p = CertifyProblem::new(&params, &spec, 3.0).unwrap();
+    let shell = p.shell(None, None).unwrap();
+    let (region, _) = verify_region(&params, &spec).unwrap();
+    let level = region.level_set_c.expect("the box contains the reference");
+    assert_eq!(shell.level_set_c, Some(level));
+    let switch = p.first_switch_level(waverider_analysis::verify::certify::SWITCH_RAYS);
+    assert_eq!(shell.first_switch_w, switch);
+    let want = switch.map_or(level, |w| level.min(0.75 * w));
+    assert_eq!(shell.c2, want);
+    assert_eq!(shell.c1, 0.1 * want);
+    // The README's figures for this box: c₂ = 1.82862 below the first switch at W = 2.43817
+    // (0.75 × 2.43817 = 1.82863, so the cap is what sets c₂).
+    assert!((shell.c2 - 1.82862).abs() < 1e-4, "{shell:?}");
+    // A box that does not contain the reference has no level set: c₂ must be given.
+    let away = spec.with_settings(RegionSettings {
+        center: RegionCenter {
+            altitude_m: 5000.0,
+            ..RegionCenter::default()
+        },
+        ..RegionSettings::default()
+    });
+    let e = CertifyProblem::new(&params, &away, 3.0)
+        .unwrap()
+        .shell(None, None)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("c2") && e.contains("give c2"), "{e}");
 }

@@ -5,11 +5,11 @@
 use nalgebra::DMatrix;
 use waverider_analysis::linearize::{jacobians, linearize, siso_zeros, Output};
 use waverider_analysis::modes::{eigenvalues, Complex};
-use waverider_analysis::{BuiltinVehicle, ModeKind};
+use waverider_analysis::ModeKind;
 use waverider_model::plant::{DELTA, N_INPUTS, N_STATES};
 use waverider_model::{
-    lever_at, solve_equilibrium, trim, DesignVehicle, ModelKind, Plant, TrimPoint, TrimSettings,
-    TruthVehicle, VehicleParams,
+    lever_at, solve_equilibrium, trim, DesignVehicle, Plant, TrimPoint, TrimSettings, TruthVehicle,
+    VehicleParams,
 };
 
 /// The operating points the issue names, (altitude m, Mach, mass kg).
@@ -327,14 +327,47 @@ fn without_pitch_damping_and_with_the_exact_lever_d_is_minimum_phase() {
 }
 
 #[test]
-fn zeros_are_invariant_to_the_vehicle_dispatch_and_serialise() {
-    let p = params();
+fn the_serialised_linearisation_is_the_plant_s_jacobian() {
+    // The JSON a user reads: its A and B against central finite differences of the design
+    // vehicle's vector field at the trim (an independent computation: f64 evaluations only,
+    // step 1e-6 relative; truncation and rounding ~1e-7 of the largest entry of the row).
     let (v, t) = design_trim(24_000.0, 5.0, 5000.0);
     let lin = linearize(&v, &t, None).unwrap();
-    let dispatched = BuiltinVehicle::new(&p, ModelKind::Design, 5000.0).unwrap();
-    let lin2 = linearize(&dispatched, &t, None).unwrap();
-    assert_eq!(lin, lin2);
     let json = serde_json::to_value(&lin).unwrap();
+    let (x0, u0) = (t.state(), t.input());
+    let fd = |col: usize| -> Vec<f64> {
+        let (mut xp, mut xm, mut up, mut um) = (x0, x0, u0, u0);
+        let h = if col < N_STATES {
+            let h = 1e-6 * x0[col].abs().max(1e-3);
+            xp[col] += h;
+            xm[col] -= h;
+            h
+        } else {
+            let h = 1e-6 * u0[col - N_STATES].abs().max(1e-3);
+            up[col - N_STATES] += h;
+            um[col - N_STATES] -= h;
+            h
+        };
+        let (fp, fm) = (v.derivatives(&xp, &up), v.derivatives(&xm, &um));
+        (0..N_STATES).map(|i| (fp[i] - fm[i]) / (2.0 * h)).collect()
+    };
+    for col in 0..N_STATES + N_INPUTS {
+        let want = fd(col);
+        for (i, w) in want.iter().enumerate() {
+            let got = if col < N_STATES {
+                json["a"][i][col].as_f64().unwrap()
+            } else {
+                json["b"][i][col - N_STATES].as_f64().unwrap()
+            };
+            let row_scale = (0..N_STATES)
+                .map(|j| json["a"][i][j].as_f64().unwrap().abs())
+                .fold(1e-9, f64::max);
+            assert!(
+                (got - w).abs() <= 1e-5 * row_scale.max(w.abs()),
+                "d f{i} / d z{col}: JSON {got} vs finite difference {w}"
+            );
+        }
+    }
     for key in [
         "state_names",
         "input_names",

@@ -15,10 +15,13 @@ fn the_tuned_gains_hold_the_limits_in_every_tuning_flight_and_lower_the_launch_p
     let p = VehicleParams::default_vehicle();
     let s = TuneSettings::for_vehicle(&p);
     let r = tune(&p, &Gains::default(), &Targets::default(), &s, |_| {}).unwrap();
-    assert!(
-        matches!(r.status, TuneStatus::Converged | TuneStatus::IterationLimit),
-        "{:?}",
-        r.status
+    // The default problem converges (README: `status converged`); an iteration limit is a
+    // failure of the tuning, not a pass.
+    assert_eq!(
+        r.status,
+        TuneStatus::Converged,
+        "after {} iterations",
+        r.iterations
     );
     // Every flight of the tuning set, simulated with the tuned gains: after the window (the
     // tracking statistics' settling time set to it) α within its limits and |q| ≤ q_max +

@@ -8,24 +8,23 @@
 
 use waverider_analysis::verify::{
     verify_region, AtmosphereModel, Cause, RegionBox, RegionCenter, RegionFlow, RegionOutcome,
-    RegionPoint, RegionResult, RegionSettings,
+    RegionPoint, RegionProblem, RegionResult, RegionSettings,
 };
+use waverider_analysis::OperatingPoint;
 use waverider_design::Gains;
 use waverider_model::{ModelScaling, VehicleParams};
 
 fn region(mass_kg: f64, settings: RegionSettings) -> (RegionResult, Vec<RegionPoint>) {
     let p = VehicleParams::default_vehicle();
-    verify_region(
-        &p,
-        24_000.0,
-        5.0,
+    let point = OperatingPoint {
+        altitude_m: 24_000.0,
+        mach: 5.0,
         mass_kg,
-        &ModelScaling::default(),
-        "nominal",
-        Gains::default(),
-        &settings,
-    )
-    .unwrap()
+    };
+    RegionProblem::new(point, Gains::default())
+        .with_settings(settings)
+        .check(&p)
+        .unwrap()
 }
 
 /// A box small enough that no saturation acts at (24 km, Mach 5): ±100 m, ±10 m/s, ±0.1°,
@@ -174,18 +173,15 @@ fn the_default_gains_violate_in_the_issue_box_at_24_km_mach_5_and_threads_do_not
 fn bad_requests_are_refused_naming_the_quantity() {
     let p = VehicleParams::default_vehicle();
     let run = |alt: f64, s: RegionSettings| {
-        verify_region(
-            &p,
-            alt,
-            5.0,
-            4500.0,
-            &ModelScaling::default(),
-            "nominal",
-            Gains::default(),
-            &s,
-        )
-        .unwrap_err()
-        .to_string()
+        let point = OperatingPoint {
+            altitude_m: alt,
+            mach: 5.0,
+            mass_kg: 4500.0,
+        };
+        let problem = RegionProblem::new(point, Gains::default())
+            .with_case("nominal", ModelScaling::default())
+            .with_settings(s);
+        verify_region(&p, &problem).unwrap_err().to_string()
     };
     let e = run(
         24_000.0,

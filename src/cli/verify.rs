@@ -13,14 +13,16 @@ use waverider_analysis::output::write_json;
 use waverider_analysis::scenario::Scenario;
 use waverider_analysis::scenario::{builtin_case, BUILTIN_CASES};
 use waverider_analysis::verify::certify::{
-    certify, check_certificate, BnbSettings, Certificate, CertifyOutcome, FaceCheck, FailedBox,
+    check_certificate, BnbSettings, Certificate, CertifyOutcome, CertifyProblem, FaceCheck,
+    FailedBox, DEFAULT_CROSS_TIME_S,
 };
 use waverider_analysis::verify::{
-    verify_flight, verify_region, write_lyapunov_terms_csv, write_samples_csv, AtmosphereModel,
-    FlightVerification, IncreaseTolerance, RegionBox, RegionCenter, RegionFlow, RegionResult,
-    RegionSettings, VerifyFlightSettings,
+    verify_flight, write_lyapunov_terms_csv, write_samples_csv, AtmosphereModel,
+    FlightVerification, IncreaseTolerance, RegionBox, RegionCenter, RegionFlow, RegionProblem,
+    RegionResult, RegionSettings, VerifyFlightSettings,
 };
 use waverider_analysis::AnalysisError;
+use waverider_analysis::OperatingPoint;
 
 /// Verify the decrease of the Lyapunov functions W₀ (29), W₁ (35), W₂ (38).
 #[derive(Debug, Args)]
@@ -478,6 +480,18 @@ impl RegionProblemArgs {
     }
 
     /// The model-error case, or the error naming the known ones.
+    /// The library's problem: operating point, case, gains and box settings.
+    fn problem(
+        &self,
+        params: &waverider_model::VehicleParams,
+        settings: RegionSettings,
+    ) -> anyhow::Result<RegionProblem> {
+        let point = OperatingPoint::new(params, self.altitude, self.mach, self.mass);
+        Ok(RegionProblem::new(point, load_gains(&self.gains)?)
+            .with_case(self.case.clone(), self.case()?)
+            .with_settings(settings))
+    }
+
     fn case(&self) -> Result<waverider_model::ModelScaling, AnalysisError> {
         builtin_case(&self.case).ok_or_else(|| AnalysisError::UnknownCase {
             name: self.case.clone(),
@@ -552,8 +566,6 @@ struct RegionJson<'a> {
 fn run_region(cli: &Cli, a: &RegionArgs) -> anyhow::Result<String> {
     let params = load_vehicle(cli)?;
     let pr = &a.problem;
-    let case = pr.case()?;
-    let gains = load_gains(&pr.gains)?;
     if a.samples <= 0 {
         return Err(AnalysisError::InvalidInput {
             name: "samples".into(),
@@ -569,18 +581,9 @@ fn run_region(cli: &Cli, a: &RegionArgs) -> anyhow::Result<String> {
         ..pr.settings()
     };
     settings.validate()?;
-    let mass = pr.mass.unwrap_or(params.mass.initial_kg);
+    let problem = pr.problem(&params, settings)?;
     // Everything is checked before the output directory is made: bad input writes nothing.
-    let (result, points) = verify_region(
-        &params,
-        pr.altitude,
-        pr.mach,
-        mass,
-        &case,
-        &pr.case,
-        gains,
-        &settings,
-    )?;
+    let (result, points) = problem.check(&params)?;
     let mut files = Vec::new();
     if let Some(dir) = &a.out {
         std::fs::create_dir_all(dir)
@@ -593,16 +596,7 @@ fn run_region(cli: &Cli, a: &RegionArgs) -> anyhow::Result<String> {
         files.push(json.display().to_string());
         #[cfg(feature = "plot")]
         {
-            let slices = waverider_analysis::verify::region_slices(
-                &params,
-                pr.altitude,
-                pr.mach,
-                mass,
-                &case,
-                gains,
-                &settings,
-                SLICE_GRID,
-            )?;
+            let slices = problem.slices(&params, SLICE_GRID)?;
             for f in
                 waverider_analysis::verify::figures::write_region_figures(&result, &slices, dir)?
             {
@@ -749,12 +743,13 @@ pub struct CertifyArgs {
     /// AoA limit or ψ's altitude saturation, where W jumps and no shell can be proven].
     #[arg(long, value_name = "C", allow_hyphen_values = true)]
     pub c2: Option<f64>,
-    /// τ of the certified function W₂ + τ·k_h (h − h₀) V₀ sin γ_D, s. 0 certifies the paper's
-    /// W₂, whose decrease is only semidefinite (zero on γ_D = 0, X = 0, θ = θ_c, q = q_c at
-    /// every altitude); τ > 0 makes it strict there.
+    /// τ of the certified function W₂ + τ·k_h (h − h₀) V₀ sin γ_D, s. The default (3 s) is
+    /// the strict function; 0 asks for the paper's W₂, whose decrease is only semidefinite
+    /// (zero on γ_D = 0, X = 0, θ = θ_c, q = q_c at every altitude), so that no shell of it
+    /// can be proven along the full flow.
     #[arg(
         long,
-        default_value_t = 0.0,
+        default_value_t = DEFAULT_CROSS_TIME_S,
         value_name = "S",
         allow_hyphen_values = true
     )]
@@ -795,15 +790,6 @@ pub struct CheckCertificateArgs {
     pub json: bool,
 }
 
-/// The default c₁ as a fraction of c₂.
-const C1_FRACTION: f64 = 0.1;
-
-/// Rays along which the first switch of θ_c is searched (for the default c₂).
-const SWITCH_RAYS: usize = 65_536;
-
-/// The default c₂ at most this fraction of the lowest W found at a switch of θ_c.
-const SWITCH_MARGIN: f64 = 0.75;
-
 #[derive(Debug, Serialize)]
 struct CertifyJson<'a> {
     outcome: CertifyOutcome,
@@ -832,8 +818,6 @@ struct CertifyJson<'a> {
 fn run_certify(cli: &Cli, a: &CertifyArgs) -> anyhow::Result<String> {
     let params = load_vehicle(cli)?;
     let pr = &a.problem;
-    let case = pr.case()?;
-    let gains = load_gains(&pr.gains)?;
     let region = pr.settings();
     region.validate()?;
     if a.max_boxes <= 0 {
@@ -844,74 +828,26 @@ fn run_certify(cli: &Cli, a: &CertifyArgs) -> anyhow::Result<String> {
         }
         .into());
     }
-    if let Some(c) = a.c2 {
-        if !(c.is_finite() && c > 0.0) {
-            return Err(AnalysisError::InvalidInput {
-                name: "c2".into(),
-                value: c,
-                reason: "must be finite, positive and above c1".into(),
-            }
-            .into());
-        }
+    let problem = CertifyProblem::new(&params, &pr.problem(&params, region)?, a.cross_time_s)?;
+    if a.cross_time_s == 0.0 && !a.json {
+        eprintln!(
+            "note: --cross-time-s 0 asks for the paper's W2, whose rate vanishes on a curve that \
+             crosses every shell: no shell of it can be proven along the full flow, so expect the \
+             box budget to run out (the default, --cross-time-s {DEFAULT_CROSS_TIME_S}, is the strict function)"
+        );
     }
-    let mass = pr.mass.unwrap_or(params.mass.initial_kg);
-    // Where θ_c first switches (W jumps there): the default c₂ stays below it.
-    let switch_level = waverider_analysis::verify::certify::CertifyProblem::new(
-        &params,
-        pr.altitude,
-        pr.mach,
-        mass,
-        &case,
-        gains,
-        &region,
-        a.cross_time_s,
-    )?
-    .first_switch_level(SWITCH_RAYS);
-    let c2 = match a.c2 {
-        Some(c) => c,
-        None => {
-            let (r, _) = verify_region(
-                &params,
-                pr.altitude,
-                pr.mach,
-                mass,
-                &case,
-                &pr.case,
-                gains,
-                &region,
-            )?;
-            let level = r.level_set_c.ok_or_else(|| AnalysisError::InvalidInput {
-                name: "c2".into(),
-                value: f64::NAN,
-                reason: "the box does not contain the reference, so verify region gives no level set: give --c2".into(),
-            })?;
-            match switch_level {
-                Some(w) => level.min(SWITCH_MARGIN * w),
-                None => level,
-            }
-        }
-    };
+    // The shell: the default c₂ stays below where θ_c first switches (W jumps there).
+    let shell = problem.shell(a.c1, a.c2)?;
     let bnb = BnbSettings {
-        c1: a.c1.unwrap_or(C1_FRACTION * c2),
-        c2,
+        c1: shell.c1,
+        c2: shell.c2,
         max_boxes: a.max_boxes as usize,
         max_depth: a.max_depth,
         max_seconds: a.max_seconds,
     };
     bnb.validate()?;
     let t0 = std::time::Instant::now();
-    let cert = certify(
-        &params,
-        pr.altitude,
-        pr.mach,
-        mass,
-        &case,
-        &pr.case,
-        gains,
-        &region,
-        a.cross_time_s,
-        &bnb,
-    )?;
+    let cert = problem.certify(&bnb)?;
     let seconds = t0.elapsed().as_secs_f64();
     let mut files = Vec::new();
     if let Some(dir) = &a.out {
@@ -925,19 +861,13 @@ fn run_certify(cli: &Cli, a: &CertifyArgs) -> anyhow::Result<String> {
             use waverider_analysis::verify::figures::{write_certificate_figures, CertificateZoom};
             // The slices through the centre, zoomed to where the shell's leaves are.
             let zoom = CertificateZoom::of(&cert);
-            let mut slices = waverider_analysis::verify::region_slices(
-                &params,
-                pr.altitude,
-                pr.mach,
-                mass,
-                &case,
-                gains,
-                &zoom.region(&region),
-                SLICE_GRID,
-            )?;
+            let mut slices = problem
+                .spec()
+                .clone()
+                .with_settings(zoom.region(&region))
+                .slices(&params, SLICE_GRID)?;
             // Level sets of the certified function (W₂ + τ C), not of W₂ alone.
-            waverider_analysis::verify::certify::CertifyProblem::of_certificate(&params, &cert)?
-                .certified_function_slices(&mut slices);
+            problem.certified_function_slices(&mut slices);
             for f in write_certificate_figures(&cert, &slices, &zoom, dir)? {
                 files.push(f.display().to_string());
             }
@@ -951,7 +881,7 @@ fn run_certify(cli: &Cli, a: &CertifyArgs) -> anyhow::Result<String> {
         cross_time_s: a.cross_time_s,
         c1: bnb.c1,
         c2: bnb.c2,
-        first_switch_w: switch_level,
+        first_switch_w: shell.first_switch_w,
         boxes: r.boxes,
         depth: r.depth,
         leaves_outside: r.counts[0],

@@ -943,6 +943,16 @@ fn regions_section(
     };
     rs.validate()?;
     let dir = subdir(out, "regions")?;
+    let region_problem = |altitude_m: f64, mach: f64, mass_kg: f64| {
+        let point = crate::OperatingPoint {
+            altitude_m,
+            mach,
+            mass_kg,
+        };
+        crate::verify::RegionProblem::new(point, *gains)
+            .with_case("nominal", case)
+            .with_settings(rs)
+    };
     let mut rows: Vec<RegionRow> = Vec::new();
     // The samples of the checked point nearest Mach 5 at the first mass are kept for the
     // samples file and the slices (the first such point on a tie).
@@ -950,26 +960,17 @@ fn regions_section(
     let distance = |mach: f64| (mach - 5.0).abs();
     for p in points.iter().filter(|p| p.model == ModelKind::Design) {
         let result = if p.feasible {
-            verify_region(
-                params,
-                p.altitude_m,
-                p.mach,
-                p.mass_kg,
-                &case,
-                "nominal",
-                *gains,
-                &rs,
-            )
-            .map(|(r, samples)| {
-                let nearer = picked
-                    .as_ref()
-                    .is_none_or(|(i, _, _)| distance(p.mach) < distance(rows[*i].mach));
-                if p.mass_kg == settings.masses_kg[0] && nearer {
-                    picked = Some((rows.len(), r.clone(), samples));
-                }
-                r
-            })
-            .map_err(|e| e.to_string())
+            verify_region(params, &region_problem(p.altitude_m, p.mach, p.mass_kg))
+                .map(|(r, samples)| {
+                    let nearer = picked
+                        .as_ref()
+                        .is_none_or(|(i, _, _)| distance(p.mach) < distance(rows[*i].mach));
+                    if p.mass_kg == settings.masses_kg[0] && nearer {
+                        picked = Some((rows.len(), r.clone(), samples));
+                    }
+                    r
+                })
+                .map_err(|e| e.to_string())
         } else {
             Err(format!("no feasible trim ({})", p.violations.join("; ")))
         };
@@ -1046,12 +1047,7 @@ fn regions_section(
         {
             let slices = crate::verify::region_slices(
                 params,
-                r.altitude_m,
-                r.mach,
-                r.mass_kg,
-                &case,
-                *gains,
-                &rs,
+                &region_problem(r.altitude_m, r.mach, r.mass_kg),
                 SLICE_GRID,
             )?;
             let written = crate::verify::figures::write_region_figures(&result, &slices, &dir)?;

@@ -876,7 +876,7 @@ pub fn region_comparison(
     tuned: &Gains,
     scenarios: &[String],
 ) -> Result<Vec<RegionComparison>, AnalysisError> {
-    use crate::verify::{verify_region, RegionSettings};
+    use crate::verify::{verify_region, RegionProblem};
     let mut refs: Vec<(f64, f64)> = Vec::new();
     for name in scenarios {
         for r in &Scenario::load(name, params)?.references {
@@ -885,13 +885,11 @@ pub fn region_comparison(
             }
         }
     }
-    let settings = RegionSettings::default();
-    let m = params.mass.initial_kg;
-    let nominal = ModelScaling::default();
     refs.iter()
         .map(|&(h, mach)| {
-            let (d, _) = verify_region(params, h, mach, m, &nominal, "nominal", *start, &settings)?;
-            let (t, _) = verify_region(params, h, mach, m, &nominal, "nominal", *tuned, &settings)?;
+            let point = crate::OperatingPoint::new(params, h, mach, None);
+            let (d, _) = verify_region(params, &RegionProblem::new(point, *start))?;
+            let (t, _) = verify_region(params, &RegionProblem::new(point, *tuned))?;
             Ok(RegionComparison {
                 altitude_m: h,
                 mach,

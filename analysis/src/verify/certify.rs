@@ -51,7 +51,9 @@
 //!    θ̇_c, q_c and W itself jump along a trajectory, so Ẇ < 0 on both sides would prove
 //!    nothing: such boxes are never proven ([`BoxEnclosure::w2_may_jump`]). In practice the
 //!    certified shell must lie below the first AoA saturation.
-use super::region::{build_problem, state_at_offsets, Problem, RegionFlow, RegionSettings};
+use super::region::{
+    build_problem, state_at_offsets, Problem, RegionFlow, RegionProblem, RegionSettings,
+};
 use crate::error::AnalysisError;
 use nalgebra::{Const, SVector};
 use num_dual::{Derivative, Dual, DualVec};
@@ -316,6 +318,10 @@ fn meet(a: Interval, b: Interval) -> Option<Interval> {
 /// boxes.
 pub struct CertifyProblem {
     problem: Problem,
+    /// The problem as requested (operating point, case, gains, box).
+    spec: RegionProblem,
+    /// The vehicle file (for the region check behind the default shell).
+    params: VehicleParams,
     /// τ of the function `W_τ = W₂ + τ C` that is certified (0: the paper's W₂), s.
     cross_time_s: f64,
     /// Whether boxes whose first-order forms leave Ẇ's sign open get the second-order form
@@ -324,19 +330,16 @@ pub struct CertifyProblem {
 }
 
 impl CertifyProblem {
-    /// The problem at (h₀ m, Mach, mass kg) with `verify region`'s box and model settings.
-    #[allow(clippy::too_many_arguments)]
+    /// The certificate's problem for `spec` (operating point, case, gains and `verify
+    /// region`'s box and model settings) on `params`' design model, for the function
+    /// `W₂ + τ C` with τ = `cross_time_s` (s; 0 is the paper's W₂, see
+    /// [`DEFAULT_CROSS_TIME_S`]).
     pub fn new(
         params: &VehicleParams,
-        altitude_m: f64,
-        mach: f64,
-        mass_kg: f64,
-        case: &ModelScaling,
-        gains: Gains,
-        region: &RegionSettings,
+        spec: &RegionProblem,
         cross_time_s: f64,
     ) -> Result<CertifyProblem, AnalysisError> {
-        if region.flow != RegionFlow::Full {
+        if spec.region.flow != RegionFlow::Full {
             return Err(AnalysisError::invalid_input(
                 "flow",
                 f64::NAN,
@@ -345,7 +348,9 @@ impl CertifyProblem {
         }
         check_cross_time(cross_time_s)?;
         Ok(CertifyProblem {
-            problem: build_problem(params, altitude_m, mach, mass_kg, case, gains, region)?,
+            problem: build_problem(params, spec)?,
+            spec: spec.clone(),
+            params: params.clone(),
             cross_time_s,
             second_order: true,
         })
@@ -365,16 +370,102 @@ impl CertifyProblem {
         params: &VehicleParams,
         c: &Certificate,
     ) -> Result<CertifyProblem, AnalysisError> {
-        CertifyProblem::new(
-            params,
-            c.altitude_m,
-            c.mach,
-            c.mass_kg,
-            &c.scaling,
-            c.gains,
-            &c.region,
-            c.cross_time_s,
-        )
+        CertifyProblem::new(params, &c.problem(), c.cross_time_s)
+    }
+
+    /// The problem as requested.
+    pub fn spec(&self) -> &RegionProblem {
+        &self.spec
+    }
+
+    /// The shell `c₁ ≤ W ≤ c₂` to certify, and where θ_c first switches.
+    ///
+    /// The default c₂ (`c2 = None`) is `verify region`'s sampled level set of the box
+    /// (`level_set_c`), capped at [`SWITCH_MARGIN`] of the lowest W found where θ_c first
+    /// switches along [`SWITCH_RAYS`] rays ([`Self::first_switch_level`]): W jumps there, so
+    /// no shell reaching it can be proven. The default c₁ is [`C1_FRACTION`] · c₂. A box
+    /// that does not contain the reference has no level set: then c₂ must be given.
+    pub fn shell(&self, c1: Option<f64>, c2: Option<f64>) -> Result<Shell, AnalysisError> {
+        if let Some(c) = c2 {
+            if !(c.is_finite() && c > 0.0) {
+                return Err(AnalysisError::invalid_input(
+                    "c2",
+                    c,
+                    "must be finite, positive and above c1",
+                ));
+            }
+        }
+        let first_switch_w = self.first_switch_level(SWITCH_RAYS);
+        let (c2, level_set_c) = match c2 {
+            Some(c) => (c, None),
+            None => {
+                let (r, _) = super::region::verify_region(&self.params, &self.spec)?;
+                let level = r.level_set_c.ok_or_else(|| {
+                    AnalysisError::invalid_input(
+                        "c2",
+                        f64::NAN,
+                        "the box does not contain the reference, so verify region gives no level set: give c2",
+                    )
+                })?;
+                let c2 = match first_switch_w {
+                    Some(w) => level.min(SWITCH_MARGIN * w),
+                    None => level,
+                };
+                (c2, Some(level))
+            }
+        };
+        let c1 = c1.unwrap_or(C1_FRACTION * c2);
+        if !(c1.is_finite() && c1 >= 0.0) {
+            return Err(AnalysisError::invalid_input(
+                "c1",
+                c1,
+                "must be finite and at least 0",
+            ));
+        }
+        if c2 <= c1 {
+            return Err(AnalysisError::invalid_input(
+                "c2",
+                c2,
+                "must be finite and above c1",
+            ));
+        }
+        Ok(Shell {
+            c1,
+            c2,
+            level_set_c,
+            first_switch_w,
+        })
+    }
+
+    /// Runs the branch and bound over the shell of `bnb`, then the face check when the box
+    /// contains the reference: the certificate (whatever its outcome).
+    pub fn certify(&self, bnb: &BnbSettings) -> Result<Certificate, AnalysisError> {
+        bnb.validate()?;
+        let root = self.whole();
+        let half = self.problem.half;
+        let contains_reference = (0..5).all(|i| self.problem.offset[i].abs() <= half[i]);
+        let enclose = |b: &ScaledBox| self.enclose_in_shell(b, bnb.c1, bnb.c2);
+        let sample = |x: &[f64; 5]| self.sample(x);
+        let (result, faces) = crate::parallel::on_threads(self.spec.region.threads, || {
+            let result = branch_and_bound(root, &half, bnb, &enclose, &sample);
+            let faces = (contains_reference && result.outcome == CertifyOutcome::Certified)
+                .then(|| check_faces(root, &half, bnb, &enclose));
+            (result, faces)
+        })?;
+        let spec = &self.spec;
+        Ok(Certificate {
+            format: CERTIFICATE_FORMAT.into(),
+            altitude_m: spec.altitude_m,
+            mach: spec.mach,
+            mass_kg: spec.mass_kg,
+            case: spec.case.clone(),
+            scaling: spec.scaling,
+            gains: spec.gains,
+            region: spec.region,
+            cross_time_s: self.cross_time_s,
+            result,
+            faces,
+        })
     }
 
     /// The enclosure of one box, with every form that applies.
@@ -1571,56 +1662,60 @@ pub struct Certificate {
 /// The certificate format tag.
 pub const CERTIFICATE_FORMAT: &str = "waverider-certificate-1";
 
-/// Runs the branch and bound at (h₀ m, Mach, mass kg) for the controller's model scaled by
-/// `case`, and the face check when the box contains the reference.
-#[allow(clippy::too_many_arguments)]
+impl Certificate {
+    /// The problem the certificate is about, as a [`RegionProblem`].
+    pub fn problem(&self) -> RegionProblem {
+        RegionProblem {
+            altitude_m: self.altitude_m,
+            mach: self.mach,
+            mass_kg: self.mass_kg,
+            case: self.case.clone(),
+            scaling: self.scaling,
+            gains: self.gains,
+            region: self.region,
+        }
+    }
+}
+
+/// τ of the certified function `W₂ + τ C` by default, s: the strict function. The paper's
+/// W₂ (τ = 0) has a rate that vanishes on a curve crossing every one of its shells
+/// (`γ_D = 0, X = 0, θ = θ_c, q = q_c`), so no shell of it can be proven along the full
+/// flow; with τ = 3 s the default 5-D box at (24 km, Mach 5) is certified.
+pub const DEFAULT_CROSS_TIME_S: f64 = 3.0;
+
+/// The default c₁ as a fraction of c₂.
+pub const C1_FRACTION: f64 = 0.1;
+
+/// Rays along which the first switch of θ_c is searched (for the default c₂).
+pub const SWITCH_RAYS: usize = 65_536;
+
+/// The default c₂ is at most this fraction of the lowest W found at a switch of θ_c.
+pub const SWITCH_MARGIN: f64 = 0.75;
+
+/// The shell `c₁ ≤ W ≤ c₂` of a certificate ([`CertifyProblem::shell`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Shell {
+    /// Inner level c₁.
+    pub c1: f64,
+    /// Outer level c₂.
+    pub c2: f64,
+    /// `verify region`'s sampled level set, when c₂ was derived from it.
+    pub level_set_c: Option<f64>,
+    /// The lowest W found where θ_c first switches (AoA limit or ψ's altitude saturation)
+    /// along rays from the reference; `None` if no ray meets a switch inside the box.
+    pub first_switch_w: Option<f64>,
+}
+
+/// Certifies `spec` on `params`' design model for `W₂ + τ C` (τ = `cross_time_s`, s) over
+/// the shell of `bnb`: [`CertifyProblem::new`], then [`CertifyProblem::certify`].
 pub fn certify(
     params: &VehicleParams,
-    altitude_m: f64,
-    mach: f64,
-    mass_kg: f64,
-    case: &ModelScaling,
-    case_name: &str,
-    gains: Gains,
-    region: &RegionSettings,
+    spec: &RegionProblem,
     cross_time_s: f64,
     bnb: &BnbSettings,
 ) -> Result<Certificate, AnalysisError> {
     bnb.validate()?;
-    let p = CertifyProblem::new(
-        params,
-        altitude_m,
-        mach,
-        mass_kg,
-        case,
-        gains,
-        region,
-        cross_time_s,
-    )?;
-    let root = p.whole();
-    let half = p.problem.half;
-    let contains_reference = (0..5).all(|i| p.problem.offset[i].abs() <= half[i]);
-    let enclose = |b: &ScaledBox| p.enclose_in_shell(b, bnb.c1, bnb.c2);
-    let sample = |x: &[f64; 5]| p.sample(x);
-    let (result, faces) = crate::parallel::on_threads(region.threads, || {
-        let result = branch_and_bound(root, &half, bnb, &enclose, &sample);
-        let faces = (contains_reference && result.outcome == CertifyOutcome::Certified)
-            .then(|| check_faces(root, &half, bnb, &enclose));
-        (result, faces)
-    })?;
-    Ok(Certificate {
-        format: CERTIFICATE_FORMAT.into(),
-        altitude_m,
-        mach,
-        mass_kg,
-        case: case_name.into(),
-        scaling: *case,
-        gains,
-        region: *region,
-        cross_time_s,
-        result,
-        faces,
-    })
+    CertifyProblem::new(params, spec, cross_time_s)?.certify(bnb)
 }
 
 /// Re-checks a certificate from its problem alone: rebuilds the problem, the bisection
@@ -1648,16 +1743,21 @@ pub fn check_certificate(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::OperatingPoint;
 
     fn problem(tau: f64) -> CertifyProblem {
         CertifyProblem::new(
             &VehicleParams::default_vehicle(),
-            24_000.0,
-            5.0,
-            5000.0,
-            &ModelScaling::default(),
-            Gains::default(),
-            &RegionSettings::default(),
+            &RegionProblem::new(
+                OperatingPoint {
+                    altitude_m: 24_000.0,
+                    mach: 5.0,
+                    mass_kg: 5000.0,
+                },
+                Gains::default(),
+            )
+            .with_case("nominal", ModelScaling::default())
+            .with_settings(RegionSettings::default()),
             tau,
         )
         .unwrap()

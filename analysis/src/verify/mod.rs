@@ -25,7 +25,8 @@ pub use flight::{
 };
 pub use region::{
     region_slices, verify_region, write_samples_csv, AtmosphereModel, RegionBox, RegionCenter,
-    RegionFlow, RegionOutcome, RegionPoint, RegionResult, RegionSettings, RegionSlice,
+    RegionFlow, RegionOutcome, RegionPoint, RegionProblem, RegionResult, RegionSettings,
+    RegionSlice,
 };
 
 use serde::{Deserialize, Serialize};

@@ -240,6 +240,103 @@ impl RegionSettings {
     }
 }
 
+/// What a region check (and a certificate) is about: the paper's law on the controller's
+/// design model, scaled by a model-error case, at an operating point (h₀ m, Mach, mass kg),
+/// and the box of states around it ([`RegionSettings`]). Built, then checked:
+///
+/// ```no_run
+/// use waverider_analysis::verify::RegionProblem;
+/// use waverider_analysis::OperatingPoint;
+/// use waverider_design::Gains;
+/// use waverider_model::VehicleParams;
+/// let params = VehicleParams::default_vehicle();
+/// let point = OperatingPoint::new(&params, 24_000.0, 5.0, None);
+/// let problem = RegionProblem::new(point, Gains::default());
+/// let (result, _samples) = problem.check(&params).unwrap();
+/// assert_eq!(result.samples, 4096);
+/// ```
+///
+/// The field names are those of a certificate's problem (`certificate.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RegionProblem {
+    /// h₀, m.
+    pub altitude_m: f64,
+    /// Mach number (V₀ = Mach × the vehicle file's speed of sound).
+    pub mach: f64,
+    /// Mass of the controller's model, kg.
+    pub mass_kg: f64,
+    /// Name of the model-error case (for reports).
+    pub case: String,
+    /// The case's factors on the controller's model.
+    pub scaling: ModelScaling,
+    /// The paper's gains.
+    pub gains: Gains,
+    /// The box and the model settings.
+    pub region: RegionSettings,
+}
+
+impl RegionProblem {
+    /// The problem at `point` with `gains`, the nominal model and `verify region`'s default
+    /// box and settings.
+    pub fn new(point: crate::OperatingPoint, gains: Gains) -> RegionProblem {
+        RegionProblem {
+            altitude_m: point.altitude_m,
+            mach: point.mach,
+            mass_kg: point.mass_kg,
+            case: "nominal".into(),
+            scaling: ModelScaling::default(),
+            gains,
+            region: RegionSettings::default(),
+        }
+    }
+
+    /// The same problem for the controller's model scaled by the case `name` (`scaling`).
+    pub fn with_case(self, name: impl Into<String>, scaling: ModelScaling) -> RegionProblem {
+        RegionProblem {
+            case: name.into(),
+            scaling,
+            ..self
+        }
+    }
+
+    /// The same problem with other settings (box, flow, atmosphere, samples, …).
+    pub fn with_settings(self, region: RegionSettings) -> RegionProblem {
+        RegionProblem { region, ..self }
+    }
+
+    /// The same problem with other gains.
+    pub fn with_gains(self, gains: Gains) -> RegionProblem {
+        RegionProblem { gains, ..self }
+    }
+
+    /// The operating point.
+    pub fn point(&self) -> crate::OperatingPoint {
+        crate::OperatingPoint {
+            altitude_m: self.altitude_m,
+            mach: self.mach,
+            mass_kg: self.mass_kg,
+        }
+    }
+
+    /// `verify region` on `params`' design model: [`verify_region`].
+    pub fn check(
+        &self,
+        params: &VehicleParams,
+    ) -> Result<(RegionResult, Vec<RegionPoint>), AnalysisError> {
+        verify_region(params, self)
+    }
+
+    /// The slices of the check on an `n × n` grid: [`region_slices`].
+    pub fn slices(
+        &self,
+        params: &VehicleParams,
+        n: usize,
+    ) -> Result<Vec<RegionSlice>, AnalysisError> {
+        region_slices(params, self, n)
+    }
+}
+
 /// One evaluated state of the box.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct RegionPoint {
@@ -607,18 +704,13 @@ pub struct RegionSlice {
 
 /// The slices (h − h₀, V − V₀) and (h − h₀, γ_D) of the region check on an `n × n` grid
 /// (a slice along a pinned direction is left out), evaluated like the samples.
-#[allow(clippy::too_many_arguments)]
 pub fn region_slices(
     params: &VehicleParams,
-    altitude_m: f64,
-    mach: f64,
-    mass_kg: f64,
-    case: &ModelScaling,
-    gains: Gains,
-    settings: &RegionSettings,
+    spec: &RegionProblem,
     n: usize,
 ) -> Result<Vec<RegionSlice>, AnalysisError> {
-    let problem = build_problem(params, altitude_m, mach, mass_kg, case, gains, settings)?;
+    let settings = &spec.region;
+    let problem = build_problem(params, spec)?;
     let axes = [
         ("altitude", "h − h₀ [m]", 1.0),
         ("speed", "V − V₀ [m/s]", 1.0),
@@ -670,13 +762,17 @@ pub fn region_slices(
 /// The law on the controller's model at the reference, and the box, after every check.
 pub(crate) fn build_problem(
     params: &VehicleParams,
-    altitude_m: f64,
-    mach: f64,
-    mass_kg: f64,
-    case: &ModelScaling,
-    gains: Gains,
-    settings: &RegionSettings,
+    spec: &RegionProblem,
 ) -> Result<Problem, AnalysisError> {
+    let RegionProblem {
+        altitude_m,
+        mach,
+        mass_kg,
+        scaling: ref case,
+        gains,
+        region: ref settings,
+        ..
+    } = *spec;
     settings.validate()?;
     crate::OperatingPoint {
         altitude_m,
@@ -738,20 +834,16 @@ pub(crate) fn build_problem(
     })
 }
 
-/// The region check at (h₀ m, Mach) and mass for the controller's model scaled by `case`.
-/// Returns the result and every sample (index order).
-#[allow(clippy::too_many_arguments)]
+/// The region check of `spec` (the paper's law on `params`' design model at its operating
+/// point and case, over its box). Returns the result and every sample (index order).
 pub fn verify_region(
     params: &VehicleParams,
-    altitude_m: f64,
-    mach: f64,
-    mass_kg: f64,
-    case: &ModelScaling,
-    case_name: &str,
-    gains: Gains,
-    settings: &RegionSettings,
+    spec: &RegionProblem,
 ) -> Result<(RegionResult, Vec<RegionPoint>), AnalysisError> {
-    let problem = build_problem(params, altitude_m, mach, mass_kg, case, gains, settings)?;
+    let settings = &spec.region;
+    let (altitude_m, mach, mass_kg, case_name) =
+        (spec.altitude_m, spec.mach, spec.mass_kg, spec.case.as_str());
+    let problem = build_problem(params, spec)?;
     let (half, offset, speed) = (problem.half, problem.offset, problem.center[1]);
     let run = || -> (Vec<RegionPoint>, Vec<RegionPoint>, f64, f64) {
         let n = settings.samples;
