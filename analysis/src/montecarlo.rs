@@ -16,12 +16,11 @@
 //! `alpha_window_s`, and the final errors of the last segment are within the tolerances.
 
 use crate::error::AnalysisError;
-use crate::flight::{build_control_law, simulate, SimulationSettings, TrackingCriteria};
+use crate::flight::{simulate, LawDesign, SimulationSettings, TrackingCriteria};
 use crate::scenario::{Scenario, StartKind};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use waverider_design::{Gains, LeverMode};
-use waverider_model::{trim, ModelScaling, TrimSettings, TruthVehicle, VehicleParams};
+use waverider_model::{MassStatePlant, ModelScaling, TruthVehicle, VehicleParams};
 
 /// A uniform range.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -298,9 +297,73 @@ pub fn write_runs_csv(runs: &[RunResult], path: &std::path::Path) -> Result<(), 
     crate::output::write_atomic(path, text.as_bytes())
 }
 
-/// The perturbed scenario and the controller's model-error case of run `index`.
+/// A campaign: the truth plant, the law, the nominal scenario and what to draw, with the
+/// seed. Built once, then flown run by run ([`CampaignProblem::run_one`]) or all at once
+/// ([`run_campaign`]); deterministic whatever the thread count (run i draws from
+/// [`run_seed`]`(seed, i)` alone).
+///
+/// The plant is any [`MassStatePlant`] (evaluated at each run's start mass with
+/// [`MassStatePlant::at_mass`]); the law any [`LawDesign`] (the paper's, [`PaperLaw`]), built
+/// per run on `params`' design model scaled by the run's drawn error factors.
+pub struct CampaignProblem<'a, P: MassStatePlant, L: LawDesign> {
+    /// The vehicle file: the controller's design model, the AoA limits of success, the
+    /// speed of sound of the scenario's Mach numbers.
+    pub params: &'a VehicleParams,
+    /// The simulated ("truth") plant.
+    pub plant: &'a P,
+    /// The law.
+    pub law: &'a L,
+    /// The nominal scenario every run perturbs.
+    pub scenario: &'a Scenario,
+    /// What is drawn, and what counts as a success.
+    pub campaign: &'a Campaign,
+    /// The campaign seed.
+    pub seed: u64,
+}
+
+impl<P: MassStatePlant, L: LawDesign> CampaignProblem<'_, P, L> {
+    /// The perturbed scenario and the controller's model-error case of run `index`.
+    pub fn run_setup(
+        &self,
+        index: usize,
+    ) -> Result<(Scenario, ModelScaling, [f64; 5], u64), AnalysisError> {
+        setup(
+            self.params,
+            self.plant,
+            self.scenario,
+            self.campaign,
+            self.seed,
+            index,
+        )
+    }
+
+    /// Flies run `index`; with `trace_points` > 0 also records its [`Trace`] at that many
+    /// intervals of the scenario's duration (plus the start).
+    pub fn run_one(
+        &self,
+        index: usize,
+        trace_points: usize,
+    ) -> Result<(RunResult, Trace), AnalysisError> {
+        fly_run(self, index, trace_points)
+    }
+}
+
+/// The perturbed scenario and the controller's model-error case of run `index`, against the
+/// built-in truth vehicle ([`CampaignProblem::run_setup`] for another plant).
 pub fn run_setup(
     params: &VehicleParams,
+    scenario: &Scenario,
+    campaign: &Campaign,
+    seed: u64,
+    index: usize,
+) -> Result<(Scenario, ModelScaling, [f64; 5], u64), AnalysisError> {
+    let plant = TruthVehicle::new(params, scenario.start.mass_kg)?;
+    setup(params, &plant, scenario, campaign, seed, index)
+}
+
+fn setup<P: MassStatePlant>(
+    params: &VehicleParams,
+    plant: &P,
     scenario: &Scenario,
     campaign: &Campaign,
     seed: u64,
@@ -330,12 +393,10 @@ pub fn run_setup(
     let angles = i.gamma_deg > 0.0 || i.theta_deg > 0.0 || i.q_deg_s > 0.0;
     if st.kind == StartKind::Trimmed && angles {
         // The plant's trim at the (unperturbed) start, as a free start.
-        let plant = TruthVehicle::new(params, st.mass_kg)?;
-        let t = trim(
-            &plant,
+        let t = plant.trim_at_mass(
             st.altitude_m,
             st.mach * params.environment.speed_of_sound_mps,
-            &TrimSettings::default(),
+            st.mass_kg,
         )?;
         st.kind = StartKind::Free;
         st.gamma_deg = Some(0.0);
@@ -357,20 +418,17 @@ pub fn run_setup(
 /// A run's coarse trajectory: `(t s, h m, Mach, α deg)` at evenly spaced instants.
 pub type Trace = Vec<[f64; 4]>;
 
-/// Flies run `index`; with `trace_points` > 0 also records its [`Trace`] at that many
-/// intervals of the scenario's duration (plus the start).
-pub fn run_one(
-    params: &VehicleParams,
-    scenario: &Scenario,
-    campaign: &Campaign,
-    gains: &Gains,
-    seed: u64,
+fn fly_run<P: MassStatePlant, L: LawDesign>(
+    problem: &CampaignProblem<'_, P, L>,
     index: usize,
     trace_points: usize,
 ) -> Result<(RunResult, Trace), AnalysisError> {
-    let (sc, case, d, s) = run_setup(params, scenario, campaign, seed, index)?;
-    let plant = TruthVehicle::new(params, sc.start.mass_kg)?;
-    let law = build_control_law(params, &sc, &case, *gains, LeverMode::Reference)?;
+    let CampaignProblem {
+        params, campaign, ..
+    } = *problem;
+    let (sc, case, d, s) = problem.run_setup(index)?;
+    let plant = problem.plant.at_mass(sc.start.mass_kg)?;
+    let law = problem.law.build(params, &sc, &case)?;
     let settings = SimulationSettings {
         record: trace_points > 0,
         sample_s: (trace_points > 0).then(|| sc.duration_s / trace_points as f64),
@@ -432,27 +490,22 @@ pub fn shard_indices(runs: usize, shard: usize, count: usize) -> Vec<usize> {
     (0..runs).filter(|i| i % count == shard - 1).collect()
 }
 
-#[allow(clippy::too_many_arguments)]
-/// Flies the runs `indices` in parallel (`threads` workers, or all cores), calling
-/// `on_run` as each finishes (from a worker thread), and returns them in index order, each
-/// with its [`Trace`] (empty unless `trace_points` > 0).
-pub fn run_campaign(
-    params: &VehicleParams,
-    scenario: &Scenario,
-    campaign: &Campaign,
-    gains: &Gains,
-    seed: u64,
+/// Flies the runs `indices` of `problem` in parallel (`threads` workers, or all cores),
+/// calling `on_run` as each finishes (from a worker thread), and returns them in index
+/// order, each with its [`Trace`] (empty unless `trace_points` > 0).
+pub fn run_campaign<P: MassStatePlant, L: LawDesign>(
+    problem: &CampaignProblem<'_, P, L>,
     indices: &[usize],
     threads: Option<usize>,
     trace_points: usize,
     on_run: &(dyn Fn(&RunResult) + Sync),
 ) -> Result<Vec<(RunResult, Trace)>, AnalysisError> {
-    campaign.validate()?;
+    problem.campaign.validate()?;
     let work = || -> Result<Vec<(RunResult, Trace)>, AnalysisError> {
         indices
             .par_iter()
             .map(|&i| {
-                let r = run_one(params, scenario, campaign, gains, seed, i, trace_points)?;
+                let r = problem.run_one(i, trace_points)?;
                 on_run(&r.0);
                 Ok(r)
             })

@@ -11,9 +11,10 @@ use std::collections::BTreeMap;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
+use waverider_analysis::flight::PaperLaw;
 use waverider_analysis::montecarlo::{
     read_runs_csv, run_campaign, run_setup, runs_csv_header, runs_csv_line, shard_indices,
-    summarise, write_runs_csv, Campaign, CampaignSummary, RunResult,
+    summarise, write_runs_csv, Campaign, CampaignProblem, CampaignSummary, RunResult,
 };
 use waverider_analysis::output::{write_atomic, write_json};
 use waverider_analysis::scenario::Scenario;
@@ -241,17 +242,16 @@ pub fn run(cli: &Cli, a: &MonteCarloArgs) -> anyhow::Result<String> {
     } else {
         0
     };
-    let flown = run_campaign(
-        &params,
-        &scenario,
-        &campaign,
-        &gains,
-        a.seed,
-        &todo,
-        a.threads,
-        trace_points,
-        &on_run,
-    )?;
+    let plant = waverider_model::TruthVehicle::new(&params, scenario.start.mass_kg)?;
+    let problem = CampaignProblem {
+        params: &params,
+        plant: &plant,
+        law: &PaperLaw::new(gains),
+        scenario: &scenario,
+        campaign: &campaign,
+        seed: a.seed,
+    };
+    let flown = run_campaign(&problem, &todo, a.threads, trace_points, &on_run)?;
     let (new, traces): (Vec<RunResult>, Vec<_>) = flown.into_iter().unzip();
     if let Some(b) = &bar {
         b.finish_and_clear();

@@ -24,6 +24,7 @@
 //! allocated before the loop: no allocation per step.
 
 mod core;
+mod law;
 mod lyapunov;
 mod observers;
 mod sample;
@@ -31,6 +32,7 @@ mod settings;
 mod simulate;
 
 pub use self::core::{Event, EventKind, Flight, FlightEnd, Observer, Progress, StepView};
+pub use law::{LawDesign, PaperLaw};
 pub use lyapunov::{Jump, JumpKind, LyapunovObserver, LyapunovSample};
 pub use observers::{Peaks, ProgressObserver, Recorder, TrackingObserver};
 pub use sample::{Sample, Trajectory};

@@ -30,7 +30,9 @@ use crate::error::AnalysisError;
 use crate::flight::{
     build_control_law, simulate, FlightSettings, SimulationSettings, Summary, TrackingCriteria,
 };
-use crate::montecarlo::{run_campaign, summarise, write_runs_csv, Campaign, CampaignSummary};
+use crate::montecarlo::{
+    run_campaign, summarise, write_runs_csv, Campaign, CampaignProblem, CampaignSummary,
+};
 use crate::output::{write_atomic, write_json};
 use crate::scenario::{builtin_case, Scenario, BUILTIN_CASES};
 use crate::schedule::{schedule, write_schedule_csv, SchedulePoint, ScheduleSettings};
@@ -1312,12 +1314,17 @@ fn campaign_section(
     let scenario = Scenario::load("unhealthy-launch", params)?;
     let campaign = Campaign::default();
     let indices: Vec<usize> = (0..settings.campaign_runs).collect();
-    let flown = run_campaign(
+    let plant = waverider_model::TruthVehicle::new(params, scenario.start.mass_kg)?;
+    let problem = CampaignProblem {
         params,
-        &scenario,
-        &campaign,
-        gains,
-        settings.campaign_seed,
+        plant: &plant,
+        law: &crate::flight::PaperLaw::new(*gains),
+        scenario: &scenario,
+        campaign: &campaign,
+        seed: settings.campaign_seed,
+    };
+    let flown = run_campaign(
+        &problem,
         &indices,
         settings.threads,
         CAMPAIGN_BAND_POINTS,

@@ -49,7 +49,8 @@ pub mod qp;
 mod run;
 
 pub use run::{
-    region_comparison, tune, validate_gains, RegionComparison, Validation, ValidationRow,
+    region_comparison, tune, validate_gains, RegionComparison, TuningProblem, Validation,
+    ValidationRow,
 };
 
 use crate::error::AnalysisError;
@@ -57,7 +58,78 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use waverider_design::Gains;
 
-/// The decision variables, in the order of the dual-number directions.
+/// A tunable variable of the paper's law: a gain, or the ratio c_θ / c_q (c_θ held, so that
+/// the ratio moves c_q). The decision variable is its natural logarithm.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TuneVariable {
+    /// k_h of ψ'(h − h₀) = sat(k_h (h − h₀), ±h̄) (32a), 1/m.
+    KH,
+    /// h̄, the altitude saturation of ψ' (32a).
+    HBar,
+    /// k_γ of the guidance (32a).
+    KGamma,
+    /// k_η of the throttle law (32b).
+    KEta,
+    /// k_e of ψ_e'(ΔE) = sat(k_e ΔE, ±Ē) (32b).
+    KE,
+    /// Ē, the energy saturation of ψ_e' (32b).
+    EBar,
+    /// k_θ of the attitude loop (37), 1/s.
+    #[serde(rename = "k_theta_per_s")]
+    KThetaPerS,
+    /// q̄, the saturation of k_θ (θ − θ_c) in q_c (37), deg/s.
+    #[serde(rename = "q_bar_deg_s")]
+    QBarDegS,
+    /// k_q of the pitch-rate loop (40), 1/s.
+    #[serde(rename = "k_q_per_s")]
+    KQPerS,
+    /// c_θ / c_q, the weights of W₁ (35) and W₂ (38).
+    #[serde(rename = "c_theta_over_c_q")]
+    CThetaOverCQ,
+}
+
+impl TuneVariable {
+    /// Every variable, in the order of the dual-number directions.
+    pub const ALL: [TuneVariable; 10] = [
+        TuneVariable::KH,
+        TuneVariable::HBar,
+        TuneVariable::KGamma,
+        TuneVariable::KEta,
+        TuneVariable::KE,
+        TuneVariable::EBar,
+        TuneVariable::KThetaPerS,
+        TuneVariable::QBarDegS,
+        TuneVariable::KQPerS,
+        TuneVariable::CThetaOverCQ,
+    ];
+
+    /// The name in targets files and results (the gains file's key, or `c_theta_over_c_q`).
+    pub fn name(self) -> &'static str {
+        VARIABLES[self.index()]
+    }
+
+    /// The index of its dual-number direction.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The variable named `name`, if there is one.
+    pub fn from_name(name: &str) -> Option<TuneVariable> {
+        VARIABLES
+            .iter()
+            .position(|v| *v == name)
+            .map(|i| TuneVariable::ALL[i])
+    }
+
+    /// Its value in `gains`.
+    pub fn value(self, gains: &Gains) -> f64 {
+        variable_value(gains, self.name())
+    }
+}
+
+/// The names of the decision variables ([`TuneVariable::ALL`]), in the order of the
+/// dual-number directions.
 pub const VARIABLES: [&str; 10] = [
     "k_h",
     "h_bar",
@@ -479,4 +551,27 @@ pub struct TuneResult {
     pub history: Vec<Iteration>,
     /// The settings used.
     pub settings: TuneSettings,
+}
+
+#[cfg(test)]
+mod variable_tests {
+    use super::*;
+
+    #[test]
+    fn the_variables_are_the_gains_file_keys_and_serialise_by_name() {
+        // Each variable but the ratio is a key of the gains file (GAIN_NAMES), in the
+        // order of VARIABLES; serde writes the same name; from_name inverts name.
+        for v in TuneVariable::ALL {
+            let name = v.name();
+            assert_eq!(TuneVariable::from_name(name), Some(v));
+            assert_eq!(serde_json::to_value(v).unwrap(), name);
+            if v != TuneVariable::CThetaOverCQ {
+                assert!(waverider_design::GAIN_NAMES.contains(&name), "{name}");
+            }
+        }
+        let g = Gains::default();
+        assert_eq!(TuneVariable::CThetaOverCQ.value(&g), g.c_theta / g.c_q);
+        assert_eq!(TuneVariable::KH.value(&g), g.k_h);
+        assert_eq!(TuneVariable::from_name("k_zeta"), None);
+    }
 }

@@ -4,7 +4,7 @@
 use super::qp::{Qp, QpStatus};
 use super::{
     ActiveConstraint, Family, Iteration, PredictedPeaks, Targets, TuneResult, TuneSettings,
-    TuneStatus, ROWS_PER_FAMILY, SLACK_COST, VARIABLES,
+    TuneStatus, TuneVariable, ROWS_PER_FAMILY, SLACK_COST, VARIABLES,
 };
 use crate::error::AnalysisError;
 use crate::flight::{
@@ -17,10 +17,10 @@ use num_dual::{Derivative, Dual, DualSVec64};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use waverider_design::{GainScalar, Gains, LeverMode, WithGains};
-use waverider_model::{ModelScaling, TrimSettings, TruthVehicle, VehicleParams};
+use waverider_model::{MassStatePlant, ModelScaling, TrimSettings, TruthVehicle, VehicleParams};
 
 /// Number of dual directions (one per variable).
-const N: usize = 10;
+const N: usize = TuneVariable::ALL.len();
 type D = DualSVec64<N>;
 
 /// A value with its gradient with respect to the ten log-gains.
@@ -100,7 +100,7 @@ fn gains_at<G: GainScalar>(
         Some(i) if free[i] => seed(x[i].exp(), i),
         _ => G::from(v),
     });
-    let r = 9; // c_theta_over_c_q
+    let r = TuneVariable::CThetaOverCQ.index();
     if free[r] {
         // c_q = c_θ / ratio: d c_q / d ln ratio = −c_q.
         let ratio = seed(x[r].exp(), r);
@@ -115,8 +115,9 @@ fn seed_dual(value: f64, i: usize) -> D {
     d
 }
 
-fn fly<G: GainScalar>(
+fn fly<G: GainScalar, P: MassStatePlant>(
     params: &VehicleParams,
+    plant: &P,
     spec: &Spec,
     gains: Gains<G>,
     settings: FlightSettings,
@@ -125,7 +126,7 @@ where
     Dual<G>: WithGains<G>,
     Dual<Dual<G>>: WithGains<G>,
 {
-    let plant = TruthVehicle::new(params, spec.mass_kg)?;
+    let plant = plant.at_mass(spec.mass_kg)?;
     let law = build_control_law(
         params,
         &spec.scenario,
@@ -290,11 +291,12 @@ struct Evaluation {
     worst_by_flight: Vec<[f64; 3]>,
 }
 
-struct Problem<'a> {
+struct Problem<'a, P: MassStatePlant> {
     /// Residuals are multiplied by this (1/√(2 J₀), J₀ the starting gains' objective), so
     /// that the starting gains' tracking objective is ½.
     residual_scale: f64,
     params: &'a VehicleParams,
+    plant: &'a P,
     settings: &'a TuneSettings,
     specs: Vec<Spec>,
     base: Gains,
@@ -305,7 +307,7 @@ struct Problem<'a> {
     weight: [f64; N],
 }
 
-impl Problem<'_> {
+impl<P: MassStatePlant> Problem<'_, P> {
     fn regulariser(&self, x: &[f64; N]) -> f64 {
         (0..N)
             .filter(|&i| self.free[i])
@@ -319,7 +321,7 @@ impl Problem<'_> {
             .par_iter()
             .map(|spec| {
                 let g = gains_at(&self.base, x, &self.free, |v, _| v);
-                let rec = fly(self.params, spec, g, FlightSettings::default())?;
+                let rec = fly(self.params, self.plant, spec, g, FlightSettings::default())?;
                 let t = terms(&rec, self.settings);
                 let k = self.residual_scale;
                 let obj = 0.5
@@ -349,7 +351,7 @@ impl Problem<'_> {
             .par_iter()
             .map(|spec| {
                 let g = gains_at(&self.base, x, &self.free, seed_dual);
-                let rec = fly(self.params, spec, g, FlightSettings::default())?;
+                let rec = fly(self.params, self.plant, spec, g, FlightSettings::default())?;
                 let mut t = terms(&rec, self.settings);
                 let k = self.residual_scale;
                 for r in &mut t.residuals {
@@ -365,7 +367,7 @@ impl Problem<'_> {
 
 /// The QP at x with trust radius Δ; returns it and the row metadata (flight index, row).
 fn subproblem(
-    p: &Problem<'_>,
+    p: &Problem<'_, impl MassStatePlant>,
     x: &[f64; N],
     lin: &[(Terms, Vec<Row>)],
     radius: f64,
@@ -481,14 +483,62 @@ struct Accepted {
     rows: usize,
 }
 
-/// Tunes the gains starting from `start` on the tuning set of `settings`.
+/// Tunes the gains starting from `start` on the tuning set of `settings`, flown against the
+/// built-in truth vehicle of `params` ([`TuningProblem`] for another plant).
 pub fn tune(
     params: &VehicleParams,
     start: &Gains,
     targets: &Targets,
     settings: &TuneSettings,
+    progress: impl FnMut(&Iteration),
+) -> Result<TuneResult, AnalysisError> {
+    let plant = TruthVehicle::new(params, params.mass.initial_kg)?;
+    TuningProblem {
+        params,
+        plant: &plant,
+        start: *start,
+        targets,
+        settings,
+    }
+    .tune(progress)
+}
+
+/// A tuning problem: the paper's gains from `start`, tuned by sequential convex programming
+/// against `plant` (any [`MassStatePlant`], evaluated at each tuning flight's mass) on the
+/// tuning set and under the limits of `settings`, with the free variables and ranges of
+/// `targets`. The controller is the paper's law on `params`' design model.
+pub struct TuningProblem<'a, P: MassStatePlant> {
+    /// The vehicle file: the controller's design model.
+    pub params: &'a VehicleParams,
+    /// The simulated ("truth") plant the tuning flights fly.
+    pub plant: &'a P,
+    /// The starting gains.
+    pub start: Gains,
+    /// Free variables and their ranges.
+    pub targets: &'a Targets,
+    /// The tuning set, the limits and the SCP settings.
+    pub settings: &'a TuneSettings,
+}
+
+impl<P: MassStatePlant> TuningProblem<'_, P> {
+    /// Runs the tuning; `progress` is called after every SCP iteration.
+    pub fn tune(&self, progress: impl FnMut(&Iteration)) -> Result<TuneResult, AnalysisError> {
+        tune_on(self, progress)
+    }
+}
+
+fn tune_on<P: MassStatePlant>(
+    tp: &TuningProblem<'_, P>,
     mut progress: impl FnMut(&Iteration),
 ) -> Result<TuneResult, AnalysisError> {
+    let TuningProblem {
+        params,
+        plant,
+        targets,
+        settings,
+        ..
+    } = *tp;
+    let start = &tp.start;
     settings.validate()?;
     targets.validate()?;
     start.validate().map_err(AnalysisError::from)?;
@@ -526,9 +576,12 @@ pub fn tune(
     for spec in &specs {
         for r in &spec.scenario.references {
             let op = crate::OperatingPoint::new(params, r.altitude_m, r.mach, Some(spec.mass_kg));
-            let (_, point, _) = op.equilibrium(
-                params,
-                waverider_model::ModelKind::Truth,
+            op.validate(params)?;
+            let point = waverider_model::solve_equilibrium(
+                &plant.at_mass(spec.mass_kg)?,
+                op.altitude_m,
+                op.speed_mps(params),
+                None,
                 &TrimSettings::default(),
             )?;
             let alpha = point.alpha_rad.to_degrees();
@@ -569,6 +622,7 @@ pub fn tune(
     let mut problem = Problem {
         residual_scale: 1.0,
         params,
+        plant,
         settings,
         specs,
         base: *start,
@@ -1040,7 +1094,8 @@ mod tests {
             mass_refresh_s: 1000.0,
             ..FlightSettings::default()
         };
-        fly(p, spec, g, st).unwrap()
+        let truth = TruthVehicle::new(p, p.mass.initial_kg).unwrap();
+        fly(p, &truth, spec, g, st).unwrap()
     }
 
     fn log_gains(g: &Gains) -> [f64; N] {
@@ -1102,9 +1157,11 @@ mod tests {
         let base = Gains::default();
         let x = log_gains(&base);
         let targets = Targets::default();
+        let truth = TruthVehicle::new(&p, p.mass.initial_kg).unwrap();
         let mut problem = Problem {
             residual_scale: 1.0,
             params: &p,
+            plant: &truth,
             settings: &settings,
             specs: vec![launch(5000.0), launch(2750.0)],
             base,
