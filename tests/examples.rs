@@ -324,3 +324,133 @@ fn winged_cone_altitude_root_is_neutral() {
     // The other four roots are not neutral.
     assert_eq!(lin.modes.iter().filter(|m| m.neutral).count(), 1);
 }
+
+/// The whole workbench from Rust on a user's truth plant (`examples/whole_workbench.rs`),
+/// compiled into this test (issue 17, item 6).
+#[allow(dead_code)]
+#[path = "../examples/whole_workbench.rs"]
+mod whole_workbench;
+
+mod workbench {
+    use super::whole_workbench::{tour, MisjudgedPlant};
+    use serde_json::Value;
+    use waverider_model::plant::{Q, V};
+    use waverider_model::{
+        DesignVehicle, ForceMoment, MassStatePlant, Plant, TruthVehicle, VehicleParams,
+    };
+
+    /// Every number of `golden` found in `ours` at the same path, to 1e-12 relative (the
+    /// golden tests' tolerance); returns how many were compared.
+    fn compare(path: &str, golden: &Value, ours: &Value) -> usize {
+        match (golden, ours) {
+            (Value::Number(a), Value::Number(b)) => {
+                let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
+                assert!(
+                    a == b || (a - b).abs() <= 1e-12 * a.abs().max(b.abs()),
+                    "{path}: CLI {a} vs library {b}"
+                );
+                1
+            }
+            (Value::Object(a), Value::Object(b)) => a
+                .iter()
+                .filter_map(|(k, v)| b.get(k).map(|w| compare(&format!("{path}.{k}"), v, w)))
+                .sum(),
+            (Value::Array(a), Value::Array(b)) => {
+                assert_eq!(a.len(), b.len(), "{path}: lengths");
+                a.iter()
+                    .zip(b)
+                    .enumerate()
+                    .map(|(i, (v, w))| compare(&format!("{path}[{i}]"), v, w))
+                    .sum()
+            }
+            (a, b) => {
+                assert_eq!(a, b, "{path}");
+                0
+            }
+        }
+    }
+
+    #[test]
+    fn the_misjudged_plant_is_the_design_model_with_its_drag_and_moment_changed() {
+        // Closed form of the example's plant against the design model it wraps:
+        // ΔV̇ = −0.1 D/m, Δq̇ = −0.1 M_y/J, nothing else.
+        let p = VehicleParams::default_vehicle();
+        let design = DesignVehicle::new(&p, 5000.0).unwrap();
+        let plant = MisjudgedPlant::new(&p, 5000.0).unwrap();
+        let x = nalgebra::SVector::from([24_000.0, 1500.0, 0.01, 0.07, 0.002]);
+        let u = nalgebra::SVector::from([0.4, 0.05]);
+        let (a, b) = (plant.derivatives(&x, &u), design.derivatives(&x, &u));
+        let f = design.forces(&x, &u);
+        for i in 0..5 {
+            let want = match i {
+                V => -0.1 * f.drag_n / 5000.0,
+                Q => -0.1 * f.pitching_moment_nm / design.pitch_inertia_kg_m2(),
+                _ => 0.0,
+            };
+            assert!(
+                (a[i] - b[i] - want).abs() <= 1e-12 * b[i].abs().max(want.abs()).max(1e-9),
+                "component {i}: {} vs {want}",
+                a[i] - b[i]
+            );
+        }
+    }
+
+    #[test]
+    fn the_whole_workbench_runs_on_a_user_plant_and_matches_the_cli_on_the_built_in_one() {
+        let p = VehicleParams::default_vehicle();
+        // The built-in truth vehicle through the library's problem objects gives the CLI's
+        // numbers (`simulate --scenario altitude-step --case nominal --json`, golden file).
+        let truth = TruthVehicle::new(&p, p.mass.initial_kg).unwrap();
+        let on_truth = tour(&p, &truth, 2).expect("the tour on the built-in truth vehicle");
+        let golden: Value = serde_json::from_str(
+            &std::fs::read_to_string(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/tests/golden/sim_step_nominal_json.out"
+            ))
+            .unwrap(),
+        )
+        .unwrap();
+        let ours = serde_json::to_value(&on_truth.step).unwrap();
+        let n = compare("", &golden, &ours);
+        assert!(n > 40, "only {n} numbers compared");
+
+        // The user's plant: more drag needs more throttle at the same trim (η up), Newton's
+        // residual vanishes, and every workflow runs on it.
+        let plant = MisjudgedPlant::new(&p, p.mass.initial_kg).unwrap();
+        let f = tour(&p, &plant, 2).expect("the tour on the user's plant");
+        assert!(f.trim.residual_norm < 1e-9, "{}", f.trim.residual_norm);
+        assert!(f.trim.eta > design_trim_eta(&p), "{}", f.trim.eta);
+        assert!(f.step.completed && f.tuned_step.completed);
+        // The region check is on the controller's model: the same on both plants.
+        assert_eq!(
+            f.region_violation_fraction,
+            on_truth.region_violation_fraction
+        );
+        // Tuning for two iterations moved the gains, on this plant.
+        assert_ne!(f.tuned, waverider_design::Gains::default());
+        assert!((0.0..=1.0).contains(&f.campaign_success_rate));
+        // Model error of the controller's kind leaves an altitude error at the end of the
+        // step on the user's plant (the paper's open problem (iii)): not zero.
+        let last = f.step.segments.last().unwrap();
+        assert!(last.final_altitude_error_m.abs() > 1.0, "{last:?}");
+        eprintln!(
+            "user plant: trim eta {:.4}; step final h error {:.1} m, M error {:.4}; verify {:?}; \
+             tune {:?}; tuned step final h error {:.1} m; campaign success {:.2}",
+            f.trim.eta,
+            last.final_altitude_error_m,
+            last.final_mach_error,
+            f.verify_outcome,
+            f.tune_status,
+            f.tuned_step.segments.last().unwrap().final_altitude_error_m,
+            f.campaign_success_rate
+        );
+    }
+
+    /// η of the design model's own trim at (24 km, Mach 5), full mass.
+    fn design_trim_eta(p: &VehicleParams) -> f64 {
+        let d = DesignVehicle::new(p, p.mass.initial_kg).unwrap();
+        d.trim_at_mass(24_000.0, 1500.0, p.mass.initial_kg)
+            .unwrap()
+            .eta
+    }
+}

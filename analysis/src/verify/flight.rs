@@ -100,6 +100,17 @@ pub struct VerifyFlightSettings {
     pub record_every: usize,
 }
 
+impl Default for VerifyFlightSettings {
+    /// The default flight, the default tolerance, every instant kept.
+    fn default() -> Self {
+        VerifyFlightSettings {
+            flight: FlightSettings::default(),
+            tolerance: IncreaseTolerance::default(),
+            record_every: 1,
+        }
+    }
+}
+
 /// The state at an instant, in user units.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct StateAt {
