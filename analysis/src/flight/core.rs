@@ -1,7 +1,7 @@
 //! The flight problem and its stepping loop.
 
 use super::settings::{FlightSettings, Integrator};
-use super::simulate::initial_conditions;
+use super::start::initial_conditions;
 use crate::error::AnalysisError;
 use crate::integrate::{rk4_step, AdaptiveSettings, Dopri5};
 use crate::scenario::{ReferencePoint, Scenario};

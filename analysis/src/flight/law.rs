@@ -6,7 +6,7 @@
 //! recipe, so a workflow takes "the law" as a parameter without knowing which law it is.
 //! [`PaperLaw`] is the paper's guidance and backstepping with given gains.
 
-use super::simulate::build_control_law;
+use super::start::build_control_law;
 use crate::error::AnalysisError;
 use crate::scenario::Scenario;
 use waverider_design::{ControlLaw, FlightLaw, Gains, LeverMode};

@@ -30,14 +30,15 @@ mod observers;
 mod sample;
 mod settings;
 mod simulate;
+mod start;
 
 pub use self::core::{Event, EventKind, Flight, FlightEnd, Observer, Progress, StepView};
 pub use law::{LawDesign, PaperLaw};
 pub use lyapunov::{Jump, JumpKind, LyapunovObserver, LyapunovSample};
-pub use observers::{Peaks, ProgressObserver, Recorder, TrackingObserver};
+pub use observers::{
+    Peaks, ProgressObserver, Recorder, SaturationFractions, SegmentSummary, TrackingObserver,
+};
 pub use sample::{Sample, Trajectory};
 pub use settings::{FlightSettings, Integrator, SimulationSettings, TrackingCriteria};
-pub use simulate::{
-    build_control_law, initial_conditions, simulate, FinalState, SaturationFractions,
-    SegmentSummary, SimulationResult, Summary,
-};
+pub use simulate::{simulate, FinalState, SimulationResult, Summary};
+pub use start::{build_control_law, initial_conditions};

@@ -4,8 +4,8 @@
 use super::core::{FlightEnd, Observer, Progress, StepView, DISTANCE};
 use super::sample::{Sample, Trajectory};
 use super::settings::TrackingCriteria;
-use super::simulate::{SaturationFractions, SegmentSummary};
 use crate::scenario::Scenario;
+use serde::{Deserialize, Serialize};
 use waverider_model::plant::{GAMMA, H, Q, THETA, V};
 use waverider_model::MASS;
 
@@ -265,4 +265,42 @@ impl<F: FnMut(Progress)> Observer for ProgressObserver<F> {
             duration_s: self.duration_s,
         });
     }
+}
+
+/// Tracking performance over one reference segment.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SegmentSummary {
+    /// Segment start, s.
+    pub start_s: f64,
+    /// Segment end, s.
+    pub end_s: f64,
+    /// Reference altitude, m.
+    pub reference_altitude_m: f64,
+    /// Reference Mach number.
+    pub reference_mach: f64,
+    /// h − h₀ at the end of the segment, m (the asymptotic error).
+    pub final_altitude_error_m: f64,
+    /// M − M₀ at the end of the segment.
+    pub final_mach_error: f64,
+    /// Mean |h − h₀| over the last 10 % of the segment, m.
+    pub mean_abs_altitude_error_last_tenth_m: f64,
+    /// Mean |M − M₀| over the last 10 % of the segment.
+    pub mean_abs_mach_error_last_tenth: f64,
+    /// Fraction of the segment flown at full throttle.
+    pub full_throttle_fraction: f64,
+    /// Within the criteria's tolerances (default 50 m and 0.01 Mach) at the end of the segment.
+    pub converged: bool,
+}
+
+/// Fractions of the run during which each saturation was active.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+pub struct SaturationFractions {
+    /// Throttle at a limit.
+    pub eta: f64,
+    /// Attitude command limited by the AoA bounds.
+    pub alpha: f64,
+    /// k_θ(θ − θ_c) at ±q̄.
+    pub pitch: f64,
+    /// Elevator at a limit.
+    pub delta: f64,
 }

@@ -2,43 +2,17 @@
 //! observers, and the summary it produces.
 
 use super::core::{Event, Flight, Progress};
-use super::observers::{ProgressObserver, Recorder, TrackingObserver};
+use super::observers::{
+    ProgressObserver, Recorder, SaturationFractions, SegmentSummary, TrackingObserver,
+};
 use super::sample::Trajectory;
 use super::settings::{Integrator, SimulationSettings};
 use crate::error::AnalysisError;
-use crate::scenario::{Scenario, StartKind};
-use nalgebra::SVector;
+use crate::scenario::Scenario;
 use serde::{Deserialize, Serialize};
-use waverider_design::{ControlLaw, FlightLaw, GainScalar, Gains, LeverMode};
+use waverider_design::FlightLaw;
 use waverider_model::plant::{GAMMA, H, Q, THETA, V};
-use waverider_model::{
-    DesignVehicle, InputVector, MassStatePlant, MassStateVector, ModelScaling, VehicleParams, MASS,
-};
-
-/// Tracking performance over one reference segment.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SegmentSummary {
-    /// Segment start, s.
-    pub start_s: f64,
-    /// Segment end, s.
-    pub end_s: f64,
-    /// Reference altitude, m.
-    pub reference_altitude_m: f64,
-    /// Reference Mach number.
-    pub reference_mach: f64,
-    /// h − h₀ at the end of the segment, m (the asymptotic error).
-    pub final_altitude_error_m: f64,
-    /// M − M₀ at the end of the segment.
-    pub final_mach_error: f64,
-    /// Mean |h − h₀| over the last 10 % of the segment, m.
-    pub mean_abs_altitude_error_last_tenth_m: f64,
-    /// Mean |M − M₀| over the last 10 % of the segment.
-    pub mean_abs_mach_error_last_tenth: f64,
-    /// Fraction of the segment flown at full throttle.
-    pub full_throttle_fraction: f64,
-    /// Within the criteria's tolerances (default 50 m and 0.01 Mach) at the end of the segment.
-    pub converged: bool,
-}
+use waverider_model::{MassStatePlant, MASS};
 
 /// The final state.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -59,19 +33,6 @@ pub struct FinalState {
     pub mass_kg: f64,
     /// Distance flown, km.
     pub distance_km: f64,
-}
-
-/// Fractions of the run during which each saturation was active.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
-pub struct SaturationFractions {
-    /// Throttle at a limit.
-    pub eta: f64,
-    /// Attitude command limited by the AoA bounds.
-    pub alpha: f64,
-    /// k_θ(θ − θ_c) at ±q̄.
-    pub pitch: f64,
-    /// Elevator at a limit.
-    pub delta: f64,
 }
 
 /// The summary of a run.
@@ -129,69 +90,12 @@ pub struct SimulationResult {
     pub trajectory: Trajectory,
 }
 
-/// The controller of a scenario: the design model scaled by `case`, at the start mass,
-/// tracking the first reference.
-pub fn build_control_law<G: GainScalar>(
-    params: &VehicleParams,
-    scenario: &Scenario,
-    case: &ModelScaling,
-    gains: Gains<G>,
-    lever_mode: LeverMode,
-) -> Result<ControlLaw<G>, AnalysisError> {
-    let model = DesignVehicle::with_scaling(params, scenario.start.mass_kg, case)?;
-    let r0 = &scenario.references[0];
-    let v0 = r0.mach * params.environment.speed_of_sound_mps;
-    Ok(ControlLaw::new(
-        model,
-        gains,
-        lever_mode,
-        r0.altitude_m,
-        v0,
-    )?)
-}
-
-/// Initial state and held inputs of a scenario on `plant`.
-pub fn initial_conditions<P: MassStatePlant>(
-    plant: &P,
-    speed_of_sound_mps: f64,
-    scenario: &Scenario,
-) -> Result<(MassStateVector<f64>, InputVector<f64>), AnalysisError> {
-    let a = speed_of_sound_mps;
-    let s = &scenario.start;
-    let r0 = &scenario.references[0];
-    // A trimmed start holds its own trim inputs; a free start holds the trim inputs of the
-    // simulated plant at the first reference. One trim either way.
-    let (x0, u0) = match s.kind {
-        StartKind::Trimmed => {
-            let t = plant.trim_at_mass(s.altitude_m, s.mach * a, s.mass_kg)?;
-            let x = t.state();
-            (
-                SVector::from([x[0], x[1], x[2], x[3], x[4], s.mass_kg]),
-                t.input(),
-            )
-        }
-        StartKind::Free => {
-            let r = plant.trim_at_mass(r0.altitude_m, r0.mach * a, s.mass_kg)?;
-            let x = SVector::from([
-                s.altitude_m,
-                s.mach * a,
-                s.gamma_deg.unwrap_or(0.0).to_radians(),
-                s.theta_deg.unwrap_or(0.0).to_radians(),
-                s.q_deg_s.unwrap_or(0.0).to_radians(),
-                s.mass_kg,
-            ]);
-            (x, r.input())
-        }
-    };
-    Ok((x0, u0))
-}
-
 /// Flies `scenario` with `law` against `plant`, recording the trajectory (unless
 /// `settings.record` is off) and the tracking statistics. `progress` is called every 4096
 /// control instants and at the end.
 ///
 /// The plant is any [`MassStatePlant`], the law any [`FlightLaw`] (the paper's
-/// [`ControlLaw`] from [`build_control_law`], or a user's own).
+/// [`waverider_design::ControlLaw`] from [`super::build_control_law`], or a user's own).
 pub fn simulate<P: MassStatePlant, L: FlightLaw<Gain = f64> + Clone>(
     plant: &P,
     law: L,
