@@ -1,0 +1,285 @@
+//! The branch and bound over a shell: generations of boxes, classification, splits.
+
+use super::*;
+use crate::error::AnalysisError;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Settings of the branch and bound.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct BnbSettings {
+    /// Inner level of the shell: `W₂ < c₁` is excluded (Ẇ₂ → 0 at the equilibrium).
+    pub c1: f64,
+    /// Outer level of the shell.
+    pub c2: f64,
+    /// Boxes evaluated at most.
+    pub max_boxes: usize,
+    /// Bisections of one box at most.
+    pub max_depth: usize,
+    /// Wall time at most, s (checked between generations of boxes; `None`: no limit).
+    #[serde(default)]
+    pub max_seconds: Option<f64>,
+}
+
+impl BnbSettings {
+    /// Checks the levels and the budget, naming the first bad one.
+    pub fn validate(&self) -> Result<(), AnalysisError> {
+        let bad = |name: &str, value: f64, reason: &str| {
+            Err(AnalysisError::invalid_input(name, value, reason))
+        };
+        if !(self.c1.is_finite() && self.c1 >= 0.0) {
+            return bad("c1", self.c1, "must be finite and at least 0");
+        }
+        if !(self.c2.is_finite() && self.c2 > self.c1) {
+            return bad("c2", self.c2, "must be finite and above c1");
+        }
+        if self.max_boxes == 0 {
+            return bad("max boxes", 0.0, "must be at least 1");
+        }
+        if let Some(t) = self.max_seconds {
+            if !(t.is_finite() && t > 0.0) {
+                return bad("max seconds", t, "must be finite and positive");
+            }
+        }
+        if self.max_depth > 200 {
+            return bad("max depth", self.max_depth as f64, "must be at most 200");
+        }
+        Ok(())
+    }
+}
+
+/// The outcome of the branch and bound.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum CertifyOutcome {
+    /// Ẇ₂ < 0 proven on every box of the shell.
+    Certified,
+    /// Some boxes at the depth limit could not be proven.
+    NotCertified,
+    /// The box budget ran out first.
+    BudgetExhausted,
+}
+
+/// What a leaf of the bisection tree is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum LeafKind {
+    /// `W₂ > c₂` or `W₂ < c₁` on the whole box.
+    Outside,
+    /// `Ẇ₂ < 0` on the whole box.
+    Proven,
+    /// Neither, at the depth limit.
+    Failed,
+    /// Not evaluated: the budget ran out.
+    Open,
+}
+
+/// A leaf of the bisection tree with its enclosure.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Leaf {
+    /// The box.
+    pub scaled: ScaledBox,
+    /// What it is.
+    pub kind: LeafKind,
+    /// Its enclosure (`None` for an open leaf).
+    pub enclosure: Option<BoxEnclosure>,
+}
+
+/// A box that could not be proven, with a sample at its centre.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FailedBox {
+    /// The box.
+    pub scaled: ScaledBox,
+    /// Its enclosure.
+    pub enclosure: BoxEnclosure,
+    /// W₂ at the centre (f64 evaluation, inputs at the fixed point).
+    #[serde(with = "super::boxes::extended_f64::scalar")]
+    pub center_w2: f64,
+    /// Ẇ₂ at the centre: positive means a true violation, negative that the enclosure was
+    /// too wide (overestimation).
+    #[serde(with = "super::boxes::extended_f64::scalar")]
+    pub center_w2_dot: f64,
+}
+
+/// The result of a branch and bound.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BnbResult {
+    /// The outcome.
+    pub outcome: CertifyOutcome,
+    /// The settings.
+    pub settings: BnbSettings,
+    /// Boxes evaluated.
+    pub boxes: usize,
+    /// Deepest bisection reached.
+    pub depth: usize,
+    /// Leaves of each kind: outside, proven, failed, open.
+    pub counts: [usize; 4],
+    /// Volume of the proven leaves over the volume of the leaves not outside the shell.
+    pub proven_volume_fraction: f64,
+    /// Boxes whose evaluation made an undecided point decision.
+    pub undecided_boxes: usize,
+    /// The failed boxes (at most 20, largest Ẇ₂ at the centre first).
+    pub failed: Vec<FailedBox>,
+    /// Every leaf (the tree is rebuilt from them by [`check_leaves`]).
+    pub leaves: Vec<Leaf>,
+}
+
+/// The branch and bound of Ẇ₂ < 0 over the shell `c₁ ≤ W₂ ≤ c₂` within `root`: boxes
+/// are evaluated a generation at a time in parallel; a box entirely outside the shell is a
+/// leaf, one with `Ẇ₂ < 0` on all of it is a proven leaf, others are bisected along the
+/// direction [`split_direction`] chooses, up to `max_depth`. `sample` gives
+/// `(W₂, Ẇ₂)` at a point, for the failed boxes' centres.
+pub fn branch_and_bound(
+    root: ScaledBox,
+    half: &[f64; 5],
+    s: &BnbSettings,
+    enclose: &(dyn Fn(&ScaledBox) -> BoxEnclosure + Sync),
+    sample: &(dyn Fn(&[f64; 5]) -> (f64, f64) + Sync),
+) -> BnbResult {
+    let mut pending = vec![(root, 0usize)];
+    let mut boxes = 0;
+    let mut depth = 0;
+    let mut leaves = Vec::new();
+    let mut undecided_boxes = 0;
+    let mut exhausted = false;
+    let start = std::time::Instant::now();
+    let out_of_time = || {
+        s.max_seconds
+            .is_some_and(|t| start.elapsed().as_secs_f64() > t)
+    };
+    while !pending.is_empty() {
+        if boxes + pending.len() > s.max_boxes || out_of_time() {
+            exhausted = true;
+            break;
+        }
+        boxes += pending.len();
+        let evaluated = evaluate_generation(&pending, enclose);
+        let mut next = Vec::new();
+        for (b, d, e) in evaluated {
+            depth = depth.max(d);
+            undecided_boxes += usize::from(e.undecided > 0);
+            let kind = classify(&e, s);
+            match kind {
+                Some(kind) => leaves.push(Leaf {
+                    scaled: b,
+                    kind,
+                    enclosure: Some(e),
+                }),
+                None if d < s.max_depth => {
+                    next.extend(b.split(split_direction(&b, &e, s)).map(|c| (c, d + 1)));
+                }
+                None => leaves.push(Leaf {
+                    scaled: b,
+                    kind: LeafKind::Failed,
+                    enclosure: Some(e),
+                }),
+            }
+        }
+        pending = next;
+    }
+    leaves.extend(pending.iter().map(|(b, _)| Leaf {
+        scaled: *b,
+        kind: LeafKind::Open,
+        enclosure: None,
+    }));
+    let mut counts = [0; 4];
+    let (mut v_proven, mut v_open) = (0.0, 0.0);
+    for l in &leaves {
+        let v = l.scaled.volume(half);
+        match l.kind {
+            LeafKind::Outside => counts[0] += 1,
+            LeafKind::Proven => {
+                counts[1] += 1;
+                v_proven += v;
+            }
+            LeafKind::Failed => {
+                counts[2] += 1;
+                v_open += v;
+            }
+            LeafKind::Open => {
+                counts[3] += 1;
+                v_open += v;
+            }
+        }
+    }
+    let mut failed: Vec<FailedBox> = leaves
+        .iter()
+        .filter(|l| l.kind == LeafKind::Failed)
+        .map(|l| {
+            let (w2, w2_dot) = sample(&l.scaled.center());
+            FailedBox {
+                scaled: l.scaled,
+                enclosure: l.enclosure.unwrap_or(BoxEnclosure::unknown(1)),
+                center_w2: w2,
+                center_w2_dot: w2_dot,
+            }
+        })
+        .collect();
+    failed.sort_by(|a, b| b.center_w2_dot.total_cmp(&a.center_w2_dot));
+    failed.truncate(20);
+    let outcome = if exhausted {
+        CertifyOutcome::BudgetExhausted
+    } else if counts[2] > 0 {
+        CertifyOutcome::NotCertified
+    } else {
+        CertifyOutcome::Certified
+    };
+    BnbResult {
+        outcome,
+        settings: *s,
+        boxes,
+        depth,
+        counts,
+        proven_volume_fraction: if v_proven + v_open > 0.0 {
+            v_proven / (v_proven + v_open)
+        } else {
+            1.0
+        },
+        undecided_boxes,
+        failed,
+        leaves,
+    }
+}
+
+/// One generation of boxes (with their depths) enclosed in parallel, in order.
+pub(super) fn evaluate_generation(
+    pending: &[(ScaledBox, usize)],
+    enclose: &(dyn Fn(&ScaledBox) -> BoxEnclosure + Sync),
+) -> Vec<(ScaledBox, usize, BoxEnclosure)> {
+    pending
+        .par_iter()
+        .map(|(b, d)| (*b, *d, enclose(b)))
+        .collect()
+}
+
+/// The direction to bisect an unclassified box along: the *smear* rule (the scaled offset
+/// that adds most width to the enclosure that failed). If the box's midpoint lies outside
+/// the shell, the box is probably outside it and W₂'s enclosure is what is too wide;
+/// otherwise Ẇ₂'s. Directions of zero width are never chosen; without usable widths (an
+/// undecided box) the widest direction.
+pub fn split_direction(b: &ScaledBox, e: &BoxEnclosure, s: &BnbSettings) -> usize {
+    let in_shell = e.w2_mid >= s.c1 && e.w2_mid <= s.c2;
+    let widths = if in_shell {
+        &e.w2_dot_width_by_variable
+    } else {
+        &e.w2_width_by_variable
+    };
+    (0..5)
+        .filter(|&i| b.hi[i] > b.lo[i] && widths[i].is_finite())
+        .max_by(|&i, &j| widths[i].total_cmp(&widths[j]))
+        .filter(|&i| widths[i] > 0.0)
+        .unwrap_or_else(|| b.widest())
+}
+
+/// Outside, proven, or neither (`None`) — never decided from an invalid enclosure.
+pub(super) fn classify(e: &BoxEnclosure, s: &BnbSettings) -> Option<LeafKind> {
+    if e.undecided > 0 {
+        None
+    } else if e.w2[0] > s.c2 || e.w2[1] < s.c1 {
+        Some(LeafKind::Outside)
+    } else if e.w2_dot[1] < 0.0 && !e.w2_may_jump {
+        Some(LeafKind::Proven)
+    } else {
+        None
+    }
+}
