@@ -45,12 +45,15 @@ pub const VALIDATION_CASES: [&str; 3] = ["nominal", "paper-low-torque", "paper-h
 
 #[cfg(feature = "plot")]
 pub mod figures;
+mod flights;
 pub mod qp;
 mod run;
+mod subproblem;
+mod validate;
 
-pub use run::{
-    region_comparison, tune, validate_gains, RegionComparison, TuningProblem, Validation,
-    ValidationRow,
+pub use run::{tune, TuningProblem};
+pub use validate::{
+    region_comparison, validate_gains, RegionComparison, Validation, ValidationRow,
 };
 
 use crate::error::AnalysisError;

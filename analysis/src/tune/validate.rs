@@ -1,0 +1,205 @@
+//! The validation of gains by simulation (flights of the validation set against the truth
+//! plant) and the region comparison of the starting and tuned gains.
+
+use crate::error::AnalysisError;
+use crate::flight::{
+    build_control_law, simulate, Flight, FlightSettings, Observer, SimulationSettings, StepView,
+    TrackingCriteria,
+};
+use crate::scenario::{builtin_case, Scenario};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use waverider_design::{Gains, LeverMode};
+use waverider_model::{TruthVehicle, VehicleParams};
+
+/// One row of the validation table: a scenario and case flown with a set of gains.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ValidationRow {
+    /// Scenario.
+    pub scenario: String,
+    /// Case.
+    pub case: String,
+    /// Peak |q| inside the recovery window, deg/s.
+    pub max_abs_q_window_deg_s: f64,
+    /// Peak |q| after it, deg/s.
+    pub max_abs_q_after_deg_s: f64,
+    /// Smallest and largest α after the window, deg.
+    pub alpha_range_after_deg: (f64, f64),
+    /// Last time α was outside its limits, s (0 if never).
+    pub alpha_recovery_s: f64,
+    /// For a scenario with a reference step: time after the last step until |h − h₀| < 100 m
+    /// and |M − M₀| < 0.01 first hold, s (NaN: never).
+    pub step_settling_s: Option<f64>,
+    /// Final altitude error, m, and Mach error.
+    pub final_errors: (f64, f64),
+    /// Fraction of steps with η, AoA, k_θ, δ saturated.
+    pub saturation_fractions: [f64; 4],
+    /// Fuel used, kg.
+    pub fuel_kg: f64,
+}
+
+/// Default against tuned gains, side by side.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Validation {
+    /// With the starting (default) gains.
+    pub default: Vec<ValidationRow>,
+    /// With the tuned gains.
+    pub tuned: Vec<ValidationRow>,
+    /// `verify region` at the tuning references, with both.
+    pub region: Vec<RegionComparison>,
+}
+
+/// The region check (default box and sampling, nominal case, initial mass) at one reference,
+/// with the starting and the tuned gains.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RegionComparison {
+    /// Reference altitude, m.
+    pub altitude_m: f64,
+    /// Reference Mach number.
+    pub mach: f64,
+    /// Violation fraction with the starting gains.
+    pub default_violation_fraction: f64,
+    /// With the tuned gains.
+    pub tuned_violation_fraction: f64,
+    /// Level set with the starting gains.
+    pub default_level_set_c: Option<f64>,
+    /// With the tuned gains.
+    pub tuned_level_set_c: Option<f64>,
+}
+
+/// [`RegionComparison`] at every distinct reference of `scenarios`.
+pub fn region_comparison(
+    params: &VehicleParams,
+    start: &Gains,
+    tuned: &Gains,
+    scenarios: &[String],
+) -> Result<Vec<RegionComparison>, AnalysisError> {
+    use crate::verify::{verify_region, RegionProblem};
+    let mut refs: Vec<(f64, f64)> = Vec::new();
+    for name in scenarios {
+        for r in &Scenario::load(name, params)?.references {
+            if !refs.contains(&(r.altitude_m, r.mach)) {
+                refs.push((r.altitude_m, r.mach));
+            }
+        }
+    }
+    refs.iter()
+        .map(|&(h, mach)| {
+            let point = crate::OperatingPoint::new(params, h, mach, None);
+            let (d, _) = verify_region(params, &RegionProblem::new(point, *start))?;
+            let (t, _) = verify_region(params, &RegionProblem::new(point, *tuned))?;
+            Ok(RegionComparison {
+                altitude_m: h,
+                mach,
+                default_violation_fraction: d.violation_fraction,
+                tuned_violation_fraction: t.violation_fraction,
+                default_level_set_c: d.level_set_c,
+                tuned_level_set_c: t.level_set_c,
+            })
+        })
+        .collect()
+}
+
+pub(super) struct Watch {
+    window_s: f64,
+    limits: (f64, f64),
+    q_window: f64,
+    q_after: f64,
+    alpha: (f64, f64),
+    recovery: f64,
+    last_switch: f64,
+    settled_since: Option<f64>,
+}
+
+impl Observer for Watch {
+    fn step(&mut self, v: &StepView<'_>) {
+        let q = v.state[4].to_degrees().abs();
+        let a = v.alpha_rad().to_degrees();
+        if v.t_s < self.window_s {
+            self.q_window = self.q_window.max(q);
+        } else {
+            self.q_after = self.q_after.max(q);
+            self.alpha = (self.alpha.0.min(a), self.alpha.1.max(a));
+        }
+        if a < self.limits.0 || a > self.limits.1 {
+            self.recovery = v.t_s;
+        }
+        if v.segment_steps.0 == v.k && v.k > 0 {
+            self.last_switch = v.t_s;
+            self.settled_since = None;
+        }
+        let within = (v.state[0] - v.reference.altitude_m).abs() < 100.0
+            && (v.mach() - v.reference.mach).abs() < 0.01;
+        if within && v.t_s > self.last_switch {
+            self.settled_since.get_or_insert(v.t_s);
+        }
+    }
+}
+
+/// Flies `scenarios` × `cases` on the truth model with `gains` and measures what the tuner
+/// is about (peaks inside and after the window, AoA range and recovery, step settling, final
+/// errors, saturations, fuel).
+pub fn validate_gains(
+    params: &VehicleParams,
+    gains: &Gains,
+    scenarios: &[&str],
+    cases: &[&str],
+    window_s: f64,
+) -> Result<Vec<ValidationRow>, AnalysisError> {
+    let mut jobs = Vec::new();
+    for s in scenarios {
+        for c in cases {
+            jobs.push((s.to_string(), c.to_string()));
+        }
+    }
+    jobs.par_iter()
+        .map(|(name, case_name)| {
+            let sc = Scenario::load(name, params)?;
+            let case = match builtin_case(case_name) {
+                Some(c) => c,
+                None => sc.case(case_name)?,
+            };
+            let plant = TruthVehicle::new(params, sc.start.mass_kg)?;
+            let law = build_control_law(params, &sc, &case, *gains, LeverMode::Reference)?;
+            let settings = SimulationSettings {
+                flight: FlightSettings::default(),
+                sample_s: None,
+                record: false,
+                criteria: TrackingCriteria::default(),
+            };
+            let l = &params.limits;
+            let mut watch = Watch {
+                window_s,
+                limits: (l.alpha_min_deg, l.alpha_max_deg),
+                q_window: 0.0,
+                q_after: 0.0,
+                alpha: (f64::INFINITY, f64::NEG_INFINITY),
+                recovery: 0.0,
+                last_switch: 0.0,
+                settled_since: None,
+            };
+            let flight = Flight::new(&plant, law.clone(), &sc, settings.flight)?;
+            flight.run(&mut watch)?;
+            let sim = simulate(&plant, law, &sc, case_name, &settings, |_| {})?;
+            let s = &sim.summary;
+            let last = s.segments.last().expect("a segment");
+            let sat = s.saturation_fractions;
+            Ok(ValidationRow {
+                scenario: name.clone(),
+                case: case_name.clone(),
+                max_abs_q_window_deg_s: watch.q_window,
+                max_abs_q_after_deg_s: watch.q_after,
+                alpha_range_after_deg: watch.alpha,
+                alpha_recovery_s: watch.recovery,
+                step_settling_s: (sc.references.len() > 1).then(|| {
+                    watch
+                        .settled_since
+                        .map_or(f64::NAN, |t| t - watch.last_switch)
+                }),
+                final_errors: (last.final_altitude_error_m, last.final_mach_error),
+                saturation_fractions: [sat.eta, sat.alpha, sat.pitch, sat.delta],
+                fuel_kg: s.fuel_used_kg,
+            })
+        })
+        .collect()
+}
