@@ -191,13 +191,13 @@ pub fn tour<P: MassStatePlant + Clone>(
         max_iterations: tune_iterations,
         ..TuneSettings::for_vehicle(params)
     };
-    let tuned = TuningProblem {
+    let tuned = TuningProblem::new(
         params,
         plant,
-        start: Gains::default(),
-        targets: &Targets::default(),
-        settings: &settings,
-    }
+        Gains::default(),
+        Targets::default(),
+        settings,
+    )?
     .tune(|_| {})?;
     let tuned_step = fly(tuned.gains)?;
     let launch = Scenario::load("unhealthy-launch", params)?;

@@ -14,8 +14,8 @@ use std::path::PathBuf;
 use waverider_analysis::output::{write_atomic, write_json};
 use waverider_analysis::scenario::builtin_case;
 use waverider_analysis::tune::{
-    region_comparison, tune, validate_gains, Targets, TuneResult, TuneSettings, TuneStatus,
-    Validation, ValidationRow, VALIDATION_CASES, VALIDATION_SCENARIOS,
+    Targets, TuneResult, TuneSettings, TuneStatus, TunedAndValidated, TuningProblem, Validation,
+    ValidationRow, VALIDATION_CASES, VALIDATION_SCENARIOS,
 };
 use waverider_analysis::AnalysisError;
 
@@ -138,7 +138,9 @@ pub fn run(cli: &Cli, a: &TuneArgs) -> anyhow::Result<String> {
         );
         b
     });
-    let result = tune(&params, &start, &targets, &settings, |it| {
+    let plant = waverider_model::TruthVehicle::new(&params, params.mass.initial_kg)?;
+    let problem = TuningProblem::new(&params, &plant, start, targets, settings)?;
+    let outcome = problem.tune_and_validate(&VALIDATION_SCENARIOS, |it| {
         if let Some(b) = &bar {
             b.set_position(it.iteration as u64);
             b.set_message(format!(
@@ -150,55 +152,19 @@ pub fn run(cli: &Cli, a: &TuneArgs) -> anyhow::Result<String> {
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    let feasible = !matches!(
-        result.status,
-        TuneStatus::Infeasible { .. } | TuneStatus::QpFailed { .. }
-    );
-    let validation = if feasible {
-        Some(Validation {
-            default: validate_gains(
-                &params,
-                &result.start_gains,
-                &VALIDATION_SCENARIOS,
-                &VALIDATION_CASES,
-                settings.window_s,
-            )?,
-            tuned: validate_gains(
-                &params,
-                &result.gains,
-                &VALIDATION_SCENARIOS,
-                &VALIDATION_CASES,
-                settings.window_s,
-            )?,
-            region: region_comparison(
-                &params,
-                &result.start_gains,
-                &result.gains,
-                &settings.scenarios,
-            )?,
-        })
-    } else {
-        None
-    };
+    let TunedAndValidated { result, validation } = &outcome;
+    let feasible = result.status.has_gains();
     let mut files = Vec::new();
-    if feasible {
-        if let Some(path) = &a.write {
-            let text = format!(
-                "# Gains tuned by `waverider tune` ({} iterations, status {}).\n{}",
-                result.iterations,
-                status_name(&result.status),
-                result.gains.to_toml_string()
-            );
-            write_atomic(path, text.as_bytes())?;
-            files.push(path.display().to_string());
-        }
+    if let (Some(path), Some(text)) = (&a.write, outcome.gains_file("waverider tune")) {
+        write_atomic(path, text.as_bytes())?;
+        files.push(path.display().to_string());
     }
     if let Some(dir) = &a.out {
         let json = dir.join("tune.json");
         write_json(
             &TuneJson {
-                result: &result,
-                validation: &validation,
+                result,
+                validation,
                 files: Vec::new(),
             },
             &json,
@@ -206,7 +172,7 @@ pub fn run(cli: &Cli, a: &TuneArgs) -> anyhow::Result<String> {
         files.push(json.display().to_string());
         #[cfg(feature = "plot")]
         if feasible {
-            for f in waverider_analysis::tune::figures::write_tune_figures(&params, &result, dir)? {
+            for f in waverider_analysis::tune::figures::write_tune_figures(&params, result, dir)? {
                 files.push(f.display().to_string());
             }
         }
@@ -215,12 +181,12 @@ pub fn run(cli: &Cli, a: &TuneArgs) -> anyhow::Result<String> {
     }
     let text = if a.json {
         to_json(&TuneJson {
-            result: &result,
-            validation: &validation,
+            result,
+            validation,
             files,
         })?
     } else {
-        render(&result, &validation, &files)
+        render(result, validation, &files)
     };
     match &result.status {
         TuneStatus::Infeasible { family, condition } => Err(FailedRun {
@@ -240,17 +206,10 @@ pub fn run(cli: &Cli, a: &TuneArgs) -> anyhow::Result<String> {
     }
 }
 
-fn status_name(s: &TuneStatus) -> String {
-    serde_json::to_value(s)
-        .ok()
-        .and_then(|v| v.get("kind").and_then(|k| k.as_str()).map(str::to_string))
-        .unwrap_or_default()
-}
-
 fn render(r: &TuneResult, v: &Option<Validation>, files: &[String]) -> String {
     let s = &r.settings;
     let mut kv = KeyValues::default();
-    kv.row("status", status_name(&r.status), "")
+    kv.row("status", r.status.name(), "")
         .row("iterations", r.iterations, "")
         .row(
             "limits after the window",

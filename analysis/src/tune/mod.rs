@@ -53,7 +53,8 @@ mod validate;
 
 pub use run::{tune, TuningProblem};
 pub use validate::{
-    region_comparison, validate_gains, RegionComparison, Validation, ValidationRow,
+    region_comparison, region_comparison_of, validate_gains, validate_gains_on, RegionComparison,
+    TunedAndValidated, Validation, ValidationRow, ValidationSet,
 };
 
 use crate::error::AnalysisError;
@@ -509,6 +510,29 @@ pub enum TuneStatus {
     },
 }
 
+impl TuneStatus {
+    /// The status's name, as in JSON (`kind`) and tables: `converged`, `iteration-limit`,
+    /// `stalled`, `infeasible`, `qp-failed`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            TuneStatus::Converged => "converged",
+            TuneStatus::IterationLimit => "iteration-limit",
+            TuneStatus::Stalled => "stalled",
+            TuneStatus::Infeasible { .. } => "infeasible",
+            TuneStatus::QpFailed { .. } => "qp-failed",
+        }
+    }
+
+    /// The tuning produced gains worth validating and writing: every status but an
+    /// infeasible problem and a failed QP.
+    pub fn has_gains(&self) -> bool {
+        !matches!(
+            self,
+            TuneStatus::Infeasible { .. } | TuneStatus::QpFailed { .. }
+        )
+    }
+}
+
 /// Peaks of one flight: at the starting gains, predicted (linearised) at the tuned gains, and
 /// simulated there.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -576,5 +600,24 @@ mod variable_tests {
         assert_eq!(TuneVariable::CThetaOverCQ.value(&g), g.c_theta / g.c_q);
         assert_eq!(TuneVariable::KH.value(&g), g.k_h);
         assert_eq!(TuneVariable::from_name("k_zeta"), None);
+    }
+
+    #[test]
+    fn status_names_are_the_json_kinds() {
+        // The table's name and serde's `kind` tag are written separately: they must agree.
+        for s in [
+            TuneStatus::Converged,
+            TuneStatus::IterationLimit,
+            TuneStatus::Stalled,
+            TuneStatus::Infeasible {
+                family: Family::AlphaMax,
+                condition: String::new(),
+            },
+            TuneStatus::QpFailed {
+                status: qp::QpStatus::NumericalFailure,
+            },
+        ] {
+            assert_eq!(serde_json::to_value(&s).unwrap()["kind"], s.name());
+        }
     }
 }

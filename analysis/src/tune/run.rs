@@ -2,6 +2,9 @@
 
 use super::flights::*;
 use super::subproblem::*;
+use super::validate::{
+    region_comparison_of, validate_gains_on, TunedAndValidated, Validation, ValidationSet,
+};
 use crate::error::AnalysisError;
 use crate::scenario::Scenario;
 use crate::tune::qp::QpStatus;
@@ -22,20 +25,14 @@ pub fn tune(
     progress: impl FnMut(&Iteration),
 ) -> Result<TuneResult, AnalysisError> {
     let plant = TruthVehicle::new(params, params.mass.initial_kg)?;
-    TuningProblem {
-        params,
-        plant: &plant,
-        start: *start,
-        targets,
-        settings,
-    }
-    .tune(progress)
+    TuningProblem::new(params, &plant, *start, targets.clone(), settings.clone())?.tune(progress)
 }
 
 /// A tuning problem: the paper's gains from `start`, tuned by sequential convex programming
 /// against `plant` (any [`MassStatePlant`], evaluated at each tuning flight's mass) on the
-/// tuning set and under the limits of `settings`, with the free variables and ranges of
-/// `targets`. The controller is the paper's law on `params`' design model.
+/// tuning set (`scenarios` × `settings.cases` × `settings.masses_kg`) and under the limits of
+/// `settings`, with the free variables and ranges of `targets`. The controller is the
+/// paper's law on `params`' design model scaled by each flight's case.
 pub struct TuningProblem<'a, P: MassStatePlant> {
     /// The vehicle file: the controller's design model.
     pub params: &'a VehicleParams,
@@ -44,36 +41,104 @@ pub struct TuningProblem<'a, P: MassStatePlant> {
     /// The starting gains.
     pub start: Gains,
     /// Free variables and their ranges.
-    pub targets: &'a Targets,
-    /// The tuning set, the limits and the SCP settings.
-    pub settings: &'a TuneSettings,
+    pub targets: Targets,
+    /// The limits, the cases and masses of the tuning set, and the SCP settings
+    /// (`settings.scenarios` are the names of `scenarios`).
+    pub settings: TuneSettings,
+    /// The stress scenarios of the tuning set, as values.
+    pub scenarios: Vec<Scenario>,
 }
 
-impl<P: MassStatePlant> TuningProblem<'_, P> {
+impl<'a, P: MassStatePlant> TuningProblem<'a, P> {
+    /// The problem with the stress scenarios that `settings.scenarios` names (embedded
+    /// names or files); validates the settings, the targets and the gains.
+    pub fn new(
+        params: &'a VehicleParams,
+        plant: &'a P,
+        start: Gains,
+        targets: Targets,
+        settings: TuneSettings,
+    ) -> Result<TuningProblem<'a, P>, AnalysisError> {
+        settings.validate()?;
+        targets.validate()?;
+        start.validate().map_err(AnalysisError::from)?;
+        let scenarios = settings
+            .scenarios
+            .iter()
+            .map(|name| Scenario::load(name, params))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(TuningProblem {
+            params,
+            plant,
+            start,
+            targets,
+            settings,
+            scenarios,
+        })
+    }
+
+    /// The same problem on other stress scenarios (validated against the vehicle file;
+    /// `settings.scenarios` becomes their names).
+    pub fn with_scenarios(
+        self,
+        scenarios: Vec<Scenario>,
+    ) -> Result<TuningProblem<'a, P>, AnalysisError> {
+        for sc in &scenarios {
+            sc.validate(self.params)?;
+        }
+        let mut settings = self.settings;
+        settings.scenarios = scenarios.iter().map(|s| s.name.clone()).collect();
+        settings.validate()?;
+        Ok(TuningProblem {
+            settings,
+            scenarios,
+            ..self
+        })
+    }
+
     /// Runs the tuning; `progress` is called after every SCP iteration.
     pub fn tune(&self, progress: impl FnMut(&Iteration)) -> Result<TuneResult, AnalysisError> {
         tune_on(self, progress)
     }
+
+    /// Tunes, then — when the tuning has gains — validates the starting and the tuned gains
+    /// by simulation against the same plant (`validation_scenarios` × the built-in cases
+    /// [`crate::tune::VALIDATION_CASES`], with the tuning's recovery window) and compares
+    /// their region checks at the tuning scenarios' references.
+    pub fn tune_and_validate(
+        &self,
+        validation_scenarios: &[&str],
+        progress: impl FnMut(&Iteration),
+    ) -> Result<TunedAndValidated, AnalysisError> {
+        let result = self.tune(progress)?;
+        let validation = if result.status.has_gains() {
+            let set = ValidationSet {
+                scenarios: validation_scenarios,
+                cases: &crate::tune::VALIDATION_CASES,
+                window_s: self.settings.window_s,
+            };
+            let on = |g: &Gains| validate_gains_on(self.params, self.plant, g, &set);
+            Some(Validation {
+                default: on(&result.start_gains)?,
+                tuned: on(&result.gains)?,
+                region: region_comparison_of(
+                    self.params,
+                    &result.start_gains,
+                    &result.gains,
+                    &self.scenarios,
+                )?,
+            })
+        } else {
+            None
+        };
+        Ok(TunedAndValidated { result, validation })
+    }
 }
 
-fn tune_on<P: MassStatePlant>(
-    tp: &TuningProblem<'_, P>,
-    mut progress: impl FnMut(&Iteration),
-) -> Result<TuneResult, AnalysisError> {
-    let TuningProblem {
-        params,
-        plant,
-        targets,
-        settings,
-        ..
-    } = *tp;
-    let start = &tp.start;
-    settings.validate()?;
-    targets.validate()?;
-    start.validate().map_err(AnalysisError::from)?;
+/// The flights of the tuning set: every scenario × case × start mass.
+fn tuning_set(scenarios: &[Scenario], settings: &TuneSettings) -> Result<Vec<Spec>, AnalysisError> {
     let mut specs = Vec::new();
-    for name in &settings.scenarios {
-        let sc = Scenario::load(name, params)?;
+    for sc in scenarios {
         for case_name in &settings.cases {
             let case = sc.case(case_name)?;
             for &m in &settings.masses_kg {
@@ -88,21 +153,20 @@ fn tune_on<P: MassStatePlant>(
             }
         }
     }
-    let blank = |status: TuneStatus| TuneResult {
-        status,
-        iterations: 0,
-        gains: *start,
-        start_gains: *start,
-        variables: Vec::new(),
-        active_constraints: Vec::new(),
-        predicted: Vec::new(),
-        history: Vec::new(),
-        settings: settings.clone(),
-    };
-    // Feasibility before any flight: every reference must trim inside the AoA band.
-    // The equilibrium is solved even where it needs a value beyond a limit (e.g. η > 1), so
-    // that its AoA is known at every reference.
-    for spec in &specs {
+    Ok(specs)
+}
+
+/// Feasibility before any flight: every reference must trim inside the AoA band (limits
+/// with the margin) on the plant. The equilibrium is solved even where it needs a value
+/// beyond a limit (e.g. η > 1), so that its AoA is known at every reference. `Some` status
+/// when a reference cannot be held.
+fn infeasible_reference<P: MassStatePlant>(
+    params: &VehicleParams,
+    plant: &P,
+    specs: &[Spec],
+    settings: &TuneSettings,
+) -> Result<Option<TuneStatus>, AnalysisError> {
+    for spec in specs {
         for r in &spec.scenario.references {
             let op = crate::OperatingPoint::new(params, r.altitude_m, r.mach, Some(spec.mass_kg));
             op.validate(params)?;
@@ -124,7 +188,7 @@ fn tune_on<P: MassStatePlant>(
                 } else {
                     Family::AlphaMin
                 };
-                return Ok(blank(TuneStatus::Infeasible {
+                return Ok(Some(TuneStatus::Infeasible {
                     family,
                     condition: format!(
                         "{} at {} kg: the truth model trims the reference ({} m, Mach {}) at alpha = {alpha:.3} deg, outside [{lo}, {hi}] deg (limits with the margin): no gains hold the AoA there",
@@ -134,11 +198,26 @@ fn tune_on<P: MassStatePlant>(
             }
         }
     }
+    Ok(None)
+}
+
+/// The decision variables at the start: log-gains `x` (free ones clamped into their
+/// ranges), which are free, their bounds, preferred values and weights.
+struct StartVariables {
+    x: [f64; N],
+    free: [bool; N],
+    lo: [f64; N],
+    hi: [f64; N],
+    preferred: [f64; N],
+    weight: [f64; N],
+}
+
+fn start_variables(start: &Gains, targets: &Targets) -> StartVariables {
     let mut free = [false; N];
     let (mut lo, mut hi, mut preferred, mut weight) = ([0.0; N], [0.0; N], [0.0; N], [0.0; N]);
     let mut x = [0.0; N];
     for (i, name) in VARIABLES.iter().enumerate() {
-        x[i] = super::variable_value(start, name).ln();
+        x[i] = crate::tune::variable_value(start, name).ln();
         if let Some(r) = targets.free.get(*name) {
             free[i] = true;
             lo[i] = r.min.ln();
@@ -148,6 +227,234 @@ fn tune_on<P: MassStatePlant>(
             x[i] = x[i].clamp(lo[i], hi[i]);
         }
     }
+    StartVariables {
+        x,
+        free,
+        lo,
+        hi,
+        preferred,
+        weight,
+    }
+}
+
+/// The trust-region loop of one iteration: QP subproblems on shrinking radii until a step
+/// lowers the simulated merit (accepted, the radius then adapted to the ratio of actual to
+/// predicted reduction), the QP fails, or the radius falls below 1e-3.
+struct Attempt {
+    accepted: Option<Accepted>,
+    rejected: usize,
+    qp_status: QpStatus,
+    rows: usize,
+}
+
+fn trust_region_step<P: MassStatePlant>(
+    problem: &Problem<'_, P>,
+    x: &[f64; N],
+    lin: &Linearisation,
+    current: &Evaluation,
+    radius: &mut f64,
+) -> Result<Attempt, AnalysisError> {
+    let free_idx: Vec<usize> = (0..N).filter(|&i| problem.free[i]).collect();
+    let mut attempt = Attempt {
+        accepted: None,
+        rejected: 0,
+        qp_status: QpStatus::Solved,
+        rows: 0,
+    };
+    while *radius >= 1e-3 {
+        let (qp, rows) = subproblem(problem, x, lin, *radius);
+        attempt.rows = rows.len();
+        let sol = qp.solve()?;
+        attempt.qp_status = sol.status;
+        if !sol.status.solved() {
+            break;
+        }
+        let mut trial = *x;
+        for (a, &i) in free_idx.iter().enumerate() {
+            trial[i] = (x[i] + sol.x[a]).clamp(problem.lo[i], problem.hi[i]);
+        }
+        let predicted = -predicted_merit_change(
+            &qp,
+            &sol.x,
+            &rows,
+            &free_idx,
+            problem.specs.len(),
+            violation_of(current),
+        );
+        let eval = problem.evaluate(&trial)?;
+        let actual = current.merit - eval.merit;
+        if actual > 0.0 {
+            let active: Vec<ActiveConstraint> = rows
+                .iter()
+                .enumerate()
+                .filter(|(s, _)| sol.z[2 * s] > 1e-6)
+                .map(|(s, (f, r))| {
+                    let spec = &problem.specs[*f];
+                    ActiveConstraint {
+                        family: r.family,
+                        scenario: spec.scenario.name.clone(),
+                        case: spec.case_name.clone(),
+                        mass_kg: spec.mass_kg,
+                        t_s: r.t_s,
+                        value: r.value,
+                        limit: r.limit,
+                        multiplier: sol.z[2 * s],
+                    }
+                })
+                .collect();
+            let set: Vec<(usize, Family)> = rows
+                .iter()
+                .enumerate()
+                .filter(|(s, _)| sol.z[2 * s] > 1e-6)
+                .map(|(_, (f, r))| (*f, r.family))
+                .collect();
+            attempt.accepted = Some(Accepted {
+                predicted,
+                actual,
+                trial,
+                eval,
+                active,
+                set,
+                status: sol.status,
+                rows: attempt.rows,
+            });
+            let ratio = if predicted > 0.0 {
+                actual / predicted
+            } else {
+                1.0
+            };
+            if ratio > 0.75 {
+                *radius = (*radius * 2.0).min(2.0);
+            } else if ratio < 0.25 {
+                *radius *= 0.5;
+            }
+            break;
+        }
+        attempt.rejected += 1;
+        *radius *= 0.25;
+    }
+    Ok(attempt)
+}
+
+/// The summed constraint violation of an evaluation (the merit's penalty term).
+fn violation_of(e: &Evaluation) -> f64 {
+    e.worst_by_flight.iter().flatten().map(|g| g.max(0.0)).sum()
+}
+
+/// A run that ended still violated (beyond 0.05) is infeasible: the status names the flight
+/// and the family that is exceeded most.
+fn still_violated<P: MassStatePlant>(
+    status: TuneStatus,
+    problem: &Problem<'_, P>,
+    current: &Evaluation,
+) -> TuneStatus {
+    if !(matches!(
+        status,
+        TuneStatus::Converged | TuneStatus::Stalled | TuneStatus::IterationLimit
+    ) && current.worst > 0.05)
+    {
+        return status;
+    }
+    let (f, k) = current
+        .worst_by_flight
+        .iter()
+        .enumerate()
+        .flat_map(|(f, w)| (0..3).map(move |k| (f, k, w[k])))
+        .max_by(|a, b| a.2.total_cmp(&b.2))
+        .map(|(f, k, _)| (f, k))
+        .expect("flights");
+    let spec = &problem.specs[f];
+    TuneStatus::Infeasible {
+        family: FAMILIES[k],
+        condition: format!(
+            "{} / {} / {} kg: exceeded by {:.3} after the window at the best gains found",
+            spec.scenario.name, spec.case_name, spec.mass_kg, current.worst_by_flight[f][k]
+        ),
+    }
+}
+
+/// Peaks predicted by the last linearisation (at `x_lin`) at the final log-gains `x`,
+/// against the starting gains' and the simulated ones.
+fn predicted_peaks<P: MassStatePlant>(
+    problem: &Problem<'_, P>,
+    (lin, x_lin): &(Linearisation, [f64; N]),
+    x: &[f64; N],
+    start_worst: &[[f64; 3]],
+    current: &Evaluation,
+) -> Vec<PredictedPeaks> {
+    lin.iter()
+        .enumerate()
+        .map(|(f, (t, _))| {
+            let spec = &problem.specs[f];
+            let pred = |fam: Family| {
+                t.rows
+                    .iter()
+                    .filter(|r| r.family == fam)
+                    .map(|r| {
+                        r.g.value
+                            + (0..N)
+                                .filter(|&i| problem.free[i])
+                                .map(|i| r.g.grad[i] * (x[i] - x_lin[i]))
+                                .sum::<f64>()
+                    })
+                    .fold(f64::NEG_INFINITY, f64::max)
+            };
+            PredictedPeaks {
+                scenario: spec.scenario.name.clone(),
+                case: spec.case_name.clone(),
+                mass_kg: spec.mass_kg,
+                start_alpha_max: start_worst[f][0],
+                predicted_alpha_max: pred(Family::AlphaMax),
+                simulated_alpha_max: current.worst_by_flight[f][0],
+                start_pitch_rate: start_worst[f][2],
+                predicted_pitch_rate: pred(Family::PitchRate),
+                simulated_pitch_rate: current.worst_by_flight[f][2],
+            }
+        })
+        .collect()
+}
+
+/// The SCP loop: scale the residuals so that the starting objective is ½, then iterate
+/// (linearise every flight, trust-region step) until the step and the active set settle,
+/// no step is found, a QP fails or the iteration limit is reached.
+fn tune_on<P: MassStatePlant>(
+    tp: &TuningProblem<'_, P>,
+    mut progress: impl FnMut(&Iteration),
+) -> Result<TuneResult, AnalysisError> {
+    let TuningProblem {
+        params,
+        plant,
+        ref targets,
+        ref settings,
+        ..
+    } = *tp;
+    let start = &tp.start;
+    settings.validate()?;
+    targets.validate()?;
+    start.validate().map_err(AnalysisError::from)?;
+    let specs = tuning_set(&tp.scenarios, settings)?;
+    let blank = |status: TuneStatus| TuneResult {
+        status,
+        iterations: 0,
+        gains: *start,
+        start_gains: *start,
+        variables: Vec::new(),
+        active_constraints: Vec::new(),
+        predicted: Vec::new(),
+        history: Vec::new(),
+        settings: settings.clone(),
+    };
+    if let Some(status) = infeasible_reference(params, plant, &specs, settings)? {
+        return Ok(blank(status));
+    }
+    let StartVariables {
+        mut x,
+        free,
+        lo,
+        hi,
+        preferred,
+        weight,
+    } = start_variables(start, targets);
     let mut problem = Problem {
         residual_scale: 1.0,
         params,
@@ -176,87 +483,10 @@ fn tune_on<P: MassStatePlant>(
     let mut last_active: Vec<ActiveConstraint> = Vec::new();
     let mut last_lin: Option<(Linearisation, [f64; N])> = None;
     let mut previous_active_set: Vec<(usize, Family)> = Vec::new();
-    let violation_of =
-        |e: &Evaluation| -> f64 { e.worst_by_flight.iter().flatten().map(|g| g.max(0.0)).sum() };
     for it in 1..=settings.max_iterations {
         let lin = problem.linearise(&x)?;
         let start_eval = (current.objective, current.merit, current.worst);
-        let mut rejected = 0;
-        let mut accepted: Option<Accepted> = None;
-        let mut qp_status = QpStatus::Solved;
-        let mut rows_n = 0;
-        while radius >= 1e-3 {
-            let (qp, rows) = subproblem(&problem, &x, &lin, radius);
-            rows_n = rows.len();
-            let sol = qp.solve()?;
-            qp_status = sol.status;
-            if !sol.status.solved() {
-                break;
-            }
-            let mut trial = x;
-            for (a, &i) in free_idx.iter().enumerate() {
-                trial[i] = (x[i] + sol.x[a]).clamp(problem.lo[i], problem.hi[i]);
-            }
-            let predicted = -predicted_merit_change(
-                &qp,
-                &sol.x,
-                &rows,
-                &free_idx,
-                problem.specs.len(),
-                violation_of(&current),
-            );
-            let eval = problem.evaluate(&trial)?;
-            let actual = current.merit - eval.merit;
-            if actual > 0.0 {
-                let active: Vec<ActiveConstraint> = rows
-                    .iter()
-                    .enumerate()
-                    .filter(|(s, _)| sol.z[2 * s] > 1e-6)
-                    .map(|(s, (f, r))| {
-                        let spec = &problem.specs[*f];
-                        ActiveConstraint {
-                            family: r.family,
-                            scenario: spec.scenario.name.clone(),
-                            case: spec.case_name.clone(),
-                            mass_kg: spec.mass_kg,
-                            t_s: r.t_s,
-                            value: r.value,
-                            limit: r.limit,
-                            multiplier: sol.z[2 * s],
-                        }
-                    })
-                    .collect();
-                let set: Vec<(usize, Family)> = rows
-                    .iter()
-                    .enumerate()
-                    .filter(|(s, _)| sol.z[2 * s] > 1e-6)
-                    .map(|(_, (f, r))| (*f, r.family))
-                    .collect();
-                accepted = Some(Accepted {
-                    predicted,
-                    actual,
-                    trial,
-                    eval,
-                    active,
-                    set,
-                    status: sol.status,
-                    rows: rows_n,
-                });
-                let ratio = if predicted > 0.0 {
-                    actual / predicted
-                } else {
-                    1.0
-                };
-                if ratio > 0.75 {
-                    radius = (radius * 2.0).min(2.0);
-                } else if ratio < 0.25 {
-                    radius *= 0.5;
-                }
-                break;
-            }
-            rejected += 1;
-            radius *= 0.25;
-        }
+        let attempt = trust_region_step(&problem, &x, &lin, &current, &mut radius)?;
         // The iteration's record before any step is taken.
         let without_step = Iteration {
             iteration: it,
@@ -264,19 +494,21 @@ fn tune_on<P: MassStatePlant>(
             merit: start_eval.1,
             worst_violation: start_eval.2,
             trust_radius: radius,
-            qp_status,
-            rows: rows_n,
-            rejected,
+            qp_status: attempt.qp_status,
+            rows: attempt.rows,
+            rejected: attempt.rejected,
             step: 0.0,
             predicted_reduction: 0.0,
             actual_reduction: 0.0,
         };
-        if !qp_status.solved() {
-            status = TuneStatus::QpFailed { status: qp_status };
+        if !attempt.qp_status.solved() {
+            status = TuneStatus::QpFailed {
+                status: attempt.qp_status,
+            };
             history.push(without_step);
             break;
         }
-        match accepted {
+        match attempt.accepted {
             None => {
                 history.push(without_step);
                 progress(history.last().expect("pushed"));
@@ -326,61 +558,12 @@ fn tune_on<P: MassStatePlant>(
             }
         }
     }
-    // Still violated at the end: say where.
-    if matches!(
-        status,
-        TuneStatus::Converged | TuneStatus::Stalled | TuneStatus::IterationLimit
-    ) && current.worst > 0.05
-    {
-        let (f, k) = current
-            .worst_by_flight
-            .iter()
-            .enumerate()
-            .flat_map(|(f, w)| (0..3).map(move |k| (f, k, w[k])))
-            .max_by(|a, b| a.2.total_cmp(&b.2))
-            .map(|(f, k, _)| (f, k))
-            .expect("flights");
-        let spec = &problem.specs[f];
-        status = TuneStatus::Infeasible {
-            family: FAMILIES[k],
-            condition: format!(
-                "{} / {} / {} kg: exceeded by {:.3} after the window at the best gains found",
-                spec.scenario.name, spec.case_name, spec.mass_kg, current.worst_by_flight[f][k]
-            ),
-        };
-    }
+    let status = still_violated(status, &problem, &current);
     let gains = gains_at(&problem.base, &x, &problem.free, |v, _| v);
-    // Predicted peaks from the last linearisation against simulation at the final gains.
-    let mut predicted = Vec::new();
-    if let Some((lin, x_lin)) = &last_lin {
-        for (f, (t, _)) in lin.iter().enumerate() {
-            let spec = &problem.specs[f];
-            let pred = |fam: Family| {
-                t.rows
-                    .iter()
-                    .filter(|r| r.family == fam)
-                    .map(|r| {
-                        r.g.value
-                            + (0..N)
-                                .filter(|&i| problem.free[i])
-                                .map(|i| r.g.grad[i] * (x[i] - x_lin[i]))
-                                .sum::<f64>()
-                    })
-                    .fold(f64::NEG_INFINITY, f64::max)
-            };
-            predicted.push(PredictedPeaks {
-                scenario: spec.scenario.name.clone(),
-                case: spec.case_name.clone(),
-                mass_kg: spec.mass_kg,
-                start_alpha_max: start_worst[f][0],
-                predicted_alpha_max: pred(Family::AlphaMax),
-                simulated_alpha_max: current.worst_by_flight[f][0],
-                start_pitch_rate: start_worst[f][2],
-                predicted_pitch_rate: pred(Family::PitchRate),
-                simulated_pitch_rate: current.worst_by_flight[f][2],
-            });
-        }
-    }
+    let predicted = last_lin
+        .as_ref()
+        .map(|l| predicted_peaks(&problem, l, &x, &start_worst, &current))
+        .unwrap_or_default();
     Ok(TuneResult {
         status,
         iterations: history.len(),

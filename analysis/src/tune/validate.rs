@@ -10,7 +10,7 @@ use crate::scenario::{builtin_case, Scenario};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use waverider_design::{Gains, LeverMode};
-use waverider_model::{TruthVehicle, VehicleParams};
+use waverider_model::{MassStatePlant, TruthVehicle, VehicleParams};
 
 /// One row of the validation table: a scenario and case flown with a set of gains.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -74,10 +74,24 @@ pub fn region_comparison(
     tuned: &Gains,
     scenarios: &[String],
 ) -> Result<Vec<RegionComparison>, AnalysisError> {
+    let scenarios = scenarios
+        .iter()
+        .map(|name| Scenario::load(name, params))
+        .collect::<Result<Vec<_>, _>>()?;
+    region_comparison_of(params, start, tuned, &scenarios)
+}
+
+/// [`RegionComparison`] at every distinct reference of `scenarios` (values).
+pub fn region_comparison_of(
+    params: &VehicleParams,
+    start: &Gains,
+    tuned: &Gains,
+    scenarios: &[Scenario],
+) -> Result<Vec<RegionComparison>, AnalysisError> {
     use crate::verify::{verify_region, RegionProblem};
     let mut refs: Vec<(f64, f64)> = Vec::new();
-    for name in scenarios {
-        for r in &Scenario::load(name, params)?.references {
+    for sc in scenarios {
+        for r in &sc.references {
             if !refs.contains(&(r.altitude_m, r.mach)) {
                 refs.push((r.altitude_m, r.mach));
             }
@@ -146,6 +160,39 @@ pub fn validate_gains(
     cases: &[&str],
     window_s: f64,
 ) -> Result<Vec<ValidationRow>, AnalysisError> {
+    let truth = TruthVehicle::new(params, params.mass.initial_kg)?;
+    let set = ValidationSet {
+        scenarios,
+        cases,
+        window_s,
+    };
+    validate_gains_on(params, &truth, gains, &set)
+}
+
+/// The flights of a validation: every scenario × case, with the recovery window.
+#[derive(Debug, Clone, Copy)]
+pub struct ValidationSet<'a> {
+    /// Scenarios (embedded names or files).
+    pub scenarios: &'a [&'a str],
+    /// Model-error cases of the controller's model (built-in names or the scenario's own).
+    pub cases: &'a [&'a str],
+    /// Recovery window from the start of each flight, s.
+    pub window_s: f64,
+}
+
+/// [`validate_gains`] against `plant` (any [`MassStatePlant`], at each scenario's start
+/// mass).
+pub fn validate_gains_on<P: MassStatePlant>(
+    params: &VehicleParams,
+    plant: &P,
+    gains: &Gains,
+    set: &ValidationSet<'_>,
+) -> Result<Vec<ValidationRow>, AnalysisError> {
+    let ValidationSet {
+        scenarios,
+        cases,
+        window_s,
+    } = *set;
     let mut jobs = Vec::new();
     for s in scenarios {
         for c in cases {
@@ -159,7 +206,7 @@ pub fn validate_gains(
                 Some(c) => c,
                 None => sc.case(case_name)?,
             };
-            let plant = TruthVehicle::new(params, sc.start.mass_kg)?;
+            let plant = plant.at_mass(sc.start.mass_kg)?;
             let law = build_control_law(params, &sc, &case, *gains, LeverMode::Reference)?;
             let settings = SimulationSettings {
                 flight: FlightSettings::default(),
@@ -202,4 +249,30 @@ pub fn validate_gains(
             })
         })
         .collect()
+}
+
+/// A tuning and its validation ([`crate::tune::TuningProblem::tune_and_validate`]).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TunedAndValidated {
+    /// The tuning.
+    pub result: crate::tune::TuneResult,
+    /// The validation flights and the region comparison, when the tuning has gains
+    /// ([`crate::tune::TuneStatus::has_gains`]).
+    pub validation: Option<Validation>,
+}
+
+impl TunedAndValidated {
+    /// The tuned gains as a gains file (TOML with a header naming `tool`, the iterations
+    /// and the status), when the tuning has gains.
+    pub fn gains_file(&self, tool: &str) -> Option<String> {
+        let r = &self.result;
+        r.status.has_gains().then(|| {
+            format!(
+                "# Gains tuned by `{tool}` ({} iterations, status {}).\n{}",
+                r.iterations,
+                r.status.name(),
+                r.gains.to_toml_string()
+            )
+        })
+    }
 }
