@@ -15,6 +15,12 @@
 //! **Success.** The run completed, α stayed within the vehicle's limits after the
 //! `alpha_window_s`, and the final errors of the last segment are within the tolerances.
 
+pub mod directory;
+
+pub use directory::{
+    merge_campaigns, parse_shard, CampaignDir, CampaignMeta, CampaignResults, RunsSink,
+};
+
 use crate::error::AnalysisError;
 use crate::flight::{simulate, LawDesign, SimulationSettings, TrackingCriteria};
 use crate::scenario::{Scenario, StartKind};

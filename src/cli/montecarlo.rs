@@ -3,20 +3,16 @@
 use super::simulate::load_gains;
 use super::table::{num, KeyValues, Table};
 use super::{load_vehicle, to_json, Cli};
-use anyhow::Context;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
-use std::io::{IsTerminal, Write};
-use std::path::{Path, PathBuf};
-use std::sync::Mutex;
+use serde::Serialize;
+use std::io::IsTerminal;
+use std::path::PathBuf;
 use waverider_analysis::flight::PaperLaw;
 use waverider_analysis::montecarlo::{
-    read_runs_csv, run_campaign, run_setup, runs_csv_header, runs_csv_line, shard_indices,
-    summarise, write_runs_csv, Campaign, CampaignProblem, CampaignSummary, RunResult,
+    merge_campaigns, parse_shard, run_campaign, shard_indices, summarise, Campaign, CampaignDir,
+    CampaignMeta, CampaignProblem, CampaignSummary, RunResult,
 };
-use waverider_analysis::output::{write_atomic, write_json};
 use waverider_analysis::scenario::Scenario;
 use waverider_analysis::AnalysisError;
 
@@ -75,16 +71,6 @@ const TRACED_RUNS: usize = 5000;
 /// Intervals of a run's trace (101 instants).
 const BAND_POINTS: usize = 100;
 
-/// What identifies a campaign (checked on resume and merge).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-struct Meta {
-    scenario: String,
-    runs: usize,
-    seed: u64,
-    campaign: Campaign,
-    gains: Option<String>,
-}
-
 #[derive(Debug, Serialize)]
 struct MonteCarloJson<'a> {
     scenario: &'a str,
@@ -103,33 +89,6 @@ fn bad(name: &str, value: f64, reason: String) -> anyhow::Error {
         reason,
     }
     .into()
-}
-
-fn parse_shard(s: &str) -> anyhow::Result<(usize, usize)> {
-    let parts: Vec<&str> = s.split('/').collect();
-    let parsed = match parts.as_slice() {
-        [i, n] => i.parse::<usize>().ok().zip(n.parse::<usize>().ok()),
-        _ => None,
-    };
-    match parsed {
-        Some((i, n)) if n >= 1 && (1..=n).contains(&i) => Ok((i, n)),
-        _ => Err(anyhow::anyhow!(AnalysisError::InvalidInput {
-            name: format!("shard \"{s}\""),
-            value: f64::NAN,
-            reason: "must be I/N with 1 ≤ I ≤ N".into(),
-        })),
-    }
-}
-
-fn read_meta(dir: &Path) -> anyhow::Result<Meta> {
-    let p = dir.join("montecarlo.json");
-    let text = std::fs::read_to_string(&p).with_context(|| {
-        format!(
-            "{} is not a campaign directory (no montecarlo.json)",
-            dir.display()
-        )
-    })?;
-    serde_json::from_str(&text).with_context(|| format!("cannot parse {}", p.display()))
 }
 
 pub fn run(cli: &Cli, a: &MonteCarloArgs) -> anyhow::Result<String> {
@@ -162,56 +121,28 @@ pub fn run(cli: &Cli, a: &MonteCarloArgs) -> anyhow::Result<String> {
     if a.threads == Some(0) {
         return Err(bad("threads", 0.0, "must be at least 1".into()));
     }
-    let meta = Meta {
+    let meta = CampaignMeta {
         scenario: scenario_name.clone(),
         runs,
         seed: a.seed,
         campaign,
         gains: a.gains.as_ref().map(|p| p.display().to_string()),
     };
-    let dir = a.resume.clone().or_else(|| a.out.clone());
-    let mut done: Vec<RunResult> = Vec::new();
-    if let Some(d) = &a.resume {
-        let old = read_meta(d)?;
-        if old != meta {
-            return Err(bad(
-                &format!("--resume {}", d.display()),
-                f64::NAN,
-                format!("the campaign there differs (it has scenario {}, {} runs, seed {}): resume with the same settings", old.scenario, old.runs, old.seed),
-            ));
-        }
-        done = read_runs_csv(&d.join("runs.csv"))?;
-    }
-    if let Some(d) = &dir {
-        std::fs::create_dir_all(d)
-            .with_context(|| format!("cannot create the output directory {}", d.display()))?;
-        write_json(&meta, &d.join("montecarlo.json"))?;
-    }
+    let mut dir = match (&a.resume, &a.out) {
+        (Some(d), _) => Some(CampaignDir::resume(d, meta.clone())?),
+        (None, Some(d)) => Some(CampaignDir::create(d, meta.clone())?),
+        (None, None) => None,
+    };
     let all = match shard {
         Some((i, n)) => shard_indices(runs, i, n),
         None => (0..runs).collect(),
     };
-    let have: std::collections::BTreeSet<usize> = done.iter().map(|r| r.index).collect();
-    let todo: Vec<usize> = all.iter().copied().filter(|i| !have.contains(i)).collect();
-    // runs.csv, appended line by line as runs finish.
-    let sink: Option<Mutex<std::fs::File>> = match &dir {
-        Some(d) => {
-            let path = d.join("runs.csv");
-            // A resumed file may end in a line cut off by the interruption: rewrite what was
-            // read whole first.
-            let mut text = runs_csv_header();
-            for r in &done {
-                text.push_str(&runs_csv_line(r)?);
-            }
-            write_atomic(&path, text.as_bytes())?;
-            let f = std::fs::OpenOptions::new()
-                .append(true)
-                .open(&path)
-                .with_context(|| format!("cannot append to {}", path.display()))?;
-            Some(Mutex::new(f))
-        }
-        None => None,
+    let todo: Vec<usize> = match &dir {
+        Some(d) => d.todo(&all),
+        None => all,
     };
+    // runs.csv, appended line by line as runs finish.
+    let sink = dir.as_ref().map(CampaignDir::runs_sink).transpose()?;
     let bar = (!a.json || std::io::stderr().is_terminal()).then(|| {
         let b = ProgressBar::new(todo.len() as u64);
         b.set_style(
@@ -223,14 +154,9 @@ pub fn run(cli: &Cli, a: &MonteCarloArgs) -> anyhow::Result<String> {
         );
         b
     });
-    let write_error: Mutex<Option<String>> = Mutex::new(None);
     let on_run = |r: &RunResult| {
         if let Some(f) = &sink {
-            let line = runs_csv_line(r).unwrap_or_default();
-            let mut f = f.lock().expect("not poisoned");
-            if let Err(e) = f.write_all(line.as_bytes()).and_then(|_| f.flush()) {
-                *write_error.lock().expect("not poisoned") = Some(e.to_string());
-            }
+            f.append(r);
         }
         if let Some(b) = &bar {
             b.inc(1);
@@ -248,7 +174,7 @@ pub fn run(cli: &Cli, a: &MonteCarloArgs) -> anyhow::Result<String> {
         plant: &plant,
         law: &PaperLaw::new(gains),
         scenario: &scenario,
-        campaign: &campaign,
+        campaign: &meta.campaign,
         seed: a.seed,
     };
     let flown = run_campaign(&problem, &todo, a.threads, trace_points, &on_run)?;
@@ -256,85 +182,71 @@ pub fn run(cli: &Cli, a: &MonteCarloArgs) -> anyhow::Result<String> {
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    if let Some(e) = write_error.lock().expect("not poisoned").take() {
-        anyhow::bail!("cannot append to runs.csv: {e}");
+    if let Some(s) = sink {
+        s.finish()?;
     }
+    let done = dir.as_mut().map(CampaignDir::take_done).unwrap_or_default();
     let mut results: Vec<RunResult> = done.into_iter().chain(new).collect();
     results.sort_by_key(|r| r.index);
-    finish(
-        &params,
-        &scenario,
-        &meta,
+    let out = Outcome {
+        meta: &meta,
         shard,
-        &results,
-        &traces,
-        dir.as_deref(),
-        a.json,
-    )
+        results: &results,
+        traces: &traces,
+    };
+    finish(&params, &scenario, &out, dir.as_ref(), a.json)
+}
+
+/// What one invocation produced.
+struct Outcome<'a> {
+    meta: &'a CampaignMeta,
+    shard: Option<(usize, usize)>,
+    results: &'a [RunResult],
+    traces: &'a [waverider_analysis::montecarlo::Trace],
 }
 
 /// The summary, the replay files and the output of a campaign's runs.
-#[allow(clippy::too_many_arguments)]
 fn finish(
     params: &waverider_model::VehicleParams,
     scenario: &Scenario,
-    meta: &Meta,
-    shard: Option<(usize, usize)>,
-    results: &[RunResult],
-    traces: &[waverider_analysis::montecarlo::Trace],
-    dir: Option<&Path>,
+    out: &Outcome<'_>,
+    dir: Option<&CampaignDir>,
     json: bool,
 ) -> anyhow::Result<String> {
-    let summary = summarise(results);
+    let Outcome {
+        meta,
+        shard,
+        results,
+        traces,
+    } = *out;
     let mut files = Vec::new();
     let mut replay = Vec::new();
-    if let Some(d) = dir {
-        let runs_csv = d.join("runs.csv");
-        // The runs in index order, whole.
-        write_runs_csv(results, &runs_csv)?;
-        files.push(runs_csv.display().to_string());
-        for r in &summary.worst {
-            let (mut sc, case, _, _) =
-                run_setup(params, scenario, &meta.campaign, meta.seed, r.index)?;
-            let name = format!("run-{}", r.index);
-            sc.cases = BTreeMap::from([(name.clone(), case)]);
-            let path = d.join(format!("replay-{}.toml", r.index));
-            let text = format!(
-                "# Replays run {} of the campaign (seed {}) exactly:\n#   waverider simulate --scenario {} --case {name}{}\n{}",
-                r.index,
-                meta.seed,
-                path.display(),
-                meta.gains.as_ref().map_or(String::new(), |g| format!(" --gains {g}")),
-                toml::to_string(&sc)?
-            );
-            write_atomic(&path, text.as_bytes())?;
-            replay.push(format!(
-                "waverider simulate --scenario {} --case {name}{}",
-                path.display(),
-                meta.gains
-                    .as_ref()
-                    .map_or(String::new(), |g| format!(" --gains {g}"))
-            ));
-            files.push(path.display().to_string());
+    let summary = match dir {
+        Some(d) => {
+            let written = d.write_results(params, scenario, results)?;
+            files.extend(written.files.iter().map(|f| f.display().to_string()));
+            replay = written.replay;
+            #[cfg(feature = "plot")]
+            for f in waverider_analysis::montecarlo::write_campaign_figures(
+                results,
+                traces,
+                &meta.scenario,
+                d.path(),
+            )? {
+                files.push(f.display().to_string());
+            }
+            #[cfg(not(feature = "plot"))]
+            {
+                let _ = traces;
+                super::note_figures_skipped();
+            }
+            written.summary
         }
-        let s = d.join("summary.json");
-        write_json(&summary, &s)?;
-        files.push(s.display().to_string());
-        #[cfg(feature = "plot")]
-        for f in waverider_analysis::montecarlo::write_campaign_figures(
-            results,
-            traces,
-            &meta.scenario,
-            d,
-        )? {
-            files.push(f.display().to_string());
-        }
-        #[cfg(not(feature = "plot"))]
-        {
+        None => {
             let _ = traces;
-            super::note_figures_skipped();
+            summarise(results)
         }
-    }
+    };
     if json {
         return to_json(&MonteCarloJson {
             scenario: &meta.scenario,
@@ -423,32 +335,9 @@ fn merge(params: &waverider_model::VehicleParams, a: &MonteCarloArgs) -> anyhow:
             "--merge writes the merged campaign to --out DIR".into(),
         ));
     };
-    let meta = read_meta(&a.merge[0])?;
-    let mut by_index: BTreeMap<usize, RunResult> = BTreeMap::new();
-    for d in &a.merge {
-        let m = read_meta(d)?;
-        if m != meta {
-            return Err(bad(
-                &format!("--merge {}", d.display()),
-                f64::NAN,
-                format!(
-                    "another campaign (scenario {}, {} runs, seed {}) than {}",
-                    m.scenario,
-                    m.runs,
-                    m.seed,
-                    a.merge[0].display()
-                ),
-            ));
-        }
-        for r in read_runs_csv(&d.join("runs.csv"))? {
-            by_index.insert(r.index, r);
-        }
-    }
+    let (dir, results) = merge_campaigns(&a.merge, out)?;
+    let meta = dir.meta().clone();
     let scenario = Scenario::load(&meta.scenario, params)?;
-    std::fs::create_dir_all(out)
-        .with_context(|| format!("cannot create the output directory {}", out.display()))?;
-    write_json(&meta, &out.join("montecarlo.json"))?;
-    let results: Vec<RunResult> = by_index.into_values().collect();
     if results.len() < meta.runs {
         eprintln!(
             "note: the shards hold {} of the campaign's {} runs",
@@ -456,14 +345,11 @@ fn merge(params: &waverider_model::VehicleParams, a: &MonteCarloArgs) -> anyhow:
             meta.runs
         );
     }
-    finish(
-        params,
-        &scenario,
-        &meta,
-        None,
-        &results,
-        &[],
-        Some(out),
-        a.json,
-    )
+    let outcome = Outcome {
+        meta: &meta,
+        shard: None,
+        results: &results,
+        traces: &[],
+    };
+    finish(params, &scenario, &outcome, Some(&dir), a.json)
 }

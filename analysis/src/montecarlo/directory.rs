@@ -1,0 +1,385 @@
+//! A campaign directory: what identifies the campaign (`montecarlo.json`), its runs as they
+//! finish (`runs.csv`, appended line by line so that an interrupted campaign keeps every
+//! finished run), and its results (the summary, the replay files of the worst runs).
+//!
+//! ```text
+//! CampaignDir::create(dir, meta)        a new campaign (montecarlo.json written)
+//! CampaignDir::resume(dir, &meta)       the same campaign continued: its finished runs kept
+//! dir.todo(&indices)                    the indices it does not have yet
+//! dir.runs_sink()?  → sink.append(&run) runs.csv rewritten whole, then appended as runs finish
+//! dir.write_results(params, scenario, &runs)   runs.csv in index order, summary, replays
+//! merge_campaigns(&shards, out)         the shards' runs, checked to be one campaign
+//! ```
+
+use super::{read_runs_csv, run_setup, runs_csv_header, runs_csv_line, summarise};
+use super::{Campaign, CampaignSummary, RunResult};
+use crate::error::AnalysisError;
+use crate::output::{write_atomic, write_json};
+use crate::scenario::Scenario;
+use serde::{Deserialize, Serialize};
+use std::collections::{BTreeMap, BTreeSet};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use waverider_model::VehicleParams;
+
+/// What identifies a campaign, checked on resume and merge (`montecarlo.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CampaignMeta {
+    /// The scenario as given (embedded name or file).
+    pub scenario: String,
+    /// Runs of the whole campaign.
+    pub runs: usize,
+    /// The campaign seed.
+    pub seed: u64,
+    /// What is drawn and what counts as a success.
+    pub campaign: Campaign,
+    /// The gains file, if not the defaults.
+    pub gains: Option<String>,
+}
+
+/// A campaign directory, created or resumed.
+#[derive(Debug)]
+pub struct CampaignDir {
+    path: PathBuf,
+    meta: CampaignMeta,
+    done: Vec<RunResult>,
+}
+
+/// What [`CampaignDir::write_results`] wrote.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CampaignResults {
+    /// The summary of the runs.
+    pub summary: CampaignSummary,
+    /// The `simulate` command that replays each worst run exactly.
+    pub replay: Vec<String>,
+    /// The files written (runs.csv, the replay files, summary.json).
+    pub files: Vec<PathBuf>,
+}
+
+fn io(path: &Path, source: std::io::Error) -> AnalysisError {
+    AnalysisError::Io {
+        path: path.display().to_string(),
+        source,
+    }
+}
+
+impl CampaignDir {
+    /// The campaign `meta` in a new (or reused) directory `path`: created, with
+    /// `montecarlo.json` written; no finished runs.
+    pub fn create(path: &Path, meta: CampaignMeta) -> Result<CampaignDir, AnalysisError> {
+        std::fs::create_dir_all(path).map_err(|e| io(path, e))?;
+        write_json(&meta, &path.join("montecarlo.json"))?;
+        Ok(CampaignDir {
+            path: path.to_path_buf(),
+            meta,
+            done: Vec::new(),
+        })
+    }
+
+    /// The campaign in `path` continued: its `montecarlo.json` must be `meta` (the same
+    /// scenario, runs, seed, campaign and gains), and its finished runs are kept (a last
+    /// line cut off by an interruption is dropped).
+    pub fn resume(path: &Path, meta: CampaignMeta) -> Result<CampaignDir, AnalysisError> {
+        let old = CampaignDir::read_meta(path)?;
+        if old != meta {
+            return Err(AnalysisError::invalid_input(
+                format!("--resume {}", path.display()),
+                f64::NAN,
+                format!(
+                    "the campaign there differs (it has scenario {}, {} runs, seed {}): resume with the same settings",
+                    old.scenario, old.runs, old.seed
+                ),
+            ));
+        }
+        let done = read_runs_csv(&path.join("runs.csv"))?;
+        write_json(&meta, &path.join("montecarlo.json"))?;
+        Ok(CampaignDir {
+            path: path.to_path_buf(),
+            meta,
+            done,
+        })
+    }
+
+    /// The `montecarlo.json` of the campaign directory `path`.
+    pub fn read_meta(path: &Path) -> Result<CampaignMeta, AnalysisError> {
+        let p = path.join("montecarlo.json");
+        let text = std::fs::read_to_string(&p).map_err(|_| {
+            AnalysisError::invalid_input(
+                format!("campaign directory {}", path.display()),
+                f64::NAN,
+                "is not a campaign directory (no montecarlo.json)",
+            )
+        })?;
+        serde_json::from_str(&text).map_err(|e| {
+            AnalysisError::invalid_input(
+                format!("campaign file {}", p.display()),
+                f64::NAN,
+                format!("cannot be read: {e}"),
+            )
+        })
+    }
+
+    /// The directory.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// What identifies the campaign.
+    pub fn meta(&self) -> &CampaignMeta {
+        &self.meta
+    }
+
+    /// The runs finished before (empty for a new campaign).
+    pub fn done(&self) -> &[RunResult] {
+        &self.done
+    }
+
+    /// The runs finished before, taken out (for the results).
+    pub fn take_done(&mut self) -> Vec<RunResult> {
+        std::mem::take(&mut self.done)
+    }
+
+    /// The indices of `indices` that the directory does not have yet, in order.
+    pub fn todo(&self, indices: &[usize]) -> Vec<usize> {
+        let have: BTreeSet<usize> = self.done.iter().map(|r| r.index).collect();
+        indices
+            .iter()
+            .copied()
+            .filter(|i| !have.contains(i))
+            .collect()
+    }
+
+    /// `runs.csv` for streaming: rewritten whole with the finished runs (a resumed file may
+    /// end in a line cut off by the interruption), then opened for appending.
+    pub fn runs_sink(&self) -> Result<RunsSink, AnalysisError> {
+        let path = self.path.join("runs.csv");
+        let mut text = runs_csv_header();
+        for r in &self.done {
+            text.push_str(&runs_csv_line(r)?);
+        }
+        write_atomic(&path, text.as_bytes())?;
+        let f = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&path)
+            .map_err(|e| io(&path, e))?;
+        Ok(RunsSink {
+            path,
+            file: Mutex::new(f),
+            error: Mutex::new(None),
+        })
+    }
+
+    /// Writes the results of `runs` (all of the campaign's runs so far, any order):
+    /// `runs.csv` whole in index order, a replay file per worst run (a scenario file with
+    /// the run's perturbed start and its error factors as a case, replayed exactly by
+    /// `waverider simulate --scenario FILE --case run-I`), and `summary.json`.
+    pub fn write_results(
+        &self,
+        params: &VehicleParams,
+        scenario: &Scenario,
+        runs: &[RunResult],
+    ) -> Result<CampaignResults, AnalysisError> {
+        let meta = &self.meta;
+        let mut runs = runs.to_vec();
+        runs.sort_by_key(|r| r.index);
+        let summary = summarise(&runs);
+        let mut files = Vec::new();
+        let mut replay = Vec::new();
+        let runs_csv = self.path.join("runs.csv");
+        super::write_runs_csv(&runs, &runs_csv)?;
+        files.push(runs_csv);
+        let gains_flag = meta
+            .gains
+            .as_ref()
+            .map_or(String::new(), |g| format!(" --gains {g}"));
+        for r in &summary.worst {
+            let (mut sc, case, _, _) =
+                run_setup(params, scenario, &meta.campaign, meta.seed, r.index)?;
+            let name = format!("run-{}", r.index);
+            sc.cases = BTreeMap::from([(name.clone(), case)]);
+            let path = self.path.join(format!("replay-{}.toml", r.index));
+            let scenario_toml = toml::to_string(&sc).map_err(|e| {
+                AnalysisError::invalid_input("replay scenario", f64::NAN, e.to_string())
+            })?;
+            let text = format!(
+                "# Replays run {} of the campaign (seed {}) exactly:\n#   waverider simulate --scenario {} --case {name}{gains_flag}\n{scenario_toml}",
+                r.index,
+                meta.seed,
+                path.display(),
+            );
+            write_atomic(&path, text.as_bytes())?;
+            replay.push(format!(
+                "waverider simulate --scenario {} --case {name}{gains_flag}",
+                path.display()
+            ));
+            files.push(path);
+        }
+        let s = self.path.join("summary.json");
+        write_json(&summary, &s)?;
+        files.push(s);
+        Ok(CampaignResults {
+            summary,
+            replay,
+            files,
+        })
+    }
+}
+
+/// `runs.csv` open for appending: one line per finished run, flushed at once. Safe to share
+/// between worker threads; the first write error is kept for [`RunsSink::finish`].
+#[derive(Debug)]
+pub struct RunsSink {
+    path: PathBuf,
+    file: Mutex<std::fs::File>,
+    error: Mutex<Option<std::io::Error>>,
+}
+
+impl RunsSink {
+    /// Appends the line of `r`.
+    pub fn append(&self, r: &RunResult) {
+        let line = match runs_csv_line(r) {
+            Ok(l) => l,
+            Err(e) => {
+                let mut err = self.error.lock().expect("not poisoned");
+                err.get_or_insert(std::io::Error::other(e.to_string()));
+                return;
+            }
+        };
+        let mut f = self.file.lock().expect("not poisoned");
+        if let Err(e) = f.write_all(line.as_bytes()).and_then(|_| f.flush()) {
+            self.error.lock().expect("not poisoned").get_or_insert(e);
+        }
+    }
+
+    /// The first write error, if any.
+    pub fn finish(self) -> Result<(), AnalysisError> {
+        match self.error.into_inner().expect("not poisoned") {
+            Some(e) => Err(io(&self.path, e)),
+            None => Ok(()),
+        }
+    }
+}
+
+/// The runs of the shard directories `dirs`, checked to be one campaign (the same
+/// `montecarlo.json`), merged by index, with the campaign's identity; `out` is created with
+/// that `montecarlo.json`.
+pub fn merge_campaigns(
+    dirs: &[PathBuf],
+    out: &Path,
+) -> Result<(CampaignDir, Vec<RunResult>), AnalysisError> {
+    let first = dirs.first().ok_or_else(|| {
+        AnalysisError::invalid_input("--merge", f64::NAN, "needs at least one directory")
+    })?;
+    let meta = CampaignDir::read_meta(first)?;
+    let mut by_index: BTreeMap<usize, RunResult> = BTreeMap::new();
+    for d in dirs {
+        let m = CampaignDir::read_meta(d)?;
+        if m != meta {
+            return Err(AnalysisError::invalid_input(
+                format!("--merge {}", d.display()),
+                f64::NAN,
+                format!(
+                    "another campaign (scenario {}, {} runs, seed {}) than {}",
+                    m.scenario,
+                    m.runs,
+                    m.seed,
+                    first.display()
+                ),
+            ));
+        }
+        for r in read_runs_csv(&d.join("runs.csv"))? {
+            by_index.insert(r.index, r);
+        }
+    }
+    let dir = CampaignDir::create(out, meta)?;
+    Ok((dir, by_index.into_values().collect()))
+}
+
+/// `I/N` of `--shard` (1 ≤ I ≤ N).
+pub fn parse_shard(s: &str) -> Result<(usize, usize), AnalysisError> {
+    let parts: Vec<&str> = s.split('/').collect();
+    let parsed = match parts.as_slice() {
+        [i, n] => i.parse::<usize>().ok().zip(n.parse::<usize>().ok()),
+        _ => None,
+    };
+    match parsed {
+        Some((i, n)) if n >= 1 && (1..=n).contains(&i) => Ok((i, n)),
+        _ => Err(AnalysisError::invalid_input(
+            format!("shard \"{s}\""),
+            f64::NAN,
+            "must be I/N with 1 ≤ I ≤ N",
+        )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn meta(runs: usize) -> CampaignMeta {
+        CampaignMeta {
+            scenario: "unhealthy-launch".into(),
+            runs,
+            seed: 7,
+            campaign: Campaign::default(),
+            gains: None,
+        }
+    }
+
+    #[test]
+    fn a_resumed_directory_keeps_its_whole_runs_and_refuses_another_campaign() {
+        // Two runs flown, the file then cut in the middle of a third line (an interruption):
+        // resuming keeps the two whole runs, has the rest to do, and refuses other settings.
+        let p = VehicleParams::default_vehicle();
+        let sc = Scenario::load("unhealthy-launch", &p).unwrap();
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = CampaignDir::create(tmp.path(), meta(4)).unwrap();
+        let sink = dir.runs_sink().unwrap();
+        let plant = waverider_model::TruthVehicle::new(&p, sc.start.mass_kg).unwrap();
+        let problem = super::super::CampaignProblem {
+            params: &p,
+            plant: &plant,
+            law: &crate::flight::PaperLaw::new(waverider_design::Gains::default()),
+            scenario: &sc,
+            campaign: &dir.meta().campaign,
+            seed: 7,
+        };
+        let flown: Vec<RunResult> = (0..3).map(|i| problem.run_one(i, 0).unwrap().0).collect();
+        for r in &flown {
+            sink.append(r);
+        }
+        sink.finish().unwrap();
+        let csv = tmp.path().join("runs.csv");
+        let text = std::fs::read_to_string(&csv).unwrap();
+        let cut = text.len() - text.lines().last().unwrap().len() / 2 - 1;
+        std::fs::write(&csv, &text[..cut]).unwrap();
+        let resumed = CampaignDir::resume(tmp.path(), meta(4)).unwrap();
+        assert_eq!(resumed.done(), &flown[..2]);
+        assert_eq!(resumed.todo(&[0, 1, 2, 3]), vec![2, 3]);
+        let e = CampaignDir::resume(tmp.path(), meta(5))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("differs") && e.contains("4 runs"), "{e}");
+        // The results: runs.csv in index order, whole, read back equal.
+        let written = resumed
+            .write_results(
+                &p,
+                &sc,
+                &[flown[2].clone(), flown[0].clone(), flown[1].clone()],
+            )
+            .unwrap();
+        assert_eq!(read_runs_csv(&csv).unwrap(), flown);
+        assert_eq!(written.summary.runs, 3);
+        assert!(written.files.iter().any(|f| f.ends_with("summary.json")));
+    }
+
+    #[test]
+    fn shards_are_parsed_and_refused_by_their_text() {
+        assert_eq!(parse_shard("2/3").unwrap(), (2, 3));
+        for bad in ["3/2", "0/2", "1", "a/b", "1/0"] {
+            let e = parse_shard(bad).unwrap_err().to_string();
+            assert!(e.contains(bad) && e.contains("1 ≤ I ≤ N"), "{e}");
+        }
+    }
+}
