@@ -379,12 +379,11 @@ impl<const N: usize> Dopri5<N> {
             return Ok(*x0);
         }
         let dir = (t1 - t0).signum();
-        let span = (t1 - t0).abs();
 
         let mut k1 = eval(f, t0, x0, stats)?;
         let mut h = match (self.h_memory, s.h_initial) {
             (Some(h), _) | (None, Some(h)) => h,
-            (None, None) => self.initial_step(f, t0, x0, &k1, dir, span, stats)?,
+            (None, None) => self.initial_step(f, (t0, t1), x0, &k1, stats)?,
         };
         h = h.clamp(s.h_min, s.h_max);
 
@@ -485,20 +484,18 @@ impl<const N: usize> Dopri5<N> {
 
     /// Hairer's starting-step heuristic (Hairer, Nørsett & Wanner, II.4),
     /// limited to the interval length and `h_max`. One extra evaluation.
-    #[allow(clippy::too_many_arguments)]
     fn initial_step<F>(
         &self,
         f: &mut F,
-        t0: f64,
+        (t0, t1): (f64, f64),
         x0: &SVector<f64, N>,
         f0: &SVector<f64, N>,
-        dir: f64,
-        span: f64,
         stats: &mut StepStats,
     ) -> Result<f64, IntegrateError>
     where
         F: FnMut(f64, &SVector<f64, N>) -> SVector<f64, N>,
     {
+        let (dir, span) = ((t1 - t0).signum(), (t1 - t0).abs());
         let s = &self.settings;
         let scale = x0.map(|v| s.atol + s.rtol * v.abs());
         let d0 = rms(&x0.component_div(&scale));

@@ -42,4 +42,4 @@ pub use plant::{
 pub use trim::{
     limit_violations, solve_equilibrium, trim, LimitViolation, TrimError, TrimPoint, TrimSettings,
 };
-pub use vehicle::{DesignVehicle, ModelKind, TruthAeroSource, TruthVehicle};
+pub use vehicle::{DesignVehicle, FlightCondition, ModelKind, TruthAeroSource, TruthVehicle};

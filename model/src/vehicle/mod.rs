@@ -13,7 +13,7 @@ mod design;
 mod truth;
 
 pub use design::DesignVehicle;
-pub use truth::{TruthAeroSource, TruthVehicle};
+pub use truth::{FlightCondition, TruthAeroSource, TruthVehicle};
 
 use crate::atmosphere::Environment;
 use crate::error::ModelError;

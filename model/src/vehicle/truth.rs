@@ -72,6 +72,41 @@ struct TruthConstants {
     mass_per_inertia: f64,
 }
 
+/// The flight condition the truth model's forces are evaluated at, generic over the scalar.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlightCondition<D> {
+    /// Altitude h, m.
+    pub altitude_m: D,
+    /// Speed V, m/s.
+    pub speed_mps: D,
+    /// Angle of attack α = θ − γ, rad.
+    pub alpha_rad: D,
+    /// Pitch rate q, rad/s.
+    pub q_rad_s: D,
+    /// Throttle η.
+    pub eta: D,
+    /// Elevator δ, rad.
+    pub delta_rad: D,
+    /// Mass m, kg.
+    pub mass_kg: D,
+}
+
+impl<D: DualNum<Primitive = f64> + Copy> FlightCondition<D> {
+    /// The condition at the mass state `x = (h, V, γ, θ, q, m)` with inputs `u = (η, δ)`.
+    #[inline]
+    pub fn of(x: &MassStateVector<D>, u: &InputVector<D>) -> FlightCondition<D> {
+        FlightCondition {
+            altitude_m: x[H],
+            speed_mps: x[V],
+            alpha_rad: x[THETA] - x[GAMMA],
+            q_rad_s: x[Q],
+            eta: u[ETA],
+            delta_rad: u[DELTA],
+            mass_kg: x[MASS],
+        }
+    }
+}
+
 impl TruthVehicle {
     /// The truth model at `mass_kg`; the tables are generated once and shared (`Arc`).
     pub fn new(params: &VehicleParams, mass_kg: f64) -> Result<TruthVehicle, ModelError> {
@@ -129,46 +164,32 @@ impl TruthVehicle {
         &self.tables
     }
 
-    /// Forces, moment and fuel flow at (h, V, α, q, η, δ) and mass m.
+    /// Forces, moment and fuel flow at the flight condition `c` (h, V, α, q, η, δ, m).
     /// Returns `(forces, ṁ)`; thrust and ṁ are zero once `m ≤ m_dry`.
     #[inline]
-    #[allow(clippy::too_many_arguments)]
     pub fn forces_and_fuel_flow<D: DualNum<Primitive = f64> + Copy>(
         &self,
-        altitude_m: D,
-        speed_mps: D,
-        alpha: D,
-        q: D,
-        eta: D,
-        delta: D,
-        mass_kg: D,
+        c: &FlightCondition<D>,
     ) -> (Forces<D>, D) {
-        self.forces_with_inverse_speed(
-            altitude_m,
-            speed_mps,
-            speed_mps.recip(),
-            alpha,
-            q,
-            eta,
-            delta,
-            mass_kg,
-        )
+        self.forces_with_inverse_speed(c, c.speed_mps.recip())
     }
 
     /// [`TruthVehicle::forces_and_fuel_flow`] given `1/V` as well (shared with the rigid body).
-    #[allow(clippy::too_many_arguments)]
     #[inline]
     fn forces_with_inverse_speed<D: DualNum<Primitive = f64> + Copy>(
         &self,
-        altitude_m: D,
-        speed_mps: D,
+        c: &FlightCondition<D>,
         inv_speed: D,
-        alpha: D,
-        q: D,
-        eta: D,
-        delta: D,
-        mass_kg: D,
     ) -> (Forces<D>, D) {
+        let FlightCondition {
+            altitude_m,
+            speed_mps,
+            alpha_rad: alpha,
+            q_rad_s: q,
+            eta,
+            delta_rad: delta,
+            mass_kg,
+        } = *c;
         let env = &self.environment;
         let g = &self.geometry;
         let rho = env.density(altitude_m);
@@ -214,16 +235,7 @@ impl MassStatePlant for TruthVehicle {
     ) -> (MassStateVector<D>, D) {
         let m = x[MASS];
         let inv_v = x[V].recip();
-        let (f, mdot) = self.forces_with_inverse_speed(
-            x[H],
-            x[V],
-            inv_v,
-            x[THETA] - x[GAMMA],
-            x[Q],
-            u[ETA],
-            u[DELTA],
-            m,
-        );
+        let (f, mdot) = self.forces_with_inverse_speed(&FlightCondition::of(x, u), inv_v);
         let x5 = SVector::from([x[H], x[V], x[GAMMA], x[THETA], x[Q]]);
         let inv_m = m.recip();
         // J = J₀ m/m₀  ⇒  1/J = (m₀/J₀)/m.
@@ -302,16 +314,8 @@ impl ForceMoment for TruthVehicle {
         x: &StateVector<D>,
         u: &InputVector<D>,
     ) -> Forces<D> {
-        self.forces_and_fuel_flow(
-            x[H],
-            x[V],
-            x[THETA] - x[GAMMA],
-            x[Q],
-            u[ETA],
-            u[DELTA],
-            D::from(self.mass_kg),
-        )
-        .0
+        let xm = SVector::from([x[H], x[V], x[GAMMA], x[THETA], x[Q], D::from(self.mass_kg)]);
+        self.forces_and_fuel_flow(&FlightCondition::of(&xm, u)).0
     }
 
     #[inline]
