@@ -86,14 +86,13 @@ impl Transport {
         let cd = cl * cl * 0.045 + wave + 0.022;
         // Static stability, elevator power and pitch damping (C_mq q c / 2V).
         let cm = -alpha * 1.2 - delta * 1.5 + q * self.chord_m / (v * 2.0) * (-25.0) + 0.05;
-        Forces {
-            lift_n: qbar_s * cl,
-            drag_n: qbar_s * cd,
-            // Thrust lapse (ρ/ρ₀)^0.75, along the velocity.
-            thrust_n: (rho / RHO0).powf(0.75) * eta * self.max_thrust_n,
-            thrust_body_n: None,
-            pitching_moment_nm: qbar_s * cm * self.chord_m,
-        }
+        // Thrust lapse (ρ/ρ₀)^0.75, along the velocity.
+        Forces::new(
+            qbar_s * cl,
+            qbar_s * cd,
+            (rho / RHO0).powf(0.75) * eta * self.max_thrust_n,
+            qbar_s * cm * self.chord_m,
+        )
     }
 }
 
@@ -114,11 +113,11 @@ impl Plant for Transport {
     }
 
     fn limits(&self) -> InputLimits {
-        InputLimits {
-            alpha_rad: ((-4.0_f64).to_radians(), 12.0_f64.to_radians()),
-            delta_rad: ((-25.0_f64).to_radians(), 20.0_f64.to_radians()),
-            eta: (0.0, 1.0),
-        }
+        InputLimits::new(
+            ((-4.0_f64).to_radians(), 12.0_f64.to_radians()),
+            ((-25.0_f64).to_radians(), 20.0_f64.to_radians()),
+            (0.0, 1.0),
+        )
     }
 
     fn mass_kg(&self) -> f64 {
@@ -132,11 +131,7 @@ impl Plant for Transport {
     }
 
     fn trim_guess(&self, _altitude_m: f64, _speed_mps: f64) -> TrimGuess {
-        TrimGuess {
-            alpha_rad: 0.04,
-            eta: 0.5,
-            delta_rad: 0.0,
-        }
+        TrimGuess::new(0.04, 0.5, 0.0)
     }
 }
 

@@ -146,14 +146,14 @@ impl WingedCone {
         let cm_q = q * self.chord_m / (speed_mps * 2.0)
             * (alpha * alpha * (-6.796) + alpha * 0.3015 - 0.2289);
         let cm_delta = (delta - alpha) * 0.0292;
-        Forces {
-            lift_n: qbar_s * cl,
-            drag_n: qbar_s * cd,
-            // No thrust along the velocity: all of it acts along the body axis.
-            thrust_n: D::zero(),
-            thrust_body_n: Some(qbar_s * Self::thrust_coefficient(beta)),
-            pitching_moment_nm: qbar_s * (cm_alpha + cm_q + cm_delta) * self.chord_m,
-        }
+        // No thrust along the velocity: all of it acts along the body axis.
+        Forces::new(
+            qbar_s * cl,
+            qbar_s * cd,
+            D::zero(),
+            qbar_s * (cm_alpha + cm_q + cm_delta) * self.chord_m,
+        )
+        .with_body_thrust(qbar_s * Self::thrust_coefficient(beta))
     }
 }
 
@@ -174,11 +174,11 @@ impl Plant for WingedCone {
     }
 
     fn limits(&self) -> InputLimits {
-        InputLimits {
-            alpha_rad: ((-5.0_f64).to_radians(), 10.0_f64.to_radians()),
-            delta_rad: ((-20.0_f64).to_radians(), 20.0_f64.to_radians()),
-            eta: (0.0, 1.5),
-        }
+        InputLimits::new(
+            ((-5.0_f64).to_radians(), 10.0_f64.to_radians()),
+            ((-20.0_f64).to_radians(), 20.0_f64.to_radians()),
+            (0.0, 1.5),
+        )
     }
 
     fn mass_kg(&self) -> f64 {
@@ -193,11 +193,7 @@ impl Plant for WingedCone {
     }
 
     fn trim_guess(&self, _altitude_m: f64, _speed_mps: f64) -> TrimGuess {
-        TrimGuess {
-            alpha_rad: 0.03,
-            eta: 0.2,
-            delta_rad: 0.0,
-        }
+        TrimGuess::new(0.03, 0.2, 0.0)
     }
 }
 

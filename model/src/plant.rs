@@ -45,8 +45,10 @@ pub type StateVector<D> = SVector<D, N_STATES>;
 /// Input vector `(η, δ)`.
 pub type InputVector<D> = SVector<D, N_INPUTS>;
 
-/// Limits on the trim and control variables, SI (rad).
+/// Limits on the trim and control variables, SI (rad). Built with [`InputLimits::new`]
+/// outside this crate (`#[non_exhaustive]`: a new field is not a breaking change).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub struct InputLimits {
     /// Angle-of-attack range, rad.
     pub alpha_rad: (f64, f64),
@@ -56,8 +58,10 @@ pub struct InputLimits {
     pub eta: (f64, f64),
 }
 
-/// A starting point for the trim Newton iteration: (α rad, η, δ rad).
+/// A starting point for the trim Newton iteration: (α rad, η, δ rad). Built with
+/// [`TrimGuess::new`] outside this crate (`#[non_exhaustive]`).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct TrimGuess {
     /// Angle of attack, rad.
     pub alpha_rad: f64,
@@ -65,6 +69,28 @@ pub struct TrimGuess {
     pub eta: f64,
     /// Elevator, rad.
     pub delta_rad: f64,
+}
+
+impl InputLimits {
+    /// Limits on α (rad), δ (rad) and η, each `(min, max)`.
+    pub fn new(alpha_rad: (f64, f64), delta_rad: (f64, f64), eta: (f64, f64)) -> InputLimits {
+        InputLimits {
+            alpha_rad,
+            delta_rad,
+            eta,
+        }
+    }
+}
+
+impl TrimGuess {
+    /// A guess (α rad, η, δ rad).
+    pub fn new(alpha_rad: f64, eta: f64, delta_rad: f64) -> TrimGuess {
+        TrimGuess {
+            alpha_rad,
+            eta,
+            delta_rad,
+        }
+    }
 }
 
 /// A longitudinal vehicle model `ẋ = f(x, u)`.
@@ -117,7 +143,11 @@ pub trait Plant: Send + Sync {
 /// Winged-Cone of `examples/unstable_vehicle.rs`). The rigid body (11) resolves the
 /// second into `T_b cos α` along and `T_b sin α` perpendicular to the velocity; a vehicle
 /// need not fold `T_b sin α` into its lift.
+///
+/// Built with [`Forces::new`] (and [`Forces::with_body_thrust`]) outside this crate
+/// (`#[non_exhaustive]`: a new field, as `thrust_body_n` was, is not a breaking change).
 #[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
 pub struct Forces<D> {
     /// Lift, perpendicular to the velocity (aerodynamic only), N.
     pub lift_n: D,
@@ -134,6 +164,28 @@ pub struct Forces<D> {
     pub thrust_body_n: Option<D>,
     /// Pitching moment about the centre of mass, N·m.
     pub pitching_moment_nm: D,
+}
+
+impl<D> Forces<D> {
+    /// Lift and drag (N), thrust along the velocity (N) and the pitching moment (N·m); no
+    /// body-axis thrust.
+    pub fn new(lift_n: D, drag_n: D, thrust_n: D, pitching_moment_nm: D) -> Forces<D> {
+        Forces {
+            lift_n,
+            drag_n,
+            thrust_n,
+            thrust_body_n: None,
+            pitching_moment_nm,
+        }
+    }
+
+    /// The same forces with a thrust `thrust_body_n` (N) along the body x-axis.
+    pub fn with_body_thrust(self, thrust_body_n: D) -> Forces<D> {
+        Forces {
+            thrust_body_n: Some(thrust_body_n),
+            ..self
+        }
+    }
 }
 
 /// Access to the forces and moment, used by the lever (14) and by reports (L/D).
