@@ -843,7 +843,11 @@ fn help_answers_for_every_command_of_the_tree() {
         );
         for l in &options {
             // `  -x, --flag <V>  doc` or `      --flag <V>` followed by an indented doc line.
-            let flag = l.trim_start().starts_with('-');
+            // A flag line starts `-x` or `--flag`; `- value: doc` lines list possible values.
+            let t = l.trim_start();
+            let flag = t.starts_with("--")
+                || (t.starts_with('-')
+                    && t.chars().nth(1).is_some_and(|c| c.is_ascii_alphanumeric()));
             let documented = l.trim_start().contains("  ")
                 || options
                     .iter()

@@ -411,8 +411,13 @@ mod workbench {
         )
         .unwrap();
         let ours = serde_json::to_value(&on_truth.step).unwrap();
+        // Every number of the CLI's summary has its counterpart in the library's.
         let n = compare("", &golden, &ours);
-        assert!(n > 40, "only {n} numbers compared");
+        assert_eq!(
+            n,
+            count_numbers(&golden),
+            "numbers of the golden summary compared"
+        );
 
         // The user's plant: more drag needs more throttle at the same trim (η up), Newton's
         // residual vanishes, and every workflow runs on it.
@@ -444,6 +449,16 @@ mod workbench {
             f.tuned_step.segments.last().unwrap().final_altitude_error_m,
             f.campaign_success_rate
         );
+    }
+
+    /// How many numbers `v` holds.
+    fn count_numbers(v: &Value) -> usize {
+        match v {
+            Value::Number(_) => 1,
+            Value::Object(o) => o.values().map(count_numbers).sum(),
+            Value::Array(a) => a.iter().map(count_numbers).sum(),
+            _ => 0,
+        }
     }
 
     /// η of the design model's own trim at (24 km, Mach 5), full mass.

@@ -794,7 +794,10 @@ fn the_strict_function_is_certified_on_the_altitude_speed_gamma_box() {
     let p = CertifyProblem::new(&params, &spec, 3.0).unwrap();
     let shell = p.shell(None, Some(1.8)).unwrap();
     // c₁ defaults to c₂/10; no level set is computed when c₂ is given.
-    assert_eq!((shell.c1, shell.c2, shell.level_set_c), (0.18, 1.8, None));
+    assert_eq!(
+        (shell.c1, shell.c2, shell.level_set_c),
+        (0.1 * 1.8, 1.8, None)
+    );
     let bnb = BnbSettings {
         c1: shell.c1,
         c2: shell.c2,
