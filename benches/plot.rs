@@ -4,10 +4,11 @@
 //! same length as four stacked areas with their total line (the terms of a Lyapunov rate).
 //!
 //! This replaces a wall-clock assertion in the plot unit tests: how fast the render is
-//! depends on the machine, so it is measured here, not asserted. Needs the `plot` feature.
+//! depends on the machine, so it is measured here, not asserted.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
-use waverider_analysis::plot::{render, write_figure, Figure, LineStyle, Panel, Series};
+use waverider_plot::{render, Figure, LineStyle, Panel, Series};
+use waverider_report::figures::write_figure;
 
 /// Four layers sin(k t) / k, k = 1 … 4, over the 500,000 samples of [`large_figure`] as
 /// stacked areas, with their sum as a solid line.

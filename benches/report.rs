@@ -4,9 +4,9 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::time::Duration;
-use waverider_analysis::report::{build_report, ReportSettings};
 use waverider_design::Gains;
 use waverider_model::VehicleParams;
+use waverider_report::{build_report, ReportSettings};
 
 fn quick_report(c: &mut Criterion) {
     let p = VehicleParams::default_vehicle();

@@ -647,7 +647,6 @@ fn check_certificate_accepts_a_certificate_and_rejects_it_altered() {
         String::from_utf8_lossy(&o.stderr)
     );
     let file = out.join("certificate.json");
-    #[cfg(feature = "plot")]
     for slice in ["altitude_speed", "altitude_gamma"] {
         let png = out.join(format!("certificate_slices_{slice}.png"));
         assert!(png.is_file(), "{} missing", png.display());

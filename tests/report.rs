@@ -28,8 +28,10 @@ const SECTIONS: [&str; 8] = [
     "campaign",
 ];
 
-/// The `data:image/png;base64,` payloads of `html` with their `width`/`height` attributes.
-fn embedded_images(html: &str) -> Vec<(Vec<u8>, u32, u32)> {
+/// The `data:image/png;base64,` payloads of `html` (decoded by the `base64` crate's
+/// decoder) with their `width`/`height` and `data-file` attributes.
+fn embedded_images(html: &str) -> Vec<(Vec<u8>, u32, u32, String)> {
+    use base64::Engine as _;
     let mut out = Vec::new();
     let mut rest = html;
     while let Some(i) = rest.find("<img ") {
@@ -52,44 +54,18 @@ fn embedded_images(html: &str) -> Vec<(Vec<u8>, u32, u32)> {
                     &src[..src.len().min(80)]
                 )
             });
-        let bytes = waverider::base64_decode(b64).expect("valid base64");
+        let bytes = base64::engine::general_purpose::STANDARD
+            .decode(b64)
+            .expect("valid base64");
         out.push((
             bytes,
             attr("width").parse().unwrap(),
             attr("height").parse().unwrap(),
+            attr("data-file"),
         ));
         rest = &rest[tag_end..];
     }
     out
-}
-
-mod waverider {
-    /// RFC 4648 base64 decoding, written here independently of the report's encoder.
-    pub fn base64_decode(t: &str) -> Option<Vec<u8>> {
-        let val = |c: u8| -> Option<u32> {
-            Some(match c {
-                b'A'..=b'Z' => c - b'A',
-                b'a'..=b'z' => c - b'a' + 26,
-                b'0'..=b'9' => c - b'0' + 52,
-                b'+' => 62,
-                b'/' => 63,
-                _ => return None,
-            } as u32)
-        };
-        let b = t.trim_end_matches('=').as_bytes();
-        let mut out = Vec::with_capacity(b.len() * 3 / 4);
-        let (mut acc, mut bits) = (0u32, 0);
-        for &c in b {
-            acc = (acc << 6) | val(c)?;
-            bits += 6;
-            if bits >= 8 {
-                bits -= 8;
-                out.push((acc >> bits) as u8);
-                acc &= (1 << bits) - 1;
-            }
-        }
-        Some(out)
-    }
 }
 
 fn chromium() -> Option<PathBuf> {
@@ -237,13 +213,18 @@ fn the_quick_report_has_every_section_and_every_image_displays() {
         md_figures,
         "every figure of report.md is in the page"
     );
-    #[cfg(feature = "plot")]
     assert!(images.len() >= 30, "{} figures", images.len());
-    for (bytes, w, h) in &images {
+    for (bytes, w, h, file) in &images {
         let img = image::load_from_memory_with_format(bytes, image::ImageFormat::Png)
             .expect("an embedded PNG decodes");
         assert_eq!((img.width(), img.height()), (*w, *h));
         assert!(*w >= 400 && *h >= 200, "{w}×{h}");
+        // What the page embeds is the file it names, byte for byte.
+        let on_disk = std::fs::read(out.join(file)).unwrap();
+        assert!(
+            on_disk == *bytes,
+            "{file}: the embedded image is not the file"
+        );
     }
 
     // In a browser: every image loaded, at its natural size, and displayed.
@@ -259,7 +240,7 @@ fn the_quick_report_has_every_section_and_every_image_displays() {
     };
     let shown = images_in_browser(&browser, &html, dir.path());
     assert_eq!(shown.len(), images.len(), "images the browser sees");
-    for (i, (row, (_, w, h))) in shown.iter().zip(&images).enumerate() {
+    for (i, (row, (_, w, h, _))) in shown.iter().zip(&images).enumerate() {
         let [complete, nw, nh, dw, dh] = *row;
         assert_eq!(complete, 1.0, "image {i} not loaded");
         assert_eq!((nw, nh), (*w as f64, *h as f64), "image {i}: natural size");

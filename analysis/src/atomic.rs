@@ -8,8 +8,8 @@
 //! process killed outright never leaves a truncated destination either, only (at worst) a
 //! hidden `.<name>.<random>.tmp` next to it. Errors name the destination path.
 //!
-//! Everything the project writes goes through here: trajectory CSV and JSON
-//! ([`crate::output`]), figures (`crate::plot::write_figure`) and the CLI's manifold CSVs.
+//! Everything the project writes goes through here: CSV tables and JSON
+//! ([`crate::output`]), and the figures and report pages of `waverider-report`.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};

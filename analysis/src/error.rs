@@ -82,10 +82,6 @@ pub enum AnalysisError {
     /// The integrator failed.
     #[error(transparent)]
     Integrate(#[from] crate::integrate::IntegrateError),
-    /// A figure that could not be written.
-    #[cfg(feature = "plot")]
-    #[error(transparent)]
-    Plot(#[from] crate::plot::PlotError),
     /// Writing an output file failed.
     #[error("cannot write {path}: {source}")]
     Io {
@@ -126,8 +122,6 @@ impl AnalysisError {
             AnalysisError::Integrate(crate::integrate::IntegrateError::InvalidSettings {
                 ..
             }) => true,
-            #[cfg(feature = "plot")]
-            AnalysisError::Plot(_) => false,
             AnalysisError::Linear(_) | AnalysisError::Integrate(_) | AnalysisError::Io { .. } => {
                 false
             }

@@ -1,7 +1,9 @@
 //! # waverider-analysis
 //!
 //! What users run on top of the model and the controller. Every result is plain
-//! serialisable data (serde); printing belongs to the CLI, drawing to [`plot`].
+//! serialisable data (serde), and the files written here are data only (CSV and JSON);
+//! printing belongs to the CLI, figures and the report to `waverider-report` (drawn by
+//! `waverider-plot`).
 //!
 //! * [`builtin_vehicle`]: run-time choice of the design or truth model;
 //! * [`operating_point`]: operating-point requests in user units, the reference schedule;
@@ -16,30 +18,24 @@
 //! * [`tune`]: gain tuning by sequential convex programming (Clarabel QPs) under the AoA
 //!   and pitch-rate limits, with exact sensitivities from dual-number flights;
 //! * [`integrate`]: RK4 and Dormand–Prince 5(4);
-//! * [`figures`]: the paper's figures 4–7 and the Lyapunov functions along a flight;
+//! * [`manifold`]: the trim-manifold curves as CSV;
 //! * [`atomic`]: the one writer of files, whole or not at all (`tempfile` + persist);
-//! * [`output`]: trajectory CSV and JSON, written through [`atomic`];
-//! * `plot` and [`reports`]: PNG/SVG rendering and the manifold report (figures, `plot`
-//!   and `figures` need the cargo feature `plot`, on by default).
+//! * [`output`]: JSON and CSV tables (serde rows through `csv::Writer`), written through
+//!   [`atomic`].
 #![warn(missing_docs)]
 
 pub mod atomic;
 pub mod builtin_vehicle;
 pub mod error;
-#[cfg(feature = "plot")]
-pub mod figures;
 pub mod flight;
 pub mod integrate;
 pub mod linearize;
+pub mod manifold;
 pub mod modes;
 pub mod montecarlo;
 pub mod operating_point;
 pub mod output;
 pub mod parallel;
-#[cfg(feature = "plot")]
-pub mod plot;
-pub mod report;
-pub mod reports;
 pub mod scenario;
 pub mod schedule;
 pub mod trim_report;

@@ -1,4 +1,11 @@
-//! Output files: atomic writes and pretty JSON (the trajectory CSV is
+//! Output files: atomic writes, pretty JSON, and CSV tables as serde rows.
+//!
+//! Every table is written by [`write_csv`] (or, in memory, [`csv_string`]): one serde row
+//! per line through [`csv::Writer`] (RFC 4180 quoting where needed), under a header given by
+//! the caller, which is written even when there are no rows. Floats serialised as `f64` get
+//! the `csv` crate's shortest round-trip form (`1.0`, `1e-7`); a column that keeps Rust's
+//! `Display` form (`1`, `0.0000001`) wraps its values in [`Plain`], one in scientific
+//! notation in [`Sci`].
 //!
 //! Every file is written whole through [`crate::atomic`] (a temporary file in the
 //! destination directory, synced, then persisted onto its final name): an interrupted run
@@ -6,7 +13,7 @@
 //! the final path.
 
 use crate::error::AnalysisError;
-use serde::Serialize;
+use serde::{Serialize, Serializer};
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::Path;
@@ -66,6 +73,90 @@ pub fn write_json_compact<T: Serialize + ?Sized>(
     })
 }
 
+/// An `f64` CSV field written as Rust's `Display` writes it: `1`, `0.5`, `0.0000001`,
+/// `NaN`, `inf` (the shortest form that parses back, without exponent).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Plain(pub f64);
+
+impl Serialize for Plain {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(&self.0)
+    }
+}
+
+/// An `f64` CSV field in Rust's `LowerExp` form: `1.5e-7`, `0e0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sci(pub f64);
+
+impl Serialize for Sci {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(&format_args!("{:e}", self.0))
+    }
+}
+
+/// Streams `header` and then one CSV record per row into `w` through [`csv::Writer`].
+/// A row is any serde value the `csv` crate writes as one record (a struct of scalars,
+/// options, and tuples or arrays of them); its field names are not used, `header` is.
+pub fn write_csv_to<W, R, I>(w: W, header: &[&str], rows: I) -> Result<(), csv::Error>
+where
+    W: Write,
+    R: Serialize,
+    I: IntoIterator<Item = R>,
+{
+    let mut out = csv::WriterBuilder::new().has_headers(false).from_writer(w);
+    out.write_record(header)?;
+    for r in rows {
+        out.serialize(r)?;
+    }
+    out.flush()?;
+    Ok(())
+}
+
+/// [`write_csv_to`] into a string.
+pub fn csv_string<R, I>(header: &[&str], rows: I) -> Result<String, AnalysisError>
+where
+    R: Serialize,
+    I: IntoIterator<Item = R>,
+{
+    let mut bytes = Vec::new();
+    write_csv_to(&mut bytes, header, rows).map_err(|e| csv_error("memory", e))?;
+    Ok(String::from_utf8(bytes).expect("CSV of UTF-8 fields is UTF-8"))
+}
+
+/// Writes `header` and `rows` to `path` as CSV ([`write_csv_to`]), atomically.
+pub fn write_csv<R, I>(path: &Path, header: &[&str], rows: I) -> Result<(), AnalysisError>
+where
+    R: Serialize,
+    I: IntoIterator<Item = R>,
+{
+    write_atomic_with(path, |w| {
+        write_csv_to(&mut *w, header, rows).map_err(|e| match e.into_kind() {
+            csv::ErrorKind::Io(io) => io,
+            other => std::io::Error::other(format!("{other:?}")),
+        })
+    })
+}
+
+fn csv_error(path: &str, e: csv::Error) -> AnalysisError {
+    AnalysisError::Io {
+        path: path.to_string(),
+        source: match e.into_kind() {
+            csv::ErrorKind::Io(io) => io,
+            other => std::io::Error::other(format!("{other:?}")),
+        },
+    }
+}
+
+/// The names of a serde row type's fields as the `csv` crate writes them in a header
+/// (for tests that check a header constant against its row type).
+pub fn csv_field_names<R: Serialize>(row: &R) -> String {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.serialize(row).expect("a row serialises into memory");
+    let bytes = w.into_inner().expect("an in-memory writer flushes");
+    let text = String::from_utf8(bytes).expect("field names are UTF-8");
+    text.lines().next().unwrap_or_default().to_string()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -98,6 +189,55 @@ mod tests {
         assert!(err.to_string().contains("keep.txt"), "{err}");
         assert_eq!(std::fs::read(&path).unwrap(), b"old");
         assert_eq!(dir_names(dir.path()), ["keep.txt"]);
+    }
+
+    /// `Plain` keeps `Display`, `Sci` keeps `LowerExp`, a bare `f64` gets the csv crate's
+    /// form; options are empty when absent; fields with a comma, quote or newline are
+    /// quoted (RFC 4180), others not; the header is written without rows too.
+    #[test]
+    fn csv_rows_keep_their_number_forms_and_quote_only_where_needed() {
+        #[derive(Serialize)]
+        struct Row<'a> {
+            plain: Plain,
+            sci: Sci,
+            bare: f64,
+            opt: Option<Plain>,
+            text: &'a str,
+            flag: u8,
+        }
+        let rows = [
+            Row {
+                plain: Plain(1e-7),
+                sci: Sci(1.5e-7),
+                bare: 1.0,
+                opt: None,
+                text: "a,b",
+                flag: 1,
+            },
+            Row {
+                plain: Plain(1.0),
+                sci: Sci(0.0),
+                bare: 1e-7,
+                opt: Some(Plain(f64::NAN)),
+                text: "say \"hi\"",
+                flag: 0,
+            },
+        ];
+        let h = ["plain", "sci", "bare", "opt", "text", "flag"];
+        assert_eq!(
+            csv_string(&h, &rows).unwrap(),
+            "plain,sci,bare,opt,text,flag\n\
+             0.0000001,1.5e-7,1.0,,\"a,b\",1\n\
+             1,0e0,1e-7,NaN,\"say \"\"hi\"\"\",0\n"
+        );
+        assert_eq!(csv_field_names(&rows[0]), h.join(","));
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("empty.csv");
+        write_csv(&path, &h, std::iter::empty::<Row>()).unwrap();
+        assert_eq!(
+            std::fs::read_to_string(&path).unwrap(),
+            "plain,sci,bare,opt,text,flag\n"
+        );
     }
 
     #[test]

@@ -11,6 +11,7 @@ use crate::error::AnalysisError;
 use crate::linearize::linearize;
 use crate::modes::{Complex, Mode, ModeKind};
 use crate::operating_point::{reference_altitude_m, OperatingPoint};
+use crate::output::Plain;
 use crate::trim_report::TrimReport;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -212,203 +213,92 @@ pub const SCHEDULE_CSV_HEADER: &str =
 short_period_omega_rad_s,short_period_zeta,phugoid_omega_rad_s,phugoid_zeta,phugoid_period_s,\
 height_time_constant_s,rhp_zero_h,rhp_zero_h_d";
 
+/// One row of `schedule.csv`: numbers in `Display` form, a missing mode or zero empty.
+#[derive(Debug, Serialize)]
+struct ScheduleRow {
+    model: String,
+    mass_kg: Plain,
+    mach: Plain,
+    altitude_m: Plain,
+    alpha_deg: Plain,
+    delta_deg: Plain,
+    eta: Plain,
+    lift_to_drag: Plain,
+    feasible: u8,
+    lever_m: Plain,
+    short_period_omega_rad_s: Option<Plain>,
+    short_period_zeta: Option<Plain>,
+    phugoid_omega_rad_s: Option<Plain>,
+    phugoid_zeta: Option<Plain>,
+    phugoid_period_s: Option<Plain>,
+    height_time_constant_s: Option<Plain>,
+    rhp_zero_h: Option<Plain>,
+    rhp_zero_h_d: Option<Plain>,
+}
+
+impl From<&SchedulePoint> for ScheduleRow {
+    fn from(p: &SchedulePoint) -> Self {
+        let sp = p.mode(ModeKind::ShortPeriod);
+        let ph = p.mode(ModeKind::Phugoid);
+        let hm = p.mode(ModeKind::Height);
+        ScheduleRow {
+            model: p.model.to_string(),
+            mass_kg: Plain(p.mass_kg),
+            mach: Plain(p.mach),
+            altitude_m: Plain(p.altitude_m),
+            alpha_deg: Plain(p.alpha_deg),
+            delta_deg: Plain(p.delta_deg),
+            eta: Plain(p.eta),
+            lift_to_drag: Plain(p.lift_to_drag),
+            feasible: u8::from(p.feasible),
+            lever_m: Plain(p.lever_m),
+            short_period_omega_rad_s: sp.map(|m| Plain(m.natural_frequency_rad_s)),
+            short_period_zeta: sp.map(|m| Plain(m.damping_ratio)),
+            phugoid_omega_rad_s: ph.map(|m| Plain(m.natural_frequency_rad_s)),
+            phugoid_zeta: ph.map(|m| Plain(m.damping_ratio)),
+            phugoid_period_s: ph.and_then(|m| m.period_s).map(Plain),
+            height_time_constant_s: hm.and_then(|m| m.time_constant_s).map(Plain),
+            rhp_zero_h: p.rhp_zero_h().map(Plain),
+            rhp_zero_h_d: p.rhp_zero_h_d().map(Plain),
+        }
+    }
+}
+
 /// Writes the schedule as CSV (one row per point; a missing mode or zero is empty), atomically.
 pub fn write_schedule_csv(
     points: &[SchedulePoint],
     path: &std::path::Path,
 ) -> Result<(), AnalysisError> {
-    use std::io::Write;
-    let opt = |v: Option<f64>| v.map_or(String::new(), |x| x.to_string());
-    crate::output::write_atomic_with(path, |w| {
-        writeln!(w, "{SCHEDULE_CSV_HEADER}")?;
-        for p in points {
-            let sp = p.mode(ModeKind::ShortPeriod);
-            let ph = p.mode(ModeKind::Phugoid);
-            let hm = p.mode(ModeKind::Height);
-            writeln!(
-                w,
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-                p.model,
-                p.mass_kg,
-                p.mach,
-                p.altitude_m,
-                p.alpha_deg,
-                p.delta_deg,
-                p.eta,
-                p.lift_to_drag,
-                u8::from(p.feasible),
-                p.lever_m,
-                opt(sp.map(|m| m.natural_frequency_rad_s)),
-                opt(sp.map(|m| m.damping_ratio)),
-                opt(ph.map(|m| m.natural_frequency_rad_s)),
-                opt(ph.map(|m| m.damping_ratio)),
-                opt(ph.and_then(|m| m.period_s)),
-                opt(hm.and_then(|m| m.time_constant_s)),
-                opt(p.rhp_zero_h()),
-                opt(p.rhp_zero_h_d()),
-            )?;
-        }
-        Ok(())
-    })
+    let header: Vec<&str> = SCHEDULE_CSV_HEADER.split(',').collect();
+    crate::output::write_csv(path, &header, points.iter().map(ScheduleRow::from))
 }
 
-/// File stems of the schedule figures.
-#[cfg(feature = "plot")]
-pub const SCHEDULE_STEMS: [&str; 3] = ["schedule_trim", "schedule_eigenvalues", "schedule_zeros"];
+#[cfg(test)]
+mod tests {
+    use super::*;
 
-/// The schedule's figures, written into the existing directory `dir` (PNG and SVG):
-/// `schedule_trim` (α, δ, η against Mach per model and mass, the limits dashed, infeasible
-/// points marked), `schedule_eigenvalues` (every eigenvalue in the complex plane, per model)
-/// and `schedule_zeros` (the right-half-plane zero of δ → h and of δ → h_D against Mach).
-#[cfg(feature = "plot")]
-pub fn write_schedule_figures(
-    points: &[SchedulePoint],
-    params: &VehicleParams,
-    dir: &std::path::Path,
-) -> Result<Vec<std::path::PathBuf>, AnalysisError> {
-    use crate::plot::{write_figure, Figure, LineStyle, Panel, Series};
-    let series =
-        |label: String, x: Vec<f64>, y: Vec<f64>, style: LineStyle| Series { label, x, y, style };
-    let mut groups: Vec<(ModelKind, f64)> = Vec::new();
-    for p in points {
-        if !groups.contains(&(p.model, p.mass_kg)) {
-            groups.push((p.model, p.mass_kg));
-        }
+    #[test]
+    fn the_csv_header_is_the_row_type() {
+        let p = SchedulePoint {
+            model: ModelKind::Design,
+            mass_kg: 4000.0,
+            mach: 5.0,
+            altitude_m: 22_500.0,
+            alpha_deg: 2.0,
+            delta_deg: 1.0,
+            eta: 0.5,
+            lift_to_drag: 4.0,
+            feasible: true,
+            violations: Vec::new(),
+            lever_m: 3.0,
+            eigenvalues: Vec::new(),
+            modes: Vec::new(),
+            zeros_h: Vec::new(),
+            zeros_h_d: Vec::new(),
+        };
+        assert_eq!(
+            crate::output::csv_field_names(&ScheduleRow::from(&p)),
+            SCHEDULE_CSV_HEADER
+        );
     }
-    let of = |g: &(ModelKind, f64)| -> Vec<&SchedulePoint> {
-        points
-            .iter()
-            .filter(|p| (p.model, p.mass_kg) == *g)
-            .collect()
-    };
-    let (m0, m1) = (
-        points.iter().map(|p| p.mach).fold(f64::INFINITY, f64::min),
-        points
-            .iter()
-            .map(|p| p.mach)
-            .fold(f64::NEG_INFINITY, f64::max),
-    );
-    let l = &params.limits;
-    let limits = |lo: f64, hi: f64| {
-        series(
-            "limits".into(),
-            vec![m0, m1, f64::NAN, m0, m1],
-            vec![hi, hi, f64::NAN, lo, lo],
-            LineStyle::Dashed,
-        )
-    };
-    let panel = |label: &str, f: fn(&SchedulePoint) -> f64, lim: Option<(f64, f64)>| {
-        let mut s: Vec<Series> = groups
-            .iter()
-            .map(|g| {
-                let ps = of(g);
-                series(
-                    format!("{} {} kg", g.0, g.1),
-                    ps.iter().map(|p| p.mach).collect(),
-                    ps.iter().map(|p| f(p)).collect(),
-                    LineStyle::Solid,
-                )
-            })
-            .collect();
-        let bad: Vec<&SchedulePoint> = points.iter().filter(|p| !p.feasible).collect();
-        if !bad.is_empty() {
-            s.push(series(
-                "infeasible (beyond a limit)".into(),
-                bad.iter().map(|p| p.mach).collect(),
-                bad.iter().map(|p| f(p)).collect(),
-                LineStyle::Markers,
-            ));
-        }
-        if let Some((lo, hi)) = lim {
-            s.push(limits(lo, hi));
-        }
-        Panel::new(label, s)
-    };
-    let trim = Figure {
-        title: "trim along the reference schedule h(M)".into(),
-        x_label: "Mach".into(),
-        panels: vec![
-            panel(
-                "α [deg]",
-                |p| p.alpha_deg,
-                Some((l.alpha_min_deg, l.alpha_max_deg)),
-            ),
-            panel(
-                "δ [deg]",
-                |p| p.delta_deg,
-                Some((l.delta_min_deg, l.delta_max_deg)),
-            ),
-            panel("η", |p| p.eta, Some((l.eta_min, l.eta_max))),
-        ],
-        width_px: 1100,
-        height_px: 120 + 3 * 220,
-    };
-    let eig = Figure {
-        title: "eigenvalues along the schedule".into(),
-        x_label: "Re λ [1/s]".into(),
-        panels: vec![Panel::new(
-            "Im λ [1/s]",
-            groups
-                .iter()
-                .map(|g| {
-                    let ps = of(g);
-                    let all: Vec<&Complex> = ps.iter().flat_map(|p| p.eigenvalues.iter()).collect();
-                    series(
-                        format!("{} {} kg", g.0, g.1),
-                        all.iter().map(|c| c.re).collect(),
-                        all.iter().map(|c| c.im).collect(),
-                        LineStyle::Markers,
-                    )
-                })
-                .collect(),
-        )],
-        width_px: 900,
-        height_px: 700,
-    };
-    let zero = |f: fn(&SchedulePoint) -> Option<f64>| -> Vec<Series> {
-        groups
-            .iter()
-            .map(|g| {
-                let ps = of(g);
-                series(
-                    format!("{} {} kg", g.0, g.1),
-                    ps.iter().map(|p| p.mach).collect(),
-                    ps.iter().map(|p| f(p).unwrap_or(f64::NAN)).collect(),
-                    LineStyle::Solid,
-                )
-            })
-            .collect()
-    };
-    // A channel with no right-half-plane zero anywhere is said so on its panel (a zero line)
-    // rather than left empty.
-    let or_none = |s: Vec<Series>| -> Vec<Series> {
-        if s.iter().any(|x| x.y.iter().any(|v| v.is_finite())) {
-            s
-        } else {
-            vec![series(
-                "no right-half-plane zero (minimum phase)".into(),
-                vec![m0, m1],
-                vec![0.0, 0.0],
-                LineStyle::Dashed,
-            )]
-        }
-    };
-    let zeros = Figure {
-        title: "right-half-plane zeros of δ → h (centre of mass) and δ → h_D (point D)".into(),
-        x_label: "Mach".into(),
-        panels: vec![
-            Panel::new("RHP zero of δ → h [1/s]", or_none(zero(|p| p.rhp_zero_h()))),
-            Panel::new(
-                "RHP zero of δ → h_D [1/s]",
-                or_none(zero(|p| p.rhp_zero_h_d())),
-            ),
-        ],
-        width_px: 1100,
-        height_px: 120 + 2 * 240,
-    };
-    let mut paths = Vec::new();
-    for (stem, fig) in SCHEDULE_STEMS.iter().zip([trim, eig, zeros]) {
-        paths.extend(write_figure(&fig, &dir.join(stem))?);
-    }
-    Ok(paths)
 }

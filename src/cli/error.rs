@@ -3,6 +3,7 @@
 use thiserror::Error;
 use waverider_analysis::AnalysisError;
 use waverider_model::{ManifoldError, ModelError, TrimError};
+use waverider_report::ReportError;
 
 /// A computation that ran but failed (a simulation that left the domain): what it produced
 /// goes to stdout, the message to stderr, exit code 1.
@@ -24,6 +25,9 @@ pub fn exit_code(e: &anyhow::Error) -> u8 {
         }
         if let Some(a) = cause.downcast_ref::<AnalysisError>() {
             return if a.is_bad_input() { 2 } else { 1 };
+        }
+        if let Some(r) = cause.downcast_ref::<ReportError>() {
+            return if r.is_bad_input() { 2 } else { 1 };
         }
         if let Some(t) = cause.downcast_ref::<TrimError>() {
             return if matches!(t, TrimError::Request(_)) {

@@ -6,14 +6,10 @@ use anyhow::Context;
 use clap::Args;
 use serde::Serialize;
 use std::path::PathBuf;
-use waverider_analysis::output::write_atomic;
-#[cfg(feature = "plot")]
-use waverider_analysis::plot::write_figure;
-#[cfg(feature = "plot")]
-use waverider_analysis::reports::manifold_figure;
-use waverider_analysis::reports::{manifold_csv, manifold_stem};
+use waverider_analysis::manifold::{manifold_stem, write_manifold_csv};
 use waverider_analysis::AnalysisError;
 use waverider_model::{trim_manifold, DesignVehicle, ManifoldCurve};
+use waverider_report::figures::manifold::write_manifold_figure;
 
 /// Trace trim manifolds ρ(h₀) φ(V₀) ᾱ₀ = g of the design model.
 ///
@@ -22,7 +18,7 @@ use waverider_model::{trim_manifold, DesignVehicle, ManifoldCurve};
 /// every point and their feasibility.
 ///
 /// With --out DIR, writes one CSV per curve (manifold_alpha_<α₀>deg.csv) and a figure
-/// (manifolds.png, manifolds.svg; not in a build without the `plot` feature).
+/// (manifolds.png, manifolds.svg).
 #[derive(Debug, Args)]
 pub struct ManifoldArgs {
     /// Body-axis trim angles of attack α₀, deg, comma-separated (e.g. 2,4,6).
@@ -80,17 +76,11 @@ pub fn run(cli: &Cli, a: &ManifoldArgs) -> anyhow::Result<String> {
             .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
         for c in &curves {
             let path = dir.join(format!("{}.csv", manifold_stem(c)));
-            write_atomic(&path, manifold_csv(c).as_bytes())?;
+            write_manifold_csv(c, &path)?;
             files.push(path.display().to_string());
         }
-        #[cfg(feature = "plot")]
-        {
-            let written = write_figure(&manifold_figure(&curves), &dir.join("manifolds"))
-                .map_err(AnalysisError::from)?;
-            files.extend(written.iter().map(|p| p.display().to_string()));
-        }
-        #[cfg(not(feature = "plot"))]
-        super::note_figures_skipped();
+        let written = write_manifold_figure(&curves, dir)?;
+        files.extend(written.paths().map(|p| p.display().to_string()));
     }
 
     if a.json {

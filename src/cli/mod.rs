@@ -104,18 +104,6 @@ pub fn to_json<T: serde::Serialize>(value: &T) -> anyhow::Result<String> {
     Ok(serde_json::to_string_pretty(value)? + "\n")
 }
 
-/// Says on stderr, once per process, that this build writes no figures.
-#[cfg(not(feature = "plot"))]
-pub fn note_figures_skipped() {
-    static ONCE: std::sync::Once = std::sync::Once::new();
-    ONCE.call_once(|| {
-        eprintln!(
-            "note: figures skipped: this binary was built without the `plot` feature \
-             (rebuild with default features to get PNG/SVG)"
-        );
-    });
-}
-
 /// Runs the command and returns what to print on stdout.
 pub fn run(cli: &Cli) -> anyhow::Result<String> {
     match &cli.command {

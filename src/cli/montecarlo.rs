@@ -320,20 +320,17 @@ fn finish(
         let s = d.join("summary.json");
         write_json(&summary, &s)?;
         files.push(s.display().to_string());
-        #[cfg(feature = "plot")]
-        for f in waverider_analysis::montecarlo::write_campaign_figures(
+        let figs = waverider_report::figures::campaign::write_campaign_figures(
             results,
             traces,
             &meta.scenario,
             d,
-        )? {
-            files.push(f.display().to_string());
-        }
-        #[cfg(not(feature = "plot"))]
-        {
-            let _ = traces;
-            super::note_figures_skipped();
-        }
+        )?;
+        files.extend(
+            waverider_report::figures::paths(&figs)
+                .iter()
+                .map(|p| p.display().to_string()),
+        );
     }
     if json {
         return to_json(&MonteCarloJson {

@@ -8,8 +8,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::sync::Mutex;
-use waverider_analysis::report::{build_report, ReportIndex, ReportSettings};
 use waverider_analysis::AnalysisError;
+use waverider_report::{build_report, ReportIndex, ReportSettings};
 
 /// The whole design in one run: trim and linearisation along the schedule, the trim
 /// manifold, the three scenarios under the three model-error cases with the paper's

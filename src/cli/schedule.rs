@@ -110,12 +110,13 @@ pub fn run(cli: &Cli, a: &ScheduleArgs) -> anyhow::Result<String> {
             &json,
         )?;
         files.push(json.display().to_string());
-        #[cfg(feature = "plot")]
-        for f in waverider_analysis::schedule::write_schedule_figures(&points, &params, dir)? {
-            files.push(f.display().to_string());
-        }
-        #[cfg(not(feature = "plot"))]
-        super::note_figures_skipped();
+        let figs =
+            waverider_report::figures::schedule::write_schedule_figures(&points, &params, dir)?;
+        files.extend(
+            waverider_report::figures::paths(&figs)
+                .iter()
+                .map(|p| p.display().to_string()),
+        );
     }
     if a.json {
         return to_json(&ScheduleJson {

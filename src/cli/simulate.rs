@@ -10,8 +10,6 @@ use serde::Serialize;
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::Instant;
-#[cfg(feature = "plot")]
-use waverider_analysis::figures::write_paper_figures;
 use waverider_analysis::flight::{
     build_control_law, simulate, EventKind, FlightSettings, Integrator, Progress, SimulationResult,
     SimulationSettings, Summary, TrackingCriteria,
@@ -21,6 +19,7 @@ use waverider_analysis::scenario::Scenario;
 use waverider_analysis::{AnalysisError, BuiltinVehicle};
 use waverider_design::{Gains, LeverMode};
 use waverider_model::{ModelKind, TruthAeroSource};
+use waverider_report::figures::paper::write_paper_figures;
 
 /// Fly the paper's controller in closed loop against a simulated vehicle.
 ///
@@ -29,8 +28,7 @@ use waverider_model::{ModelKind, TruthAeroSource};
 /// nonlinear inlet, thrust moment, fuel burn) or, with --plant design, the design model
 /// itself. Embedded scenarios: paper-cruise (Figs. 4–6), altitude-step, unhealthy-launch
 /// (Fig. 7). Without --out only the summary is printed; with --out DIR the trajectory
-/// (trajectory.csv), the summary (summary.json) and the figures (PNG and SVG; not in a build
-/// without the `plot` feature) are written.
+/// (trajectory.csv), the summary (summary.json) and the figures (PNG and SVG) are written.
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
     #[command(flatten)]
@@ -289,12 +287,12 @@ pub fn run(cli: &Cli, a: &SimulateArgs) -> anyhow::Result<String> {
         let json = dir.join("summary.json");
         write_json(&result.summary, &json)?;
         files.push(json.display().to_string());
-        #[cfg(feature = "plot")]
-        for f in write_paper_figures(&result, &scenario, &params, dir)? {
-            files.push(f.display().to_string());
-        }
-        #[cfg(not(feature = "plot"))]
-        super::note_figures_skipped();
+        let figs = write_paper_figures(&result, &scenario, &params, dir)?;
+        files.extend(
+            waverider_report::figures::paths(&figs)
+                .iter()
+                .map(|p| p.display().to_string()),
+        );
     }
 
     let text = if a.json {

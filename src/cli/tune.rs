@@ -204,14 +204,14 @@ pub fn run(cli: &Cli, a: &TuneArgs) -> anyhow::Result<String> {
             &json,
         )?;
         files.push(json.display().to_string());
-        #[cfg(feature = "plot")]
         if feasible {
-            for f in waverider_analysis::tune::figures::write_tune_figures(&params, &result, dir)? {
-                files.push(f.display().to_string());
-            }
+            let figs = waverider_report::figures::tune::write_tune_figures(&params, &result, dir)?;
+            files.extend(
+                waverider_report::figures::paths(&figs)
+                    .iter()
+                    .map(|p| p.display().to_string()),
+            );
         }
-        #[cfg(not(feature = "plot"))]
-        super::note_figures_skipped();
     }
     let text = if a.json {
         to_json(&TuneJson {

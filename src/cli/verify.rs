@@ -78,7 +78,6 @@ pub struct FlightArgs {
 /// Rows of the CSV kept by default at most.
 const DEFAULT_MAX_ROWS: f64 = 20_000.0;
 /// Points per side of the slice grids of `verify region`.
-#[cfg(feature = "plot")]
 const SLICE_GRID: usize = 81;
 /// Intervals listed in the table at most, the largest rises (all are in the JSON).
 const TABLE_INTERVALS: usize = 20;
@@ -165,14 +164,9 @@ fn run_flight(cli: &Cli, a: &FlightArgs) -> anyhow::Result<String> {
         let json = dir.join("verification.json");
         write_json(&result, &json)?;
         files.push(json.display().to_string());
-        #[cfg(feature = "plot")]
-        for f in
-            waverider_analysis::verify::figures::write_verification_figure(&result, &samples, dir)?
-        {
-            files.push(f.display().to_string());
-        }
-        #[cfg(not(feature = "plot"))]
-        super::note_figures_skipped();
+        let fig =
+            waverider_report::figures::verify::write_verification_figure(&result, &samples, dir)?;
+        files.extend(fig.paths().map(|p| p.display().to_string()));
     }
     let text = if a.json {
         to_json(&VerifyJson {
@@ -596,26 +590,22 @@ fn run_region(cli: &Cli, a: &RegionArgs) -> anyhow::Result<String> {
         let json = dir.join("region.json");
         write_json(&result, &json)?;
         files.push(json.display().to_string());
-        #[cfg(feature = "plot")]
-        {
-            let slices = waverider_analysis::verify::region_slices(
-                &params,
-                pr.altitude,
-                pr.mach,
-                mass,
-                &case,
-                gains,
-                &settings,
-                SLICE_GRID,
-            )?;
-            for f in
-                waverider_analysis::verify::figures::write_region_figures(&result, &slices, dir)?
-            {
-                files.push(f.display().to_string());
-            }
-        }
-        #[cfg(not(feature = "plot"))]
-        super::note_figures_skipped();
+        let slices = waverider_analysis::verify::region_slices(
+            &params,
+            pr.altitude,
+            pr.mach,
+            mass,
+            &case,
+            gains,
+            &settings,
+            SLICE_GRID,
+        )?;
+        let figs = waverider_report::figures::verify::write_region_figures(&result, &slices, dir)?;
+        files.extend(
+            waverider_report::figures::paths(&figs)
+                .iter()
+                .map(|p| p.display().to_string()),
+        );
     }
     Ok(if a.json {
         to_json(&RegionJson {
@@ -925,30 +915,28 @@ fn run_certify(cli: &Cli, a: &CertifyArgs) -> anyhow::Result<String> {
         let path = dir.join("certificate.json");
         waverider_analysis::output::write_json_compact(&cert, &path)?;
         files.push(path.display().to_string());
-        #[cfg(feature = "plot")]
-        {
-            use waverider_analysis::verify::figures::{write_certificate_figures, CertificateZoom};
-            // The slices through the centre, zoomed to where the shell's leaves are.
-            let zoom = CertificateZoom::of(&cert);
-            let mut slices = waverider_analysis::verify::region_slices(
-                &params,
-                pr.altitude,
-                pr.mach,
-                mass,
-                &case,
-                gains,
-                &zoom.region(&region),
-                SLICE_GRID,
-            )?;
-            // Level sets of the certified function (W₂ + τ C), not of W₂ alone.
-            waverider_analysis::verify::certify::CertifyProblem::of_certificate(&params, &cert)?
-                .certified_function_slices(&mut slices);
-            for f in write_certificate_figures(&cert, &slices, &zoom, dir)? {
-                files.push(f.display().to_string());
-            }
-        }
-        #[cfg(not(feature = "plot"))]
-        super::note_figures_skipped();
+        use waverider_report::figures::verify::{write_certificate_figures, CertificateZoom};
+        // The slices through the centre, zoomed to where the shell's leaves are.
+        let zoom = CertificateZoom::of(&cert);
+        let mut slices = waverider_analysis::verify::region_slices(
+            &params,
+            pr.altitude,
+            pr.mach,
+            mass,
+            &case,
+            gains,
+            &zoom.region(&region),
+            SLICE_GRID,
+        )?;
+        // Level sets of the certified function (W₂ + τ C), not of W₂ alone.
+        waverider_analysis::verify::certify::CertifyProblem::of_certificate(&params, &cert)?
+            .certified_function_slices(&mut slices);
+        let figs = write_certificate_figures(&cert, &slices, &zoom, dir)?;
+        files.extend(
+            waverider_report::figures::paths(&figs)
+                .iter()
+                .map(|p| p.display().to_string()),
+        );
     }
     let r = &cert.result;
     let j = CertifyJson {

@@ -94,18 +94,11 @@ impl Trajectory {
     /// Streams the trajectory as CSV into `w`: a header of the [`Sample`] field names, then
     /// one row per sample (the `csv` crate; floats are the shortest decimal that parses back
     /// to the same `f64`, non-finite values `NaN`, `inf`, `-inf`).
-    pub fn write_csv_to<W: Write>(&self, mut w: W) -> Result<(), csv::Error> {
-        if self.samples.is_empty() {
-            // serde writes the header with the first record: an empty run gets it alone.
-            writeln!(w, "{}", Trajectory::csv_header())?;
-            return Ok(());
-        }
-        let mut out = csv::Writer::from_writer(w);
-        for s in &self.samples {
-            out.serialize(s)?;
-        }
-        out.flush()?;
-        Ok(())
+    pub fn write_csv_to<W: Write>(&self, w: W) -> Result<(), csv::Error> {
+        // The header is written by itself, so that an empty run gets it alone.
+        let header = Trajectory::csv_header();
+        let header: Vec<&str> = header.split(',').collect();
+        crate::output::write_csv_to(w, &header, &self.samples)
     }
 
     /// Writes the trajectory to `path` as CSV (see [`Trajectory::write_csv_to`]), atomically.

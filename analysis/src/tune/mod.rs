@@ -43,8 +43,6 @@ pub const VALIDATION_SCENARIOS: [&str; 3] = ["unhealthy-launch", "altitude-step"
 /// Model-error cases of the validation table.
 pub const VALIDATION_CASES: [&str; 3] = ["nominal", "paper-low-torque", "paper-high-torque"];
 
-#[cfg(feature = "plot")]
-pub mod figures;
 pub mod qp;
 mod run;
 

@@ -39,11 +39,9 @@ use crate::flight::{
     Event, Flight, FlightSettings, Jump, JumpKind, LyapunovObserver, LyapunovSample, Progress,
     ProgressObserver,
 };
-use crate::output::write_atomic_with;
 use crate::scenario::Scenario;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::io::Write;
 use std::path::Path;
 use waverider_design::{ControlLaw, LyapunovFunction, Saturations, Term, N_TERMS};
 use waverider_model::plant::{GAMMA, H, Q, THETA, V};
@@ -558,46 +556,50 @@ pub fn write_lyapunov_terms_csv(
     samples: &[LyapunovSample],
     path: &Path,
 ) -> Result<(), AnalysisError> {
-    write_atomic_with(path, |w| {
-        writeln!(w, "{}", lyapunov_terms_csv_header())?;
-        for s in samples {
-            write!(w, "{},{}", s.t_s, s.segment)?;
-            for f in LyapunovFunction::ALL {
-                write!(w, ",{}", f.value(&s.along_plant))?;
-            }
-            for r in [
-                &s.along_plant,
-                &s.along_model,
-                &s.decomposition.feedback_form,
-            ] {
-                for f in LyapunovFunction::ALL {
-                    write!(w, ",{}", f.rate(r))?;
-                }
-            }
-            for v in s.decomposition.terms.values.iter().take(N_TERMS) {
-                write!(w, ",{v}")?;
-            }
-            for f in LyapunovFunction::ALL {
-                write!(w, ",{}", s.reduction(f))?;
-            }
-            for f in LyapunovFunction::ALL {
-                write!(w, ",{}", s.model_error(f))?;
-            }
-            for f in LyapunovFunction::ALL {
-                write!(w, ",{}", s.decomposition.residual(f))?;
-            }
-            let sat = s.saturations;
-            writeln!(
-                w,
-                ",{},{},{},{}",
-                u8::from(sat.eta),
-                u8::from(sat.alpha),
-                u8::from(sat.pitch),
-                u8::from(sat.delta)
-            )?;
+    use crate::output::Plain;
+    /// One row of `lyapunov_terms.csv`: numbers in `Display` form, flags as 0/1, the
+    /// columns of [`lyapunov_terms_csv_header`] in order.
+    #[derive(serde::Serialize)]
+    struct Row {
+        t_s: Plain,
+        segment: usize,
+        /// W₀, W₁, W₂, then their rates along the plant, the model and (15), the terms, the
+        /// reduction, model-error and residual parts.
+        values: Vec<Plain>,
+        saturations: [u8; 4],
+    }
+    let header = lyapunov_terms_csv_header();
+    let header: Vec<&str> = header.split(',').collect();
+    let rows = samples.iter().map(|s| {
+        let mut values = Vec::with_capacity(header.len());
+        values.extend(LyapunovFunction::ALL.map(|f| Plain(f.value(&s.along_plant))));
+        for r in [
+            &s.along_plant,
+            &s.along_model,
+            &s.decomposition.feedback_form,
+        ] {
+            values.extend(LyapunovFunction::ALL.map(|f| Plain(f.rate(r))));
         }
-        Ok(())
-    })
+        values.extend(
+            s.decomposition
+                .terms
+                .values
+                .iter()
+                .take(N_TERMS)
+                .map(|v| Plain(*v)),
+        );
+        values.extend(LyapunovFunction::ALL.map(|f| Plain(s.reduction(f))));
+        values.extend(LyapunovFunction::ALL.map(|f| Plain(s.model_error(f))));
+        values.extend(LyapunovFunction::ALL.map(|f| Plain(s.decomposition.residual(f))));
+        let sat = s.saturations;
+        Row {
+            t_s: Plain(s.t_s),
+            segment: s.segment,
+            values,
+            saturations: [sat.eta, sat.alpha, sat.pitch, sat.delta].map(u8::from),
+        }
+    });
+    crate::output::write_csv(path, &header, rows)
 }
 
 #[cfg(test)]

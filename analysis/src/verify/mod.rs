@@ -13,8 +13,6 @@
 //! ([`waverider_design::decomposition`]) and the differences between the flows.
 
 pub mod certify;
-#[cfg(feature = "plot")]
-pub mod figures;
 pub mod flight;
 pub mod region;
 

@@ -864,38 +864,50 @@ pub fn write_samples_csv(
     points: &[RegionPoint],
     path: &std::path::Path,
 ) -> Result<(), AnalysisError> {
-    use std::io::Write;
-    crate::output::write_atomic_with(path, |w| {
-        writeln!(w, "{SAMPLES_CSV_HEADER}")?;
-        for (i, p) in points.iter().enumerate() {
-            let o = &p.offsets;
-            let x = &p.state;
-            let sat = p.saturations;
-            writeln!(
-                w,
-                "{i},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-                o[0],
-                o[1],
-                o[2].to_degrees(),
-                o[3].to_degrees(),
-                o[4].to_degrees(),
-                x[H],
-                x[V],
-                x[GAMMA].to_degrees(),
-                x[THETA].to_degrees(),
-                x[Q].to_degrees(),
-                p.w2,
-                p.w2_dot,
-                p.relative_rate(0.0),
-                u8::from(p.violates()),
-                dominant_cause(&p.contributions).name(),
-                u8::from(sat.eta),
-                u8::from(sat.alpha),
-                u8::from(sat.pitch),
-                u8::from(sat.delta),
-                u8::from(p.inputs_converged),
-            )?;
+    use crate::output::Plain;
+    /// One row of `samples.csv`: numbers in `Display` form, flags as 0/1.
+    #[derive(serde::Serialize)]
+    struct Row {
+        index: usize,
+        offsets: [Plain; 5],
+        state: [Plain; 5],
+        w2: Plain,
+        w2_dot: Plain,
+        relative_rate_per_s: Plain,
+        violation: u8,
+        cause: &'static str,
+        saturations: [u8; 4],
+        inputs_converged: u8,
+    }
+    let header: Vec<&str> = SAMPLES_CSV_HEADER.split(',').collect();
+    let rows = points.iter().enumerate().map(|(i, p)| {
+        let o = &p.offsets;
+        let x = &p.state;
+        let sat = p.saturations;
+        Row {
+            index: i,
+            offsets: [
+                Plain(o[0]),
+                Plain(o[1]),
+                Plain(o[2].to_degrees()),
+                Plain(o[3].to_degrees()),
+                Plain(o[4].to_degrees()),
+            ],
+            state: [
+                Plain(x[H]),
+                Plain(x[V]),
+                Plain(x[GAMMA].to_degrees()),
+                Plain(x[THETA].to_degrees()),
+                Plain(x[Q].to_degrees()),
+            ],
+            w2: Plain(p.w2),
+            w2_dot: Plain(p.w2_dot),
+            relative_rate_per_s: Plain(p.relative_rate(0.0)),
+            violation: u8::from(p.violates()),
+            cause: dominant_cause(&p.contributions).name(),
+            saturations: [sat.eta, sat.alpha, sat.pitch, sat.delta].map(u8::from),
+            inputs_converged: u8::from(p.inputs_converged),
         }
-        Ok(())
-    })
+    });
+    crate::output::write_csv(path, &header, rows)
 }

@@ -1,9 +1,14 @@
-//! Figure rendering: stacked x–y panels written as PNG and SVG.
+//! # waverider-plot
+//!
+//! The generic figure renderer of the workbench: stacked x–y panels rendered to PNG bytes
+//! and an SVG string. Nothing here knows about vehicles, flights or verification (the
+//! figures of those are arranged by `waverider-report`), and nothing here writes a file:
+//! [`render`] returns the bytes, and the caller writes them (the report crate through the
+//! analysis crate's atomic writer).
 //!
 //! A [`Figure`] holds one or more [`Panel`]s stacked vertically that share
 //! one x axis (e.g. altitude, Mach and η over time), or a single panel for an
-//! ordinary x–y plot. [`render`] draws it into memory; [`write_figure`] writes it to
-//! `<stem>.png` and `<stem>.svg`, each whole through [`crate::atomic`].
+//! ordinary x–y plot. [`render`] draws it into memory as a [`Rendered`] PNG and SVG.
 //!
 //! Non-finite points split a line into separate segments; long series are
 //! decimated per pixel column (first/min/max/last) so that spikes survive.
@@ -17,7 +22,7 @@
 //! their order, then the legend.
 //!
 //! ```
-//! use waverider_analysis::plot::{render, Band, Figure, LineStyle, Panel, Rgb, Series, YScale};
+//! use waverider_plot::{render, Band, Figure, LineStyle, Panel, Rgb, Series, YScale};
 //! let t: Vec<f64> = (0..100).map(f64::from).collect();
 //! let line = |label: &str, y: Vec<f64>, style| Series { label: label.into(), x: t.clone(), y, style };
 //! let fig = Figure {
@@ -47,10 +52,7 @@
 //! ranges), `ticks` (range margins and tick labels), `decimate` (per-column min/max and
 //! marker thinning), `legend` (the free corner), `render` (drawing with plotters) and
 //! `font` (the embedded font). Only this file is public.
-//!
-//! Compiled with the cargo feature `plot` (on by default).
-
-use std::path::{Path, PathBuf};
+#![warn(missing_docs)]
 
 use serde::{Deserialize, Serialize};
 
@@ -221,18 +223,9 @@ pub struct Figure {
     pub height_px: u32,
 }
 
-/// Errors from [`write_figure`].
+/// Errors from [`render`]: a figure that cannot be drawn.
 #[derive(Debug, thiserror::Error)]
 pub enum PlotError {
-    /// Creating, writing or renaming an output file failed.
-    #[error("I/O error on {}: {source}", path.display())]
-    Io {
-        /// File the operation was on.
-        path: PathBuf,
-        /// Underlying error.
-        #[source]
-        source: std::io::Error,
-    },
     /// The plotting backend failed, or the figure cannot be laid out.
     #[error("rendering failed: {0}")]
     Render(String),
@@ -268,7 +261,7 @@ pub enum PlotError {
     },
 }
 
-/// A figure rendered in memory: what [`write_figure`] writes.
+/// A figure rendered in memory: the bytes of its PNG file and its SVG document.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Rendered {
     /// The PNG file's bytes.
@@ -288,45 +281,6 @@ pub fn render(fig: &Figure) -> Result<Rendered, PlotError> {
         png: render::png(fig, &prepared)?,
         svg: render::svg(fig, &prepared)?,
     })
-}
-
-/// Renders `fig` to `<stem>.png` and `<stem>.svg` and returns both paths
-/// (PNG first).
-///
-/// `stem` is a path without extension, e.g. `out/fig3_trajectory`; the
-/// extension is appended, not substituted, so dots in the stem are kept.
-/// Both images are rendered before anything is written; each file is then written whole
-/// ([`crate::atomic::write`]: a temporary file in the same directory persisted onto its
-/// name), so an interrupted run never leaves a truncated figure or a temporary file. The
-/// directory must exist.
-pub fn write_figure(fig: &Figure, stem: &Path) -> Result<Vec<PathBuf>, PlotError> {
-    let png_path = append_ext(stem, "png")?;
-    let svg_path = append_ext(stem, "svg")?;
-    let r = render(fig)?;
-    let io = |e: crate::atomic::WriteError| PlotError::Io {
-        path: e.path,
-        source: e.source,
-    };
-    crate::atomic::write(&png_path, &r.png).map_err(io)?;
-    crate::atomic::write(&svg_path, r.svg.as_bytes()).map_err(io)?;
-    Ok(vec![png_path, svg_path])
-}
-
-/// `stem` + `.` + `ext`, keeping any dots already in the stem.
-fn append_ext(stem: &Path, ext: &str) -> Result<PathBuf, PlotError> {
-    if stem.file_name().is_none() {
-        return Err(PlotError::Io {
-            path: stem.to_path_buf(),
-            source: std::io::Error::new(
-                std::io::ErrorKind::InvalidInput,
-                "output stem has no file name",
-            ),
-        });
-    }
-    let mut s = stem.as_os_str().to_owned();
-    s.push(".");
-    s.push(ext);
-    Ok(PathBuf::from(s))
 }
 
 #[cfg(test)]
@@ -407,40 +361,19 @@ mod tests {
 
     #[test]
     fn renders_three_panel_png_and_svg() {
-        let dir = tempfile::tempdir().unwrap();
-        let stem = dir.path().join("fig.traj");
         let fig = three_panel();
-        let paths = write_figure(&fig, &stem).unwrap();
-        assert_eq!(
-            paths,
-            vec![
-                dir.path().join("fig.traj.png"),
-                dir.path().join("fig.traj.svg")
-            ]
-        );
-        let png = std::fs::read(&paths[0]).unwrap();
-        assert_eq!(png_size(&png), (900, 800));
-        let svg = std::fs::read_to_string(&paths[1]).unwrap();
-        assert!(svg.contains("<svg"));
+        let r = render(&fig).unwrap();
+        assert_eq!(png_size(&r.png), (900, 800));
+        assert!(r.svg.contains("<svg"));
         for label in ["t [s]", "h [m]", "Mach [-]", "η [-]", "Trajectory", "h_ref"] {
-            assert!(svg.contains(label), "SVG lacks {label:?}");
+            assert!(r.svg.contains(label), "SVG lacks {label:?}");
         }
-        // Only the two final files remain: no temporaries.
-        let mut names: Vec<String> = std::fs::read_dir(dir.path())
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect();
-        names.sort();
-        assert_eq!(names, ["fig.traj.png", "fig.traj.svg"]);
-
-        // Overwriting an existing figure works too.
-        write_figure(&fig, &stem).unwrap();
-        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
+        // Rendering is deterministic: the same figure gives the same bytes.
+        assert_eq!(render(&fig).unwrap(), r);
     }
 
     #[test]
     fn single_panel_with_markers_and_constant_data() {
-        let dir = tempfile::tempdir().unwrap();
         let fig = Figure {
             title: String::new(),
             x_label: "Mach [-]".into(),
@@ -455,14 +388,10 @@ mod tests {
             width_px: 400,
             height_px: 300,
         };
-        let paths = write_figure(&fig, &dir.path().join("flat")).unwrap();
-        assert_eq!(png_size(&std::fs::read(&paths[0]).unwrap()), (400, 300));
+        assert_eq!(png_size(&render(&fig).unwrap().png), (400, 300));
         let mut tiny = fig.clone();
         tiny.width_px = 0;
-        assert!(matches!(
-            write_figure(&tiny, &dir.path().join("tiny")),
-            Err(PlotError::Render(_))
-        ));
+        assert!(matches!(render(&tiny), Err(PlotError::Render(_))));
     }
 
     #[test]
@@ -470,8 +399,7 @@ mod tests {
         let mut fig = three_panel();
         fig.panels[1].series[0].y.pop();
         fig.panels[1].series[0].label = "Mach".into();
-        let dir = tempfile::tempdir().unwrap();
-        match write_figure(&fig, &dir.path().join("bad")) {
+        match render(&fig) {
             Err(PlotError::LengthMismatch {
                 series,
                 x_len,
@@ -482,44 +410,24 @@ mod tests {
             }
             other => panic!("expected LengthMismatch, got {other:?}"),
         }
-        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
     }
 
     #[test]
     fn empty_data_is_an_error() {
-        let dir = tempfile::tempdir().unwrap();
         let mut fig = three_panel();
         fig.panels.clear();
-        assert!(matches!(
-            write_figure(&fig, &dir.path().join("e")),
-            Err(PlotError::EmptyData { .. })
-        ));
+        assert!(matches!(render(&fig), Err(PlotError::EmptyData { .. })));
 
         let mut fig = three_panel();
         fig.panels[1].series[0].y.fill(f64::NAN);
-        match write_figure(&fig, &dir.path().join("e")) {
+        match render(&fig) {
             Err(PlotError::EmptyData { what }) => assert!(what.contains("Mach"), "{what}"),
             other => panic!("expected EmptyData, got {other:?}"),
         }
 
         let mut fig = three_panel();
         fig.panels[2].series.clear();
-        assert!(matches!(
-            write_figure(&fig, &dir.path().join("e")),
-            Err(PlotError::EmptyData { .. })
-        ));
-        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
-    }
-
-    #[test]
-    fn missing_directory_is_io_error_and_leaves_nothing() {
-        let dir = tempfile::tempdir().unwrap();
-        let stem = dir.path().join("nope").join("fig");
-        match write_figure(&three_panel(), &stem) {
-            Err(PlotError::Io { path, .. }) => assert_eq!(path, dir.path().join("nope/fig.png")),
-            other => panic!("expected Io, got {other:?}"),
-        }
-        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+        assert!(matches!(render(&fig), Err(PlotError::EmptyData { .. })));
     }
 
     /// y = sin(0.7 t) over t = 0 … 499.999 s every 1 ms (500 000 samples, a 5000 s flight
@@ -742,15 +650,6 @@ mod tests {
         );
     }
 
-    #[test]
-    fn render_is_what_write_figure_writes() {
-        let dir = tempfile::tempdir().unwrap();
-        let fig = three_panel();
-        let paths = write_figure(&fig, &dir.path().join("f")).unwrap();
-        let r = render(&fig).unwrap();
-        assert_eq!(std::fs::read(&paths[0]).unwrap(), r.png);
-        assert_eq!(std::fs::read_to_string(&paths[1]).unwrap(), r.svg);
-    }
     /// The PNG as an RGB image.
     fn rgb_image(png: &[u8]) -> image::RgbImage {
         image::load_from_memory_with_format(png, image::ImageFormat::Png)

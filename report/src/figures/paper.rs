@@ -14,13 +14,15 @@
 //! | Fig. 7, the first 50 s of a launch | [`FIG7_STEM`] | free (untrimmed) start |
 //! | W₀, W₁, W₂ over time | [`LYAPUNOV_STEM`] | always |
 
-use crate::error::AnalysisError;
-use crate::flight::{Sample, SimulationResult, Trajectory};
-use crate::plot::{write_figure, Figure, LineStyle, Panel, Series, YScale};
-use crate::scenario::{Scenario, StartKind};
+use super::{write_figure, WrittenFigure};
+use crate::error::ReportError;
 use std::ops::Range;
-use std::path::{Path, PathBuf};
+use std::path::Path;
+use waverider_analysis::flight::{Sample, SimulationResult, Trajectory};
+use waverider_analysis::scenario::{Scenario, StartKind};
+use waverider_analysis::AnalysisError;
 use waverider_model::VehicleParams;
+use waverider_plot::{Figure, LineStyle, Panel, Series, YScale};
 
 /// File stem of Fig. 4 (altitude vs distance).
 pub const FIG4_STEM: &str = "fig4_altitude_vs_distance";
@@ -53,7 +55,7 @@ const FRAME_PX: u32 = 120;
 /// Indices of the samples with `t0 ≤ t ≤ t1`, by binary search on the (increasing) times.
 ///
 /// ```
-/// use waverider_analysis::figures::time_window;
+/// use waverider_report::figures::paper::time_window;
 /// let t = [0.0, 1.0, 2.0, 3.0, 4.0];
 /// assert_eq!(time_window(&t, 0.5, 3.0), 1..4);
 /// assert_eq!(time_window(&t, 5.0, 6.0), 5..5);
@@ -399,31 +401,32 @@ pub fn paper_figures(
 }
 
 /// Writes [`paper_figures`] into the existing directory `dir` as `<stem>.png` and
-/// `<stem>.svg` (each atomically) and returns the paths written, PNG before SVG.
+/// `<stem>.svg` (each atomically) and returns the figures written.
 /// Refuses a run whose trajectory was not recorded.
 pub fn write_paper_figures(
     result: &SimulationResult,
     scenario: &Scenario,
     vehicle: &VehicleParams,
     dir: &Path,
-) -> Result<Vec<PathBuf>, AnalysisError> {
+) -> Result<Vec<WrittenFigure>, ReportError> {
     if result.trajectory.is_empty() {
         return Err(AnalysisError::NothingRecorded {
             run: run_label(result),
-        });
+        }
+        .into());
     }
-    let mut paths = Vec::new();
+    let mut written = Vec::new();
     for (stem, fig) in paper_figures(result, scenario, vehicle) {
-        paths.extend(write_figure(&fig, &dir.join(stem))?);
+        written.push(write_figure(&fig, &dir.join(stem))?);
     }
-    Ok(paths)
+    Ok(written)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::flight::{FinalState, Integrator, SaturationFractions, Summary};
-    use crate::scenario::EMBEDDED_SCENARIOS;
+    use waverider_analysis::flight::{FinalState, Integrator, SaturationFractions, Summary};
+    use waverider_analysis::scenario::EMBEDDED_SCENARIOS;
 
     fn vehicle() -> VehicleParams {
         VehicleParams::default_vehicle()
@@ -667,7 +670,8 @@ mod tests {
         let launch = scenario("unhealthy-launch");
         let r = fake_run(&launch, 0.01, launch.duration_s);
         let dir = tempfile::tempdir().unwrap();
-        let paths = write_paper_figures(&r, &launch, &v, dir.path()).unwrap();
+        let written = write_paper_figures(&r, &launch, &v, dir.path()).unwrap();
+        let paths = crate::figures::paths(&written);
         assert_eq!(paths.len(), 8);
         for stem in [FIG4_STEM, FIG5_STEM, FIG7_STEM, LYAPUNOV_STEM] {
             for ext in ["png", "svg"] {

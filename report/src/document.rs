@@ -1,12 +1,18 @@
 //! The report as a document: headings, paragraphs, tables and figures, rendered to
 //! Markdown (`report.md`, figures as relative links) and to one self-contained HTML page
 //! (`report.html`, figures embedded as base64 PNG, no script, no external resource).
+//!
+//! A figure is added with the [`WrittenFigure`] its writer returned: the page embeds the
+//! PNG bytes that were written, kept in memory, so nothing is read back from disk. Table
+//! CSVs are written by [`DataTable::to_csv`] through `csv::Writer`.
 
-use super::base64;
-use crate::error::AnalysisError;
+use crate::error::ReportError;
+use crate::figures::WrittenFigure;
+use base64::Engine as _;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use waverider_analysis::AnalysisError;
 
 /// A cell: the text shown in the report and the value written to the table's CSV (full
 /// precision for numbers).
@@ -103,25 +109,15 @@ impl DataTable {
         self.rows.push(cells);
     }
 
-    /// The table as CSV (RFC 4180 quoting): the header, then the raw values.
-    pub fn to_csv(&self) -> String {
-        let quote = |c: &str| {
-            if c.contains([',', '"', '\n', '\r']) {
-                format!("\"{}\"", c.replace('"', "\"\""))
-            } else {
-                c.to_string()
-            }
-        };
-        let mut s = String::new();
-        let head: Vec<String> = self.columns.iter().map(|c| quote(c)).collect();
-        s.push_str(&head.join(","));
-        s.push('\n');
-        for r in &self.rows {
-            let row: Vec<String> = r.iter().map(|c| quote(&c.raw)).collect();
-            s.push_str(&row.join(","));
-            s.push('\n');
-        }
-        s
+    /// The table as CSV through `csv::Writer` (RFC 4180 quoting where a field needs it):
+    /// the header, then one record of raw values per row.
+    pub fn to_csv(&self) -> Result<String, AnalysisError> {
+        let header: Vec<&str> = self.columns.iter().map(String::as_str).collect();
+        let rows = self
+            .rows
+            .iter()
+            .map(|r| r.iter().map(|c| c.raw.as_str()).collect::<Vec<&str>>());
+        waverider_analysis::output::csv_string(&header, rows)
     }
 }
 
@@ -134,6 +130,9 @@ pub struct FigureRef {
     pub svg: Option<PathBuf>,
     /// Caption: what the figure shows and how to read it.
     pub caption: String,
+    /// The bytes written to the PNG file, embedded in the HTML page.
+    #[serde(skip)]
+    pub png_bytes: Vec<u8>,
 }
 
 /// One block of the document.
@@ -188,19 +187,16 @@ impl Document {
         self.blocks.push(Block::Table(t));
     }
 
-    /// Adds a figure from the paths a figure writer returned (the PNG and SVG of one stem),
-    /// made relative to `root`. Nothing is added when no PNG is among them (a build without
-    /// the `plot` feature).
-    pub fn figure(&mut self, root: &Path, written: &[PathBuf], caption: impl Into<String>) {
-        let rel = |p: &PathBuf| p.strip_prefix(root).unwrap_or(p).to_path_buf();
-        let png = written.iter().find(|p| has_ext(p, "png"));
-        if let Some(png) = png {
-            self.blocks.push(Block::Figure(FigureRef {
-                png: rel(png),
-                svg: written.iter().find(|p| has_ext(p, "svg")).map(rel),
-                caption: caption.into(),
-            }));
-        }
+    /// Adds a figure that a figure writer wrote (its paths made relative to `root`; its
+    /// PNG bytes kept for the page).
+    pub fn figure(&mut self, root: &Path, written: &WrittenFigure, caption: impl Into<String>) {
+        let rel = |p: &Path| p.strip_prefix(root).unwrap_or(p).to_path_buf();
+        self.blocks.push(Block::Figure(FigureRef {
+            png: rel(&written.png),
+            svg: Some(rel(&written.svg)),
+            caption: caption.into(),
+            png_bytes: written.png_bytes.clone(),
+        }));
     }
 
     /// Adds the list of data files of a section.
@@ -264,9 +260,10 @@ impl Document {
         s
     }
 
-    /// One self-contained HTML page: every figure is read from `root` and embedded as a
-    /// `data:image/png;base64` URI; the style sheet is inline; nothing is fetched.
-    pub fn to_html(&self, root: &Path) -> Result<String, AnalysisError> {
+    /// One self-contained HTML page: every figure's PNG bytes are embedded as a
+    /// `data:image/png;base64` URI (standard alphabet, padded); the style sheet is inline;
+    /// nothing is fetched. A figure whose bytes are not a PNG is an error naming its file.
+    pub fn to_html(&self) -> Result<String, ReportError> {
         let mut s = String::new();
         let _ = write!(
             s,
@@ -312,21 +309,17 @@ impl Document {
                     s.push_str("</tbody>\n</table>\n");
                 }
                 Block::Figure(f) => {
-                    let path = root.join(&f.png);
-                    let bytes = std::fs::read(&path).map_err(|e| AnalysisError::Io {
-                        path: path.display().to_string(),
-                        source: e,
-                    })?;
-                    let (w, h) = png_size(&bytes).ok_or_else(|| AnalysisError::InvalidInput {
-                        name: format!("figure {}", path.display()),
+                    let bytes = &f.png_bytes;
+                    let (w, h) = png_size(bytes).ok_or_else(|| AnalysisError::InvalidInput {
+                        name: format!("figure {}", f.png.display()),
                         value: bytes.len() as f64,
-                        reason: "is not a PNG file (bytes read shown)".into(),
+                        reason: "is not a PNG file (bytes shown)".into(),
                     })?;
                     let _ = writeln!(
                         s,
                         "<figure><img src=\"data:image/png;base64,{}\" width=\"{w}\" height=\"{h}\" \
                          alt=\"{}\" data-file=\"{}\"><figcaption>{}</figcaption></figure>",
-                        base64::encode(&bytes),
+                        base64::engine::general_purpose::STANDARD.encode(bytes),
                         esc(&f.caption),
                         esc(&slash(&f.png)),
                         esc(&f.caption)
@@ -364,10 +357,6 @@ caption{text-align:left;font-style:italic;padding:0.3em 0}th,td{border:1px solid
 padding:0.2em 0.5em;text-align:right}th{background:#eee}td:first-child,th:first-child\
 ,td.t{text-align:left}figure{margin:1.5em 0}img{max-width:100%;height:auto;border:1px solid #ddd}\
 figcaption{font-size:0.9em;color:#444}.files{font-size:0.8em;color:#555}code{font-size:0.95em}";
-
-fn has_ext(p: &Path, ext: &str) -> bool {
-    p.extension().is_some_and(|e| e == ext)
-}
 
 /// A relative path with `/` separators (links work the same on every platform).
 fn slash(p: &Path) -> String {
@@ -429,11 +418,11 @@ mod tests {
             panic!("a table")
         };
         assert_eq!(
-            t.to_csv(),
+            t.to_csv().unwrap(),
             format!("x,y|z\n{},<2>\n3,\n", 1.0f64 / 3.0),
             "full precision in the CSV"
         );
-        let html = d.to_html(Path::new(".")).unwrap();
+        let html = d.to_html().unwrap();
         assert!(html.contains("<title>T &lt;1&gt;</title>"));
         assert!(html.contains("<li><a href=\"#a\">Section &amp; more</a></li>"));
         assert!(html.contains("<td class=\"t\">&lt;2&gt;</td>"));
@@ -449,8 +438,21 @@ mod tests {
         assert_eq!(Cell::sig(1.0e-4, 4).raw, "0.0001");
     }
 
+    /// RFC 4180 quoting of the table CSV, as the hand-written quoting did: a field with a
+    /// comma, a quote or a line break is quoted (quotes doubled), any other is not.
     #[test]
-    fn figures_embed_their_png() {
+    fn table_csv_quotes_only_where_needed() {
+        let mut t = DataTable::new("q", &["a,b", "plain"]);
+        t.push(vec![Cell::text("say \"x\""), Cell::text("two\nlines")]);
+        t.push(vec![Cell::text("ok"), Cell::num(f64::NAN, 1)]);
+        assert_eq!(
+            t.to_csv().unwrap(),
+            "\"a,b\",plain\n\"say \"\"x\"\"\",\"two\nlines\"\nok,\n"
+        );
+    }
+
+    #[test]
+    fn figures_embed_the_bytes_written() {
         let dir = tempfile::tempdir().unwrap();
         // A 3×2 PNG: signature, IHDR (13 bytes of data), no further chunks needed for the
         // size read.
@@ -459,17 +461,53 @@ mod tests {
         png.extend_from_slice(&3u32.to_be_bytes());
         png.extend_from_slice(&2u32.to_be_bytes());
         png.extend_from_slice(&[8, 2, 0, 0, 0]);
-        std::fs::write(dir.path().join("f.png"), &png).unwrap();
+        let written = WrittenFigure {
+            png: dir.path().join("f.png"),
+            svg: dir.path().join("f.svg"),
+            png_bytes: png.clone(),
+        };
         let mut d = Document::default();
-        let written = [dir.path().join("f.png"), dir.path().join("f.svg")];
         d.figure(dir.path(), &written, "a figure");
-        let html = d.to_html(dir.path()).unwrap();
+        // Nothing is read from disk: there is no f.png.
+        let html = d.to_html().unwrap();
         let start = html.find("base64,").unwrap() + 7;
         let end = start + html[start..].find('"').unwrap();
-        assert_eq!(base64::decode(&html[start..end]).unwrap(), png);
+        assert_eq!(decode_base64(&html[start..end]), png);
         assert!(html.contains("width=\"3\" height=\"2\""));
+        assert!(html.contains("data-file=\"f.png\""));
         // Not a PNG: a clear error, not a broken page.
-        std::fs::write(dir.path().join("f.png"), b"GIF89a").unwrap();
-        assert!(d.to_html(dir.path()).is_err());
+        let mut bad = d.clone();
+        if let Block::Figure(f) = &mut bad.blocks[0] {
+            f.png_bytes = b"GIF89a".to_vec();
+        }
+        let e = bad.to_html().unwrap_err();
+        assert!(e.to_string().contains("f.png"), "{e}");
+    }
+
+    fn decode_base64(text: &str) -> Vec<u8> {
+        base64::engine::general_purpose::STANDARD
+            .decode(text)
+            .expect("valid padded base64")
+    }
+
+    /// The RFC 4648 §10 test vectors: the page's encoding gives the RFC's text, and that
+    /// text decodes to the RFC's bytes.
+    #[test]
+    fn the_page_encoding_is_rfc4648_base64() {
+        for (plain, coded) in [
+            ("", ""),
+            ("f", "Zg=="),
+            ("fo", "Zm8="),
+            ("foo", "Zm9v"),
+            ("foob", "Zm9vYg=="),
+            ("fooba", "Zm9vYmE="),
+            ("foobar", "Zm9vYmFy"),
+        ] {
+            assert_eq!(
+                base64::engine::general_purpose::STANDARD.encode(plain),
+                coded
+            );
+            assert_eq!(decode_base64(coded), plain.as_bytes());
+        }
     }
 }

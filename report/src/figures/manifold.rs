@@ -1,46 +1,17 @@
-//! Reports built from analysis results: CSV text and (with the `plot` feature)
-//! `crate::plot::Figure`s. Computing stays in the model and analysis modules; this only
-//! reshapes their plain data.
+//! The trim-manifold figure (`waverider manifold`, the report's manifold section): altitude,
+//! elevator and throttle against Mach, one line per trim AoA.
 
-#[cfg(feature = "plot")]
-use crate::plot::{Figure, LineStyle, Panel, Series};
+use super::{write_figure, WrittenFigure};
+use crate::error::ReportError;
+use std::path::Path;
 use waverider_model::ManifoldCurve;
+use waverider_plot::{Figure, LineStyle, Panel, Series};
 
-/// The CSV header of [`manifold_csv`].
-pub const MANIFOLD_CSV_HEADER: &str = "mach,speed_mps,altitude_m,delta_deg,eta,full_trim_alpha_deg,delta_feasible,eta_feasible,in_envelope,relation_residual";
-
-/// One trim-manifold curve as CSV (header + one line per point; empty fields where the
-/// full-model trim was not computed).
-pub fn manifold_csv(curve: &ManifoldCurve) -> String {
-    let opt = |v: Option<f64>| v.map(|x| format!("{x}")).unwrap_or_default();
-    let mut s = String::from(MANIFOLD_CSV_HEADER);
-    s.push('\n');
-    for p in &curve.points {
-        s.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{:e}\n",
-            p.mach,
-            p.speed_mps,
-            p.altitude_m,
-            opt(p.delta_deg),
-            opt(p.eta),
-            opt(p.full_trim_alpha_deg),
-            p.delta_feasible,
-            p.eta_feasible,
-            p.in_envelope,
-            p.relation_residual
-        ));
-    }
-    s
-}
-
-/// File stem of a curve (`manifold_alpha_4deg`, `manifold_alpha_2.5deg`).
-pub fn manifold_stem(curve: &ManifoldCurve) -> String {
-    format!("manifold_alpha_{}deg", curve.alpha_deg)
-}
+/// File stem of the manifold figure.
+pub const MANIFOLD_STEM: &str = "manifolds";
 
 /// The trim manifolds as one figure: altitude, elevator and throttle against Mach, one line
 /// per α₀, with the throttle limit η = 1 dashed (the points above it are infeasible).
-#[cfg(feature = "plot")]
 pub fn manifold_figure(curves: &[ManifoldCurve]) -> Figure {
     let mut h = Vec::new();
     let mut delta = Vec::new();
@@ -105,4 +76,13 @@ pub fn manifold_figure(curves: &[ManifoldCurve]) -> Figure {
         width_px: 900,
         height_px: 900,
     }
+}
+
+/// Writes [`manifold_figure`] as `manifolds.png` and `manifolds.svg` into the existing
+/// directory `dir`.
+pub fn write_manifold_figure(
+    curves: &[ManifoldCurve],
+    dir: &Path,
+) -> Result<WrittenFigure, ReportError> {
+    write_figure(&manifold_figure(curves), &dir.join(MANIFOLD_STEM))
 }

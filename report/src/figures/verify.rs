@@ -5,15 +5,17 @@
 //! Nothing is computed here but the grouping of recorded numbers: every curve is a column of
 //! `lyapunov_terms.csv` (terms summed by cause) or of the region's slice grids.
 
-use super::certify::{Certificate, Leaf, LeafKind};
-use super::flight::{FlightVerification, IncreaseInterval};
-use super::region::{RegionResult, RegionSlice};
-use super::Cause;
-use crate::error::AnalysisError;
-use crate::flight::LyapunovSample;
-use crate::plot::{write_figure, Band, Figure, LineStyle, Panel, Rgb, Series, YScale, PALETTE};
-use std::path::{Path, PathBuf};
+use super::{write_figure, WrittenFigure};
+use crate::error::ReportError;
+use std::path::Path;
+use waverider_analysis::flight::LyapunovSample;
+use waverider_analysis::verify::certify::{Certificate, Leaf, LeafKind};
+use waverider_analysis::verify::flight::{FlightVerification, IncreaseInterval};
+use waverider_analysis::verify::region::{RegionResult, RegionSlice};
+use waverider_analysis::verify::{self as analysis_verify, Cause};
+use waverider_analysis::AnalysisError;
 use waverider_design::LyapunovFunction;
+use waverider_plot::{Band, Figure, LineStyle, Panel, Rgb, Series, YScale, PALETTE};
 
 /// File stem of the flight-verification figure.
 pub const VERIFICATION_STEM: &str = "lyapunov_verification";
@@ -99,8 +101,12 @@ pub fn verification_figure(v: &FlightVerification, samples: &[LyapunovSample]) -
             let y = samples
                 .iter()
                 .map(|s| {
-                    let (c, definite) =
-                        super::contributions(&s.decomposition, f, s.reduction(f), s.model_error(f));
+                    let (c, definite) = analysis_verify::contributions(
+                        &s.decomposition,
+                        f,
+                        s.reduction(f),
+                        s.model_error(f),
+                    );
                     relative(s, group.map_or(definite, |g| c[g as usize]))
                 })
                 .collect();
@@ -158,17 +164,18 @@ pub fn verification_figure(v: &FlightVerification, samples: &[LyapunovSample]) -
 }
 
 /// Writes [`verification_figure`] into the existing directory `dir` (PNG and SVG, each
-/// atomically) and returns the paths written.
+/// atomically) and returns the figure written.
 pub fn write_verification_figure(
     v: &FlightVerification,
     samples: &[LyapunovSample],
     dir: &Path,
-) -> Result<Vec<PathBuf>, AnalysisError> {
+) -> Result<WrittenFigure, ReportError> {
     match verification_figure(v, samples) {
-        Some(fig) => Ok(write_figure(&fig, &dir.join(VERIFICATION_STEM))?),
+        Some(fig) => write_figure(&fig, &dir.join(VERIFICATION_STEM)),
         None => Err(AnalysisError::NothingRecorded {
             run: format!("verify flight of {}", v.scenario),
-        }),
+        }
+        .into()),
     }
 }
 
@@ -291,18 +298,18 @@ fn serde_plain<T: serde::Serialize>(v: &T) -> String {
 }
 
 /// Writes one figure per slice, `region_slices_<x>_<y>.png/.svg`, into the existing
-/// directory `dir`; returns the paths written.
+/// directory `dir`; returns the figures written.
 pub fn write_region_figures(
     r: &RegionResult,
     slices: &[RegionSlice],
     dir: &Path,
-) -> Result<Vec<PathBuf>, AnalysisError> {
-    let mut paths = Vec::new();
+) -> Result<Vec<WrittenFigure>, ReportError> {
+    let mut written = Vec::new();
     for s in slices {
         let stem = format!("{REGION_STEM}_{}", s.stem);
-        paths.extend(write_figure(&slice_figure(r, s), &dir.join(stem))?);
+        written.push(write_figure(&slice_figure(r, s), &dir.join(stem))?);
     }
-    Ok(paths)
+    Ok(written)
 }
 
 /// Stem of the certificate slices.
@@ -438,7 +445,10 @@ impl CertificateZoom {
     }
 
     /// `verify region` settings whose box is this zoom of `region`'s (for the slices).
-    pub fn region(&self, region: &super::RegionSettings) -> super::RegionSettings {
+    pub fn region(
+        &self,
+        region: &analysis_verify::RegionSettings,
+    ) -> analysis_verify::RegionSettings {
         let h = region.half_widths;
         let o = region.center;
         let half = [
@@ -457,15 +467,15 @@ impl CertificateZoom {
         ];
         let c: [f64; 5] = std::array::from_fn(|i| off[i] + self.center[i] * half[i]);
         let w: [f64; 5] = std::array::from_fn(|i| self.half[i] * half[i]);
-        super::RegionSettings {
-            half_widths: super::RegionBox {
+        analysis_verify::RegionSettings {
+            half_widths: analysis_verify::RegionBox {
                 altitude_m: w[0],
                 speed_mps: w[1],
                 gamma_deg: w[2],
                 theta_deg: w[3],
                 q_deg_s: w[4],
             },
-            center: super::RegionCenter {
+            center: analysis_verify::RegionCenter {
                 altitude_m: c[0],
                 speed_mps: c[1],
                 gamma_deg: c[2],
@@ -477,7 +487,7 @@ impl CertificateZoom {
     }
 }
 
-/// Writes one figure per slice of `slices` (from [`crate::verify::region_slices`] on
+/// Writes one figure per slice of `slices` (from [`waverider_analysis::verify::region_slices`] on
 /// `zoom.region(..)` of the certificate's box: the slices' grid is the zoom's),
 /// `certificate_slices_<x>_<y>.png/.svg`, into `dir`.
 pub fn write_certificate_figures(
@@ -485,8 +495,8 @@ pub fn write_certificate_figures(
     slices: &[RegionSlice],
     zoom: &CertificateZoom,
     dir: &Path,
-) -> Result<Vec<PathBuf>, AnalysisError> {
-    let mut paths = Vec::new();
+) -> Result<Vec<WrittenFigure>, ReportError> {
+    let mut written = Vec::new();
     for s in slices {
         let dirs = match s.stem.as_str() {
             "altitude_speed" => (0, 1),
@@ -494,10 +504,10 @@ pub fn write_certificate_figures(
             _ => continue,
         };
         let stem = format!("{CERTIFICATE_STEM}_{}", s.stem);
-        paths.extend(write_figure(
+        written.push(write_figure(
             &certificate_slice_figure(c, s, dirs, zoom),
             &dir.join(stem),
         )?);
     }
-    Ok(paths)
+    Ok(written)
 }

@@ -1,16 +1,18 @@
 //! Figures of a tuning run: the launch and the altitude step flown with the starting and the
 //! tuned gains (nominal case, truth model), the limits drawn, and the iteration history.
 
-use super::TuneResult;
-use crate::error::AnalysisError;
-use crate::flight::{
+use super::{write_figure, WrittenFigure};
+use crate::error::ReportError;
+use std::path::Path;
+use waverider_analysis::flight::{
     build_control_law, simulate, FlightSettings, SimulationSettings, TrackingCriteria, Trajectory,
 };
-use crate::plot::{write_figure, Figure, LineStyle, Panel, Series};
-use crate::scenario::Scenario;
-use std::path::{Path, PathBuf};
+use waverider_analysis::scenario::Scenario;
+use waverider_analysis::tune::{Iteration, TuneResult};
+use waverider_analysis::AnalysisError;
 use waverider_design::{Gains, LeverMode};
 use waverider_model::{TruthVehicle, VehicleParams};
+use waverider_plot::{Figure, LineStyle, Panel, Series};
 
 fn flown(params: &VehicleParams, name: &str, gains: &Gains) -> Result<Trajectory, AnalysisError> {
     let sc = Scenario::load(name, params)?;
@@ -39,7 +41,7 @@ fn line(label: &str, x: Vec<f64>, y: Vec<f64>, style: LineStyle) -> Series {
 fn overlay(
     d: &Trajectory,
     t: &Trajectory,
-    col: fn(&crate::flight::Sample) -> f64,
+    col: fn(&waverider_analysis::flight::Sample) -> f64,
     t_max: f64,
 ) -> (Vec<Series>, Vec<f64>) {
     let pick = |tr: &Trajectory| -> (Vec<f64>, Vec<f64>) {
@@ -78,7 +80,7 @@ pub fn write_tune_figures(
     params: &VehicleParams,
     r: &TuneResult,
     dir: &Path,
-) -> Result<Vec<PathBuf>, AnalysisError> {
+) -> Result<Vec<WrittenFigure>, ReportError> {
     let s = &r.settings;
     let mut paths = Vec::new();
     for (name, stem, t_max) in [
@@ -116,14 +118,14 @@ pub fn write_tune_figures(
             width_px: 1200,
             height_px: 120 + 4 * 200,
         };
-        paths.extend(write_figure(&fig, &dir.join(stem))?);
+        paths.push(write_figure(&fig, &dir.join(stem))?);
     }
     if r.history.is_empty() {
         return Ok(paths);
     }
     let it: Vec<f64> = r.history.iter().map(|h| h.iteration as f64).collect();
     let ends = vec![it[0], *it.last().expect("not empty")];
-    let col = |f: fn(&super::Iteration) -> f64| -> Vec<f64> { r.history.iter().map(f).collect() };
+    let col = |f: fn(&Iteration) -> f64| -> Vec<f64> { r.history.iter().map(f).collect() };
     let fig = Figure {
         title: format!(
             "tuning iterations ({} flights each)",
@@ -165,6 +167,6 @@ pub fn write_tune_figures(
         width_px: 1000,
         height_px: 120 + 3 * 200,
     };
-    paths.extend(write_figure(&fig, &dir.join("tune_history"))?);
+    paths.push(write_figure(&fig, &dir.join("tune_history"))?);
     Ok(paths)
 }

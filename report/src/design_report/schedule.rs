@@ -1,0 +1,93 @@
+//! The schedule section: trim, lever, modes and zeros along the reference schedule, with
+//! `schedule/schedule.csv`, `schedule.json` and the schedule figures.
+
+use super::subdir;
+use crate::document::{Cell, DataTable, Document};
+use crate::error::ReportError;
+use crate::figures::paths;
+use crate::figures::schedule::write_schedule_figures;
+use std::path::{Path, PathBuf};
+use waverider_analysis::output::write_json;
+use waverider_analysis::schedule::{schedule, write_schedule_csv, SchedulePoint, ScheduleSettings};
+use waverider_analysis::ModeKind;
+use waverider_model::VehicleParams;
+
+/// Computes the schedule, writes its data and figures and adds the section to `doc`.
+pub(crate) fn section(
+    doc: &mut Document,
+    params: &VehicleParams,
+    s: &ScheduleSettings,
+    out: &Path,
+    files: &mut Vec<PathBuf>,
+) -> Result<Vec<SchedulePoint>, ReportError> {
+    let points = schedule(params, s)?;
+    let dir = subdir(out, "schedule")?;
+    let csv = dir.join("schedule.csv");
+    write_schedule_csv(&points, &csv)?;
+    let json = dir.join("schedule.json");
+    write_json(&points, &json)?;
+    files.extend([csv.clone(), json]);
+    doc.heading(2, "schedule", "Trim and linearisation along the schedule");
+    doc.paragraph(format!(
+        "The equilibrium, the lever l_e of point D, the modes and the right-half-plane zeros at {} Mach numbers from {} to {} on the reference schedule h(M), for the design and the truth model at {} kg. An equilibrium outside a limit is still solved and the limit it needs is named.",
+        s.points,
+        s.mach_min,
+        s.mach_max,
+        s.masses_kg.iter().map(|m| format!("{m}")).collect::<Vec<_>>().join(" and ")
+    ));
+    let mut t = DataTable::new(
+        "Trim, lever, modes and zeros along the schedule (SP short period, ph phugoid; rhp: largest right-half-plane zero)",
+        &[
+            "model", "mass (kg)", "Mach", "h (m)", "α (deg)", "δ (deg)", "η", "L/D", "l_e (m)",
+            "SP ω_n (rad/s)", "SP ζ", "ph period (s)", "ph ζ", "height τ (s)", "rhp δ→h (1/s)",
+            "rhp δ→h_D (1/s)", "trim",
+        ],
+    );
+    for p in &points {
+        let sp = p.mode(ModeKind::ShortPeriod);
+        let ph = p.mode(ModeKind::Phugoid);
+        let hm = p.mode(ModeKind::Height);
+        t.push(vec![
+            Cell::text(p.model.to_string()),
+            Cell::num(p.mass_kg, 0),
+            Cell::num(p.mach, 2),
+            Cell::num(p.altitude_m, 0),
+            Cell::num(p.alpha_deg, 3),
+            Cell::num(p.delta_deg, 3),
+            Cell::num(p.eta, 4),
+            Cell::num(p.lift_to_drag, 2),
+            Cell::num(p.lever_m, 3),
+            Cell::opt(sp.map(|m| m.natural_frequency_rad_s), 3),
+            Cell::opt(sp.map(|m| m.damping_ratio), 3),
+            Cell::opt(ph.and_then(|m| m.period_s), 1),
+            Cell::opt(ph.map(|m| m.damping_ratio), 4),
+            Cell::opt(hm.and_then(|m| m.time_constant_s), 0),
+            Cell::opt(p.rhp_zero_h(), 3),
+            Cell::opt(p.rhp_zero_h_d(), 3),
+            Cell::text(if p.feasible {
+                "ok".to_string()
+            } else {
+                p.violations.join("; ")
+            }),
+        ]);
+    }
+    t.csv = Some(PathBuf::from("schedule/schedule.csv"));
+    doc.table(t);
+    let written = write_schedule_figures(&points, params, &dir)?;
+    let captions = [
+        ("schedule_trim", "Trim α, δ and η against Mach per model and mass, with the limits dashed; infeasible points marked."),
+        ("schedule_eigenvalues", "Eigenvalues of the linearisation along the schedule in the complex plane."),
+        ("schedule_zeros", "Right-half-plane zeros of δ → h at the centre of mass and of δ → h_D at point D against Mach: the reduction point moves the zero far out."),
+    ];
+    for w in &written {
+        let stem = w.stem();
+        let caption = captions
+            .iter()
+            .find(|(s, _)| *s == stem)
+            .map_or(stem.as_str(), |(_, c)| c);
+        doc.figure(out, w, caption);
+    }
+    files.extend(paths(&written));
+    doc.files(out, &[csv]);
+    Ok(points)
+}

@@ -1,0 +1,241 @@
+//! The tuning section: the gains tuned by sequential convex programming, the active
+//! constraints, and the given against the tuned gains on the validation flights and the
+//! region check.
+
+use super::{subdir, ReportSettings, Tracker};
+use crate::document::{Cell, DataTable, Document};
+use crate::error::ReportError;
+use crate::figures::paths;
+use crate::figures::tune::write_tune_figures;
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+use waverider_analysis::output::{write_atomic, write_json};
+use waverider_analysis::tune::{
+    region_comparison, tune, validate_gains, Targets, TuneResult, TuneSettings, TuneStatus,
+    Validation, ValidationRow, VALIDATION_CASES,
+};
+use waverider_design::Gains;
+use waverider_model::VehicleParams;
+
+/// Tunes the gains, validates them against the given ones, writes `tune/tune.json`,
+/// `gains-tuned.toml` and the tuning figures, and adds the section to `doc`; returns the
+/// tuning status.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn section(
+    doc: &mut Document,
+    params: &VehicleParams,
+    gains: &Gains,
+    settings: &ReportSettings,
+    tune_settings: &TuneSettings,
+    out: &Path,
+    files: &mut Vec<PathBuf>,
+    tracker: &Tracker,
+) -> Result<String, ReportError> {
+    let result: TuneResult = tune(params, gains, &Targets::default(), tune_settings, |_| {})?;
+    tracker.tick("tuning");
+    let dir = subdir(out, "tune")?;
+    let status = serde_json::to_value(&result.status)
+        .ok()
+        .and_then(|v| v.get("kind").and_then(|k| k.as_str().map(str::to_string)))
+        .unwrap_or_default();
+    doc.heading(2, "tuning", "Tuned gains");
+    doc.paragraph(format!(
+        "Sequential convex programming over the logs of the ten saturation and feedback gains: each iteration flies the tuning set (launch and altitude step × 3 cases × 2 masses, truth model) on dual-number gains, solves a Clarabel QP for the step under the AoA band [{}, {}]° and |q| ≤ {}°/s after the first {} s, and accepts it only if the simulated merit decreases. Status: {status} after {} iterations (at most {}).",
+        tune_settings.alpha_min_deg,
+        tune_settings.alpha_max_deg,
+        tune_settings.q_max_deg_s,
+        tune_settings.window_s,
+        result.iterations,
+        settings.tune_iterations
+    ));
+    let feasible = !matches!(
+        result.status,
+        TuneStatus::Infeasible { .. } | TuneStatus::QpFailed { .. }
+    );
+    let json = dir.join("tune.json");
+    let validation = if feasible {
+        let scenarios: Vec<&str> = settings
+            .validation_scenarios
+            .iter()
+            .map(String::as_str)
+            .collect();
+        Some(Validation {
+            default: validate_gains(
+                params,
+                &result.start_gains,
+                &scenarios,
+                &VALIDATION_CASES,
+                tune_settings.window_s,
+            )?,
+            tuned: validate_gains(
+                params,
+                &result.gains,
+                &scenarios,
+                &VALIDATION_CASES,
+                tune_settings.window_s,
+            )?,
+            region: region_comparison(
+                params,
+                &result.start_gains,
+                &result.gains,
+                &tune_settings.scenarios,
+            )?,
+        })
+    } else {
+        None
+    };
+    tracker.tick("validation");
+    #[derive(Serialize)]
+    struct TuneJson<'a> {
+        result: &'a TuneResult,
+        validation: &'a Option<Validation>,
+    }
+    write_json(
+        &TuneJson {
+            result: &result,
+            validation: &validation,
+        },
+        &json,
+    )?;
+    files.push(json.clone());
+    let mut data = vec![json];
+    if let TuneStatus::Infeasible { family, condition } = &result.status {
+        doc.paragraph(format!(
+            "The {} constraint cannot be met: {condition}. No tuned gains.",
+            family.name()
+        ));
+        return Ok(status);
+    }
+    if feasible {
+        let toml = dir.join("gains-tuned.toml");
+        write_atomic(
+            &toml,
+            format!(
+                "# Gains tuned by `waverider report` ({} iterations, status {status}).\n{}",
+                result.iterations,
+                result.gains.to_toml_string()
+            )
+            .as_bytes(),
+        )?;
+        files.push(toml.clone());
+        data.push(toml);
+    }
+    let mut t = DataTable::new(
+        "The tuned variables: given and tuned values",
+        &["variable", "given", "tuned", "ratio"],
+    );
+    for (name, start, tuned) in &result.variables {
+        t.push(vec![
+            Cell::text(name),
+            Cell::sig(*start, 4),
+            Cell::sig(*tuned, 4),
+            Cell::num(tuned / start, 3),
+        ]);
+    }
+    doc.table(t);
+    let mut t = DataTable::new(
+        "Active constraints of the last QP (flight, time, value against its limit, multiplier)",
+        &[
+            "family",
+            "scenario",
+            "case",
+            "mass (kg)",
+            "t (s)",
+            "value",
+            "limit",
+            "multiplier",
+        ],
+    );
+    for c in &result.active_constraints {
+        t.push(vec![
+            Cell::text(c.family.name()),
+            Cell::text(&c.scenario),
+            Cell::text(&c.case),
+            Cell::num(c.mass_kg, 0),
+            Cell::num(c.t_s, 2),
+            Cell::num(c.value, 3),
+            Cell::num(c.limit, 3),
+            Cell::sci(c.multiplier, 2),
+        ]);
+    }
+    if result.active_constraints.is_empty() {
+        doc.paragraph("No constraint is active at the solution of the last QP.");
+    } else {
+        doc.table(t);
+    }
+    if let Some(v) = &validation {
+        let mut t = DataTable::new(
+            "Given versus tuned gains on the validation flights (truth model)",
+            &[
+                "scenario",
+                "case",
+                "gains",
+                "max |q| in window (deg/s)",
+                "max |q| after (deg/s)",
+                "α min after (deg)",
+                "α max after (deg)",
+                "α recovery (s)",
+                "alt err (m)",
+                "Mach err",
+                "fuel (kg)",
+            ],
+        );
+        let row = |t: &mut DataTable, which: &str, r: &ValidationRow| {
+            t.push(vec![
+                Cell::text(&r.scenario),
+                Cell::text(&r.case),
+                Cell::text(which),
+                Cell::num(r.max_abs_q_window_deg_s, 2),
+                Cell::num(r.max_abs_q_after_deg_s, 2),
+                Cell::num(r.alpha_range_after_deg.0, 2),
+                Cell::num(r.alpha_range_after_deg.1, 2),
+                Cell::num(r.alpha_recovery_s, 2),
+                Cell::num(r.final_errors.0, 1),
+                Cell::num(r.final_errors.1, 4),
+                Cell::num(r.fuel_kg, 1),
+            ])
+        };
+        for (d, tu) in v.default.iter().zip(&v.tuned) {
+            row(&mut t, "given", d);
+            row(&mut t, "tuned", tu);
+        }
+        doc.table(t);
+        let mut t = DataTable::new(
+            "Region check (sampled) with the given and the tuned gains",
+            &[
+                "h (m)",
+                "Mach",
+                "violations given (%)",
+                "violations tuned (%)",
+                "level c given",
+                "level c tuned",
+            ],
+        );
+        for r in &v.region {
+            t.push(vec![
+                Cell::num(r.altitude_m, 0),
+                Cell::num(r.mach, 2),
+                Cell::num(100.0 * r.default_violation_fraction, 2),
+                Cell::num(100.0 * r.tuned_violation_fraction, 2),
+                Cell::opt(r.default_level_set_c, 3),
+                Cell::opt(r.tuned_level_set_c, 3),
+            ]);
+        }
+        doc.table(t);
+    }
+    if feasible {
+        let written = write_tune_figures(params, &result, &dir)?;
+        for w in &written {
+            let caption = match w.stem().as_str() {
+                "tune_launch" => "The unhealthy launch with the given and the tuned gains: AoA and pitch rate with the limits.",
+                "tune_altitude_step" => "The altitude step with the given and the tuned gains.",
+                "tune_history" => "Tuning history: merit, worst constraint violation and trust radius per iteration.",
+                _ => "Tuning figure.",
+            };
+            doc.figure(out, w, caption);
+        }
+        files.extend(paths(&written));
+    }
+    doc.files(out, &data);
+    Ok(status)
+}
