@@ -226,26 +226,20 @@ fn finish(
             let written = d.write_results(params, scenario, results)?;
             files.extend(written.files.iter().map(|f| f.display().to_string()));
             replay = written.replay;
-            #[cfg(feature = "plot")]
-            for f in waverider_analysis::montecarlo::write_campaign_figures(
+            let figs = waverider_report::figures::campaign::write_campaign_figures(
                 results,
                 traces,
                 &meta.scenario,
                 d.path(),
-            )? {
-                files.push(f.display().to_string());
-            }
-            #[cfg(not(feature = "plot"))]
-            {
-                let _ = traces;
-                super::note_figures_skipped();
-            }
+            )?;
+            files.extend(
+                waverider_report::figures::paths(&figs)
+                    .iter()
+                    .map(|p| p.display().to_string()),
+            );
             written.summary
         }
-        None => {
-            let _ = traces;
-            summarise(results)
-        }
+        None => summarise(results),
     };
     if json {
         return to_json(&MonteCarloJson {
