@@ -1,0 +1,367 @@
+//! `waverider verify certify` and `waverider verify check-certificate`.
+
+use crate::cli::error::FailedRun;
+use crate::cli::table::{KeyValues, Table};
+use crate::cli::{load_vehicle, to_json, Cli};
+use anyhow::Context;
+use clap::Args;
+use serde::Serialize;
+use std::path::PathBuf;
+use waverider_analysis::verify::certify::{
+    check_certificate, BnbSettings, Certificate, CertifyOutcome, CertifyProblem, FaceCheck,
+    FailedBox, DEFAULT_CROSS_TIME_S,
+};
+use waverider_analysis::AnalysisError;
+
+use super::*;
+
+/// A proof over the box of `verify region`: interval branch and bound of Ẇ₂ < 0 on the
+/// shell {c₁ ≤ W₂ ≤ c₂}, along the design model's full flow (11) with the inputs at the
+/// law's fixed point (enclosed over each box).
+///
+/// The paper's Ẇ₂ is only semidefinite (zero on γ_D = 0, X = 0, θ = θ_c, q = q_c at every
+/// altitude: its convergence argument is LaSalle's), so its shells around the reference
+/// cannot be proven; the default certifies the strict function W₂ + τ·k_h (h − h₀) V₀ sin γ_D
+/// with τ = --cross-time-s = 3 s (the default box at 24 km, Mach 5 is certified), and
+/// --cross-time-s 0 asks for the paper's W₂ itself. W₂
+/// jumps where the AoA saturation (or ψ's altitude saturation) switches, because q_c carries
+/// θ̇_c: boxes there are never proven, so c₂ must lie below the first AoA saturation.
+///
+/// Every box is evaluated in outward-rounded interval arithmetic on the same generic model
+/// and law code (mean-value form with the gradient from interval dual numbers); boxes
+/// entirely outside the shell are discarded, boxes with Ẇ₂ < 0 on all of them are proven,
+/// the others are bisected along the direction that adds most width to the enclosure that
+/// failed (W₂'s or Ẇ₂'s), in parallel, up to
+/// --max-depth and --max-boxes. The inner set W₂ < c₁ is excluded because Ẇ₂ → 0 at the
+/// equilibrium. Defaults: c₂ is `verify region`'s largest sampled safe level (level_set_c)
+/// on the box, c₁ = c₂/10. When the shell is certified and the box contains the reference,
+/// W₂ > c₂ is also proven on every face of the box, so {W₂ ≤ c₂} is invariant.
+///
+/// Outcome: certified (exit 0), not-certified (boxes at the depth limit failed; each listed
+/// with the sign of Ẇ₂ at its centre: a true violation or overestimation; exit 1), or
+/// budget-exhausted (exit 1). With --out DIR: certificate.json, every leaf with its
+/// enclosure, which `waverider verify check-certificate` re-checks.
+#[derive(Debug, Args)]
+pub struct CertifyArgs {
+    #[command(flatten)]
+    pub problem: RegionProblemArgs,
+    /// Inner level c₁ of the shell [default: c₂/10].
+    #[arg(long, value_name = "C", allow_hyphen_values = true)]
+    pub c1: Option<f64>,
+    /// Outer level c₂ of the shell [default: verify region's level_set_c on the box, at most
+    /// 0.75 × the lowest W found (along 65,536 rays from the reference) where θ_c switches: the
+    /// AoA limit or ψ's altitude saturation, where W jumps and no shell can be proven].
+    #[arg(long, value_name = "C", allow_hyphen_values = true)]
+    pub c2: Option<f64>,
+    /// τ of the certified function W₂ + τ·k_h (h − h₀) V₀ sin γ_D, s. The default (3 s) is
+    /// the strict function; 0 asks for the paper's W₂, whose decrease is only semidefinite
+    /// (zero on γ_D = 0, X = 0, θ = θ_c, q = q_c at every altitude), so that no shell of it
+    /// can be proven along the full flow.
+    #[arg(
+        long,
+        default_value_t = DEFAULT_CROSS_TIME_S,
+        value_name = "S",
+        allow_hyphen_values = true
+    )]
+    pub cross_time_s: f64,
+    /// Boxes evaluated at most.
+    #[arg(
+        long,
+        default_value_t = 1_000_000,
+        value_name = "N",
+        allow_hyphen_values = true
+    )]
+    pub max_boxes: i64,
+    /// Bisections of one box at most.
+    #[arg(long, default_value_t = 60, value_name = "D")]
+    pub max_depth: usize,
+    /// Wall time at most, s (checked between generations of boxes) [default: no limit].
+    #[arg(long, value_name = "S", allow_hyphen_values = true)]
+    pub max_seconds: Option<f64>,
+    /// Directory for certificate.json (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Print the result (without the leaves) as JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Re-checks a certificate.json independently: rebuilds the law and the box from the file,
+/// checks that its leaves are exactly the leaves of a bisection tree of the box (they tile
+/// it), and re-evaluates every leaf's claim (outside the shell, or Ẇ₂ < 0). Exit 0 for a
+/// valid certificate, 1 for one that does not hold (the first problem named), 2 for a file
+/// that cannot be read.
+#[derive(Debug, Args)]
+pub struct CheckCertificateArgs {
+    /// The certificate (certificate.json of `verify certify --out`).
+    pub file: PathBuf,
+    /// Print the result as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Serialize)]
+struct CertifyJson<'a> {
+    outcome: CertifyOutcome,
+    /// τ of the certified function W₂ + τ k_h (h − h₀) V₀ sin γ_D, s (0: W₂).
+    cross_time_s: f64,
+    c1: f64,
+    c2: f64,
+    /// The lowest W found where θ_c first switches (AoA limit or ψ's altitude saturation)
+    /// along rays from the reference: W jumps there, so a certified shell lies below it.
+    first_switch_w: Option<f64>,
+    boxes: usize,
+    depth: usize,
+    leaves_outside: usize,
+    leaves_proven: usize,
+    leaves_failed: usize,
+    leaves_open: usize,
+    proven_volume_fraction: f64,
+    undecided_boxes: usize,
+    faces: &'a Option<FaceCheck>,
+    failed: &'a [FailedBox],
+    seconds: f64,
+    boxes_per_second: f64,
+    files: Vec<String>,
+}
+
+pub(super) fn run_certify(cli: &Cli, a: &CertifyArgs) -> anyhow::Result<String> {
+    let params = load_vehicle(cli)?;
+    let pr = &a.problem;
+    let region = pr.settings();
+    region.validate()?;
+    if a.max_boxes <= 0 {
+        return Err(AnalysisError::InvalidInput {
+            name: "max-boxes".into(),
+            value: a.max_boxes as f64,
+            reason: "must be at least 1".into(),
+        }
+        .into());
+    }
+    let problem = CertifyProblem::new(&params, &pr.problem(&params, region)?, a.cross_time_s)?;
+    if a.cross_time_s == 0.0 && !a.json {
+        eprintln!(
+            "note: --cross-time-s 0 asks for the paper's W2, whose rate vanishes on a curve that \
+             crosses every shell: no shell of it can be proven along the full flow, so expect the \
+             box budget to run out (the default, --cross-time-s {DEFAULT_CROSS_TIME_S}, is the strict function)"
+        );
+    }
+    // The shell: the default c₂ stays below where θ_c first switches (W jumps there).
+    let shell = problem.shell(a.c1, a.c2)?;
+    let bnb = BnbSettings {
+        c1: shell.c1,
+        c2: shell.c2,
+        max_boxes: a.max_boxes as usize,
+        max_depth: a.max_depth,
+        max_seconds: a.max_seconds,
+    };
+    bnb.validate()?;
+    let t0 = std::time::Instant::now();
+    let cert = problem.certify(&bnb)?;
+    let seconds = t0.elapsed().as_secs_f64();
+    let mut files = Vec::new();
+    if let Some(dir) = &a.out {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
+        let path = dir.join("certificate.json");
+        waverider_analysis::output::write_json_compact(&cert, &path)?;
+        files.push(path.display().to_string());
+        use waverider_report::figures::verify::{write_certificate_figures, CertificateZoom};
+        // The slices through the centre, zoomed to where the shell's leaves are.
+        let zoom = CertificateZoom::of(&cert);
+        let mut slices = problem
+            .spec()
+            .clone()
+            .with_settings(zoom.region(&region))
+            .slices(&params, SLICE_GRID)?;
+        // Level sets of the certified function (W₂ + τ C), not of W₂ alone.
+        problem.certified_function_slices(&mut slices);
+        let figs = write_certificate_figures(&cert, &slices, &zoom, dir)?;
+        files.extend(
+            waverider_report::figures::paths(&figs)
+                .iter()
+                .map(|p| p.display().to_string()),
+        );
+    }
+    let r = &cert.result;
+    let j = CertifyJson {
+        outcome: r.outcome,
+        cross_time_s: a.cross_time_s,
+        c1: bnb.c1,
+        c2: bnb.c2,
+        first_switch_w: shell.first_switch_w,
+        boxes: r.boxes,
+        depth: r.depth,
+        leaves_outside: r.counts[0],
+        leaves_proven: r.counts[1],
+        leaves_failed: r.counts[2],
+        leaves_open: r.counts[3],
+        proven_volume_fraction: r.proven_volume_fraction,
+        undecided_boxes: r.undecided_boxes,
+        faces: &cert.faces,
+        failed: &r.failed,
+        seconds,
+        boxes_per_second: r.boxes as f64 / seconds.max(1e-9),
+        files,
+    };
+    let text = if a.json {
+        to_json(&j)?
+    } else {
+        render_certify(&j)
+    };
+    match r.outcome {
+        CertifyOutcome::Certified => Ok(text),
+        other => Err(FailedRun {
+            output: text,
+            message: format!(
+                "no certificate on c1 = {:.4} <= W2 <= c2 = {:.4}: {} ({} boxes, {:.1} % of the shell's volume proven)",
+                bnb.c1,
+                bnb.c2,
+                match other {
+                    CertifyOutcome::NotCertified => "boxes at the depth limit could not be proven",
+                    _ => "the box or time budget ran out",
+                },
+                r.boxes,
+                100.0 * r.proven_volume_fraction
+            ),
+        }
+        .into()),
+    }
+}
+
+fn render_certify(j: &CertifyJson) -> String {
+    let mut kv = KeyValues::default();
+    kv.row(
+        "outcome",
+        serde_json::to_value(j.outcome)
+            .ok()
+            .and_then(|v| v.as_str().map(str::to_string))
+            .unwrap_or_default(),
+        "",
+    )
+    .row(
+        "function W",
+        if j.cross_time_s == 0.0 {
+            "W2 (the paper's)".to_string()
+        } else {
+            format!("W2 + {} s * k_h (h - h0) V0 sin(gamma_D)", j.cross_time_s)
+        },
+        "",
+    )
+    .row("shell", format!("{:.5} <= W <= {:.5}", j.c1, j.c2), "")
+    .row(
+        "first switch of theta_c (sampled)",
+        match j.first_switch_w {
+            Some(w) => format!("W = {w:.5} (W jumps there; the shell must lie below)"),
+            None => "none found in the box".to_string(),
+        },
+        "",
+    )
+    .row("boxes evaluated", j.boxes, "")
+    .row("deepest bisection", j.depth, "")
+    .row(
+        "leaves outside / proven / failed / open",
+        format!(
+            "{} / {} / {} / {}",
+            j.leaves_outside, j.leaves_proven, j.leaves_failed, j.leaves_open
+        ),
+        "",
+    )
+    .row(
+        "proven volume fraction",
+        format!("{:.2} %", 100.0 * j.proven_volume_fraction),
+        "",
+    )
+    .row("boxes with an undecided branch", j.undecided_boxes, "")
+    .row(
+        "time",
+        format!("{:.2} s ({:.0} boxes/s)", j.seconds, j.boxes_per_second),
+        "",
+    );
+    if let Some(f) = j.faces {
+        kv.row(
+            "W > c2 on every face",
+            if f.proven { "proven" } else { "not proven" },
+            "",
+        );
+    }
+    let mut out = kv.render("interval certificate of Lyapunov decrease");
+    if !j.failed.is_empty() {
+        out.push_str("\nfailed boxes (largest Wdot at the centre first)\n");
+        let mut t = Table::new(&["W_centre", "Wdot_centre", "reading", "Wdot_hi"]);
+        for f in j.failed.iter().take(TABLE_INTERVALS) {
+            t.push(vec![
+                format!("{:.4e}", f.center_w2),
+                format!("{:.4e}", f.center_w2_dot),
+                if f.center_w2_dot > 0.0 {
+                    "violation".into()
+                } else if f.enclosure.w2_may_jump {
+                    "W2 may jump (AoA or altitude switch)".into()
+                } else {
+                    "overestimation".into()
+                },
+                format!("{:.3e}", f.enclosure.w2_dot[1]),
+            ]);
+        }
+        out.push_str(&t.render());
+    }
+    for f in &j.files {
+        out.push_str(&format!("wrote {f}\n"));
+    }
+    out
+}
+
+pub(super) fn run_check_certificate(cli: &Cli, a: &CheckCertificateArgs) -> anyhow::Result<String> {
+    let params = load_vehicle(cli)?;
+    let text = std::fs::read_to_string(&a.file).map_err(|e| AnalysisError::InvalidInput {
+        name: format!("certificate {}", a.file.display()),
+        value: f64::NAN,
+        reason: format!("cannot be read: {e}"),
+    })?;
+    let cert: Certificate =
+        serde_json::from_str(&text).map_err(|e| AnalysisError::InvalidInput {
+            name: format!("certificate {}", a.file.display()),
+            value: f64::NAN,
+            reason: format!("is not a certificate: {e}"),
+        })?;
+    let check = check_certificate(&params, &cert)?;
+    #[derive(Serialize)]
+    struct CheckJson<'a> {
+        valid: bool,
+        outcome: CertifyOutcome,
+        leaves: usize,
+        problem: &'a Option<String>,
+    }
+    let valid = check.problem.is_none() && cert.result.outcome == CertifyOutcome::Certified;
+    let out = if a.json {
+        to_json(&CheckJson {
+            valid,
+            outcome: cert.result.outcome,
+            leaves: check.leaves,
+            problem: &check.problem,
+        })?
+    } else {
+        format!(
+            "{}: {} leaves re-checked; {}\n",
+            a.file.display(),
+            check.leaves,
+            match &check.problem {
+                Some(p) => format!("INVALID: {p}"),
+                None if valid => "valid certificate".to_string(),
+                None => "the leaves hold, but the run certified nothing".to_string(),
+            }
+        )
+    };
+    if valid {
+        Ok(out)
+    } else {
+        Err(FailedRun {
+            output: out,
+            message: match check.problem {
+                Some(p) => format!("the certificate does not hold: {p}"),
+                None => "the certificate's outcome is not certified".into(),
+            },
+        }
+        .into())
+    }
+}

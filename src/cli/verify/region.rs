@@ -1,0 +1,377 @@
+//! `waverider verify region` and the problem options it shares with `verify certify`.
+
+use crate::cli::simulate::load_gains;
+use crate::cli::table::{num, KeyValues};
+use crate::cli::{load_vehicle, to_json, Cli};
+use anyhow::Context;
+use clap::Args;
+use serde::Serialize;
+use std::path::PathBuf;
+use waverider_analysis::output::write_json;
+use waverider_analysis::scenario::{builtin_case, BUILTIN_CASES};
+use waverider_analysis::verify::{
+    write_samples_csv, AtmosphereModel, RegionBox, RegionCenter, RegionFlow, RegionProblem,
+    RegionResult, RegionSettings,
+};
+use waverider_analysis::AnalysisError;
+use waverider_analysis::OperatingPoint;
+
+use super::*;
+
+/// The reference, the controller's model and the box shared by `verify region` and
+/// `verify certify`.
+#[derive(Debug, Args)]
+pub struct RegionProblemArgs {
+    /// Reference altitude h₀, m.
+    #[arg(long, value_name = "M", allow_hyphen_values = true)]
+    pub altitude: f64,
+    /// Reference Mach number.
+    #[arg(long, value_name = "X", allow_hyphen_values = true)]
+    pub mach: f64,
+    /// Mass, kg [default: the vehicle file's initial mass].
+    #[arg(long, value_name = "KG", allow_hyphen_values = true)]
+    pub mass: Option<f64>,
+    /// Model-error case of the controller's model: nominal, paper-low-torque,
+    /// paper-high-torque.
+    #[arg(long, default_value = "nominal")]
+    pub case: String,
+    /// Gains file (TOML).
+    #[arg(long, value_name = "FILE")]
+    pub gains: Option<PathBuf>,
+    /// The flow Ẇ₂ is taken along.
+    #[arg(long, value_enum, default_value_t = FlowArg::Full)]
+    pub flow: FlowArg,
+    /// The atmosphere of the model, the law and the flow.
+    #[arg(long, value_enum, default_value_t = AtmosphereArg::Exponential)]
+    pub atmosphere: AtmosphereArg,
+    /// Half-width of h − h₀, m.
+    #[arg(
+        long,
+        default_value_t = 2000.0,
+        value_name = "DH",
+        allow_hyphen_values = true
+    )]
+    pub box_altitude_m: f64,
+    /// Half-width of V − V₀, m/s.
+    #[arg(
+        long,
+        default_value_t = 150.0,
+        value_name = "DV",
+        allow_hyphen_values = true
+    )]
+    pub box_speed_mps: f64,
+    /// Half-width of γ_D, deg.
+    #[arg(
+        long,
+        default_value_t = 2.0,
+        value_name = "DG",
+        allow_hyphen_values = true
+    )]
+    pub box_gamma_deg: f64,
+    /// Half-width of θ − θ_c, deg (0: θ = θ_c).
+    #[arg(
+        long,
+        default_value_t = 2.0,
+        value_name = "DT",
+        allow_hyphen_values = true
+    )]
+    pub box_theta_deg: f64,
+    /// Half-width of q − q_c, deg/s (0: q = q_c).
+    #[arg(
+        long,
+        default_value_t = 5.0,
+        value_name = "DQ",
+        allow_hyphen_values = true
+    )]
+    pub box_q_deg_s: f64,
+    /// Centre of the box: h − h₀, m.
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        value_name = "M",
+        allow_hyphen_values = true
+    )]
+    pub center_altitude_m: f64,
+    /// Centre of the box: V − V₀, m/s.
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        value_name = "MPS",
+        allow_hyphen_values = true
+    )]
+    pub center_speed_mps: f64,
+    /// Centre of the box: γ_D, deg.
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        value_name = "DEG",
+        allow_hyphen_values = true
+    )]
+    pub center_gamma_deg: f64,
+    /// Centre of the box: θ − θ_c, deg.
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        value_name = "DEG",
+        allow_hyphen_values = true
+    )]
+    pub center_theta_deg: f64,
+    /// Centre of the box: q − q_c, deg/s.
+    #[arg(
+        long,
+        default_value_t = 0.0,
+        value_name = "DEG_S",
+        allow_hyphen_values = true
+    )]
+    pub center_q_deg_s: f64,
+    /// Worker threads [default: all cores]. The result does not depend on it.
+    #[arg(long, value_name = "T")]
+    pub threads: Option<usize>,
+}
+
+impl RegionProblemArgs {
+    /// `verify region`'s settings for this box and model (samples and refinement at their
+    /// defaults).
+    pub(super) fn settings(&self) -> RegionSettings {
+        RegionSettings {
+            half_widths: RegionBox {
+                altitude_m: self.box_altitude_m,
+                speed_mps: self.box_speed_mps,
+                gamma_deg: self.box_gamma_deg,
+                theta_deg: self.box_theta_deg,
+                q_deg_s: self.box_q_deg_s,
+            },
+            center: RegionCenter {
+                altitude_m: self.center_altitude_m,
+                speed_mps: self.center_speed_mps,
+                gamma_deg: self.center_gamma_deg,
+                theta_deg: self.center_theta_deg,
+                q_deg_s: self.center_q_deg_s,
+            },
+            flow: match self.flow {
+                FlowArg::Full => RegionFlow::Full,
+                FlowArg::FeedbackForm => RegionFlow::FeedbackForm,
+            },
+            atmosphere: match self.atmosphere {
+                AtmosphereArg::Exponential => AtmosphereModel::Exponential,
+                AtmosphereArg::Homogeneous => AtmosphereModel::Homogeneous,
+            },
+            threads: self.threads,
+            ..RegionSettings::default()
+        }
+    }
+
+    /// The model-error case, or the error naming the known ones.
+    /// The library's problem: operating point, case, gains and box settings.
+    pub(super) fn problem(
+        &self,
+        params: &waverider_model::VehicleParams,
+        settings: RegionSettings,
+    ) -> anyhow::Result<RegionProblem> {
+        let point = OperatingPoint::new(params, self.altitude, self.mach, self.mass);
+        Ok(RegionProblem::new(point, load_gains(&self.gains)?)
+            .with_case(self.case.clone(), self.case()?)
+            .with_settings(settings))
+    }
+
+    fn case(&self) -> Result<waverider_model::ModelScaling, AnalysisError> {
+        builtin_case(&self.case).ok_or_else(|| AnalysisError::UnknownCase {
+            name: self.case.clone(),
+            known: BUILTIN_CASES.iter().map(|s| s.to_string()).collect(),
+        })
+    }
+}
+
+/// Over a box of states around a reference: Ẇ₂ at quasi-random samples (scrambled Sobol,
+/// seeded) on the controller's design model, the worst samples refined by a local search,
+/// the largest sublevel set {W₂ < c} in the box on which no increase was found.
+///
+/// A sample is a point of the box of offsets (h − h₀, V − V₀, γ_D, θ − θ_c, q − q_c) in the
+/// proof's D coordinates; θ_c is taken at the sampled (h, V, γ_D), q_c at the resulting θ; a
+/// zero half-width pins that offset. The inputs are the law's fixed point u = control(x, u).
+/// The flow is the model's full dynamics (11) (--flow full) or the feedback form (15) the
+/// proof assumes (--flow feedback-form). Outcome: violated (exit 0; the worst state and its
+/// cause are reported) or no-violation-found — sampling evidence, not a proof. With --out
+/// DIR: samples.csv, region.json and the slice figures region_slices_altitude_speed and
+/// region_slices_altitude_gamma (PNG and SVG).
+#[derive(Debug, Args)]
+pub struct RegionArgs {
+    #[command(flatten)]
+    pub problem: RegionProblemArgs,
+    /// Number of samples.
+    #[arg(
+        long,
+        default_value_t = 4096,
+        value_name = "N",
+        allow_hyphen_values = true
+    )]
+    pub samples: i64,
+    /// Seed of the scrambled Sobol sequence.
+    #[arg(long, default_value_t = 0, value_name = "S")]
+    pub seed: u32,
+    /// Samples refined by local maximisation of Ẇ₂/W₂.
+    #[arg(long, default_value_t = 8, value_name = "K")]
+    pub refine: usize,
+    /// Directory for samples.csv, region.json and the figures (created if missing).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Print the result as JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The flow of the region check.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum FlowArg {
+    /// The design model's full dynamics (11).
+    Full,
+    /// The feedback form (15) the proof assumes.
+    FeedbackForm,
+}
+
+/// The atmosphere of the region check.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum AtmosphereArg {
+    /// ρ(h) = exp(a − b h).
+    Exponential,
+    /// ρ(h) ≡ ρ(h₀), the paper's (19).
+    Homogeneous,
+}
+
+#[derive(Debug, Serialize)]
+struct RegionJson<'a> {
+    #[serde(flatten)]
+    result: &'a RegionResult,
+    files: Vec<String>,
+}
+
+pub(super) fn run_region(cli: &Cli, a: &RegionArgs) -> anyhow::Result<String> {
+    let params = load_vehicle(cli)?;
+    let pr = &a.problem;
+    if a.samples <= 0 {
+        return Err(AnalysisError::InvalidInput {
+            name: "samples".into(),
+            value: a.samples as f64,
+            reason: "must be at least 1".into(),
+        }
+        .into());
+    }
+    let settings = RegionSettings {
+        samples: a.samples as usize,
+        seed: a.seed,
+        refine: a.refine,
+        ..pr.settings()
+    };
+    settings.validate()?;
+    let problem = pr.problem(&params, settings)?;
+    // Everything is checked before the output directory is made: bad input writes nothing.
+    let (result, points) = problem.check(&params)?;
+    let mut files = Vec::new();
+    if let Some(dir) = &a.out {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
+        let csv = dir.join("samples.csv");
+        write_samples_csv(&points, &csv)?;
+        files.push(csv.display().to_string());
+        let json = dir.join("region.json");
+        write_json(&result, &json)?;
+        files.push(json.display().to_string());
+        let slices = problem.slices(&params, SLICE_GRID)?;
+        let figs = waverider_report::figures::verify::write_region_figures(&result, &slices, dir)?;
+        files.extend(
+            waverider_report::figures::paths(&figs)
+                .iter()
+                .map(|p| p.display().to_string()),
+        );
+    }
+    Ok(if a.json {
+        to_json(&RegionJson {
+            result: &result,
+            files,
+        })?
+    } else {
+        render_region(&result, &files)
+    })
+}
+
+fn render_region(r: &RegionResult, files: &[String]) -> String {
+    let mut kv = KeyValues::default();
+    let w = &r.worst;
+    let reference = &r.reference;
+    kv.row(
+        "reference",
+        format!(
+            "{} m, Mach {}, {} kg (theta0 {:.3} deg)",
+            num(reference.altitude_m),
+            num(reference.mach),
+            num(reference.mass_kg),
+            reference.theta0_deg
+        ),
+        "",
+    )
+    .row("case", &r.case, "")
+    .row("flow", serde_plain(&r.flow), "")
+    .row("atmosphere", serde_plain(&r.atmosphere), "")
+    .row(
+        "box half-widths",
+        format!(
+            "{} m, {} m/s, {} deg, {} deg, {} deg/s",
+            num(r.half_widths.altitude_m),
+            num(r.half_widths.speed_mps),
+            num(r.half_widths.gamma_deg),
+            num(r.half_widths.theta_deg),
+            num(r.half_widths.q_deg_s)
+        ),
+        "(h, V, gamma_D, theta - theta_c, q - q_c)",
+    )
+    .row("samples", r.samples, &format!("seed {}", r.seed))
+    .row(
+        "violations",
+        format!("{} ({:.3} %)", r.violations, 100.0 * r.violation_fraction),
+        "dW2/dt > 0 beyond round-off",
+    )
+    .row("refined", r.refined, "")
+    .row(
+        "outcome",
+        serde_plain(&r.outcome),
+        &format!("evidence: {}", r.evidence),
+    )
+    .row(
+        "worst state",
+        format!(
+            "h {} m, V {} m/s, gamma_D {:.4} deg, theta {:.3} deg, q {:.3} deg/s",
+            num(w.altitude_m),
+            num(w.speed_mps),
+            w.gamma_d_deg,
+            w.theta_deg,
+            w.q_deg_s
+        ),
+        "",
+    )
+    .row(
+        "  W2, dW2/dt",
+        format!("{:.4e}, {:.4e}", w.w2, w.w2_dot),
+        &match w.cause {
+            Some(c) => format!("increasing; cause: {}", c.name()),
+            None => "decreasing (the weakest decrease relative to W2)".into(),
+        },
+    )
+    .row(
+        "level set c",
+        match r.level_set_c {
+            Some(c) => format!("{c:.4e}"),
+            None => "none (the box does not contain the reference)".into(),
+        },
+        &format!(
+            "bounded by the {}; {:.2} % of the samples inside",
+            r.level_set_bound,
+            100.0 * r.level_set_fraction
+        ),
+    )
+    .row("inputs not converged", r.inputs_unconverged, "samples");
+    let mut out = kv.render("Lyapunov decrease over a region (sampling evidence, not a proof)");
+    for f in files {
+        out.push_str(&format!("wrote {f}\n"));
+    }
+    out
+}
