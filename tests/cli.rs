@@ -451,7 +451,7 @@ const SUMMARY_KEYS: &[(&str, V)] = &[
     ("events", Len(0)), ("files", Len(0)),
 ];
 
-/// The README's trajectory columns.
+/// The trajectory columns of docs/commands.md.
 const TRAJECTORY_HEADER: &str = "t_s,altitude_m,speed_mps,mach,gamma_deg,theta_deg,alpha_deg,\
     q_deg_s,eta,delta_deg,mass_kg,w0,w1,w2,distance_km,reference_altitude_m,reference_mach,\
     theta_c_deg,saturation_bits";
@@ -523,7 +523,7 @@ const SIMULATE: &[Case] = &[
     clap("simulate --case nominal", &["--scenario"]),
 ];
 
-/// The columns of `lyapunov_terms.csv` (README).
+/// The columns of `lyapunov_terms.csv` (docs/commands.md).
 const LYAPUNOV_TERMS_HEADER: &str = "t_s,segment,w0,w1,w2,w0_dot_plant,w1_dot_plant,w2_dot_plant,\
     w0_dot_model,w1_dot_model,w2_dot_model,w0_dot_feedback_form,w1_dot_feedback_form,\
     w2_dot_feedback_form,phugoid,flight_path_damping,atmosphere,alpha_saturation,attitude_lag,\
@@ -532,7 +532,7 @@ const LYAPUNOV_TERMS_HEADER: &str = "t_s,segment,w0,w1,w2,w0_dot_plant,w1_dot_pl
     model_error_w1,model_error_w2,residual_w0,residual_w1,residual_w2,sat_eta,sat_alpha,\
     sat_pitch,sat_delta";
 
-/// The columns of `samples.csv` (README).
+/// The columns of `samples.csv` (docs/commands.md).
 const SAMPLES_HEADER: &str = "index,d_altitude_m,d_speed_mps,gamma_d_deg,d_theta_deg,d_q_deg_s,\
     altitude_m,speed_mps,gamma_deg,theta_deg,q_deg_s,w2,w2_dot,relative_rate_per_s,violation,\
     cause,sat_eta,sat_alpha,sat_pitch,sat_delta,inputs_converged";
@@ -687,7 +687,7 @@ fn check_certificate_accepts_a_certificate_and_rejects_it_altered() {
     assert!(err.contains("does not hold"), "{err}");
 }
 
-/// The columns of `schedule.csv` (README).
+/// The columns of `schedule.csv` (docs/commands.md).
 const SCHEDULE_HEADER: &str = "model,mass_kg,mach,altitude_m,alpha_deg,delta_deg,eta,lift_to_drag,\
     feasible,lever_m,short_period_omega_rad_s,short_period_zeta,phugoid_omega_rad_s,phugoid_zeta,\
     phugoid_period_s,height_time_constant_s,rhp_zero_h,rhp_zero_h_d";
