@@ -2,26 +2,26 @@
 //! proves what is true and refuses what is false.
 
 use proptest::prelude::*;
-use waverider_analysis::scenario::builtin_case;
 use waverider_analysis::verify::certify::{CertifyProblem, ScaledBox};
 use waverider_analysis::verify::{RegionProblem, RegionSettings};
 use waverider_analysis::OperatingPoint;
 use waverider_design::Gains;
 use waverider_model::VehicleParams;
 
+/// `verify region`'s problem at (24 km, Mach 5, 5000 kg), nominal, default gains, on `region`.
+fn at_24km_mach5(region: RegionSettings) -> RegionProblem {
+    let point = OperatingPoint {
+        altitude_m: 24_000.0,
+        mach: 5.0,
+        mass_kg: 5000.0,
+    };
+    RegionProblem::new(point, Gains::default()).with_settings(region)
+}
+
 fn problem(samples_box: RegionSettings) -> CertifyProblem {
     CertifyProblem::new(
         &VehicleParams::default_vehicle(),
-        &RegionProblem::new(
-            OperatingPoint {
-                altitude_m: 24_000.0,
-                mach: 5.0,
-                mass_kg: 5000.0,
-            },
-            Gains::default(),
-        )
-        .with_case("nominal", builtin_case("nominal").unwrap())
-        .with_settings(samples_box),
+        &at_24km_mach5(samples_box),
         0.0,
     )
     .unwrap()
@@ -232,21 +232,7 @@ fn a_shell_that_sampling_shows_violated_is_not_certified() {
     // block below the reference); a small box around the worst sample is refused, and a
     // failed box's centre shows the true violation.
     let params = VehicleParams::default_vehicle();
-    let case = builtin_case("nominal").unwrap();
-    let (r, _) = verify_region(
-        &params,
-        &RegionProblem::new(
-            OperatingPoint {
-                altitude_m: 24_000.0,
-                mach: 5.0,
-                mass_kg: 5000.0,
-            },
-            Gains::default(),
-        )
-        .with_case("nominal", case)
-        .with_settings(RegionSettings::default()),
-    )
-    .unwrap();
+    let (r, _) = verify_region(&params, &at_24km_mach5(RegionSettings::default())).unwrap();
     let w = &r.worst;
     assert!(w.w2_dot > 0.0, "the sampled violation");
     let region = RegionSettings {
@@ -273,22 +259,7 @@ fn a_shell_that_sampling_shows_violated_is_not_certified() {
         max_depth: 6,
         max_seconds: None,
     };
-    let c = certify(
-        &params,
-        &RegionProblem::new(
-            OperatingPoint {
-                altitude_m: 24_000.0,
-                mach: 5.0,
-                mass_kg: 5000.0,
-            },
-            Gains::default(),
-        )
-        .with_case("nominal", case)
-        .with_settings(region),
-        0.0,
-        &bnb,
-    )
-    .unwrap();
+    let c = certify(&params, &at_24km_mach5(region), 0.0, &bnb).unwrap();
     assert_ne!(c.result.outcome, CertifyOutcome::Certified);
     assert!(
         c.result.failed.iter().any(|f| f.center_w2_dot > 0.0),
@@ -300,7 +271,6 @@ fn a_shell_that_sampling_shows_violated_is_not_certified() {
 #[test]
 fn check_certificate_accepts_the_leaves_and_rejects_an_altered_one() {
     let params = VehicleParams::default_vehicle();
-    let case = builtin_case("nominal").unwrap();
     let bnb = BnbSettings {
         c1: 3.6,
         c2: 7.3,
@@ -310,16 +280,7 @@ fn check_certificate_accepts_the_leaves_and_rejects_an_altered_one() {
     };
     let c = certify(
         &params,
-        &RegionProblem::new(
-            OperatingPoint {
-                altitude_m: 24_000.0,
-                mach: 5.0,
-                mass_kg: 5000.0,
-            },
-            Gains::default(),
-        )
-        .with_case("nominal", case)
-        .with_settings(RegionSettings::default()),
+        &at_24km_mach5(RegionSettings::default()),
         0.0,
         &bnb,
     )
@@ -543,7 +504,6 @@ fn tiling_is_checked_for_any_split_rule() {
 #[test]
 fn a_box_across_the_aoa_switch_is_not_proven_even_where_the_rate_is_negative() {
     let params = VehicleParams::default_vehicle();
-    let case = builtin_case("nominal").unwrap();
     let theta0_deg = problem(RegionSettings::default()).point(&[0.0; 5]).state[3].to_degrees();
     let gamma_switch_deg = (theta0_deg - 8.0) / 3.0;
     let at = |gamma_deg: f64| RegionSettings {
@@ -567,24 +527,8 @@ fn a_box_across_the_aoa_switch_is_not_proven_even_where_the_rate_is_negative() {
         max_depth: 5,
         max_seconds: None,
     };
-    let run = |region: &RegionSettings| {
-        certify(
-            &params,
-            &RegionProblem::new(
-                OperatingPoint {
-                    altitude_m: 24_000.0,
-                    mach: 5.0,
-                    mass_kg: 5000.0,
-                },
-                Gains::default(),
-            )
-            .with_case("nominal", case)
-            .with_settings(*region),
-            0.0,
-            &bnb,
-        )
-        .unwrap()
-    };
+    let run =
+        |region: &RegionSettings| certify(&params, &at_24km_mach5(*region), 0.0, &bnb).unwrap();
     let across = at(gamma_switch_deg);
     let p = problem(across);
     let sides = [
@@ -685,16 +629,7 @@ fn the_second_order_form_proves_shell_boxes_the_first_order_forms_leave_open() {
     let mk = || {
         CertifyProblem::new(
             &VehicleParams::default_vehicle(),
-            &RegionProblem::new(
-                OperatingPoint {
-                    altitude_m: 24_000.0,
-                    mach: 5.0,
-                    mass_kg: 5000.0,
-                },
-                Gains::default(),
-            )
-            .with_case("nominal", builtin_case("nominal").unwrap())
-            .with_settings(RegionSettings::default()),
+            &at_24km_mach5(RegionSettings::default()),
             3.0,
         )
         .unwrap()
