@@ -94,8 +94,9 @@ mod tests {
     use super::*;
     use waverider_plot::{LineStyle, Panel, PlotError, Rgb, Series};
 
-    /// Two panels: a rising blue line "rise" (x = y = 0…100) over a falling orange line
-    /// "fall" and a flat green one "flat" in the lower panel.
+    /// Two panels (colours are per panel, PALETTE\[i\] for a panel's series i): a rising
+    /// line "rise" (x = y = 0…100, blue) alone in the upper panel; a falling line "fall"
+    /// (blue) and a flat one "flat" (orange) in the lower panel.
     fn two_panel() -> Figure {
         let x: Vec<f64> = (0..=100).map(f64::from).collect();
         let s = |label: &str, y: Vec<f64>| Series {
@@ -132,10 +133,10 @@ mod tests {
     }
 
     /// The written files, read back and decoded independently of the renderer: the PNG by
-    /// `image` has the figure's size and the series colours (PALETTE 0, 1, 2) where the
-    /// series are (blue in the upper half, orange and green in the lower half, none of them
-    /// in the other half); the SVG has every label and one polyline per series stroked in
-    /// its colour, plus one per legend sample.
+    /// `image` has the figure's size and each series' colour where the series is (the
+    /// rising line in the upper half, the falling and the flat line in the lower half); the
+    /// SVG has every label and one polyline per series stroked in its colour, plus one per
+    /// legend sample.
     #[test]
     fn written_files_decode_to_the_figure() {
         let dir = tempfile::tempdir().unwrap();
@@ -150,27 +151,46 @@ mod tests {
             .unwrap()
             .to_rgb8();
         assert_eq!(img.dimensions(), (640, 480));
-        let rows_of = |c: Rgb| -> Vec<u32> {
-            (0..img.height())
-                .filter(|&y| (0..img.width()).any(|x| img.get_pixel(x, y).0 == [c.0, c.1, c.2]))
+        let is = |x: u32, y: u32, c: Rgb| img.get_pixel(x, y).0 == [c.0, c.1, c.2];
+        let half = img.height() / 2;
+        // (column, row) of every pixel of colour `c` in the rows `rows`.
+        let pixels = |c: Rgb, rows: std::ops::Range<u32>| -> Vec<(u32, u32)> {
+            rows.flat_map(|y| (0..img.width()).map(move |x| (x, y)))
+                .filter(|&(x, y)| is(x, y, c))
                 .collect()
         };
-        let half = img.height() / 2;
-        let blue = rows_of(Rgb::BLUE);
-        assert!(blue.len() > 100, "the rising line spans the upper panel");
-        assert!(blue.iter().all(|&y| y < half), "{blue:?}");
-        for c in [Rgb::ORANGE, Rgb::GREEN] {
-            let rows = rows_of(c);
-            assert!(!rows.is_empty(), "{c:?} missing");
-            assert!(rows.iter().all(|&y| y >= half), "{c:?}: {rows:?}");
-        }
+        // The upper panel: the rising line, blue, from its lower left to its upper right.
+        let up = pixels(Rgb::BLUE, 0..half);
+        assert!(up.len() > 50, "{} blue pixels above the middle", up.len());
+        let left = up.iter().min_by_key(|p| p.0).unwrap();
+        let right = up.iter().max_by_key(|p| p.0).unwrap();
+        assert!(
+            right.0 - left.0 > 400,
+            "the line spans the plot: {left:?} … {right:?}"
+        );
+        assert!(left.1 > right.1 + 100, "it rises: {left:?} … {right:?}");
+        assert!(pixels(Rgb::ORANGE, 0..half).is_empty(), "no orange above");
+        // The lower panel: the falling line in blue (from upper left to lower right) and
+        // the flat line in orange, on one row band; no third colour anywhere.
+        let down = pixels(Rgb::BLUE, half..img.height());
+        let left = down.iter().min_by_key(|p| p.0).unwrap();
+        let right = down.iter().max_by_key(|p| p.0).unwrap();
+        assert!(right.1 > left.1 + 100, "it falls: {left:?} … {right:?}");
+        let flat = pixels(Rgb::ORANGE, half..img.height());
+        assert!(flat.len() > 50, "{} orange pixels", flat.len());
+        // The flat line fills one row across the plot (the legend's sample is short).
+        let widest = (half..img.height())
+            .map(|y| flat.iter().filter(|p| p.1 == y).count())
+            .max()
+            .unwrap();
+        assert!(widest > 400, "the flat line's longest row has {widest} px");
+        assert!(pixels(Rgb::GREEN, 0..img.height()).is_empty());
         let svg = std::fs::read_to_string(&w.svg).unwrap();
-        for label in [
-            "Written", "t [s]", "up [m]", "down [-]", "rise", "fall", "flat",
-        ] {
+        // "rise", alone in its panel, gets no legend entry.
+        for label in ["Written", "t [s]", "up [m]", "down [-]", "fall", "flat"] {
             assert!(svg.contains(label), "SVG lacks {label:?}");
         }
-        for hex in ["1F77B4", "FF7F0E", "2CA02C"] {
+        for (hex, expected) in [("1F77B4", 3), ("FF7F0E", 2), ("2CA02C", 0)] {
             let lines = svg
                 .split("<polyline")
                 .skip(1)
@@ -181,8 +201,8 @@ mod tests {
                         .contains(&format!("stroke=\"#{hex}\""))
                 })
                 .count();
-            // The line and its legend sample ("rise" alone in its panel has no legend).
-            let expected = if hex == "1F77B4" { 1 } else { 2 };
+            // Blue: "rise" (alone in its panel, so no legend), "fall" and its legend
+            // sample; orange: "flat" and its legend sample.
             assert_eq!(lines, expected, "polylines in #{hex}");
         }
         // Only the two final files: no temporaries; overwriting works.
