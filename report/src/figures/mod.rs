@@ -209,7 +209,10 @@ mod tests {
         assert_eq!(names(dir.path()), ["fig.two.png", "fig.two.svg"]);
         write_figure(&two_panel(), &stem).unwrap();
         assert_eq!(names(dir.path()), ["fig.two.png", "fig.two.svg"]);
-        assert_eq!(paths(&[w.clone()]), vec![w.png.clone(), w.svg.clone()]);
+        assert_eq!(
+            paths(std::slice::from_ref(&w)),
+            vec![w.png.clone(), w.svg.clone()]
+        );
     }
 
     #[test]
