@@ -228,27 +228,44 @@ where
 
     for (pi, ((panel, pp), sub)) in fig.panels.iter().zip(&prep.panels).zip(&areas).enumerate() {
         let bottom = pi + 1 == prep.panels.len();
-        draw_panel(sub, fig, panel, pp, prep.x_range, bottom, &lay, target)?;
+        let frame = Frame {
+            fig,
+            lay: &lay,
+            target,
+            x_range: prep.x_range,
+        };
+        draw_panel(sub, &frame, panel, pp, bottom)?;
     }
     Ok(())
 }
 
+/// What every panel of a figure shares: the figure, the layout, the target and the x range.
+#[derive(Clone, Copy)]
+struct Frame<'a> {
+    fig: &'a Figure,
+    lay: &'a Layout,
+    target: Target,
+    x_range: (f64, f64),
+}
+
 /// Draws one panel into `sub`: grid and axes, bands, stacked areas, lines and markers, and
 /// the legend (when the panel has more than one labelled entry), in that order.
-#[allow(clippy::too_many_arguments)]
 fn draw_panel<DB: DrawingBackend>(
     sub: &DrawingArea<DB, Shift>,
-    fig: &Figure,
+    frame: &Frame<'_>,
     panel: &Panel,
     pp: &PreparedPanel,
-    x_range: (f64, f64),
     bottom: bool,
-    lay: &Layout,
-    target: Target,
 ) -> Result<(), PlotError>
 where
     DB::ErrorType: 'static,
 {
+    let Frame {
+        fig,
+        lay,
+        target,
+        x_range,
+    } = *frame;
     let px = |v: f64| lay.px(v);
     let (x0, x1) = x_range;
     let (y0, y1) = pp.y_range;

@@ -225,6 +225,14 @@ impl Tracker<'_> {
 }
 
 /// The directory `out/<sub>`, created.
+/// What the report's sections are about: the vehicle file, the gains and the settings.
+#[derive(Clone, Copy)]
+pub(crate) struct Design<'a> {
+    pub(crate) params: &'a VehicleParams,
+    pub(crate) gains: &'a Gains,
+    pub(crate) settings: &'a ReportSettings,
+}
+
 pub(crate) fn subdir(out: &Path, sub: &str) -> Result<PathBuf, AnalysisError> {
     let d = out.join(sub);
     std::fs::create_dir_all(&d).map_err(|e| AnalysisError::Io {
@@ -292,17 +300,18 @@ pub fn build_report(
     time("flights and their verification", t0);
 
     let t0 = Instant::now();
-    let regions = regions::section(
-        &mut body, params, gains, settings, &points, out, &mut files, &tracker,
-    )?;
+    let design = Design {
+        params,
+        gains,
+        settings,
+    };
+    let regions = regions::section(&mut body, &design, &points, out, &mut files, &tracker)?;
     time("region checks", t0);
 
     let t0 = Instant::now();
     let tune_status = tune::section(
         &mut body,
-        params,
-        gains,
-        settings,
+        &design,
         &tune_settings,
         out,
         &mut files,

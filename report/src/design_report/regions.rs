@@ -1,7 +1,7 @@
 //! The region section: the sampled Lyapunov-decrease check over a box at every
 //! design-model schedule point, with the samples and slices at the point nearest Mach 5.
 
-use super::{subdir, ReportSettings, Tracker};
+use super::{subdir, Design, Tracker};
 use crate::document::{Cell, DataTable, Document};
 use crate::error::ReportError;
 use crate::figures::paths;
@@ -14,8 +14,7 @@ use waverider_analysis::verify::{
     region_slices, verify_region, write_samples_csv, RegionOutcome, RegionPoint, RegionResult,
     RegionSettings,
 };
-use waverider_design::Gains;
-use waverider_model::{ModelKind, VehicleParams};
+use waverider_model::ModelKind;
 
 /// A region check at one schedule point.
 pub(crate) struct RegionRow {
@@ -29,17 +28,19 @@ pub(crate) struct RegionRow {
 /// Runs the region check at every design-model schedule point, writes
 /// `regions/regions.json` and, at the point nearest Mach 5, `samples.csv` and the slice
 /// figures, and adds the section to `doc`.
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn section(
     doc: &mut Document,
-    params: &VehicleParams,
-    gains: &Gains,
-    settings: &ReportSettings,
+    design: &Design<'_>,
     points: &[SchedulePoint],
     out: &Path,
     files: &mut Vec<PathBuf>,
     tracker: &Tracker,
 ) -> Result<Vec<RegionRow>, ReportError> {
+    let Design {
+        params,
+        gains,
+        settings,
+    } = *design;
     let case = builtin_case("nominal").expect("built in");
     let rs = RegionSettings {
         samples: settings.region_samples,

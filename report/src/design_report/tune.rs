@@ -2,7 +2,7 @@
 //! constraints, and the given against the tuned gains on the validation flights and the
 //! region check.
 
-use super::{subdir, ReportSettings, Tracker};
+use super::{subdir, Design, Tracker};
 use crate::document::{Cell, DataTable, Document};
 use crate::error::ReportError;
 use crate::figures::paths;
@@ -15,23 +15,24 @@ use waverider_analysis::tune::{
     ValidationRow,
 };
 use waverider_analysis::AnalysisError;
-use waverider_design::Gains;
-use waverider_model::{TruthVehicle, VehicleParams};
+use waverider_model::TruthVehicle;
 
 /// Tunes the gains, validates them against the given ones, writes `tune/tune.json`,
 /// `gains-tuned.toml` and the tuning figures, and adds the section to `doc`; returns the
 /// tuning status.
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn section(
     doc: &mut Document,
-    params: &VehicleParams,
-    gains: &Gains,
-    settings: &ReportSettings,
+    design: &Design<'_>,
     tune_settings: &TuneSettings,
     out: &Path,
     files: &mut Vec<PathBuf>,
     tracker: &Tracker,
 ) -> Result<String, ReportError> {
+    let Design {
+        params,
+        gains,
+        settings,
+    } = *design;
     let plant = TruthVehicle::new(params, params.mass.initial_kg).map_err(AnalysisError::from)?;
     let problem = TuningProblem::new(
         params,
