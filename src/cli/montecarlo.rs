@@ -194,7 +194,7 @@ pub fn run(cli: &Cli, a: &MonteCarloArgs) -> anyhow::Result<String> {
         results: &results,
         traces: &traces,
     };
-    finish(&params, &scenario, &out, dir.as_ref(), a.json)
+    finish(&problem, &out, dir.as_ref(), a.json)
 }
 
 /// What one invocation produced.
@@ -207,8 +207,7 @@ struct Outcome<'a> {
 
 /// The summary, the replay files and the output of a campaign's runs.
 fn finish(
-    params: &waverider_model::VehicleParams,
-    scenario: &Scenario,
+    problem: &CampaignProblem<'_, waverider_model::TruthVehicle, PaperLaw>,
     out: &Outcome<'_>,
     dir: Option<&CampaignDir>,
     json: bool,
@@ -223,7 +222,7 @@ fn finish(
     let mut replay = Vec::new();
     let summary = match dir {
         Some(d) => {
-            let written = d.write_results(params, scenario, results)?;
+            let written = d.write_results(problem, results)?;
             files.extend(written.files.iter().map(|f| f.display().to_string()));
             replay = written.replay;
             let figs = waverider_report::figures::campaign::write_campaign_figures(
@@ -339,11 +338,22 @@ fn merge(params: &waverider_model::VehicleParams, a: &MonteCarloArgs) -> anyhow:
             meta.runs
         );
     }
+    // The campaign the shards flew, for the replay files of its worst runs.
+    let plant = waverider_model::TruthVehicle::new(params, scenario.start.mass_kg)?;
+    let gains = load_gains(&meta.gains.as_ref().map(PathBuf::from))?;
+    let problem = CampaignProblem {
+        params,
+        plant: &plant,
+        law: &PaperLaw::new(gains),
+        scenario: &scenario,
+        campaign: &meta.campaign,
+        seed: meta.seed,
+    };
     let outcome = Outcome {
         meta: &meta,
         shard: None,
         results: &results,
         traces: &[],
     };
-    finish(params, &scenario, &outcome, Some(&dir), a.json)
+    finish(&problem, &outcome, Some(&dir), a.json)
 }

@@ -11,17 +11,17 @@
 //! merge_campaigns(&shards, out)         the shards' runs, checked to be one campaign
 //! ```
 
-use super::{read_runs_csv, run_setup, runs_csv_header, runs_csv_line, summarise};
-use super::{Campaign, CampaignSummary, RunResult};
+use super::{read_runs_csv, runs_csv_header, runs_csv_line, summarise};
+use super::{Campaign, CampaignProblem, CampaignSummary, RunResult};
 use crate::error::AnalysisError;
+use crate::flight::LawDesign;
 use crate::output::{write_atomic, write_json};
-use crate::scenario::Scenario;
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
-use waverider_model::VehicleParams;
+use waverider_model::MassStatePlant;
 
 /// What identifies a campaign, checked on resume and merge (`montecarlo.json`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -170,17 +170,25 @@ impl CampaignDir {
         })
     }
 
-    /// Writes the results of `runs` (all of the campaign's runs so far, any order):
+    /// Writes the results of `runs` (all of the campaign's runs so far, any order), flown
+    /// by `problem` (the campaign of this directory: same seed and draws):
     /// `runs.csv` whole in index order, a replay file per worst run (a scenario file with
-    /// the run's perturbed start and its error factors as a case, replayed exactly by
-    /// `waverider simulate --scenario FILE --case run-I`), and `summary.json`.
-    pub fn write_results(
+    /// the run's perturbed start — as `problem`'s plant trims it — and its error factors as a
+    /// case, replayed exactly by `waverider simulate --scenario FILE --case run-I`), and
+    /// `summary.json`.
+    pub fn write_results<P: MassStatePlant, L: LawDesign>(
         &self,
-        params: &VehicleParams,
-        scenario: &Scenario,
+        problem: &CampaignProblem<'_, P, L>,
         runs: &[RunResult],
     ) -> Result<CampaignResults, AnalysisError> {
         let meta = &self.meta;
+        if problem.seed != meta.seed || *problem.campaign != meta.campaign {
+            return Err(AnalysisError::invalid_input(
+                format!("campaign of {}", self.path.display()),
+                f64::NAN,
+                "results are written for the campaign the directory holds (same seed and draws)",
+            ));
+        }
         let mut runs = runs.to_vec();
         runs.sort_by_key(|r| r.index);
         let summary = summarise(&runs);
@@ -194,8 +202,7 @@ impl CampaignDir {
             .as_ref()
             .map_or(String::new(), |g| format!(" --gains {g}"));
         for r in &summary.worst {
-            let (mut sc, case, _, _) =
-                run_setup(params, scenario, &meta.campaign, meta.seed, r.index)?;
+            let (mut sc, case, _, _) = problem.run_setup(r.index)?;
             let name = format!("run-{}", r.index);
             sc.cases = BTreeMap::from([(name.clone(), case)]);
             let path = self.path.join(format!("replay-{}.toml", r.index));
@@ -316,6 +323,8 @@ pub fn parse_shard(s: &str) -> Result<(usize, usize), AnalysisError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scenario::Scenario;
+    use waverider_model::VehicleParams;
 
     fn meta(runs: usize) -> CampaignMeta {
         CampaignMeta {
@@ -364,8 +373,7 @@ mod tests {
         // The results: runs.csv in index order, whole, read back equal.
         let written = resumed
             .write_results(
-                &p,
-                &sc,
+                &problem,
                 &[flown[2].clone(), flown[0].clone(), flown[1].clone()],
             )
             .unwrap();
