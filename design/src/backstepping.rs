@@ -174,6 +174,11 @@ impl<G: GainScalar> ControlLaw<G> {
         let e_theta = x[THETA] - theta_c;
         let e_q = x[Q] - q_c;
         let q_dot_des = q_c_dot - e_theta.mul_gain(k.c_theta / k.c_q) - e_q.mul_gain(k.k_q_per_s);
+        // (I3): the corrected model's q̇ is the design model's plus r̂.
+        let q_dot_des = match &self.correction {
+            Some(c) => q_dot_des - D::gain(c.pitch_acceleration_rad_s2),
+            None => q_dot_des,
+        };
 
         let m = &self.model;
         let alpha = x[THETA] - x[GAMMA];

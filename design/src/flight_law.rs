@@ -21,6 +21,7 @@
 
 use crate::backstepping::ControlOutput;
 use crate::error::DesignError;
+use crate::integral::IntegralLaw;
 use crate::law::{ControlLaw, Reference};
 use crate::scalar::{GainScalar, WithGains};
 use num_dual::Dual;
@@ -71,6 +72,30 @@ pub trait FlightLaw: Send + Sync {
         x: &StateVector<Self::Gain>,
         out: &ControlOutput<Self::Gain>,
     ) -> [Self::Gain; 3];
+
+    /// The end of a control instant: a law with states of its own (integrators,
+    /// estimates) advances them over the hold interval `dt_s` that follows, from the
+    /// measured state `x` and the control `out` just computed there. Called once per
+    /// control instant, after the observers saw the instant. The default (the paper's law,
+    /// which has no states) does nothing.
+    fn advance(
+        &mut self,
+        _x: &StateVector<Self::Gain>,
+        _out: &ControlOutput<Self::Gain>,
+        _dt_s: f64,
+    ) {
+    }
+
+    /// The names of the law's own states, with units (`"b_hat_rad"`…); empty for a law
+    /// without states.
+    fn state_names(&self) -> &'static [&'static str] {
+        &[]
+    }
+
+    /// The law's own states, in the order of [`FlightLaw::state_names`].
+    fn states(&self) -> &[Self::Gain] {
+        &[]
+    }
 
     /// The capability of the paper's structure: the law as the paper's guidance and
     /// backstepping ([`ControlLaw`]), whose Ẇ₂ decomposes into the terms of the proof and
@@ -137,6 +162,83 @@ where
 
     fn paper_structure(&self) -> Option<&ControlLaw<G>> {
         Some(self)
+    }
+}
+
+/// One of the workbench's laws, chosen at run time (a gains file's `law = "…"`, the CLI's
+/// `--law`): the paper's or the integral law, dispatched by a `match` per call.
+#[derive(Debug, Clone, PartialEq)]
+pub enum AnyLaw<G: GainScalar = f64> {
+    /// The paper's law.
+    Paper(ControlLaw<G>),
+    /// The integral law ([`IntegralLaw`]).
+    Integral(IntegralLaw<G>),
+}
+
+macro_rules! each_law {
+    ($self:expr, $law:ident => $body:expr) => {
+        match $self {
+            AnyLaw::Paper($law) => $body,
+            AnyLaw::Integral($law) => $body,
+        }
+    };
+}
+
+impl<G: GainScalar> FlightLaw for AnyLaw<G>
+where
+    Dual<G>: WithGains<G>,
+    Dual<Dual<G>>: WithGains<G>,
+{
+    type Gain = G;
+
+    fn name(&self) -> &'static str {
+        each_law!(self, l => l.name())
+    }
+
+    #[inline]
+    fn control(&self, x: &StateVector<G>, u_held: &InputVector<G>) -> ControlOutput<G> {
+        each_law!(self, l => FlightLaw::control(l, x, u_held))
+    }
+
+    fn set_reference(&mut self, altitude_m: f64, speed_mps: f64) -> Result<(), DesignError> {
+        each_law!(self, l => FlightLaw::set_reference(l, altitude_m, speed_mps))
+    }
+
+    fn set_mass(&mut self, mass_kg: f64) {
+        each_law!(self, l => FlightLaw::set_mass(l, mass_kg))
+    }
+
+    fn reference(&self) -> &Reference {
+        each_law!(self, l => FlightLaw::reference(l))
+    }
+
+    fn limits(&self) -> &InputLimits {
+        each_law!(self, l => FlightLaw::limits(l))
+    }
+
+    fn speed_of_sound_mps(&self) -> f64 {
+        each_law!(self, l => FlightLaw::speed_of_sound_mps(l))
+    }
+
+    fn lyapunov_values(&self, x: &StateVector<G>, out: &ControlOutput<G>) -> [G; 3] {
+        each_law!(self, l => FlightLaw::lyapunov_values(l, x, out))
+    }
+
+    #[inline]
+    fn advance(&mut self, x: &StateVector<G>, out: &ControlOutput<G>, dt_s: f64) {
+        each_law!(self, l => l.advance(x, out, dt_s))
+    }
+
+    fn state_names(&self) -> &'static [&'static str] {
+        each_law!(self, l => l.state_names())
+    }
+
+    fn states(&self) -> &[G] {
+        each_law!(self, l => l.states())
+    }
+
+    fn paper_structure(&self) -> Option<&ControlLaw<G>> {
+        each_law!(self, l => l.paper_structure())
     }
 }
 

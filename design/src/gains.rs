@@ -1,6 +1,7 @@
 //! Controller gains: a settings struct with units and defaults, loadable from TOML.
 
 use crate::error::DesignError;
+use crate::integral::IntegralGains;
 use crate::scalar::GainScalar;
 use serde::{Deserialize, Serialize};
 
@@ -88,15 +89,145 @@ impl<G: GainScalar> Gains<G> {
     }
 }
 
-impl Gains {
-    /// Parses and validates a gains file.
-    pub fn from_toml_str(text: &str, source_name: &str) -> Result<Gains, DesignError> {
-        let g: Gains = toml::from_str(text).map_err(|e| DesignError::Parse {
+/// Which law a gains file selects (`law = "…"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LawKind {
+    /// The paper's guidance (29)–(32) and backstepping (33)–(40) (the default).
+    #[default]
+    Paper,
+    /// The paper's law with model-error estimates and integral action
+    /// ([`crate::IntegralLaw`], `docs/integral-law.md`).
+    Integral,
+}
+
+impl LawKind {
+    /// Every law, in the order of [`LawKind::NAMES`].
+    pub const ALL: [LawKind; 2] = [LawKind::Paper, LawKind::Integral];
+    /// The names as written in files and on the command line.
+    pub const NAMES: [&'static str; 2] = ["paper", "integral"];
+
+    /// `"paper"` or `"integral"`.
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+
+    /// The law of a name, or `None`.
+    pub fn from_name(name: &str) -> Option<LawKind> {
+        Self::ALL.into_iter().find(|k| k.name() == name)
+    }
+}
+
+/// A gains file: the law it selects, the paper's gains and the integral law's
+/// (`[integral]`, defaults for the keys it leaves out).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GainsFile {
+    /// The law (`law = "paper" | "integral"`, default `"paper"`).
+    pub law: LawKind,
+    /// The paper's gains (every law uses them).
+    pub gains: Gains,
+    /// The integral law's gains and bounds (`[integral]`).
+    pub integral: IntegralGains,
+}
+
+impl Default for GainsFile {
+    fn default() -> Self {
+        GainsFile::from_toml_str(DEFAULT_GAINS_TOML, "embedded default")
+            .expect("the embedded default gains file is valid")
+    }
+}
+
+impl GainsFile {
+    /// Parses and validates a gains file: unknown keys, a wrong type, an unknown law,
+    /// non-positive gains or bounds are refused by name.
+    pub fn from_toml_str(text: &str, source_name: &str) -> Result<GainsFile, DesignError> {
+        let parse_error = |message: String| DesignError::Parse {
             source_name: source_name.into(),
-            message: e.message().to_string(),
+            message,
+        };
+        let mut table: toml::Table =
+            toml::from_str(text).map_err(|e: toml::de::Error| parse_error(e.message().into()))?;
+        let law = match table.remove("law") {
+            None => LawKind::Paper,
+            Some(toml::Value::String(name)) => LawKind::from_name(&name).ok_or_else(|| {
+                parse_error(format!(
+                    "law = \"{name}\": must be one of {}",
+                    LawKind::NAMES.map(|n| format!("\"{n}\"")).join(", ")
+                ))
+            })?,
+            Some(other) => {
+                return Err(parse_error(format!(
+                    "law = {other}: must be a string, one of {}",
+                    LawKind::NAMES.map(|n| format!("\"{n}\"")).join(", ")
+                )))
+            }
+        };
+        let integral = match table.remove("integral") {
+            None => IntegralGains::default(),
+            Some(toml::Value::Table(user)) => {
+                // The user's keys over the defaults; unknown keys are refused by serde.
+                let mut merged = toml::Table::try_from(IntegralGains::default())
+                    .expect("integral gains serialise");
+                merged.extend(user);
+                toml::Value::Table(merged)
+                    .try_into::<IntegralGains>()
+                    .map_err(|e| parse_error(format!("[integral]: {}", e.message())))?
+            }
+            Some(other) => {
+                return Err(parse_error(format!(
+                    "integral = {other}: must be a table ([integral])"
+                )))
+            }
+        };
+        let gains: Gains = toml::Value::Table(table)
+            .try_into()
+            .map_err(|e: toml::de::Error| parse_error(e.message().into()))?;
+        gains.validate()?;
+        integral.validate()?;
+        Ok(GainsFile {
+            law,
+            gains,
+            integral,
+        })
+    }
+
+    /// Reads a gains file from disk.
+    pub fn from_file(path: &std::path::Path) -> Result<GainsFile, DesignError> {
+        let text = std::fs::read_to_string(path).map_err(|e| DesignError::Parse {
+            source_name: path.display().to_string(),
+            message: format!("cannot read the file: {e}"),
         })?;
-        g.validate()?;
-        Ok(g)
+        GainsFile::from_toml_str(&text, &path.display().to_string())
+    }
+
+    /// The file as TOML (the law, the paper's gains, then `[integral]`).
+    pub fn to_toml_string(&self) -> String {
+        let integral = toml::to_string(&self.integral).expect("integral gains serialise");
+        format!(
+            "law = \"{}\"\n{}\n[integral]\n{}",
+            self.law.name(),
+            self.gains.to_toml_string(),
+            integral
+        )
+    }
+}
+
+impl Gains {
+    /// Parses and validates the paper's gains from a gains file. A file that selects
+    /// another law (`law = "integral"`) is refused: the caller flies the paper's law only
+    /// (use [`GainsFile`] where the law is a choice).
+    pub fn from_toml_str(text: &str, source_name: &str) -> Result<Gains, DesignError> {
+        let file = GainsFile::from_toml_str(text, source_name)?;
+        if file.law != LawKind::Paper {
+            return Err(DesignError::Parse {
+                source_name: source_name.into(),
+                message: format!(
+                    "law = \"{}\" is not accepted here: this workflow flies the paper's law only (simulate and montecarlo take --law or law = \"integral\")",
+                    file.law.name()
+                ),
+            });
+        }
+        Ok(file.gains)
     }
 
     /// Reads a gains file from disk.

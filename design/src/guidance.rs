@@ -6,6 +6,13 @@
 //! X   = ρ₀ Λ(V) − g cos γ + V ψ_e'(g h + V²/2 − E₀)   (= ∂W₀/∂V)
 //! η_c = η_bal − k_η m X / (ρ(h) Φ(α)),   η = sat(η_c, η_min, η_max)      (32b, 32c)
 //! ```
+//!
+//! With model-error estimates ([`crate::law::TrimCorrection`], the integral law of
+//! `docs/integral-law.md`) θ_c and η_c take their compensation (I3):
+//!
+//! ```text
+//! θ_c ← θ_c − b̂  (before (32c))        η_c ← η_c − m d̂ / (ρ(h) Φ(α))
+//! ```
 
 use crate::law::{ControlLaw, LeverMode};
 use crate::lyapunov::sat;
@@ -83,8 +90,14 @@ impl<G: GainScalar> ControlLaw<G> {
         let g = self.model.environment.gravity_mps2;
         let rho = self.model.environment.density(x[H]);
         let psi_prime = sat_gain((x[H] - r.altitude_m).mul_gain(k.k_h), k.h_bar);
-        -x[V] * psi_prime / (rho * self.model.phi(x[V]) * g) - x[GAMMA].mul_gain(k.k_gamma)
-            + r.theta0_rad
+        let paper = -x[V] * psi_prime / (rho * self.model.phi(x[V]) * g)
+            - x[GAMMA].mul_gain(k.k_gamma)
+            + r.theta0_rad;
+        match &self.correction {
+            // (I3): the attitude the corrected model needs for the same lift.
+            Some(c) => paper - D::gain(c.attitude_rad),
+            None => paper,
+        }
     }
 
     /// `X = ∂W₀/∂V = ρ₀ Λ(V) − g cos γ + V ψ_e'(g h + V²/2 − E₀)`.
@@ -124,10 +137,19 @@ impl<G: GainScalar> ControlLaw<G> {
     ) -> D {
         let alpha = x[THETA] - x[GAMMA];
         let thrust_per_density = design_thrust_per_density(self.model.propulsion(), alpha);
-        self.model.balancing_throttle(x[V], alpha, delta_held)
+        let paper = self.model.balancing_throttle(x[V], alpha, delta_held)
             - self
                 .energy_gradient_at(x, phi)
                 .mul_gain(self.gains.k_eta * self.model.mass_kg())
-                / (density * thrust_per_density)
+                / (density * thrust_per_density);
+        match &self.correction {
+            // (I3): e = −k_η X − d̂, so that the corrected model's e + d̂ = −k_η X.
+            Some(c) => {
+                paper
+                    - D::gain(c.specific_force_mps2) * self.model.mass_kg()
+                        / (density * thrust_per_density)
+            }
+            None => paper,
+        }
     }
 }

@@ -57,6 +57,34 @@ pub struct ControlLaw<G: GainScalar = f64> {
     pub(crate) reference: Reference,
     /// q̄ in rad/s (from the gains' deg/s).
     pub(crate) q_bar_rad_s: G,
+    /// The model-error estimates a law built on this one compensates
+    /// (`docs/integral-law.md`, (I3)); `None` for the paper's law, which then computes
+    /// exactly what it did without them.
+    pub(crate) correction: Option<TrimCorrection<G>>,
+}
+
+/// Estimates of the controller's model error, compensated by certainty equivalence
+/// (`docs/integral-law.md`, (I1)–(I3)): the model is believed to be
+///
+/// ```text
+/// V γ̇_D = ρ(h) φ(V) (θ − α_L0 + b̂) − g cos γ_D      V̇ = e − g sin γ_D + d̂
+/// J q̇ = q̄ S_ref l_ref C_m + J r̂
+/// ```
+///
+/// so the guidance commands `θ_c = (32a) − b̂` (before the AoA bound (32c)),
+/// `η_c = (32b) − m d̂ / (ρ(h) Φ(α))`, and the elevator (40) aims at `q̇_des − r̂`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TrimCorrection<G = f64> {
+    /// b̂: the lift error as an attitude offset, rad (positive: the vehicle lifts more
+    /// than the model at the same attitude).
+    pub attitude_rad: G,
+    /// d̂: the specific-force error along the velocity, m/s² (positive: the vehicle
+    /// accelerates more than the model at the same throttle).
+    pub specific_force_mps2: G,
+    /// r̂: the pitch-acceleration error, rad/s² (positive: the vehicle pitches up faster
+    /// than the model at the same elevator); the elevator (40) is computed for
+    /// `q̇_des − r̂`.
+    pub pitch_acceleration_rad_s2: G,
 }
 
 impl<G: GainScalar> ControlLaw<G> {
@@ -88,6 +116,7 @@ impl<G: GainScalar> ControlLaw<G> {
             },
             // `f64::to_radians` is `x · (π/180)`: the same product for every G.
             q_bar_rad_s: gains.q_bar_deg_s * (std::f64::consts::PI / 180.0),
+            correction: None,
         };
         law.set_reference(altitude_m, speed_mps)?;
         Ok(law)
@@ -151,5 +180,17 @@ impl<G: GainScalar> ControlLaw<G> {
     /// How the lever is chosen.
     pub fn lever_mode(&self) -> LeverMode {
         self.lever_mode
+    }
+
+    /// The model-error estimates the law compensates (`None`: the paper's law).
+    #[inline]
+    pub fn correction(&self) -> Option<&TrimCorrection<G>> {
+        self.correction.as_ref()
+    }
+
+    /// Sets the model-error estimates the law compensates (`None` restores the paper's law
+    /// exactly).
+    pub fn set_correction(&mut self, correction: Option<TrimCorrection<G>>) {
+        self.correction = correction;
     }
 }

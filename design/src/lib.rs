@@ -27,6 +27,7 @@ pub mod error;
 pub mod flight_law;
 pub mod gains;
 pub mod guidance;
+pub mod integral;
 pub mod law;
 pub mod lyapunov;
 pub mod quadrature;
@@ -35,8 +36,11 @@ pub mod scalar;
 pub use backstepping::{ControlOutput, Saturations, VirtualControls};
 pub use decomposition::{LyapunovDecomposition, LyapunovFunction, LyapunovTerms, Term, N_TERMS};
 pub use error::DesignError;
-pub use flight_law::FlightLaw;
-pub use gains::{Gains, DEFAULT_GAINS_TOML, GAIN_NAMES};
-pub use law::{ControlLaw, LeverMode, Reference};
+pub use flight_law::{AnyLaw, FlightLaw};
+pub use gains::{Gains, GainsFile, LawKind, DEFAULT_GAINS_TOML, GAIN_NAMES};
+pub use integral::{
+    EstimateHold, IntegralGains, IntegralLaw, INTEGRAL_GAIN_NAMES, INTEGRAL_STATE_NAMES,
+};
+pub use law::{ControlLaw, LeverMode, Reference, TrimCorrection};
 pub use lyapunov::{sat, saturated_integral, KnownOffsets, LyapunovRates};
 pub use scalar::{sat_gain, GainScalar, WithGains};

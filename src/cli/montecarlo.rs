@@ -1,6 +1,6 @@
 //! `waverider montecarlo`: robustness campaigns.
 
-use super::simulate::load_gains;
+use super::simulate::{load_law, LawArg};
 use super::table::{num, KeyValues, Table};
 use super::{load_vehicle, to_json, Cli};
 use clap::Args;
@@ -8,7 +8,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use std::io::IsTerminal;
 use std::path::PathBuf;
-use waverider_analysis::flight::PaperLaw;
+use waverider_analysis::flight::LawChoice;
+use waverider_design::{LawKind, LeverMode};
 use waverider_analysis::montecarlo::{
     merge_campaigns, parse_shard, run_campaign, shard_indices, summarise, Campaign, CampaignDir,
     CampaignMeta, CampaignProblem, CampaignSummary, RunResult,
@@ -40,9 +41,12 @@ pub struct MonteCarloArgs {
     /// Worker threads [default: all cores]. The results do not depend on it.
     #[arg(long, value_name = "T")]
     pub threads: Option<usize>,
-    /// Gains file (TOML).
+    /// Gains file (TOML; its `law` key picks the law unless --law is given).
     #[arg(long, value_name = "FILE")]
     pub gains: Option<PathBuf>,
+    /// The law every run flies [default: the gains file's `law`, else paper].
+    #[arg(long, value_enum)]
+    pub law: Option<LawArg>,
     /// Campaign file (TOML; `--print-default` shows its format).
     #[arg(long, value_name = "FILE")]
     pub campaign: Option<PathBuf>,
@@ -116,7 +120,7 @@ pub fn run(cli: &Cli, a: &MonteCarloArgs) -> anyhow::Result<String> {
         }
         None => Campaign::default(),
     };
-    let gains = load_gains(&a.gains)?;
+    let law = load_law(&a.gains, a.law, LeverMode::Reference)?;
     let shard = a.shard.as_deref().map(parse_shard).transpose()?;
     if a.threads == Some(0) {
         return Err(bad("threads", 0.0, "must be at least 1".into()));
@@ -127,6 +131,7 @@ pub fn run(cli: &Cli, a: &MonteCarloArgs) -> anyhow::Result<String> {
         seed: a.seed,
         campaign,
         gains: a.gains.as_ref().map(|p| p.display().to_string()),
+        law: a.law.map(LawKind::from),
     };
     let mut dir = match (&a.resume, &a.out) {
         (Some(d), _) => Some(CampaignDir::resume(d, meta.clone())?),
@@ -172,7 +177,7 @@ pub fn run(cli: &Cli, a: &MonteCarloArgs) -> anyhow::Result<String> {
     let problem = CampaignProblem {
         params: &params,
         plant: &plant,
-        law: &PaperLaw::new(gains),
+        law: &law,
         scenario: &scenario,
         campaign: &meta.campaign,
         seed: a.seed,
@@ -207,7 +212,7 @@ struct Outcome<'a> {
 
 /// The summary, the replay files and the output of a campaign's runs.
 fn finish(
-    problem: &CampaignProblem<'_, waverider_model::TruthVehicle, PaperLaw>,
+    problem: &CampaignProblem<'_, waverider_model::TruthVehicle, LawChoice>,
     out: &Outcome<'_>,
     dir: Option<&CampaignDir>,
     json: bool,
@@ -340,11 +345,18 @@ fn merge(params: &waverider_model::VehicleParams, a: &MonteCarloArgs) -> anyhow:
     }
     // The campaign the shards flew, for the replay files of its worst runs.
     let plant = waverider_model::TruthVehicle::new(params, scenario.start.mass_kg)?;
-    let gains = load_gains(&meta.gains.as_ref().map(PathBuf::from))?;
+    let law = load_law(
+        &meta.gains.as_ref().map(PathBuf::from),
+        meta.law.map(|k| match k {
+            LawKind::Paper => LawArg::Paper,
+            LawKind::Integral => LawArg::Integral,
+        }),
+        LeverMode::Reference,
+    )?;
     let problem = CampaignProblem {
         params,
         plant: &plant,
-        law: &PaperLaw::new(gains),
+        law: &law,
         scenario: &scenario,
         campaign: &meta.campaign,
         seed: meta.seed,

@@ -11,13 +11,13 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::Instant;
 use waverider_analysis::flight::{
-    build_control_law, simulate, EventKind, FlightSettings, Integrator, Progress, SimulationResult,
+    LawChoice, LawDesign, simulate, EventKind, FlightSettings, Integrator, Progress, SimulationResult,
     SimulationSettings, Summary, TrackingCriteria,
 };
 use waverider_analysis::output::write_json;
 use waverider_analysis::scenario::Scenario;
 use waverider_analysis::{AnalysisError, BuiltinVehicle};
-use waverider_design::{Gains, LeverMode};
+use waverider_design::{Gains, GainsFile, LawKind, LeverMode};
 use waverider_model::{ModelKind, TruthAeroSource};
 use waverider_report::figures::paper::write_paper_figures;
 
@@ -74,9 +74,14 @@ pub struct FlightOptions {
     /// generating formulas evaluated directly (an analytic truth model).
     #[arg(long, value_enum, default_value_t = TruthAeroArg::Tables)]
     pub truth_aero: TruthAeroArg,
-    /// Gains file (TOML; every key of the default gains, see README).
+    /// Gains file (TOML; every key of the default gains, see README; its `law` key picks
+    /// the law unless --law is given).
     #[arg(long, value_name = "FILE")]
     pub gains: Option<PathBuf>,
+    /// The law that flies: the paper's, or the integral law with model-error estimates
+    /// (docs/integral-law.md) [default: the gains file's `law`, else paper].
+    #[arg(long, value_enum)]
+    pub law: Option<LawArg>,
     /// Control period and RK4 step, s.
     #[arg(
         long,
@@ -153,6 +158,39 @@ impl From<LeverArg> for LeverMode {
             LeverArg::Speed => LeverMode::Speed,
         }
     }
+}
+
+/// The control law.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum LawArg {
+    /// The paper's guidance and backstepping.
+    Paper,
+    /// The paper's law with model-error estimates and integral action.
+    Integral,
+}
+
+impl From<LawArg> for LawKind {
+    fn from(l: LawArg) -> LawKind {
+        match l {
+            LawArg::Paper => LawKind::Paper,
+            LawArg::Integral => LawKind::Integral,
+        }
+    }
+}
+
+/// The law of `--law` (or the gains file's `law`) with the gains of `--gains FILE` (or the
+/// default file).
+pub(super) fn load_law(
+    path: &Option<PathBuf>,
+    law: Option<LawArg>,
+    lever_mode: LeverMode,
+) -> anyhow::Result<LawChoice> {
+    let file = match path {
+        Some(path) => GainsFile::from_file(path).map_err(AnalysisError::from)?,
+        None => GainsFile::default(),
+    };
+    let kind = law.map(LawKind::from).unwrap_or(file.law);
+    Ok(LawChoice::new(kind, &file, lever_mode))
 }
 
 /// The gains of `--gains FILE`, or the default.
@@ -241,7 +279,6 @@ pub fn run(cli: &Cli, a: &SimulateArgs) -> anyhow::Result<String> {
     let params = load_vehicle(cli)?;
     let scenario = Scenario::load(&a.flight.scenario, &params)?;
     let case = scenario.case(&a.flight.case)?;
-    let gains = load_gains(&a.flight.gains)?;
     let settings = SimulationSettings {
         flight: a.flight.settings(match a.integrator {
             IntegratorArg::Rk4 => Integrator::Rk4,
@@ -255,7 +292,8 @@ pub fn run(cli: &Cli, a: &SimulateArgs) -> anyhow::Result<String> {
         criteria: TrackingCriteria::default(),
     };
     settings.validate(scenario.duration_s)?;
-    let law = build_control_law(&params, &scenario, &case, gains, settings.flight.lever_mode)?;
+    let law = load_law(&a.flight.gains, a.flight.law, settings.flight.lever_mode)?
+        .build(&params, &scenario, &case)?;
     if let Some(dir) = &a.out {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
@@ -322,7 +360,14 @@ fn render(s: &Summary, files: &[String]) -> String {
     let f = &s.r#final;
     kv.row("scenario", &s.scenario, "")
         .row("case", &s.case, "")
-        .row("plant", &s.plant, "")
+        .row("plant", &s.plant, "");
+    if s.law != "paper" {
+        kv.row("law", &s.law, "");
+        for (name, value) in &s.final_law_states {
+            kv.row(&format!("final {name}"), num(*value), "");
+        }
+    }
+    kv
         .row("steps", s.steps, "")
         .row("duration", num(s.duration_s), "s")
         .row("completed", s.completed, "")

@@ -366,6 +366,8 @@ impl<'a, P: MassStatePlant, G: GainScalar, L: FlightLaw<Gain = G> + Clone> Fligh
             if last {
                 break;
             }
+            // The law's own states (integrators, estimates) over the coming interval.
+            law.advance(&x5, &out, dt);
 
             // Advance one hold interval.
             let next = match dopri.as_mut() {

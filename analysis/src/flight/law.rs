@@ -9,7 +9,9 @@
 use super::start::build_control_law;
 use crate::error::AnalysisError;
 use crate::scenario::Scenario;
-use waverider_design::{ControlLaw, FlightLaw, Gains, LeverMode};
+use waverider_design::{
+    AnyLaw, ControlLaw, FlightLaw, Gains, GainsFile, IntegralGains, IntegralLaw, LawKind, LeverMode,
+};
 use waverider_model::{ModelScaling, VehicleParams};
 
 /// A recipe for the law of one flight.
@@ -56,5 +58,90 @@ impl LawDesign for PaperLaw {
         case: &ModelScaling,
     ) -> Result<ControlLaw, AnalysisError> {
         build_control_law(params, scenario, case, self.gains, self.lever_mode)
+    }
+}
+
+/// The integral law ([`IntegralLaw`], `docs/integral-law.md`): the paper's law with `gains`
+/// and the estimates' `integral` gains, the estimates starting at zero in every flight.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct IntegralLawDesign {
+    /// The paper's gains underneath.
+    pub gains: Gains,
+    /// The estimates' gains and bounds.
+    pub integral: IntegralGains,
+    /// How the lever of point D is chosen.
+    pub lever_mode: LeverMode,
+}
+
+impl LawDesign for IntegralLawDesign {
+    type Law = IntegralLaw;
+
+    fn build(
+        &self,
+        params: &VehicleParams,
+        scenario: &Scenario,
+        case: &ModelScaling,
+    ) -> Result<IntegralLaw, AnalysisError> {
+        let paper = build_control_law(params, scenario, case, self.gains, self.lever_mode)?;
+        Ok(IntegralLaw::new(paper, self.integral)?)
+    }
+}
+
+/// The law a gains file (or `--law`) selects, as one [`LawDesign`] whose flights fly an
+/// [`AnyLaw`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LawChoice {
+    /// The paper's law.
+    Paper(PaperLaw),
+    /// The integral law.
+    Integral(IntegralLawDesign),
+}
+
+impl LawChoice {
+    /// The law `kind` with the gains of `file` and the lever `lever_mode`.
+    pub fn new(kind: LawKind, file: &GainsFile, lever_mode: LeverMode) -> LawChoice {
+        match kind {
+            LawKind::Paper => LawChoice::Paper(PaperLaw {
+                gains: file.gains,
+                lever_mode,
+            }),
+            LawKind::Integral => LawChoice::Integral(IntegralLawDesign {
+                gains: file.gains,
+                integral: file.integral,
+                lever_mode,
+            }),
+        }
+    }
+
+    /// Which law.
+    pub fn kind(&self) -> LawKind {
+        match self {
+            LawChoice::Paper(_) => LawKind::Paper,
+            LawChoice::Integral(_) => LawKind::Integral,
+        }
+    }
+
+    /// The paper's gains (of the law itself, or underneath the integral law).
+    pub fn gains(&self) -> &Gains {
+        match self {
+            LawChoice::Paper(p) => &p.gains,
+            LawChoice::Integral(i) => &i.gains,
+        }
+    }
+}
+
+impl LawDesign for LawChoice {
+    type Law = AnyLaw;
+
+    fn build(
+        &self,
+        params: &VehicleParams,
+        scenario: &Scenario,
+        case: &ModelScaling,
+    ) -> Result<AnyLaw, AnalysisError> {
+        Ok(match self {
+            LawChoice::Paper(p) => AnyLaw::Paper(p.build(params, scenario, case)?),
+            LawChoice::Integral(i) => AnyLaw::Integral(i.build(params, scenario, case)?),
+        })
     }
 }

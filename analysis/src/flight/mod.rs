@@ -33,7 +33,7 @@ mod simulate;
 mod start;
 
 pub use self::core::{Event, EventKind, Flight, FlightEnd, Observer, Progress, StepView};
-pub use law::{LawDesign, PaperLaw};
+pub use law::{IntegralLawDesign, LawChoice, LawDesign, PaperLaw};
 pub use lyapunov::{Jump, JumpKind, LyapunovObserver, LyapunovSample};
 pub use observers::{
     Peaks, ProgressObserver, Recorder, SaturationFractions, SegmentSummary, TrackingObserver,

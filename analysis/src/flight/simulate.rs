@@ -1,7 +1,7 @@
 //! `simulate`: a flight composed of the recorder, the tracking statistics and the progress
 //! observers, and the summary it produces.
 
-use super::core::{Event, Flight, Progress};
+use super::core::{Event, Flight, Observer, Progress, StepView};
 use super::observers::{
     ProgressObserver, Recorder, SaturationFractions, SegmentSummary, TrackingObserver,
 };
@@ -79,6 +79,48 @@ pub struct Summary {
     pub segments: Vec<SegmentSummary>,
     /// Events (propellant exhausted, domain exit, …).
     pub events: Vec<Event>,
+    /// The law that flew ([`FlightLaw::name`]; left out of the JSON for the paper's).
+    #[serde(default = "paper_law_name", skip_serializing_if = "is_paper_law")]
+    pub law: String,
+    /// The law's own states at the last control instant ([`FlightLaw::state_names`]: the
+    /// integral law's estimates), empty for the paper's law.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub final_law_states: Vec<(String, f64)>,
+}
+
+fn paper_law_name() -> String {
+    "paper".into()
+}
+
+fn is_paper_law(name: &String) -> bool {
+    name == "paper"
+}
+
+/// Keeps the law's own states at the last control instant it saw (no allocation after
+/// the first instant).
+#[derive(Debug, Default)]
+struct LawStates {
+    names: &'static [&'static str],
+    values: Vec<f64>,
+}
+
+impl Observer for LawStates {
+    #[inline]
+    fn step(&mut self, v: &StepView<'_>) {
+        self.names = v.law.state_names();
+        self.values.clear();
+        self.values.extend_from_slice(v.law.states());
+    }
+}
+
+impl LawStates {
+    fn named(&self) -> Vec<(String, f64)> {
+        self.names
+            .iter()
+            .zip(&self.values)
+            .map(|(n, x)| (n.to_string(), *x))
+            .collect()
+    }
 }
 
 /// A run's result.
@@ -110,12 +152,19 @@ pub fn simulate<P: MassStatePlant, L: FlightLaw<Gain = f64> + Clone>(
     let dt = settings.flight.dt_s;
     let mut tracking = TrackingObserver::new(settings.criteria, scenario);
     let mut progress = ProgressObserver::new(scenario.duration_s, progress);
+    let mut law_states = LawStates::default();
+    let law_name = flight.law().name().to_string();
     let (end, trajectory) = if settings.record {
         let mut recorder = Recorder::new(settings.sample_s, dt, flight.n_steps());
-        let end = flight.run(&mut (&mut tracking, &mut recorder, &mut progress))?;
+        let end = flight.run(&mut (
+            &mut tracking,
+            &mut recorder,
+            &mut progress,
+            &mut law_states,
+        ))?;
         (end, recorder.into_trajectory())
     } else {
-        let end = flight.run(&mut (&mut tracking, &mut progress))?;
+        let end = flight.run(&mut (&mut tracking, &mut progress, &mut law_states))?;
         (end, Trajectory::default())
     };
     let x = end.state;
@@ -150,6 +199,8 @@ pub fn simulate<P: MassStatePlant, L: FlightLaw<Gain = f64> + Clone>(
         saturation_fractions: tracking.saturation_fractions(),
         segments: tracking.segments(scenario, end.t_s),
         events: end.events,
+        law: law_name,
+        final_law_states: law_states.named(),
     };
     Ok(SimulationResult {
         summary,

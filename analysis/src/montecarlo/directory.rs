@@ -36,6 +36,10 @@ pub struct CampaignMeta {
     pub campaign: Campaign,
     /// The gains file, if not the defaults.
     pub gains: Option<String>,
+    /// The law, when chosen on the command line over the gains file's (`--law`); left out
+    /// of montecarlo.json otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub law: Option<waverider_design::LawKind>,
 }
 
 /// A campaign directory, created or resumed.
@@ -200,7 +204,10 @@ impl CampaignDir {
         let gains_flag = meta
             .gains
             .as_ref()
-            .map_or(String::new(), |g| format!(" --gains {g}"));
+            .map_or(String::new(), |g| format!(" --gains {g}"))
+            + &meta
+                .law
+                .map_or(String::new(), |l| format!(" --law {}", l.name()));
         for r in &summary.worst {
             let (mut sc, case, _, _) = problem.run_setup(r.index)?;
             let name = format!("run-{}", r.index);
@@ -333,6 +340,7 @@ mod tests {
             seed: 7,
             campaign: Campaign::default(),
             gains: None,
+            law: None,
         }
     }
 

@@ -1,14 +1,15 @@
 //! `waverider verify flight`.
 
 use crate::cli::error::FailedRun;
-use crate::cli::simulate::{build_plant, load_gains, FlightOptions, ProgressReporter};
+use crate::cli::simulate::{build_plant, load_law, FlightOptions, ProgressReporter};
 use crate::cli::table::{num, KeyValues, Table};
 use crate::cli::{load_vehicle, to_json, Cli};
 use anyhow::Context;
 use clap::Args;
 use serde::Serialize;
 use std::path::PathBuf;
-use waverider_analysis::flight::{build_control_law, Integrator, JumpKind};
+use waverider_analysis::flight::{Integrator, JumpKind, LawDesign};
+use waverider_design::FlightLaw;
 use waverider_analysis::output::write_json;
 use waverider_analysis::scenario::Scenario;
 use waverider_analysis::verify::{
@@ -70,7 +71,6 @@ pub(super) fn run_flight(cli: &Cli, a: &FlightArgs) -> anyhow::Result<String> {
     let params = load_vehicle(cli)?;
     let scenario = Scenario::load(&a.flight.scenario, &params)?;
     let case = scenario.case(&a.flight.case)?;
-    let gains = load_gains(&a.flight.gains)?;
     let flight = a.flight.settings(Integrator::Rk4);
     flight.validate(scenario.duration_s)?;
     let tolerance = IncreaseTolerance {
@@ -101,7 +101,11 @@ pub(super) fn run_flight(cli: &Cli, a: &FlightArgs) -> anyhow::Result<String> {
         tolerance,
         record_every,
     };
-    let law = build_control_law(&params, &scenario, &case, gains, flight.lever_mode)?;
+    let law = load_law(&a.flight.gains, a.flight.law, flight.lever_mode)?
+        .build(&params, &scenario, &case)?;
+    // Refused before anything is written (the decomposition is the paper's).
+    law.require_paper_structure("verify flight")
+        .map_err(AnalysisError::from)?;
     let plant = build_plant(
         &params,
         a.flight.plant,

@@ -1,0 +1,150 @@
+//! The integral law (docs/integral-law.md) against the paper's: zero steady error under
+//! constant model errors, tracking on the truth plant, limits kept.
+
+use waverider_analysis::flight::{
+    build_control_law, simulate, Flight, Observer, SimulationSettings, StepView, Summary,
+};
+use waverider_analysis::scenario::{Scenario, BUILTIN_CASES};
+use waverider_design::{FlightLaw, Gains, IntegralGains, IntegralLaw, LeverMode};
+use waverider_model::{DesignVehicle, MassStatePlant, TruthVehicle, VehicleParams};
+
+fn fly<P: MassStatePlant>(plant: &P, sc: &Scenario, case: &str, integral: bool) -> Summary {
+    let p = VehicleParams::default_vehicle();
+    let scaling = sc.case(case).unwrap();
+    let law = build_control_law(&p, sc, &scaling, Gains::default(), LeverMode::Reference).unwrap();
+    let settings = SimulationSettings::default();
+    if integral {
+        let law = IntegralLaw::new(law, IntegralGains::default()).unwrap();
+        simulate(plant, law, sc, case, &settings, |_| {}).unwrap().summary
+    } else {
+        simulate(plant, law, sc, case, &settings, |_| {}).unwrap().summary
+    }
+}
+
+/// A trimmed start at 24 km, Mach 5, holding that reference for `duration_s`.
+fn hold(duration_s: f64) -> Scenario {
+    let p = VehicleParams::default_vehicle();
+    let text = format!(
+        "name = \"hold\"\nduration_s = {duration_s}\n[start]\nkind = \"trimmed\"\naltitude_m = 24000.0\nmach = 5.0\nmass_kg = 5000.0\n[[references]]\nt_s = 0.0\naltitude_m = 24000.0\nmach = 5.0\n"
+    );
+    Scenario::from_toml_str(&text, "hold", &p).unwrap()
+}
+
+#[test]
+fn on_the_design_plant_with_constant_errors_the_steady_error_vanishes() {
+    // The class the law is designed for: the plant is the design model, the controller's
+    // model is it scaled by constant factors. The paper's law settles with an offset (its
+    // rest point balances ψ'(h − h₀) and X against the error); the integral law's rest
+    // point is h = h₀, V = V₀. What is left is the lag of a PI loop behind the slow ramp
+    // of the trim as fuel burns (about 0.6 kg/s): a constant error of order
+    // T_I · (dh/dt of the paper law's offset) and c_d · (dX/dt): measured 0.9 m and
+    // 1.6e-4 Mach at 1200 s with the high-torque case (bounds 2 m, 5e-4 here), against the
+    // paper law's offset of tens of metres.
+    let p = VehicleParams::default_vehicle();
+    let plant = DesignVehicle::new(&p, 5000.0).unwrap();
+    let sc = hold(1200.0);
+    for case in ["paper-low-torque", "paper-high-torque"] {
+        let paper = fly(&plant, &sc, case, false);
+        let integral = fly(&plant, &sc, case, true);
+        let (pe, ie) = (&paper.segments[0], &integral.segments[0]);
+        assert!(
+            pe.final_altitude_error_m.abs() > 20.0 || pe.final_mach_error.abs() > 0.005,
+            "{case}: the paper's law should keep an offset: {pe:?}"
+        );
+        assert!(
+            ie.final_altitude_error_m.abs() < 2.0 && ie.final_mach_error.abs() < 5e-4,
+            "{case}: {ie:?}"
+        );
+    }
+}
+
+#[test]
+fn on_the_truth_plant_every_trimmable_cruise_segment_ends_on_its_reference() {
+    // The bound: |h − h₀| ≤ 10 m, |M − M₀| ≤ 0.005 at the end of every segment the
+    // throttle can hold (η ≤ 1). The last segment (30 km, Mach 8) is thrust-limited: full
+    // throttle through the whole segment under both laws.
+    let p = VehicleParams::default_vehicle();
+    let plant = TruthVehicle::new(&p, p.mass.initial_kg).unwrap();
+    let sc = Scenario::load("paper-cruise", &p).unwrap();
+    for case in BUILTIN_CASES {
+        let s = fly(&plant, &sc, case, true);
+        assert!(s.completed, "{case}");
+        let n = s.segments.len();
+        for (i, g) in s.segments.iter().enumerate() {
+            if i + 1 == n {
+                assert!(g.full_throttle_fraction > 0.99, "{case}: {g:?}");
+                continue;
+            }
+            assert!(
+                g.final_altitude_error_m.abs() <= 10.0 && g.final_mach_error.abs() <= 0.005,
+                "{case} segment {i}: {g:?}"
+            );
+        }
+        assert!(
+            s.min_alpha_deg_after_1s >= -2.0 && s.max_alpha_deg_after_1s <= 8.0,
+            "{case}: {s:?}"
+        );
+        assert!(s.max_abs_q_deg_s_after_1s <= 10.0, "{case}");
+    }
+}
+
+#[test]
+fn the_altitude_step_keeps_the_aoa_bound_and_reaches_the_new_altitude() {
+    // The step climbs 2 km at the AoA bound (32c): the estimates freeze there (I7) and the
+    // attitude tracks the bounded command without crossing 8°. The climb ends within 10 m;
+    // the acceleration to Mach 6 is thrust-limited (full throttle through the segment).
+    let p = VehicleParams::default_vehicle();
+    let plant = TruthVehicle::new(&p, p.mass.initial_kg).unwrap();
+    let sc = Scenario::load("altitude-step", &p).unwrap();
+    for case in BUILTIN_CASES {
+        let s = fly(&plant, &sc, case, true);
+        let g = s.segments.last().unwrap();
+        assert!(g.final_altitude_error_m.abs() <= 10.0, "{case}: {g:?}");
+        assert!(g.full_throttle_fraction > 0.99, "{case}: {g:?}");
+        assert!(
+            s.min_alpha_deg_after_1s >= -2.0 && s.max_alpha_deg_after_1s <= 8.0,
+            "{case}: {s:?}"
+        );
+    }
+}
+
+/// Records the estimates and the extended function's estimate part along a flight.
+struct Estimates(Vec<[f64; 3]>);
+
+impl Observer for Estimates {
+    fn step(&mut self, v: &StepView<'_>) {
+        let s = v.law.states();
+        self.0.push([s[0], s[1], s[2]]);
+    }
+}
+
+#[test]
+fn anti_windup_recovers_from_a_thrust_limited_segment_without_overshoot() {
+    // 300 s at a reference the throttle cannot hold (30 km, Mach 8: full throttle) and then
+    // back to 28 km, Mach 7 which it can. With the update of d̂ held while η is at the limit
+    // it pushes to (I7), d̂ does not wind up during the first segment, and the recovery
+    // overshoots the feasible reference by less than the paper law's own transient bound
+    // (50 m, 0.01 Mach, the tracking criteria's tolerances).
+    let p = VehicleParams::default_vehicle();
+    let text = "name = \"windup\"\nduration_s = 1300.0\n[start]\nkind = \"trimmed\"\naltitude_m = 28000.0\nmach = 7.0\nmass_kg = 4000.0\n[[references]]\nt_s = 0.0\naltitude_m = 30000.0\nmach = 8.0\n[[references]]\nt_s = 300.0\naltitude_m = 28000.0\nmach = 7.0\n";
+    let sc = Scenario::from_toml_str(text, "windup", &p).unwrap();
+    let plant = TruthVehicle::new(&p, 4000.0).unwrap();
+    let s = fly(&plant, &sc, "nominal", true);
+    assert!(s.segments[0].full_throttle_fraction > 0.99, "{:?}", s.segments[0]);
+    let g = &s.segments[1];
+    assert!(
+        g.final_altitude_error_m.abs() <= 10.0 && g.final_mach_error.abs() <= 0.005,
+        "{g:?}"
+    );
+    // The estimate of the specific force stays bounded well inside d̄ during the limit.
+    let scaling = sc.case("nominal").unwrap();
+    let law = build_control_law(&p, &sc, &scaling, Gains::default(), LeverMode::Reference).unwrap();
+    let law = IntegralLaw::new(law, IntegralGains::default()).unwrap();
+    let d_bar = IntegralGains::default().specific_force_bound_mps2;
+    let f = Flight::new(&plant, law, &sc, Default::default()).unwrap();
+    let mut rec = Estimates(Vec::new());
+    f.run(&mut rec).unwrap();
+    let worst = rec.0[..30_000].iter().map(|e| e[1].abs()).fold(0.0, f64::max);
+    assert!(worst < 0.5 * d_bar, "d̂ wound up to {worst} m/s² (bound {d_bar})");
+    assert_eq!(FlightLaw::name(f.law()), "integral");
+}

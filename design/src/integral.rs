@@ -1,0 +1,537 @@
+//! The integral law: the paper's guidance and backstepping with estimates of the model
+//! error that remove the asymptotic errors (the paper's open problem (iii)).
+//!
+//! Derivation, with the equation numbers cited here: `docs/integral-law.md`.
+//!
+//! ```text
+//! corrected model (I1)   V γ̇_D = ρ φ (θ − α_L0 + b̂) − g cos γ_D      V̇ = e − g sin γ_D + d̂
+//!                        q̇ = q̇_model(δ) + r̂
+//! compensation   (I3)    θ_c = (32a) − b̂  (then (32c))               η_c = (32b) − m d̂ / (ρ Φ(α))
+//!                        δ = (40) with q̇_des − r̂
+//! extended function (I4) W_I = W₂ + (c_b/2)(b̂ − b)² + (c_d/2)(d̂ − d)² + (c_r/2)(r̂ − r)²
+//! updates        (I5)    ḃ̂ = g ρ φ sin γ_D / c_b + a_h / T_I,    a_h = V ψ'(h − h₀) / (g ρ φ)
+//!                        ḋ̂ = X / c_d             ṙ̂ = c_q (q − q_c) / c_r
+//! projection     (I6)    |b̂| ≤ b̄,  |d̂| ≤ d̄,  |r̂| ≤ r̄
+//! anti-windup    (I7)    ḃ̂ = 0 while θ_c is AoA-bounded (32c), k_θ(θ − θ_c) at ±q̄ (37),
+//!                        δ at a limit (40) or ψ' saturated; ḋ̂ = 0 while η is at the
+//!                        limit the update pushes it to, or ψ_e' saturated; ṙ̂ = 0 while δ
+//!                        is at a limit
+//! ```
+//!
+//! The gradient parts of (I5) cancel, in Ẇ_I, the terms the unknown constant errors
+//! (b, d, r) add to Ẇ₀ (31) and Ẇ₂ (39); the integral part `a_h / T_I` leaves the one new indefinite term
+//! `c_b (b̂ − b) a_h / T_I`, which vanishes at h = h₀. At a rest point of (I5) with γ_D = 0
+//! `a_h = 0` (so h = h₀), X = 0 (so V = V₀) and q = q_c (so θ = θ_c): zero steady error
+//! whatever the constant errors, which the paper's law cannot give (at its rest point ψ'(h − h₀) and
+//! X balance the model error).
+//!
+//! The estimates are the law's own states: they are held inside the Lie derivatives of the
+//! control instant (like the inputs, [choice]) and advanced once per hold interval by
+//! forward Euler with the projection (I6) ([`FlightLaw::advance`]).
+
+use crate::backstepping::ControlOutput;
+use crate::error::DesignError;
+use crate::flight_law::FlightLaw;
+use crate::law::{ControlLaw, Reference, TrimCorrection};
+use crate::scalar::{sat_gain, GainScalar, WithGains};
+use num_dual::Dual;
+use serde::{Deserialize, Serialize};
+use waverider_model::plant::{GAMMA, H, Q, V};
+use waverider_model::{InputLimits, InputVector, StateVector};
+
+/// The gains and bounds of the integral law's estimates (the `[integral]` table of a
+/// gains file).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IntegralGains<G = f64> {
+    /// T_I: integral time of the altitude term of (32a) in the update of b̂ (I5), s
+    /// (default 30). Smaller is faster and less damped.
+    pub t_integral_s: G,
+    /// c_b: weight of (b̂ − b)² in W_I (I4), in the units of c_θ (default 1e5). The
+    /// gradient part of ḃ̂ (I5) is `g ρ φ sin γ_D / c_b`.
+    pub c_attitude: G,
+    /// c_d: weight of (d̂ − d)² in W_I (I4), s (default 50): ḋ̂ = X / c_d (I5).
+    pub c_specific_force_s: G,
+    /// b̄: bound of the attitude-offset estimate |b̂| (I6), deg (default 6).
+    pub attitude_bound_deg: G,
+    /// d̄: bound of the specific-force estimate |d̂| (I6), m/s² (default 5).
+    pub specific_force_bound_mps2: G,
+    /// c_r: weight of (r̂ − r)² in W_I (I4), s² times the units of c_q (default 2000):
+    /// ṙ̂ = c_q (q − q_c) / c_r (I5).
+    pub c_pitch_s2: G,
+    /// r̄: bound of the pitch-acceleration estimate |r̂| (I6), deg/s² (default 300).
+    pub pitch_acceleration_bound_deg_s2: G,
+}
+
+/// The names of the integral law's gains, in file order.
+pub const INTEGRAL_GAIN_NAMES: [&str; 7] = [
+    "t_integral_s",
+    "c_attitude",
+    "c_specific_force_s",
+    "attitude_bound_deg",
+    "specific_force_bound_mps2",
+    "c_pitch_s2",
+    "pitch_acceleration_bound_deg_s2",
+];
+
+impl Default for IntegralGains {
+    fn default() -> Self {
+        IntegralGains {
+            t_integral_s: 30.0,
+            c_attitude: 1e5,
+            c_specific_force_s: 50.0,
+            attitude_bound_deg: 6.0,
+            specific_force_bound_mps2: 5.0,
+            c_pitch_s2: 2000.0,
+            pitch_acceleration_bound_deg_s2: 300.0,
+        }
+    }
+}
+
+impl<G: Copy> IntegralGains<G> {
+    /// Every gain through `f(name, value)` (to seed dual-number directions, as
+    /// [`crate::Gains::map`]).
+    pub fn map<H>(&self, mut f: impl FnMut(&'static str, G) -> H) -> IntegralGains<H> {
+        IntegralGains {
+            t_integral_s: f("t_integral_s", self.t_integral_s),
+            c_attitude: f("c_attitude", self.c_attitude),
+            c_specific_force_s: f("c_specific_force_s", self.c_specific_force_s),
+            attitude_bound_deg: f("attitude_bound_deg", self.attitude_bound_deg),
+            specific_force_bound_mps2: f(
+                "specific_force_bound_mps2",
+                self.specific_force_bound_mps2,
+            ),
+            c_pitch_s2: f("c_pitch_s2", self.c_pitch_s2),
+            pitch_acceleration_bound_deg_s2: f(
+                "pitch_acceleration_bound_deg_s2",
+                self.pitch_acceleration_bound_deg_s2,
+            ),
+        }
+    }
+}
+
+impl<G: GainScalar> IntegralGains<G> {
+    /// The values (real parts).
+    pub fn re(&self) -> IntegralGains<f64> {
+        self.map(|_, g| g.re())
+    }
+}
+
+impl IntegralGains {
+    /// Every gain must be finite and positive: a non-positive time or weight reverses or
+    /// stops the update (I5), and a non-positive bound (I6) excludes the nominal model
+    /// (b = d = 0) from the estimates' range.
+    pub fn validate(&self) -> Result<(), DesignError> {
+        let mut fields = Vec::with_capacity(INTEGRAL_GAIN_NAMES.len());
+        let _ = self.map(|name, v| fields.push((name, v)));
+        for (name, v) in fields {
+            if !(v.is_finite() && v > 0.0) {
+                let reason = if name.contains("bound") {
+                    "the estimate's bound must be finite and positive (a bound ≤ 0 excludes the nominal model, estimate 0)"
+                } else {
+                    "adaptation times and weights must be finite and positive"
+                };
+                return Err(DesignError::InvalidSetting {
+                    name: format!("integral.{name}"),
+                    value: v,
+                    reason: reason.into(),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Why an estimate did not move over the last interval.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct EstimateHold {
+    /// b̂ held by the anti-windup (I7).
+    pub attitude_frozen: bool,
+    /// d̂ held by the anti-windup (I7).
+    pub specific_force_frozen: bool,
+    /// b̂ at its bound (I6).
+    pub attitude_at_bound: bool,
+    /// d̂ at its bound (I6).
+    pub specific_force_at_bound: bool,
+    /// r̂ held by the anti-windup (I7).
+    pub pitch_frozen: bool,
+    /// r̂ at its bound (I6).
+    pub pitch_at_bound: bool,
+}
+
+/// The integral law: the paper's [`ControlLaw`] compensating the estimates (b̂, d̂, r̂) of its
+/// model error, advanced by (I5)–(I7). Starts from b̂ = d̂ = 0.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IntegralLaw<G: GainScalar = f64> {
+    law: ControlLaw<G>,
+    gains: IntegralGains<G>,
+    /// [b̂ rad, d̂ m/s², r̂ rad/s²].
+    estimates: [G; 3],
+    hold: EstimateHold,
+}
+
+/// The names of the integral law's states ([`FlightLaw::state_names`]).
+pub const INTEGRAL_STATE_NAMES: [&str; 3] = ["b_hat_rad", "d_hat_mps2", "r_hat_rad_s2"];
+
+impl<G: GainScalar> IntegralLaw<G> {
+    /// The integral law on top of `law` (the paper's, whose gains and model it keeps),
+    /// with its own `gains`; the estimates start at zero.
+    pub fn new(mut law: ControlLaw<G>, gains: IntegralGains<G>) -> Result<Self, DesignError> {
+        gains.re().validate()?;
+        let zero = G::zero();
+        law.set_correction(Some(TrimCorrection {
+            attitude_rad: zero,
+            specific_force_mps2: zero,
+            pitch_acceleration_rad_s2: zero,
+        }));
+        Ok(IntegralLaw {
+            law,
+            gains,
+            estimates: [zero; 3],
+            hold: EstimateHold::default(),
+        })
+    }
+
+    /// The paper's law underneath, with the current estimates compensated.
+    pub fn paper_law(&self) -> &ControlLaw<G> {
+        &self.law
+    }
+
+    /// The integral gains.
+    pub fn integral_gains(&self) -> &IntegralGains<G> {
+        &self.gains
+    }
+
+    /// The estimates `[b̂ rad, d̂ m/s², r̂ rad/s²]`.
+    pub fn estimates(&self) -> [G; 3] {
+        self.estimates
+    }
+
+    /// The estimates' part of W_I (I4) at b = d = r = 0:
+    /// `(c_b/2) b̂² + (c_d/2) d̂² + (c_r/2) r̂²`.
+    pub fn estimate_weights(&self) -> G {
+        let [b, d, r] = self.estimates;
+        let k = &self.gains;
+        k.c_attitude * 0.5 * b * b
+            + k.c_specific_force_s * 0.5 * d * d
+            + k.c_pitch_s2 * 0.5 * r * r
+    }
+
+    /// Why the estimates did not move over the last interval.
+    pub fn hold(&self) -> EstimateHold {
+        self.hold
+    }
+
+    /// Sets the estimates `[b̂ rad, d̂ m/s², r̂ rad/s²]`, projected onto their bounds (I6):
+    /// a start from a known estimate, or a test.
+    pub fn set_estimates(&mut self, estimates: [G; 3]) {
+        let bounds = self.bounds();
+        self.estimates = std::array::from_fn(|i| project(estimates[i], bounds[i]).0);
+        self.sync_correction();
+    }
+
+    /// The bounds (I6) `[b̄ rad, d̄ m/s², r̄ rad/s²]`.
+    pub fn bounds(&self) -> [G; 3] {
+        let to_rad = std::f64::consts::PI / 180.0;
+        [
+            self.gains.attitude_bound_deg * to_rad,
+            self.gains.specific_force_bound_mps2,
+            self.gains.pitch_acceleration_bound_deg_s2 * to_rad,
+        ]
+    }
+
+    fn sync_correction(&mut self) {
+        let [b, d, r] = self.estimates;
+        self.law.set_correction(Some(TrimCorrection {
+            attitude_rad: b,
+            specific_force_mps2: d,
+            pitch_acceleration_rad_s2: r,
+        }));
+    }
+
+    /// The update rates (I5) `[ḃ̂ rad/s, ḋ̂ m/s³, ṙ̂ rad/s³]` at the measured state `x_cm`
+    /// with the control `out` computed there, before the anti-windup.
+    pub fn update_rates(&self, x_cm: &StateVector<G>, out: &ControlOutput<G>) -> [G; 3] {
+        let law = &self.law;
+        let x = law.to_feedback_coordinates(x_cm);
+        let g = law.model().environment.gravity_mps2;
+        let rho = law.model().environment.density(x[H]);
+        let phi = law.model().phi(x[V]);
+        let k = law.gains();
+        let r = law.reference();
+        let psi_prime = sat_gain((x[H] - r.altitude_m).mul_gain(k.k_h), k.h_bar);
+        // a_h = V ψ'(h − h₀) / (g ρ φ): the altitude term of (32a), rad.
+        let a_h = x[V] * psi_prime / (rho * phi * g);
+        let b_rate = rho * phi * x[GAMMA].sin() * g / self.gains.c_attitude
+            + a_h / self.gains.t_integral_s;
+        let d_rate = law.energy_gradient_at(&x, phi) / self.gains.c_specific_force_s;
+        let r_rate = (x[Q] - out.q_c_rad_s) * k.c_q / self.gains.c_pitch_s2;
+        [b_rate, d_rate, r_rate]
+    }
+
+    /// The anti-windup (I7) at a measured state `x_cm` with the control `out` computed
+    /// there and the rate ḋ̂: which of the three updates is held.
+    fn windup(&self, x_cm: &StateVector<G>, out: &ControlOutput<G>, d_rate: G) -> [bool; 3] {
+        let law = &self.law;
+        let k = law.gains().re();
+        let r = law.reference();
+        let g = law.model().environment.gravity_mps2;
+        let (h, speed) = (x_cm[H].re(), x_cm[V].re());
+        let altitude_saturated = ((h - r.altitude_m) * k.k_h).abs() > k.h_bar;
+        let de = g * h + 0.5 * speed * speed - r.energy0;
+        let energy_saturated = (de * k.k_e).abs() > k.e_bar;
+        let s = &out.saturations;
+        let attitude = s.alpha || s.pitch || s.delta || altitude_saturated;
+        // d̂ rising lowers η (I3): held at η_min while it rises, at η_max while it falls.
+        let (elo, ehi) = law.limits().eta;
+        let eta_c = out.eta_command.re();
+        let pushes_into_limit =
+            (eta_c <= elo && d_rate.re() > 0.0) || (eta_c >= ehi && d_rate.re() < 0.0);
+        [attitude, pushes_into_limit || energy_saturated, s.delta]
+    }
+}
+
+/// `x` projected onto `[−bound, bound]`, and whether it was at or beyond the bound.
+fn project<G: GainScalar>(x: G, bound: G) -> (G, bool) {
+    if x.re() > bound.re() {
+        (bound, true)
+    } else if x.re() < -bound.re() {
+        (-bound, true)
+    } else {
+        (x, false)
+    }
+}
+
+impl<G: GainScalar> FlightLaw for IntegralLaw<G>
+where
+    Dual<G>: WithGains<G>,
+    Dual<Dual<G>>: WithGains<G>,
+{
+    type Gain = G;
+
+    fn name(&self) -> &'static str {
+        "integral"
+    }
+
+    #[inline]
+    fn control(&self, x: &StateVector<G>, u_held: &InputVector<G>) -> ControlOutput<G> {
+        self.law.control(x, u_held)
+    }
+
+    fn set_reference(&mut self, altitude_m: f64, speed_mps: f64) -> Result<(), DesignError> {
+        self.law.set_reference(altitude_m, speed_mps)
+    }
+
+    fn set_mass(&mut self, mass_kg: f64) {
+        self.law.set_mass(mass_kg)
+    }
+
+    fn reference(&self) -> &Reference {
+        self.law.reference()
+    }
+
+    fn limits(&self) -> &InputLimits {
+        self.law.limits()
+    }
+
+    fn speed_of_sound_mps(&self) -> f64 {
+        self.law.model().environment.speed_of_sound_mps
+    }
+
+    /// `[W₀, W₁, W₂]` of the compensated law, with the estimates' weights added to W₂:
+    /// `W_I` (I4) evaluated at b = d = 0 (the law does not know the true error).
+    fn lyapunov_values(&self, x: &StateVector<G>, out: &ControlOutput<G>) -> [G; 3] {
+        let [w0, w1, w2] = self.law.lyapunov_values(x, out);
+        [w0, w1, w2 + self.estimate_weights()]
+    }
+
+    fn advance(&mut self, x: &StateVector<G>, out: &ControlOutput<G>, dt_s: f64) {
+        let rates = self.update_rates(x, out);
+        let frozen = self.windup(x, out, rates[1]);
+        let bounds = self.bounds();
+        let mut at_bound = [false; 3];
+        for i in 0..3 {
+            if !frozen[i] {
+                (self.estimates[i], at_bound[i]) =
+                    project(self.estimates[i] + rates[i] * dt_s, bounds[i]);
+            }
+        }
+        self.hold = EstimateHold {
+            attitude_frozen: frozen[0],
+            specific_force_frozen: frozen[1],
+            attitude_at_bound: at_bound[0],
+            specific_force_at_bound: at_bound[1],
+            pitch_frozen: frozen[2],
+            pitch_at_bound: at_bound[2],
+        };
+        self.sync_correction();
+    }
+
+    fn state_names(&self) -> &'static [&'static str] {
+        &INTEGRAL_STATE_NAMES
+    }
+
+    fn states(&self) -> &[G] {
+        &self.estimates
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Gains, GainsFile, LawKind, LeverMode, DEFAULT_GAINS_TOML};
+    use waverider_model::{trim, DesignVehicle, Plant, TrimSettings, VehicleParams};
+
+    fn paper_at_24km_mach5() -> (ControlLaw, waverider_model::TrimPoint) {
+        let p = VehicleParams::default_vehicle();
+        let model = DesignVehicle::new(&p, 5000.0).unwrap();
+        let t = trim(&model, 24_000.0, 1500.0, &TrimSettings::default()).unwrap();
+        let law = ControlLaw::new(
+            model,
+            Gains::default(),
+            LeverMode::Reference,
+            24_000.0,
+            1500.0,
+        )
+        .unwrap();
+        (law, t)
+    }
+
+    #[test]
+    fn with_zero_estimates_the_integral_law_commands_exactly_the_papers() {
+        // b̂ = d̂ = r̂ = 0 subtract exact zeros (x − 0 = x in IEEE arithmetic): every output
+        // equals the paper law's bit for bit, away from the trim too.
+        let (paper, t) = paper_at_24km_mach5();
+        let law = IntegralLaw::new(paper.clone(), IntegralGains::default()).unwrap();
+        let mut x = t.state();
+        x[0] += 150.0;
+        x[2] += 0.01;
+        x[4] -= 0.002;
+        let u = t.input();
+        assert_eq!(FlightLaw::control(&law, &x, &u), paper.control(&x, &u));
+    }
+
+    #[test]
+    fn each_estimate_moves_its_own_command_by_its_compensation() {
+        // (I3): b̂ lowers θ_c by b̂ exactly (unsaturated), d̂ lowers η_c by m d̂ / (ρ Φ(α)),
+        // r̂ lowers the elevator's q̇_des by r̂: δ_c moves by −r̂ J / (q̄ S l C_mδ).
+        let (paper, t) = paper_at_24km_mach5();
+        let x = t.state();
+        let u = t.input();
+        let base = paper.control(&x, &u);
+        let mut law = IntegralLaw::new(paper.clone(), IntegralGains::default()).unwrap();
+        law.set_estimates([0.01, 0.0, 0.0]);
+        let out = FlightLaw::control(&law, &x, &u);
+        assert!((out.theta_c_rad - (base.theta_c_rad - 0.01)).abs() < 1e-14);
+        law.set_estimates([0.0, 0.5, 0.0]);
+        let out = FlightLaw::control(&law, &x, &u);
+        let m = paper.model();
+        let rho = m.environment.density(x[0]);
+        let phi_t =
+            waverider_model::propulsion::design_thrust_per_density(m.propulsion(), x[3] - x[2]);
+        let expected = base.eta_command - m.mass_kg() * 0.5 / (rho * phi_t);
+        assert!((out.eta_command - expected).abs() < 1e-12, "{out:?}");
+        law.set_estimates([0.0, 0.0, 0.2]);
+        let out = FlightLaw::control(&law, &x, &u);
+        let qbar = 0.5 * rho * x[1] * x[1];
+        let g = m.geometry();
+        let shift = -0.2 * m.pitch_inertia()
+            / (qbar * g.reference_area_m2 * g.reference_length_m * m.aero().cm_delta);
+        assert!(
+            (out.delta_command_rad - (base.delta_command_rad + shift)).abs() < 1e-12,
+            "{out:?}"
+        );
+    }
+
+    #[test]
+    fn the_estimates_rest_only_where_the_errors_vanish() {
+        // (I5) at the model's own trim of the reference: every rate is zero (γ = 0, h = h₀,
+        // X = 0, q = q_c); 100 m above it b̂ rises at a_h / T_I with a_h = V ψ'/(g ρ φ).
+        let (paper, t) = paper_at_24km_mach5();
+        let law = IntegralLaw::new(paper.clone(), IntegralGains::default()).unwrap();
+        let u = t.input();
+        let x = t.state();
+        let rates = law.update_rates(&x, &paper.control(&x, &u));
+        assert!(rates.iter().all(|r| r.abs() < 1e-9), "{rates:?}");
+        let mut x = t.state();
+        x[0] += 100.0;
+        let rates = law.update_rates(&x, &paper.control(&x, &u));
+        let m = paper.model();
+        let k = paper.gains();
+        let a_h = x[1] * (k.k_h * 100.0) / (m.environment.gravity_mps2
+            * m.environment.density(x[0])
+            * m.phi(x[1]));
+        assert!((rates[0] - a_h / 30.0).abs() < 1e-15, "{rates:?}");
+    }
+
+    #[test]
+    fn projection_and_anti_windup_hold_the_estimates() {
+        let (paper, t) = paper_at_24km_mach5();
+        let mut law = IntegralLaw::new(paper, IntegralGains::default()).unwrap();
+        // Beyond the bound b̄ = 6°: projected onto it.
+        law.set_estimates([1.0, -100.0, 0.0]);
+        let [b, d, _] = law.estimates();
+        assert_eq!(b, 6f64.to_radians());
+        assert_eq!(d, -5.0);
+        // 1 km above the reference ψ' saturates (k_h · 1000 > h̄): b̂ is held.
+        let mut x = t.state();
+        x[0] += 1000.0;
+        let out = FlightLaw::control(&law, &x, &t.input());
+        let before = law.estimates();
+        law.advance(&x, &out, 0.01);
+        assert_eq!(law.estimates()[0], before[0]);
+        assert!(law.hold().attitude_frozen);
+    }
+
+    #[test]
+    fn gains_files_select_the_law_and_refuse_bad_integral_gains_by_name() {
+        let default = GainsFile::default();
+        assert_eq!(default.law, LawKind::Paper);
+        assert_eq!(default.integral, IntegralGains::default());
+        assert_eq!(default.gains, Gains::default());
+        let round = GainsFile::from_toml_str(&default.to_toml_string(), "rt").unwrap();
+        assert_eq!(round, default);
+        let integral = DEFAULT_GAINS_TOML.replace("law = \"paper\"", "law = \"integral\"");
+        assert_eq!(
+            GainsFile::from_toml_str(&integral, "t").unwrap().law,
+            LawKind::Integral
+        );
+        // The paper-only reader refuses a file that selects another law.
+        let e = Gains::from_toml_str(&integral, "t").unwrap_err().to_string();
+        assert!(e.contains("law = \"integral\""), "{e}");
+        let e = GainsFile::from_toml_str(
+            &DEFAULT_GAINS_TOML.replace("law = \"paper\"", "law = \"pid\""),
+            "t",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("law = \"pid\"") && e.contains("\"integral\""), "{e}");
+        for (key, bad) in [
+            ("c_specific_force_s = 50.0", "c_specific_force_s = -1"),
+            ("attitude_bound_deg = 6.0", "attitude_bound_deg = 0"),
+            ("t_integral_s = 30.0", "t_integral_s = nan"),
+        ] {
+            let e = GainsFile::from_toml_str(&DEFAULT_GAINS_TOML.replace(key, bad), "t")
+                .unwrap_err()
+                .to_string();
+            let name = bad.split(" = ").next().unwrap();
+            assert!(e.contains(&format!("integral.{name}")), "{e}");
+        }
+        // Partial [integral] tables keep the defaults; unknown keys are refused.
+        let partial = "law = \"integral\"\n[integral]\nt_integral_s = 60.0\n";
+        // The default file without its law and [integral] lines is the paper's gains only.
+        let head: String = DEFAULT_GAINS_TOML
+            .lines()
+            .filter(|l| !l.starts_with("law"))
+            .take_while(|l| !l.starts_with("[integral]"))
+            .map(|l| format!("{l}\n"))
+            .collect();
+        let file2 = GainsFile::from_toml_str(&format!("{head}{partial}"), "t").unwrap();
+        assert_eq!(file2.integral.t_integral_s, 60.0);
+        assert_eq!(file2.integral.c_attitude, IntegralGains::default().c_attitude);
+        let e = GainsFile::from_toml_str(&format!("{head}[integral]\nk_i = 1\n"), "t")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("k_i"), "{e}");
+    }
+}
