@@ -15,9 +15,13 @@ fn fly<P: MassStatePlant>(plant: &P, sc: &Scenario, case: &str, integral: bool) 
     let settings = SimulationSettings::default();
     if integral {
         let law = IntegralLaw::new(law, IntegralGains::default()).unwrap();
-        simulate(plant, law, sc, case, &settings, |_| {}).unwrap().summary
+        simulate(plant, law, sc, case, &settings, |_| {})
+            .unwrap()
+            .summary
     } else {
-        simulate(plant, law, sc, case, &settings, |_| {}).unwrap().summary
+        simulate(plant, law, sc, case, &settings, |_| {})
+            .unwrap()
+            .summary
     }
 }
 
@@ -130,7 +134,11 @@ fn anti_windup_recovers_from_a_thrust_limited_segment_without_overshoot() {
     let sc = Scenario::from_toml_str(text, "windup", &p).unwrap();
     let plant = TruthVehicle::new(&p, 4000.0).unwrap();
     let s = fly(&plant, &sc, "nominal", true);
-    assert!(s.segments[0].full_throttle_fraction > 0.99, "{:?}", s.segments[0]);
+    assert!(
+        s.segments[0].full_throttle_fraction > 0.99,
+        "{:?}",
+        s.segments[0]
+    );
     let g = &s.segments[1];
     assert!(
         g.final_altitude_error_m.abs() <= 10.0 && g.final_mach_error.abs() <= 0.005,
@@ -144,7 +152,51 @@ fn anti_windup_recovers_from_a_thrust_limited_segment_without_overshoot() {
     let f = Flight::new(&plant, law, &sc, Default::default()).unwrap();
     let mut rec = Estimates(Vec::new());
     f.run(&mut rec).unwrap();
-    let worst = rec.0[..30_000].iter().map(|e| e[1].abs()).fold(0.0, f64::max);
-    assert!(worst < 0.5 * d_bar, "d̂ wound up to {worst} m/s² (bound {d_bar})");
+    let worst = rec.0[..30_000]
+        .iter()
+        .map(|e| e[1].abs())
+        .fold(0.0, f64::max);
+    assert!(
+        worst < 0.5 * d_bar,
+        "d̂ wound up to {worst} m/s² (bound {d_bar})"
+    );
     assert_eq!(FlightLaw::name(f.law()), "integral");
+}
+
+/// The comparison table of the note and `docs/integral-law.md`:
+/// `cargo test --release -p waverider-analysis --test integral_law -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn print_the_comparison_table() {
+    let p = VehicleParams::default_vehicle();
+    let plant = TruthVehicle::new(&p, p.mass.initial_kg).unwrap();
+    for name in ["paper-cruise", "altitude-step", "unhealthy-launch"] {
+        let sc = Scenario::load(name, &p).unwrap();
+        for case in BUILTIN_CASES {
+            for integral in [false, true] {
+                let s = fly(&plant, &sc, case, integral);
+                let ends: Vec<String> = s
+                    .segments
+                    .iter()
+                    .map(|g| {
+                        format!(
+                            "{:+.1} m {:+.4} (full η {:.2})",
+                            g.final_altitude_error_m, g.final_mach_error, g.full_throttle_fraction
+                        )
+                    })
+                    .collect();
+                println!(
+                    "| {name} | {case} | {} | {} | α [{:.2}, {:.2}]° | max|q| {:.2} (after 1 s {:.2}) °/s | fuel {:.1} kg | η sat {:.3} |",
+                    if integral { "integral" } else { "paper" },
+                    ends.join(" / "),
+                    s.min_alpha_deg_after_1s,
+                    s.max_alpha_deg_after_1s,
+                    s.max_abs_q_deg_s,
+                    s.max_abs_q_deg_s_after_1s,
+                    s.fuel_used_kg,
+                    s.saturation_fractions.eta,
+                );
+            }
+        }
+    }
 }

@@ -113,7 +113,7 @@ impl<G: GainScalar> ControlLaw<G> {
         Dual<D>: WithGains<G>,
     {
         let terms = self.model.feedback_form_terms(x, u);
-        let f = terms.xdot;
+        let f = self.corrected_flow(terms.xdot, x, terms.density, terms.phi);
         let xd: StateVector<Dual<D>> = SVector::from_fn(|i, _| Dual::new(x[i], f[i]));
         let (tc, alpha_saturated) = self.theta_c(&xd);
         let (theta_c, theta_c_dot) = (tc.re, tc.eps);
@@ -163,7 +163,8 @@ impl<G: GainScalar> ControlLaw<G> {
         Dual<Dual<D>>: WithGains<G>,
     {
         let x = self.to_feedback_coordinates(x_cm);
-        let f = self.model.feedback_form(&x, u_held);
+        let terms = self.model.feedback_form_terms(&x, u_held);
+        let f = self.corrected_flow(terms.xdot, &x, terms.density, terms.phi);
         let xd: StateVector<Dual<D>> = SVector::from_fn(|i, _| Dual::new(x[i], f[i]));
         let ud = u_held.map(Dual::from_re);
         let vc = self.virtual_controls(&xd, &ud);

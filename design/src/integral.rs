@@ -9,8 +9,8 @@
 //! compensation   (I3)    θ_c = (32a) − b̂  (then (32c))               η_c = (32b) − m d̂ / (ρ Φ(α))
 //!                        δ = (40) with q̇_des − r̂
 //! extended function (I4) W_I = W₂ + (c_b/2)(b̂ − b)² + (c_d/2)(d̂ − d)² + (c_r/2)(r̂ − r)²
-//! updates        (I5)    ḃ̂ = g ρ φ sin γ_D / c_b + a_h / T_I,    a_h = V ψ'(h − h₀) / (g ρ φ)
-//!                        ḋ̂ = X / c_d             ṙ̂ = c_q (q − q_c) / c_r
+//! updates        (I5)    ḃ̂ = (ρ φ / V) ∂W₂/∂γ_D / c_b + a_h / T_I,   a_h = V ψ'(h − h₀) / (g ρ φ)
+//!                        ḋ̂ = ∂W₂/∂V / c_d        ṙ̂ = ∂W₂/∂q / c_r = c_q (q − q_c) / c_r
 //! projection     (I6)    |b̂| ≤ b̄,  |d̂| ≤ d̄,  |r̂| ≤ r̄
 //! anti-windup    (I7)    ḃ̂ = 0 while θ_c is AoA-bounded (32c), k_θ(θ − θ_c) at ±q̄ (37),
 //!                        δ at a limit (40) or ψ' saturated; ḋ̂ = 0 while η is at the
@@ -212,9 +212,7 @@ impl<G: GainScalar> IntegralLaw<G> {
     pub fn estimate_weights(&self) -> G {
         let [b, d, r] = self.estimates;
         let k = &self.gains;
-        k.c_attitude * 0.5 * b * b
-            + k.c_specific_force_s * 0.5 * d * d
-            + k.c_pitch_s2 * 0.5 * r * r
+        k.c_attitude * 0.5 * b * b + k.c_specific_force_s * 0.5 * d * d + k.c_pitch_s2 * 0.5 * r * r
     }
 
     /// Why the estimates did not move over the last interval.
@@ -250,10 +248,29 @@ impl<G: GainScalar> IntegralLaw<G> {
     }
 
     /// The update rates (I5) `[ḃ̂ rad/s, ḋ̂ m/s³, ṙ̂ rad/s³]` at the measured state `x_cm`
-    /// with the control `out` computed there, before the anti-windup.
-    pub fn update_rates(&self, x_cm: &StateVector<G>, out: &ControlOutput<G>) -> [G; 3] {
+    /// with the control `out` computed there (whose inputs the next interval holds),
+    /// before the anti-windup:
+    ///
+    /// ```text
+    /// ḃ̂ = (ρ φ / V) ∂W₂/∂γ_D / c_b + a_h / T_I     ḋ̂ = ∂W₂/∂V / c_d     ṙ̂ = ∂W₂/∂q / c_r
+    /// ```
+    ///
+    /// with the gradient of W₂ (38) by one dual-number evaluation per direction (γ_D, V;
+    /// `∂W₂/∂q = c_q (q − q_c)` since q_c does not depend on q).
+    pub fn update_rates(&self, x_cm: &StateVector<G>, out: &ControlOutput<G>) -> [G; 3]
+    where
+        Dual<G>: WithGains<G>,
+        Dual<Dual<G>>: WithGains<G>,
+    {
         let law = &self.law;
         let x = law.to_feedback_coordinates(x_cm);
+        let u: InputVector<G> = InputVector::from([out.eta, out.delta_rad]);
+        let ud = u.map(Dual::from_re);
+        let gradient = |i: usize| {
+            let mut xd: StateVector<Dual<G>> = x.map(Dual::from_re);
+            xd[i].eps = G::one();
+            law.w2(&xd, &ud).eps
+        };
         let g = law.model().environment.gravity_mps2;
         let rho = law.model().environment.density(x[H]);
         let phi = law.model().phi(x[V]);
@@ -262,9 +279,9 @@ impl<G: GainScalar> IntegralLaw<G> {
         let psi_prime = sat_gain((x[H] - r.altitude_m).mul_gain(k.k_h), k.h_bar);
         // a_h = V ψ'(h − h₀) / (g ρ φ): the altitude term of (32a), rad.
         let a_h = x[V] * psi_prime / (rho * phi * g);
-        let b_rate = rho * phi * x[GAMMA].sin() * g / self.gains.c_attitude
+        let b_rate = rho * phi / x[V] * gradient(GAMMA) / self.gains.c_attitude
             + a_h / self.gains.t_integral_s;
-        let d_rate = law.energy_gradient_at(&x, phi) / self.gains.c_specific_force_s;
+        let d_rate = gradient(V) / self.gains.c_specific_force_s;
         let r_rate = (x[Q] - out.q_c_rad_s) * k.c_q / self.gains.c_pitch_s2;
         [b_rate, d_rate, r_rate]
     }
@@ -444,9 +461,11 @@ mod tests {
     }
 
     #[test]
-    fn the_estimates_rest_only_where_the_errors_vanish() {
+    fn the_estimates_rest_at_the_trim_and_follow_the_gradient_of_w2_elsewhere() {
         // (I5) at the model's own trim of the reference: every rate is zero (γ = 0, h = h₀,
-        // X = 0, q = q_c); 100 m above it b̂ rises at a_h / T_I with a_h = V ψ'/(g ρ φ).
+        // X = 0, q = q_c, W₂ stationary). 100 m above it the rates are the dual-number
+        // gradient of W₂, checked here against central differences of W₂ itself, plus the
+        // integral term a_h / T_I with a_h = V ψ'/(g ρ φ) in closed form.
         let (paper, t) = paper_at_24km_mach5();
         let law = IntegralLaw::new(paper.clone(), IntegralGains::default()).unwrap();
         let u = t.input();
@@ -455,13 +474,34 @@ mod tests {
         assert!(rates.iter().all(|r| r.abs() < 1e-9), "{rates:?}");
         let mut x = t.state();
         x[0] += 100.0;
-        let rates = law.update_rates(&x, &paper.control(&x, &u));
+        x[2] += 0.002;
+        let out = paper.control(&x, &u);
+        let rates = law.update_rates(&x, &out);
+        let applied = waverider_model::InputVector::from([out.eta, out.delta_rad]);
+        let xd = paper.to_feedback_coordinates(&x);
+        let fd = |i: usize, step: f64| {
+            let (mut a, mut b) = (xd, xd);
+            a[i] += step;
+            b[i] -= step;
+            (paper.w2(&a, &applied) - paper.w2(&b, &applied)) / (2.0 * step)
+        };
         let m = paper.model();
+        let (rho, phi) = (m.environment.density(xd[0]), m.phi(xd[1]));
         let k = paper.gains();
-        let a_h = x[1] * (k.k_h * 100.0) / (m.environment.gravity_mps2
-            * m.environment.density(x[0])
-            * m.phi(x[1]));
-        assert!((rates[0] - a_h / 30.0).abs() < 1e-15, "{rates:?}");
+        let a_h = xd[1] * (k.k_h * 100.0) / (m.environment.gravity_mps2 * rho * phi);
+        let g = IntegralGains::default();
+        let b_expected = rho * phi / xd[1] * fd(2, 1e-6) / g.c_attitude + a_h / g.t_integral_s;
+        let d_expected = fd(1, 1e-3) / g.c_specific_force_s;
+        assert!(
+            (rates[0] - b_expected).abs() < 1e-6 * b_expected.abs(),
+            "{rates:?} {b_expected}"
+        );
+        assert!(
+            (rates[1] - d_expected).abs() < 1e-6 * d_expected.abs(),
+            "{rates:?} {d_expected}"
+        );
+        let r_expected = (xd[4] - out.q_c_rad_s) * k.c_q / g.c_pitch_s2;
+        assert_eq!(rates[2], r_expected);
     }
 
     #[test]
@@ -497,7 +537,9 @@ mod tests {
             LawKind::Integral
         );
         // The paper-only reader refuses a file that selects another law.
-        let e = Gains::from_toml_str(&integral, "t").unwrap_err().to_string();
+        let e = Gains::from_toml_str(&integral, "t")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("law = \"integral\""), "{e}");
         let e = GainsFile::from_toml_str(
             &DEFAULT_GAINS_TOML.replace("law = \"paper\"", "law = \"pid\""),
@@ -505,7 +547,10 @@ mod tests {
         )
         .unwrap_err()
         .to_string();
-        assert!(e.contains("law = \"pid\"") && e.contains("\"integral\""), "{e}");
+        assert!(
+            e.contains("law = \"pid\"") && e.contains("\"integral\""),
+            "{e}"
+        );
         for (key, bad) in [
             ("c_specific_force_s = 50.0", "c_specific_force_s = -1"),
             ("attitude_bound_deg = 6.0", "attitude_bound_deg = 0"),
@@ -528,7 +573,10 @@ mod tests {
             .collect();
         let file2 = GainsFile::from_toml_str(&format!("{head}{partial}"), "t").unwrap();
         assert_eq!(file2.integral.t_integral_s, 60.0);
-        assert_eq!(file2.integral.c_attitude, IntegralGains::default().c_attitude);
+        assert_eq!(
+            file2.integral.c_attitude,
+            IntegralGains::default().c_attitude
+        );
         let e = GainsFile::from_toml_str(&format!("{head}[integral]\nk_i = 1\n"), "t")
             .unwrap_err()
             .to_string();

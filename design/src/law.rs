@@ -188,6 +188,27 @@ impl<G: GainScalar> ControlLaw<G> {
         self.correction.as_ref()
     }
 
+    /// The feedback form `f` (15) at `x` (D coordinates) corrected by the estimates (I1):
+    /// `γ̇_D += ρ(h) φ(V) b̂ / V`, `V̇ += d̂`, `q̇ += r̂`; `f` itself without estimates. The
+    /// Lie derivatives θ̇_c, q̇_c are taken along it, so that the backstepping is certainty
+    /// equivalent (`docs/integral-law.md`, (I3)).
+    #[inline]
+    pub fn corrected_flow<D: crate::scalar::WithGains<G>>(
+        &self,
+        mut f: waverider_model::StateVector<D>,
+        x: &waverider_model::StateVector<D>,
+        density: D,
+        phi: D,
+    ) -> waverider_model::StateVector<D> {
+        use waverider_model::plant::{GAMMA, Q, V};
+        if let Some(c) = &self.correction {
+            f[GAMMA] += density * phi * D::gain(c.attitude_rad) / x[V];
+            f[V] += D::gain(c.specific_force_mps2);
+            f[Q] += D::gain(c.pitch_acceleration_rad_s2);
+        }
+        f
+    }
+
     /// Sets the model-error estimates the law compensates (`None` restores the paper's law
     /// exactly).
     pub fn set_correction(&mut self, correction: Option<TrimCorrection<G>>) {

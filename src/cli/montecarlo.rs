@@ -9,13 +9,13 @@ use serde::Serialize;
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use waverider_analysis::flight::LawChoice;
-use waverider_design::{LawKind, LeverMode};
 use waverider_analysis::montecarlo::{
     merge_campaigns, parse_shard, run_campaign, shard_indices, summarise, Campaign, CampaignDir,
     CampaignMeta, CampaignProblem, CampaignSummary, RunResult,
 };
 use waverider_analysis::scenario::Scenario;
 use waverider_analysis::AnalysisError;
+use waverider_design::{LawKind, LeverMode};
 
 /// Fly a scenario many times with random model-error factors of the controller's model
 /// (lift, drag, moment, thrust; defaults spanning the paper's ranges) and perturbed initial

@@ -11,8 +11,8 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::Instant;
 use waverider_analysis::flight::{
-    LawChoice, LawDesign, simulate, EventKind, FlightSettings, Integrator, Progress, SimulationResult,
-    SimulationSettings, Summary, TrackingCriteria,
+    simulate, EventKind, FlightSettings, Integrator, LawChoice, LawDesign, Progress,
+    SimulationResult, SimulationSettings, Summary, TrackingCriteria,
 };
 use waverider_analysis::output::write_json;
 use waverider_analysis::scenario::Scenario;
@@ -367,8 +367,7 @@ fn render(s: &Summary, files: &[String]) -> String {
             kv.row(&format!("final {name}"), num(*value), "");
         }
     }
-    kv
-        .row("steps", s.steps, "")
+    kv.row("steps", s.steps, "")
         .row("duration", num(s.duration_s), "s")
         .row("completed", s.completed, "")
         .row("final altitude", num(f.altitude_m), "m")

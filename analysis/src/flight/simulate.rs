@@ -156,12 +156,8 @@ pub fn simulate<P: MassStatePlant, L: FlightLaw<Gain = f64> + Clone>(
     let law_name = flight.law().name().to_string();
     let (end, trajectory) = if settings.record {
         let mut recorder = Recorder::new(settings.sample_s, dt, flight.n_steps());
-        let end = flight.run(&mut (
-            &mut tracking,
-            &mut recorder,
-            &mut progress,
-            &mut law_states,
-        ))?;
+        let end =
+            flight.run(&mut (&mut tracking, &mut recorder, &mut progress, &mut law_states))?;
         (end, recorder.into_trajectory())
     } else {
         let end = flight.run(&mut (&mut tracking, &mut progress, &mut law_states))?;

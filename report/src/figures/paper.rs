@@ -502,6 +502,8 @@ mod tests {
             saturation_fractions: SaturationFractions::default(),
             segments: vec![],
             events: vec![],
+            law: "paper".into(),
+            final_law_states: vec![],
         };
         SimulationResult {
             summary,

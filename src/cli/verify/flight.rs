@@ -9,7 +9,6 @@ use clap::Args;
 use serde::Serialize;
 use std::path::PathBuf;
 use waverider_analysis::flight::{Integrator, JumpKind, LawDesign};
-use waverider_design::FlightLaw;
 use waverider_analysis::output::write_json;
 use waverider_analysis::scenario::Scenario;
 use waverider_analysis::verify::{
@@ -17,6 +16,7 @@ use waverider_analysis::verify::{
     VerifyFlightSettings,
 };
 use waverider_analysis::AnalysisError;
+use waverider_design::FlightLaw;
 
 use super::*;
 
