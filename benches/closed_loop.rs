@@ -7,7 +7,7 @@ use nalgebra::SVector;
 use waverider_analysis::flight::{build_control_law, simulate, SimulationSettings};
 use waverider_analysis::integrate::rk4_step;
 use waverider_analysis::scenario::Scenario;
-use waverider_design::{Gains, LeverMode};
+use waverider_design::{FlightLaw, Gains, IntegralGains, IntegralLaw, LeverMode};
 use waverider_model::{
     trim, MassStatePlant, TrimSettings, TruthAeroSource, TruthVehicle, VehicleParams,
 };
@@ -33,6 +33,23 @@ fn closed_loop_step(c: &mut Criterion) {
 
     c.bench_function("controller (θ_c, θ̇_c, q_c, q̇_c, δ, η)", |b| {
         b.iter(|| law.control(black_box(&x5), black_box(&u0)))
+    });
+    // The integral law at the same state, with estimates away from zero so that every
+    // correction and the gradient of W₂ in its update are exercised: its control, and its
+    // control plus the update of the estimates (FlightLaw::advance).
+    let mut integral = IntegralLaw::new(law.clone(), IntegralGains::default()).unwrap();
+    integral.set_estimates([0.01, -0.5, -0.2]);
+    c.bench_function("integral law: controller", |b| {
+        b.iter(|| FlightLaw::control(&integral, black_box(&x5), black_box(&u0)))
+    });
+    let mut advancing = integral.clone();
+    c.bench_function("integral law: controller + estimate update", |b| {
+        // The estimates move a little each iteration (projected onto their bounds).
+        b.iter(|| {
+            let out = FlightLaw::control(&advancing, black_box(&x5), black_box(&u0));
+            advancing.advance(&x5, &out, 0.01);
+            advancing.estimates()
+        })
     });
     c.bench_function("truth model RK4 step (4 table-lookup evaluations)", |b| {
         b.iter(|| truth_rk4_step(&truth, black_box(&x7), &u0))
@@ -86,6 +103,25 @@ fn paper_cruise(c: &mut Criterion) {
     .unwrap();
     let mut group = c.benchmark_group("paper-cruise 5000 s, 500,000 steps");
     group.sample_size(10);
+    let integral = IntegralLaw::new(law.clone(), IntegralGains::default()).unwrap();
+    group.bench_function("integral law, summary only", |b| {
+        b.iter(|| {
+            simulate(
+                &truth,
+                integral.clone(),
+                &sc,
+                "nominal",
+                &SimulationSettings {
+                    record: false,
+                    ..SimulationSettings::default()
+                },
+                |_| {},
+            )
+            .unwrap()
+            .summary
+            .steps
+        })
+    });
     for (name, record) in [("summary only", false), ("recording every step", true)] {
         let settings = SimulationSettings {
             record,

@@ -192,7 +192,7 @@ fn fixtures() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
     let vehicle = waverider_model::DEFAULT_VEHICLE_TOML;
     let gains = waverider_design::DEFAULT_GAINS_TOML;
-    let files: [(&str, String); 13] = [
+    let files: [(&str, String); 16] = [
         ("light.toml", light_vehicle()),
         (
             "warp.toml",
@@ -207,6 +207,20 @@ fn fixtures() -> tempfile::TempDir {
             gains.replace("k_q_per_s = 5.0", "k_q_per_s = -5.0"),
         ),
         ("gains-partial.toml", "k_h = 1\n".into()),
+        (
+            "gains-integral.toml",
+            gains.replace("law = \"paper\"", "law = \"integral\""),
+        ),
+        (
+            "gains-integral-negative.toml",
+            gains
+                .replace("law = \"paper\"", "law = \"integral\"")
+                .replace("c_specific_force_s = 50.0", "c_specific_force_s = -1"),
+        ),
+        (
+            "gains-law-unknown.toml",
+            gains.replace("law = \"paper\"", "law = \"pid\""),
+        ),
         (
             "scenario-wind.toml",
             "name = \"x\"\nduration_s = 10.0\nwind = 1\n".into(),
@@ -518,6 +532,26 @@ const SIMULATE: &[Case] = &[
     refused("simulate --scenario altitude-step --integrator dopri5 --tolerance 0", 2, &["tolerance (rtol) = 0"]),
     refused("simulate --scenario altitude-step --gains {dir}/gains-negative.toml", 2, &["k_q_per_s = -5"]),
     clap("simulate --scenario altitude-step --integrator euler", &["euler", "rk4", "dopri5"]),
+    // The integral law (docs/integral-law.md), by flag or by the gains file's `law` key: the
+    // summary names it and carries its final estimates; the trajectory gets their columns
+    // and the estimates figure.
+    json("simulate --scenario {dir}/short.toml --law integral --json", &[
+        ("law", Str("integral")), ("completed", Bool(true)), ("final_law_states", Len(3)),
+        ("final_law_states.0.0", Str("b_hat_rad")), ("final_law_states.1.0", Str("d_hat_mps2")),
+        ("final_law_states.2.0", Str("r_hat_rad_s2")), ("final_law_states.2.1", Number)]),
+    json("simulate --scenario {dir}/short.toml --gains {dir}/gains-integral.toml --json", &[
+        ("law", Str("integral")), ("final_law_states", Len(3))]),
+    Case {
+        files: &[
+            ("{dir}/integral/trajectory.csv", F::CsvHeader(TRAJECTORY_HEADER)),
+            ("{dir}/integral/estimates.png", F::Figure),
+            ("{dir}/integral/estimates.svg", F::Figure),
+        ],
+        ..json("simulate --scenario {dir}/short.toml --law integral --sample 1 --out {dir}/integral --json", &[("law", Str("integral"))])
+    },
+    refused("simulate --scenario altitude-step --gains {dir}/gains-integral-negative.toml", 2, &["integral.c_specific_force_s = -1"]),
+    refused("simulate --scenario altitude-step --gains {dir}/gains-law-unknown.toml", 2, &["law = \"pid\"", "\"integral\""]),
+    clap("simulate --scenario altitude-step --law pid", &["pid", "paper", "integral"]),
     clap("simulate --scenario altitude-step --plant wind-tunnel", &["wind-tunnel", "truth", "design"]),
     clap("simulate --scenario altitude-step --lever nose", &["nose", "reference", "speed"]),
     clap("simulate --case nominal", &["--scenario"]),
@@ -539,6 +573,10 @@ const SAMPLES_HEADER: &str = "index,d_altitude_m,d_speed_mps,gamma_d_deg,d_theta
 
 #[rustfmt::skip]
 const VERIFY: &[Case] = &[
+    // The integral law: its functions on the corrected model, the estimates' moves counted.
+    json("verify flight --scenario unhealthy-launch --plant design --law integral --json", &[
+        ("law", Str("integral")), ("completed", Bool(true)), ("estimate_jumps.count", Number),
+        ("estimate_jumps.total", Len(3)), ("max_ad_fd_rel_error", Number)]),
     json("verify flight --scenario unhealthy-launch --plant design --json", &[
         ("scenario", Str("unhealthy-launch")), ("case", Str("nominal")), ("plant", Str("design")),
         ("dt_s", Num(0.01)), ("instants", Num(6001.0)), ("duration_s", Num(60.0)),

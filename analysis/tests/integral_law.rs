@@ -200,3 +200,71 @@ fn print_the_comparison_table() {
         }
     }
 }
+
+#[test]
+#[ignore]
+fn print_the_long_step() {
+    let p = VehicleParams::default_vehicle();
+    let plant = TruthVehicle::new(&p, p.mass.initial_kg).unwrap();
+    let mut sc = Scenario::load("altitude-step", &p).unwrap();
+    sc.duration_s = 1000.0;
+    for case in BUILTIN_CASES {
+        for integral in [false, true] {
+            let s = fly(&plant, &sc, case, integral);
+            let g = s.segments.last().unwrap();
+            println!("long step {case} {integral}: {:+.1} m {:+.4} full {:.2} | alpha max {:.2}", g.final_altitude_error_m, g.final_mach_error, g.full_throttle_fraction, s.max_alpha_deg_after_1s);
+        }
+    }
+}
+
+/// `verify flight` with the integral law: the corrected model's functions (I1), (I3).
+fn verify_integral(
+    scenario: &str,
+    case: &str,
+    kind: waverider_model::ModelKind,
+) -> waverider_analysis::verify::FlightVerification {
+    use waverider_analysis::flight::FlightSettings;
+    use waverider_analysis::verify::{verify_flight, IncreaseTolerance, VerifyFlightSettings};
+    let p = VehicleParams::default_vehicle();
+    let sc = Scenario::load(scenario, &p).unwrap();
+    let c = sc.case(case).unwrap();
+    let law = build_control_law(&p, &sc, &c, Gains::default(), LeverMode::Reference).unwrap();
+    let law = IntegralLaw::new(law, IntegralGains::default()).unwrap();
+    let plant = waverider_analysis::BuiltinVehicle::new(&p, kind, sc.start.mass_kg).unwrap();
+    let settings = VerifyFlightSettings {
+        flight: FlightSettings::default(),
+        tolerance: IncreaseTolerance::default(),
+        record_every: 1000,
+    };
+    verify_flight(&plant, law, &sc, case, &settings, |_| {}).unwrap().0
+}
+
+#[test]
+fn verify_flight_checks_the_integral_laws_functions_with_the_estimates_held_per_interval() {
+    // The dual-number Ẇ against the change of W over each hold interval, with the law as
+    // it was over that interval (the estimates move at its end): the same 1e-3 as the
+    // paper's functions. The decomposition on the corrected model is complete (residual
+    // round-off), and the estimates' moves are counted as jumps, not as rates.
+    for (scenario, case, kind) in [
+        ("unhealthy-launch", "paper-high-torque", waverider_model::ModelKind::Design),
+        ("altitude-step", "paper-low-torque", waverider_model::ModelKind::Truth),
+    ] {
+        let v = verify_integral(scenario, case, kind);
+        assert_eq!(v.law, "integral");
+        assert!(v.completed, "{scenario}");
+        assert!(v.max_ad_fd_rel_error < 1e-3, "{scenario}: {}", v.max_ad_fd_rel_error);
+        assert!(v.ad_fd_intervals_checked > 1000, "{scenario}");
+        assert!(v.max_decomposition_residual < 1e-9, "{scenario}: {}", v.max_decomposition_residual);
+        let j = v.estimate_jumps.expect("the integral law has states");
+        assert!(j.count > 1000, "{scenario}: {j:?}");
+        println!("{scenario} {case}: outcome {:?}, jumps {j:?}", v.outcome);
+        for f in &v.functions {
+            println!("  {:?}: increasing {:.3} of the time, {} intervals", f.function, f.fraction_of_time_increasing, f.intervals);
+        }
+        let mut causes = std::collections::BTreeMap::new();
+        for i in &v.increase_intervals {
+            *causes.entry(format!("{:?} {:?}", i.function, i.cause)).or_insert(0usize) += 1;
+        }
+        println!("  causes {causes:?}");
+    }
+}

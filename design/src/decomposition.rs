@@ -274,7 +274,11 @@ impl ControlLaw {
         let e_q = q - flow.q_c_rad_s;
         let e_q_held = q - law.q_c_rad_s;
         let q_dot_des = law.q_c_dot_rad_s2 - (k.c_theta / k.c_q) * e_theta - k.k_q_per_s * e_q_held;
-        let q_dot = m.feedback_form(&x, u)[Q];
+        // q̇ of the corrected model (I1): the model's plus r̂ (the paper's law: the model's).
+        let q_dot = {
+            let terms = m.feedback_form_terms(&x, u);
+            self.corrected_flow(terms.xdot, &x, terms.density, terms.phi)[Q]
+        };
         let pitch = k.k_theta_per_s * e_theta;
         let lambda = r.alpha_bar0_rad * phi;
 

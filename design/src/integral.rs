@@ -391,6 +391,12 @@ where
     fn states(&self) -> &[G] {
         &self.estimates
     }
+
+    /// The paper's law underneath, compensating the current estimates: its W₀, W₁, W₂ and
+    /// the decomposition of their rates are those of the corrected model (I1), (I3).
+    fn paper_structure(&self) -> Option<&ControlLaw<G>> {
+        Some(&self.law)
+    }
 }
 
 #[cfg(test)]
@@ -502,6 +508,36 @@ mod tests {
         );
         let r_expected = (xd[4] - out.q_c_rad_s) * k.c_q / g.c_pitch_s2;
         assert_eq!(rates[2], r_expected);
+    }
+
+    #[test]
+    fn with_estimates_the_papers_decomposition_is_complete_on_the_corrected_model() {
+        // (I3): along the corrected model (I1) the compensation cancels the estimates'
+        // terms, so the paper's terms sum to the dual-number Ẇ of every function: the
+        // residual is round-off, away from the trim and with all three estimates non-zero.
+        let (paper, t) = paper_at_24km_mach5();
+        let mut law = IntegralLaw::new(paper, IntegralGains::default()).unwrap();
+        law.set_estimates([0.02, -0.8, -0.3]);
+        let mut x = t.state();
+        x[0] += 120.0;
+        x[2] += 0.004;
+        x[4] += 0.003;
+        let u_held = t.input();
+        let out = FlightLaw::control(&law, &x, &u_held);
+        let u = waverider_model::InputVector::from([out.eta, out.delta_rad]);
+        let d = law.paper_law().decompose(&x, &u_held, &u);
+        for f in crate::LyapunovFunction::ALL {
+            let scale = d
+                .terms
+                .values
+                .iter()
+                .fold(f.rate(&d.feedback_form).abs(), |m, v| m.max(v.abs()));
+            assert!(
+                d.residual(f).abs() <= 1e-9 * scale,
+                "{f:?}: residual {} of {scale}",
+                d.residual(f)
+            );
+        }
     }
 
     #[test]

@@ -209,6 +209,31 @@ impl<G: GainScalar> ControlLaw<G> {
         f
     }
 
+    /// The controller's full model (11) at the centre-of-mass state `x_cm`, inputs `u`,
+    /// corrected by the estimates (I1) when the law has them: `γ̇ += ρ(h) φ(V) b̂ / V`,
+    /// `V̇ += d̂`, `q̇ += r̂` (what the law believes happens).
+    pub fn model_derivatives(
+        &self,
+        x_cm: &waverider_model::StateVector<f64>,
+        u: &waverider_model::InputVector<f64>,
+    ) -> waverider_model::StateVector<f64>
+    where
+        G: GainScalar,
+    {
+        use waverider_model::plant::{H, V};
+        let f = self.model.derivatives(x_cm, u);
+        match &self.correction {
+            Some(_) => self.corrected_flow(
+                f.map(G::from),
+                &x_cm.map(G::from),
+                G::from(self.model.environment.density(x_cm[H])),
+                G::from(self.model.phi(x_cm[V])),
+            )
+            .map(|v| v.re()),
+            None => f,
+        }
+    }
+
     /// Sets the model-error estimates the law compensates (`None` restores the paper's law
     /// exactly).
     pub fn set_correction(&mut self, correction: Option<TrimCorrection<G>>) {

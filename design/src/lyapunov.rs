@@ -195,7 +195,9 @@ impl ControlLaw {
         u: &InputVector<f64>,
     ) -> LyapunovRates {
         let x = self.to_feedback_coordinates(x_cm);
-        let f = self.model.feedback_form(&x, u);
+        let terms = self.model.feedback_form_terms(&x, u);
+        // The corrected model's feedback form (I1) when the law has estimates.
+        let f = self.corrected_flow(terms.xdot, &x, terms.density, terms.phi);
         let xd: StateVector<Dual<f64>> = SVector::from_fn(|i, _| Dual::new(x[i], f[i]));
         self.lyapunov_rates_at(&xd, u)
     }

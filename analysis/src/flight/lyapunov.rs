@@ -9,7 +9,9 @@
 //! ```
 //!
 //! Where the law changes (a reference switch, a fuel-gauge refresh) W jumps; the observer
-//! records each [`Jump`] (new law minus old law at the same state).
+//! records each [`Jump`] (new law minus old law at the same state). A law with states of its
+//! own (the integral law's estimates) changes at every instant: the check of an interval
+//! uses the law as it was over that interval, and the jumps are summed ([`EstimateJumps`]).
 //!
 //! The law's W₂ contains q_c, hence θ̇_c, computed with the inputs held over the hold
 //! interval: W along the path is smooth inside an interval and is evaluated with that
@@ -128,6 +130,23 @@ pub struct LyapunovObserver<'p, 's, P: MassStatePlant> {
     /// The law of the previous instant, kept from its last change (for the jumps).
     previous_law: Option<ControlLaw>,
     jumps: Vec<Jump>,
+    /// For a law with states of its own (the integral law's estimates): the law as it was
+    /// over the interval just flown, and the jumps of W where the states moved.
+    interval_law: Option<ControlLaw>,
+    estimate_jumps: EstimateJumps,
+}
+
+/// The jumps of W₀, W₁, W₂ where a law's own states moved between two control instants
+/// (the integral law's estimates, advanced once per control period: the integrated
+/// estimate-hold term of `docs/integral-law.md`, (I9)), at the same state and input.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct EstimateJumps {
+    /// Control instants where the states moved.
+    pub count: usize,
+    /// Sum of the jumps, per function.
+    pub total: [f64; 3],
+    /// Largest |jump|, per function.
+    pub largest: [f64; 3],
 }
 
 impl<'p, 's, P: MassStatePlant> LyapunovObserver<'p, 's, P> {
@@ -158,7 +177,14 @@ impl<'p, 's, P: MassStatePlant> LyapunovObserver<'p, 's, P> {
             intervals_checked: 0,
             previous_law: None,
             jumps: Vec::new(),
+            interval_law: None,
+            estimate_jumps: EstimateJumps::default(),
         }
+    }
+
+    /// The jumps of W where the law's own states moved (all zero for the paper's law).
+    pub fn estimate_jumps(&self) -> EstimateJumps {
+        self.estimate_jumps
     }
 
     /// The samples kept (every control instant unless built with `record_every` > 1).
@@ -245,7 +271,8 @@ impl<P: MassStatePlant> Observer for LyapunovObserver<'_, '_, P> {
         let u = v.input();
         let x5 = v.x5();
         let along_plant = self.rates(law, &x, &u);
-        let along_model = law.lyapunov_along(&x5, &law.model().derivatives(&x5, &u), &u);
+        let along_model = law.lyapunov_along(&x5, &law.model_derivatives(&x5, &u), &u);
+        let has_states = !v.law.states().is_empty();
         let r = law.reference();
         let fingerprint = (r.altitude_m, r.speed_mps, law.model().mass_kg());
         let decomposition = law.decompose(&x5, &v.held_input, &u);
@@ -284,8 +311,23 @@ impl<P: MassStatePlant> Observer for LyapunovObserver<'_, '_, P> {
             // A branch of the law switching inside the interval makes θ_c, q_c (and W₁, W₂)
             // kink or jump there: such intervals are not smooth and are not checked.
             if fp == fingerprint && sat == branches(law, v) {
-                // The interval just flown, with its own input u_k: W and Ẇ at its end.
-                let end = self.rates(law, &x, &up);
+                // The interval just flown, with its own input u_k and the law as it was over
+                // it (a law's own states moved at its end): W and Ẇ at its end.
+                let flown = match (&self.interval_law, has_states) {
+                    (Some(l), true) => l,
+                    _ => law,
+                };
+                let end = self.rates(flown, &x, &up);
+                if has_states {
+                    let moved = self.rates(law, &x, &up);
+                    let jump: [f64; 3] = std::array::from_fn(|i| values(&moved)[i] - values(&end)[i]);
+                    let j = &mut self.estimate_jumps;
+                    j.count += 1;
+                    for i in 0..3 {
+                        j.total[i] += jump[i];
+                        j.largest[i] = j.largest[i].max(jump[i].abs());
+                    }
+                }
                 let dt = v.t_s - t_prev;
                 let (w_start, rate_start) = (values(&start), rates_of(&start));
                 let (w_end, rate_end) = (values(&end), rates_of(&end));
@@ -303,6 +345,12 @@ impl<P: MassStatePlant> Observer for LyapunovObserver<'_, '_, P> {
         }
         for (m, r) in self.largest_rate.iter_mut().zip(rates_of(&along_plant)) {
             *m = m.max(r.abs());
+        }
+        if has_states {
+            match &mut self.interval_law {
+                Some(l) => l.clone_from(law),
+                None => self.interval_law = Some(law.clone()),
+            }
         }
         self.previous = Some(Previous {
             t_s: v.t_s,

@@ -1,6 +1,7 @@
 //! The observers `simulate` is made of: the trajectory recorder, the tracking statistics and
 //! the progress reporter.
 
+use waverider_design::INTEGRAL_STATE_NAMES;
 use super::core::{FlightEnd, Observer, Progress, StepView, DISTANCE};
 use super::sample::{Sample, Trajectory};
 use super::settings::TrackingCriteria;
@@ -46,6 +47,7 @@ impl Observer for Recorder {
         let out = v.control;
         let [w0, w1, w2] = v.law.lyapunov_values(&v.x5(), out);
         let sat = &out.saturations;
+        let estimates = (v.law.state_names() == INTEGRAL_STATE_NAMES).then(|| v.law.states());
         self.trajectory.samples.push(Sample {
             t_s: v.t_s,
             altitude_m: x[H],
@@ -69,6 +71,9 @@ impl Observer for Recorder {
                 | (sat.alpha as u8) << 1
                 | (sat.pitch as u8) << 2
                 | (sat.delta as u8) << 3,
+            b_hat_deg: estimates.map(|e| e[0].to_degrees()),
+            d_hat_mps2: estimates.map(|e| e[1]),
+            r_hat_deg_s2: estimates.map(|e| e[2].to_degrees()),
         });
     }
 }

@@ -48,6 +48,23 @@ pub struct Sample {
     pub theta_c_deg: f64,
     /// Active saturations as bits: 1 η, 2 AoA (θ_c), 4 k_θ, 8 δ.
     pub saturation_bits: u8,
+    /// The integral law's lift-error estimate b̂ (`docs/integral-law.md`, (I1)), deg; the
+    /// column is absent for a law without estimates.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub b_hat_deg: Option<f64>,
+    /// The integral law's specific-force estimate d̂, m/s² (absent without estimates).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub d_hat_mps2: Option<f64>,
+    /// The integral law's pitch-acceleration estimate r̂, deg/s² (absent without estimates).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub r_hat_deg_s2: Option<f64>,
+}
+
+impl Sample {
+    /// Whether the sample carries the integral law's estimates.
+    pub fn has_estimates(&self) -> bool {
+        self.b_hat_deg.is_some()
+    }
 }
 
 /// The recorded trajectory, one [`Sample`] per recorded instant.
@@ -81,10 +98,15 @@ impl Trajectory {
         self.samples.iter().map(field).collect()
     }
 
-    /// The CSV header: the [`Sample`] field names in order.
+    /// The CSV header of a law without estimates: the [`Sample`] field names in order.
     pub fn csv_header() -> String {
+        Trajectory::csv_header_of(&Sample::default())
+    }
+
+    /// The CSV header of rows like `sample` (with the estimates' columns when it has them).
+    fn csv_header_of(sample: &Sample) -> String {
         let mut out = csv::Writer::from_writer(Vec::new());
-        out.serialize(Sample::default())
+        out.serialize(sample)
             .expect("a sample serialises into memory");
         let bytes = out.into_inner().expect("an in-memory writer flushes");
         let text = String::from_utf8(bytes).expect("the header is ASCII");
@@ -96,7 +118,7 @@ impl Trajectory {
     /// to the same `f64`, non-finite values `NaN`, `inf`, `-inf`).
     pub fn write_csv_to<W: Write>(&self, w: W) -> Result<(), csv::Error> {
         // The header is written by itself, so that an empty run gets it alone.
-        let header = Trajectory::csv_header();
+        let header = Trajectory::csv_header_of(&self.samples.first().copied().unwrap_or_default());
         let header: Vec<&str> = header.split(',').collect();
         crate::output::write_csv_to(w, &header, &self.samples)
     }
@@ -144,7 +166,32 @@ mod tests {
             reference_mach: 4.0,
             theta_c_deg: 3.1,
             saturation_bits: 13,
+            b_hat_deg: None,
+            d_hat_mps2: None,
+            r_hat_deg_s2: None,
         }
+    }
+
+    #[test]
+    fn the_estimates_columns_are_written_and_read_back_when_the_law_has_them() {
+        let mut a = sample(0.0);
+        a.b_hat_deg = Some(1.25);
+        a.d_hat_mps2 = Some(-0.5);
+        a.r_hat_deg_s2 = Some(-30.0);
+        a.alpha_deg = 2.0;
+        a.q_deg_s = 0.1;
+        let traj = Trajectory { samples: vec![a] };
+        let mut buf = Vec::new();
+        traj.write_csv_to(&mut buf).unwrap();
+        let text = String::from_utf8(buf.clone()).unwrap();
+        assert!(
+            text.lines()
+                .next()
+                .unwrap()
+                .ends_with(",saturation_bits,b_hat_deg,d_hat_mps2,r_hat_deg_s2"),
+            "{text}"
+        );
+        assert_eq!(Trajectory::read_csv(buf.as_slice()).unwrap(), traj);
     }
 
     #[test]

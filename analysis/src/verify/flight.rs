@@ -36,6 +36,7 @@
 use super::Cause;
 use crate::error::AnalysisError;
 use crate::flight::{
+    EstimateJumps,
     Event, Flight, FlightSettings, Jump, JumpKind, LyapunovObserver, LyapunovSample, Progress,
     ProgressObserver,
 };
@@ -266,6 +267,21 @@ pub struct FlightVerification {
     pub largest_mass_refresh_jump_w2: f64,
     /// Events of the flight.
     pub events: Vec<Event>,
+    /// The law verified ([`FlightLaw::name`]; left out of the JSON for the paper's).
+    #[serde(default = "paper_law_name", skip_serializing_if = "is_paper_law")]
+    pub law: String,
+    /// For a law with states of its own (the integral law): the jumps of W where they moved
+    /// (left out for the paper's law).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub estimate_jumps: Option<EstimateJumps>,
+}
+
+fn paper_law_name() -> String {
+    "paper".into()
+}
+
+fn is_paper_law(name: &String) -> bool {
+    name == "paper"
 }
 
 impl FlightVerification {
@@ -459,6 +475,8 @@ pub fn verify_flight<P: MassStatePlant, L: FlightLaw<Gain = f64> + Clone>(
 ) -> Result<(FlightVerification, Vec<LyapunovSample>), AnalysisError> {
     settings.tolerance.validate()?;
     law.require_paper_structure("verify flight")?;
+    let law_name = law.name().to_string();
+    let has_states = !law.states().is_empty();
     let flight = Flight::new(plant, law, scenario, settings.flight)?;
     let mut tracker = Tracker::new(settings.tolerance);
     let mut sink = |s: &LyapunovSample| tracker.sample(s);
@@ -472,6 +490,7 @@ pub fn verify_flight<P: MassStatePlant, L: FlightLaw<Gain = f64> + Clone>(
     let end = flight.run(&mut (&mut observer, &mut progress))?;
     let (ad_fd, checked) = observer.max_ad_fd_rel_error();
     let jumps = observer.jumps().to_vec();
+    let estimate_jumps = has_states.then(|| observer.estimate_jumps());
     let samples = observer.into_samples();
     tracker.finish(end.t_s);
 
@@ -532,6 +551,8 @@ pub fn verify_flight<P: MassStatePlant, L: FlightLaw<Gain = f64> + Clone>(
             mass_refresh_jumps: refresh.len(),
             largest_mass_refresh_jump_w2: largest_refresh,
             events: end.events,
+            law: law_name,
+            estimate_jumps,
         },
         samples,
     ))

@@ -13,6 +13,7 @@
 //! | Fig. 6, zoom on a reference step | [`FIG6_STEM`] | the run reaches a reference step |
 //! | Fig. 7, the first 50 s of a launch | [`FIG7_STEM`] | free (untrimmed) start |
 //! | W₀, W₁, W₂ over time | [`LYAPUNOV_STEM`] | always |
+//! | b̂, d̂, r̂ over time | [`ESTIMATES_STEM`] | the integral law |
 
 use super::{write_figure, WrittenFigure};
 use crate::error::ReportError;
@@ -34,6 +35,8 @@ pub const FIG6_STEM: &str = "fig6_step_zoom";
 pub const FIG7_STEM: &str = "fig7_launch";
 /// File stem of the Lyapunov-function figure.
 pub const LYAPUNOV_STEM: &str = "lyapunov";
+/// The integral law's estimates over time.
+pub const ESTIMATES_STEM: &str = "estimates";
 
 /// Time of the step the paper zooms on in Fig. 6, s: preferred when the scenario has a step
 /// there.
@@ -370,6 +373,31 @@ pub fn lyapunov_figure(result: &SimulationResult) -> Option<Figure> {
     ))
 }
 
+/// The integral law's estimates b̂, d̂, r̂ (`docs/integral-law.md`, (I1)) over the run, one
+/// panel each; `None` for a law without estimates or when nothing was recorded.
+pub fn estimates_figure(result: &SimulationResult) -> Option<Figure> {
+    let tr = &result.trajectory;
+    let w = Window::all(tr);
+    if w.is_empty() || !tr.samples[0].has_estimates() {
+        return None;
+    }
+    Some(figure(
+        format!("Integral law: model-error estimates — {}", run_label(result)),
+        "t [s]",
+        vec![
+            w.single("b̂ [deg]", "b̂ (lift, as attitude)", |s| {
+                s.b_hat_deg.unwrap_or(f64::NAN)
+            }),
+            w.single("d̂ [m/s²]", "d̂ (thrust − drag)", |s| {
+                s.d_hat_mps2.unwrap_or(f64::NAN)
+            }),
+            w.single("r̂ [deg/s²]", "r̂ (pitching moment)", |s| {
+                s.r_hat_deg_s2.unwrap_or(f64::NAN)
+            }),
+        ],
+    ))
+}
+
 /// The paper's figures that apply to this run, as (file stem, figure), in the order Fig. 4,
 /// Fig. 5, Fig. 6, Fig. 7, Lyapunov.
 ///
@@ -397,6 +425,7 @@ pub fn paper_figures(
         push(FIG7_STEM, fig7_launch(result, vehicle));
     }
     push(LYAPUNOV_STEM, lyapunov_figure(result));
+    push(ESTIMATES_STEM, estimates_figure(result));
     out
 }
 
@@ -470,6 +499,9 @@ mod tests {
                 reference_mach: r.mach,
                 theta_c_deg: 2.0,
                 saturation_bits: 0,
+                b_hat_deg: None,
+                d_hat_mps2: None,
+                r_hat_deg_s2: None,
             });
         }
         let summary = Summary {

@@ -173,8 +173,18 @@ fn render(r: &FlightVerification, files: &[String]) -> String {
     let mut kv = KeyValues::default();
     kv.row("scenario", &r.scenario, "")
         .row("case", &r.case, "")
-        .row("plant", &r.plant, "")
-        .row("duration", num(r.duration_s), "s")
+        .row("plant", &r.plant, "");
+    if r.law != "paper" {
+        kv.row("law", &r.law, "");
+    }
+    if let Some(j) = &r.estimate_jumps {
+        kv.row(
+            "estimate moves (jumps of W2)",
+            j.count,
+            &format!("sum {:.3e}, largest {:.3e}", j.total[2], j.largest[2]),
+        );
+    }
+    kv.row("duration", num(r.duration_s), "s")
         .row("instants checked", r.instants, "")
         .row("outcome", serde_plain(&r.outcome), "")
         .row(
