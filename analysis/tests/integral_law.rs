@@ -212,7 +212,13 @@ fn print_the_long_step() {
         for integral in [false, true] {
             let s = fly(&plant, &sc, case, integral);
             let g = s.segments.last().unwrap();
-            println!("long step {case} {integral}: {:+.1} m {:+.4} full {:.2} | alpha max {:.2}", g.final_altitude_error_m, g.final_mach_error, g.full_throttle_fraction, s.max_alpha_deg_after_1s);
+            println!(
+                "long step {case} {integral}: {:+.1} m {:+.4} full {:.2} | alpha max {:.2}",
+                g.final_altitude_error_m,
+                g.final_mach_error,
+                g.full_throttle_fraction,
+                s.max_alpha_deg_after_1s
+            );
         }
     }
 }
@@ -236,7 +242,9 @@ fn verify_integral(
         tolerance: IncreaseTolerance::default(),
         record_every: 1000,
     };
-    verify_flight(&plant, law, &sc, case, &settings, |_| {}).unwrap().0
+    verify_flight(&plant, law, &sc, case, &settings, |_| {})
+        .unwrap()
+        .0
 }
 
 #[test]
@@ -246,24 +254,45 @@ fn verify_flight_checks_the_integral_laws_functions_with_the_estimates_held_per_
     // paper's functions. The decomposition on the corrected model is complete (residual
     // round-off), and the estimates' moves are counted as jumps, not as rates.
     for (scenario, case, kind) in [
-        ("unhealthy-launch", "paper-high-torque", waverider_model::ModelKind::Design),
-        ("altitude-step", "paper-low-torque", waverider_model::ModelKind::Truth),
+        (
+            "unhealthy-launch",
+            "paper-high-torque",
+            waverider_model::ModelKind::Design,
+        ),
+        (
+            "altitude-step",
+            "paper-low-torque",
+            waverider_model::ModelKind::Truth,
+        ),
     ] {
         let v = verify_integral(scenario, case, kind);
         assert_eq!(v.law, "integral");
         assert!(v.completed, "{scenario}");
-        assert!(v.max_ad_fd_rel_error < 1e-3, "{scenario}: {}", v.max_ad_fd_rel_error);
+        assert!(
+            v.max_ad_fd_rel_error < 1e-3,
+            "{scenario}: {}",
+            v.max_ad_fd_rel_error
+        );
         assert!(v.ad_fd_intervals_checked > 1000, "{scenario}");
-        assert!(v.max_decomposition_residual < 1e-9, "{scenario}: {}", v.max_decomposition_residual);
+        assert!(
+            v.max_decomposition_residual < 1e-9,
+            "{scenario}: {}",
+            v.max_decomposition_residual
+        );
         let j = v.estimate_jumps.expect("the integral law has states");
         assert!(j.count > 1000, "{scenario}: {j:?}");
         println!("{scenario} {case}: outcome {:?}, jumps {j:?}", v.outcome);
         for f in &v.functions {
-            println!("  {:?}: increasing {:.3} of the time, {} intervals", f.function, f.fraction_of_time_increasing, f.intervals);
+            println!(
+                "  {:?}: increasing {:.3} of the time, {} intervals",
+                f.function, f.fraction_of_time_increasing, f.intervals
+            );
         }
         let mut causes = std::collections::BTreeMap::new();
         for i in &v.increase_intervals {
-            *causes.entry(format!("{:?} {:?}", i.function, i.cause)).or_insert(0usize) += 1;
+            *causes
+                .entry(format!("{:?} {:?}", i.function, i.cause))
+                .or_insert(0usize) += 1;
         }
         println!("  causes {causes:?}");
     }

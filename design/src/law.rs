@@ -223,13 +223,14 @@ impl<G: GainScalar> ControlLaw<G> {
         use waverider_model::plant::{H, V};
         let f = self.model.derivatives(x_cm, u);
         match &self.correction {
-            Some(_) => self.corrected_flow(
-                f.map(G::from),
-                &x_cm.map(G::from),
-                G::from(self.model.environment.density(x_cm[H])),
-                G::from(self.model.phi(x_cm[V])),
-            )
-            .map(|v| v.re()),
+            Some(_) => self
+                .corrected_flow(
+                    f.map(G::from),
+                    &x_cm.map(G::from),
+                    G::from(self.model.environment.density(x_cm[H])),
+                    G::from(self.model.phi(x_cm[V])),
+                )
+                .map(|v| v.re()),
             None => f,
         }
     }

@@ -320,7 +320,8 @@ impl<P: MassStatePlant> Observer for LyapunovObserver<'_, '_, P> {
                 let end = self.rates(flown, &x, &up);
                 if has_states {
                     let moved = self.rates(law, &x, &up);
-                    let jump: [f64; 3] = std::array::from_fn(|i| values(&moved)[i] - values(&end)[i]);
+                    let jump: [f64; 3] =
+                        std::array::from_fn(|i| values(&moved)[i] - values(&end)[i]);
                     let j = &mut self.estimate_jumps;
                     j.count += 1;
                     for i in 0..3 {

@@ -1,12 +1,12 @@
 //! The observers `simulate` is made of: the trajectory recorder, the tracking statistics and
 //! the progress reporter.
 
-use waverider_design::INTEGRAL_STATE_NAMES;
 use super::core::{FlightEnd, Observer, Progress, StepView, DISTANCE};
 use super::sample::{Sample, Trajectory};
 use super::settings::TrackingCriteria;
 use crate::scenario::Scenario;
 use serde::{Deserialize, Serialize};
+use waverider_design::INTEGRAL_STATE_NAMES;
 use waverider_model::plant::{GAMMA, H, Q, THETA, V};
 use waverider_model::MASS;
 

@@ -36,9 +36,8 @@
 use super::Cause;
 use crate::error::AnalysisError;
 use crate::flight::{
-    EstimateJumps,
-    Event, Flight, FlightSettings, Jump, JumpKind, LyapunovObserver, LyapunovSample, Progress,
-    ProgressObserver,
+    EstimateJumps, Event, Flight, FlightSettings, Jump, JumpKind, LyapunovObserver, LyapunovSample,
+    Progress, ProgressObserver,
 };
 use crate::scenario::Scenario;
 use serde::{Deserialize, Serialize};

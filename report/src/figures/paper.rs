@@ -382,7 +382,10 @@ pub fn estimates_figure(result: &SimulationResult) -> Option<Figure> {
         return None;
     }
     Some(figure(
-        format!("Integral law: model-error estimates — {}", run_label(result)),
+        format!(
+            "Integral law: model-error estimates — {}",
+            run_label(result)
+        ),
         "t [s]",
         vec![
             w.single("b̂ [deg]", "b̂ (lift, as attitude)", |s| {
