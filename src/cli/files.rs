@@ -7,11 +7,13 @@ use clap::Args;
 use std::path::PathBuf;
 use waverider_analysis::scenario::{Scenario, EMBEDDED_SCENARIOS};
 use waverider_analysis::AnalysisError;
-use waverider_design::{Gains, DEFAULT_GAINS_TOML};
+use waverider_design::{Gains, GainsFile, IntegralGains, LawKind, DEFAULT_GAINS_TOML};
 
 /// Show the embedded default gains file, or check a gains file.
 ///
-/// Without --print-default, validates FILE (or the default) and prints the gains.
+/// Without --print-default, validates FILE (or the default) and prints the gains: the law it
+/// selects (`law = "paper" | "integral"`), the paper's gains and the integral law's
+/// `[integral]` table.
 #[derive(Debug, Args)]
 pub struct GainsArgs {
     /// Print the embedded default gains file (TOML, every key documented) and exit.
@@ -29,14 +31,28 @@ pub fn run_gains(_cli: &Cli, a: &GainsArgs) -> anyhow::Result<String> {
     if a.print_default {
         return Ok(DEFAULT_GAINS_TOML.to_string());
     }
-    let g = match &a.file {
-        Some(path) => Gains::from_file(path).map_err(AnalysisError::from)?,
-        None => Gains::default(),
+    let file = match &a.file {
+        Some(path) => GainsFile::from_file(path).map_err(AnalysisError::from)?,
+        None => GainsFile::default(),
     };
     if a.json {
-        return to_json(&g);
+        return to_json(&GainsJson {
+            law: file.law,
+            gains: &file.gains,
+            integral: &file.integral,
+        });
     }
-    Ok(format!("gains (valid)\n{}", g.to_toml_string()))
+    Ok(format!("gains (valid)\n{}", file.to_toml_string()))
+}
+
+/// `gains --json`: the paper's gains at the top level (as before the integral law), the
+/// law and the `[integral]` table beside them.
+#[derive(serde::Serialize)]
+struct GainsJson<'a> {
+    law: LawKind,
+    #[serde(flatten)]
+    gains: &'a Gains,
+    integral: &'a IntegralGains,
 }
 
 /// List the embedded scenarios, print one as TOML, or check a scenario file.
