@@ -324,9 +324,10 @@ impl<P: MassStatePlant> Observer for LyapunovObserver<'_, '_, P> {
                         std::array::from_fn(|i| values(&moved)[i] - values(&end)[i]);
                     let j = &mut self.estimate_jumps;
                     j.count += 1;
-                    for i in 0..3 {
-                        j.total[i] += jump[i];
-                        j.largest[i] = j.largest[i].max(jump[i].abs());
+                    for ((total, largest), jump) in j.total.iter_mut().zip(&mut j.largest).zip(jump)
+                    {
+                        *total += jump;
+                        *largest = largest.max(jump.abs());
                     }
                 }
                 let dt = v.t_s - t_prev;

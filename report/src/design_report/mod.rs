@@ -31,6 +31,7 @@
 
 pub mod campaign;
 pub mod flights;
+pub mod laws;
 pub mod manifold;
 pub mod overview;
 pub mod regions;
@@ -270,9 +271,9 @@ pub fn build_report(
     let region_points = settings.schedule_points * settings.masses_kg.len();
     let tracker = Tracker {
         done: AtomicUsize::new(0),
-        // schedule, manifold, 9 flights, region points + slices, tune, validation, campaign,
-        // writing.
-        total: 2 + REPORT_SCENARIOS.len() * BUILTIN_CASES.len() + region_points + 1 + 2 + 1 + 1,
+        // schedule, manifold, 9 flights, the integral law, region points + slices, tune,
+        // validation, campaign, writing.
+        total: 2 + REPORT_SCENARIOS.len() * BUILTIN_CASES.len() + 1 + region_points + 1 + 2 + 1 + 1,
         callback: progress,
     };
     let mut timings = Vec::new();
@@ -298,6 +299,13 @@ pub fn build_report(
     flights::section(&mut body, &flights, out);
     let (completed, unexplained) = verification::section(&mut body, &flights, out, &mut files);
     time("flights and their verification", t0);
+
+    let t0 = Instant::now();
+    waverider_analysis::parallel::on_threads(settings.threads, || {
+        laws::section(&mut body, params, gains, &flights, out, &mut files)
+    })??;
+    tracker.tick("integral law");
+    time("the integral law beside the paper's", t0);
 
     let t0 = Instant::now();
     let design = Design {

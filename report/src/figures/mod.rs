@@ -7,6 +7,7 @@
 //! was written without reading it back.
 
 pub mod campaign;
+pub mod laws;
 pub mod manifold;
 pub mod paper;
 pub mod schedule;

@@ -1,0 +1,191 @@
+//! The paper's law beside the integral law (`docs/integral-law.md`): every report scenario
+//! and case flown again with the integral law on the same truth plant, its tracking at the
+//! end of every segment, its peaks, saturation and fuel next to the paper law's, and the
+//! two trajectories of the paper's cruise under the high-torque case in one figure.
+
+use super::flights::FlightOutcome;
+use super::{subdir, REPORT_SCENARIOS};
+use crate::document::{Cell, DataTable, Document};
+use crate::error::ReportError;
+use crate::figures::laws::{laws_figure, laws_stem};
+use crate::figures::write_figure;
+use rayon::prelude::*;
+use std::path::{Path, PathBuf};
+use waverider_analysis::flight::{
+    build_control_law, simulate, FlightSettings, IntegralLawDesign, LawDesign, SimulationResult,
+    SimulationSettings, Summary, TrackingCriteria,
+};
+use waverider_analysis::scenario::{Scenario, BUILTIN_CASES};
+use waverider_analysis::{AnalysisError, BuiltinVehicle};
+use waverider_design::{Gains, IntegralGains, LeverMode};
+use waverider_model::{ModelKind, TruthAeroSource, VehicleParams};
+
+/// The scenario and case whose two trajectories the section draws.
+const FIGURE_FLIGHT: (&str, &str) = ("paper-cruise", "paper-high-torque");
+/// Rows kept of each drawn trajectory.
+const FIGURE_ROWS: f64 = 5_000.0;
+
+/// One flight on the report's truth plant with `law`, recorded every `sample_s` (or not).
+fn fly<L: waverider_design::FlightLaw<Gain = f64> + Clone>(
+    params: &VehicleParams,
+    scenario: &Scenario,
+    case_name: &str,
+    law: L,
+    sample_s: Option<f64>,
+) -> Result<SimulationResult, ReportError> {
+    let settings = SimulationSettings {
+        flight: FlightSettings::default(),
+        sample_s,
+        record: sample_s.is_some(),
+        criteria: TrackingCriteria::default(),
+    };
+    let plant = BuiltinVehicle::new(params, ModelKind::Truth, scenario.start.mass_kg)
+        .map_err(AnalysisError::from)?
+        .with_truth_aero(TruthAeroSource::Tables);
+    Ok(simulate(
+        &plant,
+        law,
+        scenario,
+        case_name,
+        &settings,
+        |_| {},
+    )?)
+}
+
+/// Adds the comparison section; `flights` are the paper law's flights of the report.
+pub(crate) fn section(
+    doc: &mut Document,
+    params: &VehicleParams,
+    gains: &Gains,
+    flights: &[FlightOutcome],
+    out: &Path,
+    files: &mut Vec<PathBuf>,
+) -> Result<(), ReportError> {
+    let design = IntegralLawDesign {
+        gains: *gains,
+        integral: IntegralGains::default(),
+        lever_mode: LeverMode::Reference,
+    };
+    let jobs: Vec<(&str, &str)> = REPORT_SCENARIOS
+        .iter()
+        .flat_map(|s| BUILTIN_CASES.iter().map(move |c| (*s, *c)))
+        .collect();
+    let integral: Vec<Summary> = jobs
+        .par_iter()
+        .map(|(s, c)| -> Result<Summary, ReportError> {
+            let scenario = Scenario::load(s, params)?;
+            let law = design.build(params, &scenario, &scenario.case(c)?)?;
+            Ok(fly(params, &scenario, c, law, None)?.summary)
+        })
+        .collect::<Result<_, _>>()?;
+
+    doc.heading(
+        2,
+        "laws",
+        "Beyond the paper: the integral law beside the paper's",
+    );
+    doc.paragraph(
+        "The same scenarios and cases flown with the integral law (the paper's guidance and backstepping on a corrected model with estimates of the lift, thrust-minus-drag and pitching-moment errors, updated from the gradient of W₂ plus an integral of the altitude term of (32a), with projection and anti-windup: docs/integral-law.md, default [integral] gains). The paper's law keeps an asymptotic error under model error (its open problem (iii)); the integral law's rest point is the reference itself. A segment flown at full throttle throughout is thrust-limited: neither law can hold its Mach number there.",
+    );
+    let mut t = DataTable::new(
+        "Tracking at the end of every segment: the paper's law and the integral law",
+        &[
+            "scenario",
+            "case",
+            "segment end (s)",
+            "reference",
+            "paper alt err (m)",
+            "paper Mach err",
+            "integral alt err (m)",
+            "integral Mach err",
+            "integral full throttle (%)",
+        ],
+    );
+    let pairs: Vec<(&FlightOutcome, &Summary)> = jobs
+        .iter()
+        .zip(&integral)
+        .filter_map(|((s, c), i)| {
+            flights
+                .iter()
+                .find(|f| f.scenario == *s && f.case == *c)
+                .map(|f| (f, i))
+        })
+        .collect();
+    for (f, i) in &pairs {
+        for (p, q) in f.summary.segments.iter().zip(&i.segments) {
+            t.push(vec![
+                Cell::text(&f.scenario),
+                Cell::text(&f.case),
+                Cell::num(p.end_s, 0),
+                Cell::text(format!(
+                    "{:.0} km, Mach {}",
+                    p.reference_altitude_m / 1000.0,
+                    p.reference_mach
+                )),
+                Cell::num(p.final_altitude_error_m, 1),
+                Cell::num(p.final_mach_error, 4),
+                Cell::num(q.final_altitude_error_m, 1),
+                Cell::num(q.final_mach_error, 4),
+                Cell::num(100.0 * q.full_throttle_fraction, 0),
+            ]);
+        }
+    }
+    doc.table(t);
+    let mut t = DataTable::new(
+        "Peaks, saturation and fuel of both laws",
+        &[
+            "scenario",
+            "case",
+            "law",
+            "α min after 1 s (deg)",
+            "α max after 1 s (deg)",
+            "max |q| (deg/s)",
+            "max |q| after 1 s (deg/s)",
+            "η sat (%)",
+            "fuel (kg)",
+        ],
+    );
+    for (f, i) in &pairs {
+        for (law, s) in [("paper", &f.summary), ("integral", *i)] {
+            t.push(vec![
+                Cell::text(&f.scenario),
+                Cell::text(&f.case),
+                Cell::text(law),
+                Cell::num(s.min_alpha_deg_after_1s, 2),
+                Cell::num(s.max_alpha_deg_after_1s, 2),
+                Cell::num(s.max_abs_q_deg_s, 2),
+                Cell::num(s.max_abs_q_deg_s_after_1s, 2),
+                Cell::num(100.0 * s.saturation_fractions.eta, 1),
+                Cell::num(s.fuel_used_kg, 1),
+            ]);
+        }
+    }
+    doc.table(t);
+
+    // The two trajectories of one flight, drawn together.
+    let (s, c) = FIGURE_FLIGHT;
+    let scenario = Scenario::load(s, params)?;
+    let case = scenario.case(c)?;
+    let sample_s = Some((scenario.duration_s / FIGURE_ROWS).max(FlightSettings::default().dt_s));
+    let paper_law = build_control_law(params, &scenario, &case, *gains, LeverMode::Reference)?;
+    let paper = fly(params, &scenario, c, paper_law, sample_s)?;
+    let integral = fly(
+        params,
+        &scenario,
+        c,
+        design.build(params, &scenario, &case)?,
+        sample_s,
+    )?;
+    if let Some(fig) = laws_figure(&paper, &integral) {
+        let dir = subdir(out, "laws")?;
+        let written = write_figure(&fig, &dir.join(laws_stem(s, c)))?;
+        files.push(written.png.clone());
+        files.push(written.svg.clone());
+        doc.figure(
+            out,
+            &written,
+            format!("The paper's law (solid) and the integral law (dashed): altitude and Mach errors, AoA, and the integral law's estimates; {s}, {c}."),
+        );
+    }
+    Ok(())
+}
