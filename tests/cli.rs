@@ -1352,7 +1352,11 @@ fn a_tuned_gains_file_round_trips_through_gains_and_flies() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
-    let back: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let mut back: Value = serde_json::from_slice(&o.stdout).unwrap();
+    // `gains --json` puts the law and the integral law's table beside the paper's gains.
+    let keys = back.as_object_mut().unwrap();
+    assert_eq!(keys.remove("law"), Some(Value::from("paper")));
+    assert!(keys.remove("integral").is_some());
     assert_eq!(back, tuned["gains"]);
     let o = run(&[
         "simulate",
