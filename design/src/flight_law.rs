@@ -245,8 +245,6 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Gains, LeverMode};
-    use waverider_model::{trim, DesignVehicle, TrimSettings, VehicleParams};
 
     /// A law without the paper's structure: the paper's law behind a wrapper that does not
     /// expose it (what a user's own law looks like to the analyses).
@@ -281,20 +279,7 @@ mod tests {
         }
     }
 
-    fn paper_law() -> (ControlLaw, waverider_model::TrimPoint) {
-        let p = VehicleParams::default_vehicle();
-        let model = DesignVehicle::new(&p, 5000.0).unwrap();
-        let t = trim(&model, 24_000.0, 1500.0, &TrimSettings::default()).unwrap();
-        let law = ControlLaw::new(
-            model,
-            Gains::default(),
-            LeverMode::Reference,
-            24_000.0,
-            1500.0,
-        )
-        .unwrap();
-        (law, t)
-    }
+    use crate::test_support::paper_law_at_24km_mach5 as paper_law;
 
     #[test]
     fn a_law_without_the_paper_structure_is_refused_by_name() {

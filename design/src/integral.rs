@@ -402,23 +402,10 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{Gains, GainsFile, LawKind, LeverMode, DEFAULT_GAINS_TOML};
-    use waverider_model::{trim, DesignVehicle, Plant, TrimSettings, VehicleParams};
+    use crate::{Gains, GainsFile, LawKind, DEFAULT_GAINS_TOML};
+    use waverider_model::Plant;
 
-    fn paper_at_24km_mach5() -> (ControlLaw, waverider_model::TrimPoint) {
-        let p = VehicleParams::default_vehicle();
-        let model = DesignVehicle::new(&p, 5000.0).unwrap();
-        let t = trim(&model, 24_000.0, 1500.0, &TrimSettings::default()).unwrap();
-        let law = ControlLaw::new(
-            model,
-            Gains::default(),
-            LeverMode::Reference,
-            24_000.0,
-            1500.0,
-        )
-        .unwrap();
-        (law, t)
-    }
+    use crate::test_support::paper_law_at_24km_mach5 as paper_at_24km_mach5;
 
     #[test]
     fn with_zero_estimates_the_integral_law_commands_exactly_the_papers() {

@@ -44,3 +44,27 @@ pub use integral::{
 pub use law::{ControlLaw, LeverMode, Reference, TrimCorrection};
 pub use lyapunov::{sat, saturated_integral, KnownOffsets, LyapunovRates};
 pub use scalar::{sat_gain, GainScalar, WithGains};
+
+/// Fixtures shared by the crate's unit tests.
+#[cfg(test)]
+pub(crate) mod test_support {
+    use crate::{ControlLaw, Gains, LeverMode};
+    use waverider_model::{trim, DesignVehicle, TrimPoint, TrimSettings, VehicleParams};
+
+    /// The paper's law on the default design model at 5000 kg tracking (24 km, 1500 m/s),
+    /// with the model's trim there.
+    pub(crate) fn paper_law_at_24km_mach5() -> (ControlLaw, TrimPoint) {
+        let p = VehicleParams::default_vehicle();
+        let model = DesignVehicle::new(&p, 5000.0).unwrap();
+        let t = trim(&model, 24_000.0, 1500.0, &TrimSettings::default()).unwrap();
+        let law = ControlLaw::new(
+            model,
+            Gains::default(),
+            LeverMode::Reference,
+            24_000.0,
+            1500.0,
+        )
+        .unwrap();
+        (law, t)
+    }
+}
