@@ -1,5 +1,6 @@
 //! The campaign section: a robustness campaign of the unhealthy launch, its summary, the
-//! worst runs with their seeds, and the campaign figures.
+//! worst runs with their seeds, and the campaign figures; the same runs with the integral
+//! law beside it.
 
 use super::{subdir, ReportSettings};
 use crate::document::{Cell, DataTable, Document};
@@ -7,14 +8,14 @@ use crate::error::ReportError;
 use crate::figures::campaign::write_campaign_figures;
 use crate::figures::paths;
 use std::path::{Path, PathBuf};
-use waverider_analysis::flight::PaperLaw;
+use waverider_analysis::flight::{IntegralLawDesign, PaperLaw};
 use waverider_analysis::montecarlo::{
     run_campaign, summarise, write_runs_csv, Campaign, CampaignProblem, CampaignSummary,
 };
 use waverider_analysis::output::write_json;
 use waverider_analysis::scenario::Scenario;
 use waverider_analysis::AnalysisError;
-use waverider_design::Gains;
+use waverider_design::{Gains, IntegralGains, LeverMode};
 use waverider_model::VehicleParams;
 
 /// Runs the robustness campaign of the unhealthy launch, writes `campaign/runs.csv`,
@@ -135,6 +136,64 @@ pub(crate) fn section(
         doc.figure(out, w, caption);
     }
     files.extend(paths(&written));
+    doc.files(out, &[csv, json]);
+
+    // The same runs (same seed, same draws) with the integral law (docs/integral-law.md).
+    let integral_law = IntegralLawDesign {
+        gains: *gains,
+        integral: IntegralGains::default(),
+        lever_mode: LeverMode::Reference,
+    };
+    let integral_problem = CampaignProblem {
+        params,
+        plant: &plant,
+        law: &integral_law,
+        scenario: &scenario,
+        campaign: &campaign,
+        seed: settings.campaign_seed,
+    };
+    let flown = run_campaign(&integral_problem, &indices, settings.threads, 0, &|_| {})?;
+    let integral_runs: Vec<_> = flown.into_iter().map(|(r, _)| r).collect();
+    let integral = summarise(&integral_runs);
+    let csv = dir.join("runs_integral_law.csv");
+    write_runs_csv(&integral_runs, &csv)?;
+    let json = dir.join("summary_integral_law.json");
+    write_json(&integral, &json)?;
+    files.extend([csv.clone(), json.clone()]);
+    doc.paragraph(format!(
+        "The same {} runs (same seed, same draws) with the integral law: {} successes = {:.1} % (95 % Wilson interval {:.1}–{:.1} %), against {:.1} % for the paper's law. `waverider montecarlo … --law integral` gives the same runs.",
+        integral.runs,
+        integral.successes,
+        100.0 * integral.success_rate,
+        100.0 * integral.success_interval_95.0,
+        100.0 * integral.success_interval_95.1,
+        100.0 * summary.success_rate,
+    ));
+    let mut t = DataTable::new(
+        "The campaign under both laws (median and largest over the runs)",
+        &[
+            "quantity",
+            "paper median",
+            "paper max",
+            "integral median",
+            "integral max",
+        ],
+    );
+    for ((name, unit, p), (_, _, i)) in summary.spreads().into_iter().zip(integral.spreads()) {
+        let name = if unit.is_empty() {
+            name.to_string()
+        } else {
+            format!("{name} ({unit})")
+        };
+        t.push(vec![
+            Cell::text(name),
+            Cell::num(p.p50, 3),
+            Cell::num(p.max, 3),
+            Cell::num(i.p50, 3),
+            Cell::num(i.max, 3),
+        ]);
+    }
+    doc.table(t);
     doc.files(out, &[csv, json]);
     Ok(summary)
 }
