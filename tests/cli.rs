@@ -192,7 +192,7 @@ fn fixtures() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
     let vehicle = waverider_model::DEFAULT_VEHICLE_TOML;
     let gains = waverider_design::DEFAULT_GAINS_TOML;
-    let files: [(&str, String); 16] = [
+    let files: [(&str, String); 17] = [
         ("light.toml", light_vehicle()),
         (
             "warp.toml",
@@ -216,6 +216,10 @@ fn fixtures() -> tempfile::TempDir {
             gains
                 .replace("law = \"paper\"", "law = \"integral\"")
                 .replace("c_specific_force_s = 50.0", "c_specific_force_s = -1"),
+        ),
+        (
+            "gains-integral-no-bound.toml",
+            gains.replace("attitude_bound_deg = 6.0", "attitude_bound_deg = 0"),
         ),
         (
             "gains-law-unknown.toml",
@@ -557,6 +561,7 @@ const SIMULATE: &[Case] = &[
         ..json("simulate --scenario {dir}/short.toml --law integral --sample 1 --out {dir}/integral --json", &[("law", Str("integral"))])
     },
     refused("simulate --scenario altitude-step --gains {dir}/gains-integral-negative.toml", 2, &["integral.c_specific_force_s = -1"]),
+    refused("simulate --scenario altitude-step --gains {dir}/gains-integral-no-bound.toml", 2, &["integral.attitude_bound_deg = 0", "excludes the nominal model"]),
     refused("simulate --scenario altitude-step --gains {dir}/gains-law-unknown.toml", 2, &["law = \"pid\"", "\"integral\""]),
     clap("simulate --scenario altitude-step --law pid", &["pid", "paper", "integral"]),
     clap("simulate --scenario altitude-step --plant wind-tunnel", &["wind-tunnel", "truth", "design"]),

@@ -113,12 +113,16 @@ fn the_altitude_step_keeps_the_aoa_bound_and_reaches_the_new_altitude() {
 }
 
 /// Records the estimates and the extended function's estimate part along a flight.
-struct Estimates(Vec<[f64; 3]>);
+struct Estimates(Vec<[f64; 3]>, Vec<(f64, f64)>);
 
 impl Observer for Estimates {
     fn step(&mut self, v: &StepView<'_>) {
         let s = v.law.states();
         self.0.push([s[0], s[1], s[2]]);
+        self.1.push((
+            v.state[0] - v.reference.altitude_m,
+            v.mach() - v.reference.mach,
+        ));
     }
 }
 
@@ -126,9 +130,8 @@ impl Observer for Estimates {
 fn anti_windup_recovers_from_a_thrust_limited_segment_without_overshoot() {
     // 300 s at a reference the throttle cannot hold (30 km, Mach 8: full throttle) and then
     // back to 28 km, Mach 7 which it can. With the update of d̂ held while η is at the limit
-    // it pushes to (I7), d̂ does not wind up during the first segment, and the recovery
-    // overshoots the feasible reference by less than the paper law's own transient bound
-    // (50 m, 0.01 Mach, the tracking criteria's tolerances).
+    // it pushes to (I7), d̂ does not wind up during the first segment (it stays within half
+    // its bound), and the recovery ends on the feasible reference without overshoot (below).
     let p = VehicleParams::default_vehicle();
     let text = "name = \"windup\"\nduration_s = 1300.0\n[start]\nkind = \"trimmed\"\naltitude_m = 28000.0\nmach = 7.0\nmass_kg = 4000.0\n[[references]]\nt_s = 0.0\naltitude_m = 30000.0\nmach = 8.0\n[[references]]\nt_s = 300.0\naltitude_m = 28000.0\nmach = 7.0\n";
     let sc = Scenario::from_toml_str(text, "windup", &p).unwrap();
@@ -150,7 +153,7 @@ fn anti_windup_recovers_from_a_thrust_limited_segment_without_overshoot() {
     let law = IntegralLaw::new(law, IntegralGains::default()).unwrap();
     let d_bar = IntegralGains::default().specific_force_bound_mps2;
     let f = Flight::new(&plant, law, &sc, Default::default()).unwrap();
-    let mut rec = Estimates(Vec::new());
+    let mut rec = Estimates(Vec::new(), Vec::new());
     f.run(&mut rec).unwrap();
     let worst = rec.0[..30_000]
         .iter()
@@ -161,6 +164,39 @@ fn anti_windup_recovers_from_a_thrust_limited_segment_without_overshoot() {
         "d̂ wound up to {worst} m/s² (bound {d_bar})"
     );
     assert_eq!(FlightLaw::name(f.law()), "integral");
+    // The recovery to the feasible reference after the switch at 300 s. The integral law
+    // arrives at it from 30 km and Mach 6.4 (it held the infeasible reference's altitude and
+    // gave up speed), the paper's law from 28.5 km and Mach 7.06. Without wind-up the
+    // recovery does not overshoot: the Mach number approaches Mach 7 from below without
+    // passing it by more than 0.01, and the descent undershoots 28 km by less than the
+    // paper law's own descent does (measured −122 m against −633 m).
+    let after = &rec.1[30_000..];
+    let lowest = after.iter().map(|e| e.0).fold(f64::INFINITY, f64::min);
+    let fastest = after.iter().map(|e| e.1).fold(f64::NEG_INFINITY, f64::max);
+    let paper =
+        build_control_law(&p, &sc, &scaling, Gains::default(), LeverMode::Reference).unwrap();
+    let mut errors = Vec::new();
+    struct Track<'a>(&'a mut Vec<(f64, f64)>);
+    impl Observer for Track<'_> {
+        fn step(&mut self, v: &StepView<'_>) {
+            self.0.push((
+                v.state[0] - v.reference.altitude_m,
+                v.mach() - v.reference.mach,
+            ));
+        }
+    }
+    let f = Flight::new(&plant, paper, &sc, Default::default()).unwrap();
+    f.run(&mut Track(&mut errors)).unwrap();
+    let lowest_paper = errors[30_000..]
+        .iter()
+        .map(|e| e.0)
+        .fold(f64::INFINITY, f64::min);
+    assert!(rec.1[30_000].1 < -0.5, "{:?}", rec.1[30_000]);
+    assert!(fastest <= 0.01, "Mach overshoot {fastest}");
+    assert!(
+        lowest > lowest_paper && lowest > -200.0,
+        "altitude undershoot {lowest} m (paper's law {lowest_paper} m)"
+    );
 }
 
 /// The comparison table of the note and `docs/integral-law.md`:
