@@ -79,13 +79,8 @@ pub(crate) fn section(
         100.0 * summary.success_interval_95.1
     ));
     for (name, unit, s) in summary.spreads() {
-        let name = if unit.is_empty() {
-            name.to_string()
-        } else {
-            format!("{name} ({unit})")
-        };
         t.push(vec![
-            Cell::text(name),
+            Cell::text(quantity(name, unit)),
             Cell::num(s.p5, 3),
             Cell::num(s.p50, 3),
             Cell::num(s.p95, 3),
@@ -180,13 +175,8 @@ pub(crate) fn section(
         ],
     );
     for ((name, unit, p), (_, _, i)) in summary.spreads().into_iter().zip(integral.spreads()) {
-        let name = if unit.is_empty() {
-            name.to_string()
-        } else {
-            format!("{name} ({unit})")
-        };
         t.push(vec![
-            Cell::text(name),
+            Cell::text(quantity(name, unit)),
             Cell::num(p.p50, 3),
             Cell::num(p.max, 3),
             Cell::num(i.p50, 3),
@@ -196,6 +186,15 @@ pub(crate) fn section(
     doc.table(t);
     doc.files(out, &[csv, json]);
     Ok(summary)
+}
+
+/// A summary quantity with its unit: `name (unit)`, or the name alone.
+fn quantity(name: &str, unit: &str) -> String {
+    if unit.is_empty() {
+        name.to_string()
+    } else {
+        format!("{name} ({unit})")
+    }
 }
 
 /// Points of each campaign trace (for the percentile bands).
