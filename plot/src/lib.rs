@@ -549,26 +549,11 @@ mod tests {
         assert_eq!(polylines_of_colour(&split.svg, BLUE), 3);
         // The axis range is still that of the finite data, [0, 100] ± 5 %: the ticks are
         // the same as without the gaps.
-        let ticks = |svg: &str| -> Vec<String> {
-            svg.split("<text")
-                .skip(1)
-                .map(|e| {
-                    e.split('>')
-                        .nth(1)
-                        .unwrap()
-                        .split('<')
-                        .next()
-                        .unwrap()
-                        .trim()
-                        .to_string()
-                })
-                .collect()
-        };
-        assert_eq!(ticks(&split.svg), ticks(&whole.svg));
+        assert_eq!(svg_texts(&split.svg), svg_texts(&whole.svg));
         assert!(
-            ticks(&split.svg).contains(&"100".to_string()),
+            svg_texts(&split.svg).contains(&"100".to_string()),
             "{:?}",
-            ticks(&split.svg)
+            svg_texts(&split.svg)
         );
         assert!(!split.svg.to_lowercase().contains("nan"));
         assert!(!split.svg.contains("inf"));

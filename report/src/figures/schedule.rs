@@ -51,8 +51,9 @@ pub fn write_schedule_figures(
             LineStyle::Dashed,
         )
     };
-    let panel = |label: &str, f: fn(&SchedulePoint) -> f64, lim: Option<(f64, f64)>| {
-        let mut s: Vec<Series> = groups
+    // One solid curve of `f` against Mach per (model, mass) group.
+    let per_group = |f: &dyn Fn(&SchedulePoint) -> f64| -> Vec<Series> {
+        groups
             .iter()
             .map(|g| {
                 let ps = of(g);
@@ -63,7 +64,10 @@ pub fn write_schedule_figures(
                     LineStyle::Solid,
                 )
             })
-            .collect();
+            .collect()
+    };
+    let panel = |label: &str, f: fn(&SchedulePoint) -> f64, lim: Option<(f64, f64)>| {
+        let mut s = per_group(&f);
         let bad: Vec<&SchedulePoint> = points.iter().filter(|p| !p.feasible).collect();
         if !bad.is_empty() {
             s.push(series(
@@ -120,18 +124,7 @@ pub fn write_schedule_figures(
         height_px: 700,
     };
     let zero = |f: fn(&SchedulePoint) -> Option<f64>| -> Vec<Series> {
-        groups
-            .iter()
-            .map(|g| {
-                let ps = of(g);
-                series(
-                    format!("{} {} kg", g.0, g.1),
-                    ps.iter().map(|p| p.mach).collect(),
-                    ps.iter().map(|p| f(p).unwrap_or(f64::NAN)).collect(),
-                    LineStyle::Solid,
-                )
-            })
-            .collect()
+        per_group(&|p| f(p).unwrap_or(f64::NAN))
     };
     // A channel with no right-half-plane zero anywhere is said so on its panel (a zero line)
     // rather than left empty.
