@@ -100,6 +100,19 @@ impl<G: GainScalar> ControlLaw<G> {
         }
     }
 
+    /// Whether the altitude saturation ψ'(h − h₀) = sat(k_h (h − h₀), ±h̄) and the energy
+    /// saturation ψ_e'(g h + V²/2 − E₀) = sat(k_e ΔE, ±Ē) are active at altitude `h` (m) and
+    /// speed `v` (m/s) (strictly beyond their levels), by the gains' values.
+    pub fn guidance_saturations(&self, h: f64, v: f64) -> (bool, bool) {
+        let (k, r) = (self.gains.re(), &self.reference);
+        let g = self.model.environment.gravity_mps2;
+        let de = g * h + 0.5 * v * v - r.energy0;
+        (
+            ((h - r.altitude_m) * k.k_h).abs() > k.h_bar,
+            (de * k.k_e).abs() > k.e_bar,
+        )
+    }
+
     /// `X = ∂W₀/∂V = ρ₀ Λ(V) − g cos γ + V ψ_e'(g h + V²/2 − E₀)`.
     #[inline]
     pub fn energy_gradient<D: WithGains<G>>(&self, x: &StateVector<D>) -> D {

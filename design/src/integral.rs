@@ -290,13 +290,8 @@ impl<G: GainScalar> IntegralLaw<G> {
     /// there and the rate ḋ̂: which of the three updates is held.
     fn windup(&self, x_cm: &StateVector<G>, out: &ControlOutput<G>, d_rate: G) -> [bool; 3] {
         let law = &self.law;
-        let k = law.gains().re();
-        let r = law.reference();
-        let g = law.model().environment.gravity_mps2;
-        let (h, speed) = (x_cm[H].re(), x_cm[V].re());
-        let altitude_saturated = ((h - r.altitude_m) * k.k_h).abs() > k.h_bar;
-        let de = g * h + 0.5 * speed * speed - r.energy0;
-        let energy_saturated = (de * k.k_e).abs() > k.e_bar;
+        let (altitude_saturated, energy_saturated) =
+            law.guidance_saturations(x_cm[H].re(), x_cm[V].re());
         let s = &out.saturations;
         let attitude = s.alpha || s.pitch || s.delta || altitude_saturated;
         // d̂ rising lowers η (I3): held at η_min while it rises, at η_max while it falls.

@@ -209,6 +209,14 @@ impl<G: GainScalar> ControlLaw<G> {
         f
     }
 
+    /// Sets the model-error estimates the law compensates (`None` restores the paper's law
+    /// exactly).
+    pub fn set_correction(&mut self, correction: Option<TrimCorrection<G>>) {
+        self.correction = correction;
+    }
+}
+
+impl ControlLaw {
     /// The controller's full model (11) at the centre-of-mass state `x_cm`, inputs `u`,
     /// corrected by the estimates (I1) when the law has them: `γ̇ += ρ(h) φ(V) b̂ / V`,
     /// `V̇ += d̂`, `q̇ += r̂` (what the law believes happens).
@@ -216,28 +224,13 @@ impl<G: GainScalar> ControlLaw<G> {
         &self,
         x_cm: &waverider_model::StateVector<f64>,
         u: &waverider_model::InputVector<f64>,
-    ) -> waverider_model::StateVector<f64>
-    where
-        G: GainScalar,
-    {
+    ) -> waverider_model::StateVector<f64> {
         use waverider_model::plant::{H, V};
         let f = self.model.derivatives(x_cm, u);
-        match &self.correction {
-            Some(_) => self
-                .corrected_flow(
-                    f.map(G::from),
-                    &x_cm.map(G::from),
-                    G::from(self.model.environment.density(x_cm[H])),
-                    G::from(self.model.phi(x_cm[V])),
-                )
-                .map(|v| v.re()),
-            None => f,
+        if self.correction.is_none() {
+            return f;
         }
-    }
-
-    /// Sets the model-error estimates the law compensates (`None` restores the paper's law
-    /// exactly).
-    pub fn set_correction(&mut self, correction: Option<TrimCorrection<G>>) {
-        self.correction = correction;
+        let env = &self.model.environment;
+        self.corrected_flow(f, x_cm, env.density(x_cm[H]), self.model.phi(x_cm[V]))
     }
 }

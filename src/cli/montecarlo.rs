@@ -120,7 +120,7 @@ pub fn run(cli: &Cli, a: &MonteCarloArgs) -> anyhow::Result<String> {
         }
         None => Campaign::default(),
     };
-    let law = load_law(&a.gains, a.law, LeverMode::Reference)?;
+    let law = load_law(&a.gains, a.law.map(LawKind::from), LeverMode::Reference)?;
     let shard = a.shard.as_deref().map(parse_shard).transpose()?;
     if a.threads == Some(0) {
         return Err(bad("threads", 0.0, "must be at least 1".into()));
@@ -347,10 +347,7 @@ fn merge(params: &waverider_model::VehicleParams, a: &MonteCarloArgs) -> anyhow:
     let plant = waverider_model::TruthVehicle::new(params, scenario.start.mass_kg)?;
     let law = load_law(
         &meta.gains.as_ref().map(PathBuf::from),
-        meta.law.map(|k| match k {
-            LawKind::Paper => LawArg::Paper,
-            LawKind::Integral => LawArg::Integral,
-        }),
+        meta.law,
         LeverMode::Reference,
     )?;
     let problem = CampaignProblem {

@@ -182,14 +182,14 @@ impl From<LawArg> for LawKind {
 /// default file).
 pub(super) fn load_law(
     path: &Option<PathBuf>,
-    law: Option<LawArg>,
+    law: Option<LawKind>,
     lever_mode: LeverMode,
 ) -> anyhow::Result<LawChoice> {
     let file = match path {
         Some(path) => GainsFile::from_file(path).map_err(AnalysisError::from)?,
         None => GainsFile::default(),
     };
-    let kind = law.map(LawKind::from).unwrap_or(file.law);
+    let kind = law.unwrap_or(file.law);
     Ok(LawChoice::new(kind, &file, lever_mode))
 }
 
@@ -292,8 +292,12 @@ pub fn run(cli: &Cli, a: &SimulateArgs) -> anyhow::Result<String> {
         criteria: TrackingCriteria::default(),
     };
     settings.validate(scenario.duration_s)?;
-    let law = load_law(&a.flight.gains, a.flight.law, settings.flight.lever_mode)?
-        .build(&params, &scenario, &case)?;
+    let law = load_law(
+        &a.flight.gains,
+        a.flight.law.map(LawKind::from),
+        settings.flight.lever_mode,
+    )?
+    .build(&params, &scenario, &case)?;
     if let Some(dir) = &a.out {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create the output directory {}", dir.display()))?;

@@ -241,14 +241,11 @@ struct Branches {
 }
 
 fn branches(law: &ControlLaw, v: &StepView<'_>) -> Branches {
-    let (k, r) = (law.gains(), law.reference());
-    let g = law.model().environment.gravity_mps2;
-    let (h, speed) = (v.state[0], v.state[1]);
-    let de = g * h + 0.5 * speed * speed - r.energy0;
+    let (altitude_saturated, energy_saturated) = law.guidance_saturations(v.state[0], v.state[1]);
     Branches {
         saturations: v.control.saturations,
-        altitude_saturated: ((h - r.altitude_m) * k.k_h).abs() > k.h_bar,
-        energy_saturated: (de * k.k_e).abs() > k.e_bar,
+        altitude_saturated,
+        energy_saturated,
     }
 }
 

@@ -40,5 +40,6 @@ pub use observers::{
 };
 pub use sample::{Sample, Trajectory};
 pub use settings::{FlightSettings, Integrator, SimulationSettings, TrackingCriteria};
+pub(crate) use simulate::{is_paper_law, paper_law_name};
 pub use simulate::{simulate, FinalState, SimulationResult, Summary};
 pub use start::{build_control_law, initial_conditions};

@@ -88,11 +88,13 @@ pub struct Summary {
     pub final_law_states: Vec<(String, f64)>,
 }
 
-fn paper_law_name() -> String {
+/// The default of a result's `law` field (serde): the paper's law.
+pub(crate) fn paper_law_name() -> String {
     "paper".into()
 }
 
-fn is_paper_law(name: &String) -> bool {
+/// A result's `law` field is left out of the JSON for the paper's law (serde).
+pub(crate) fn is_paper_law(name: &String) -> bool {
     name == "paper"
 }
 

@@ -267,20 +267,15 @@ pub struct FlightVerification {
     /// Events of the flight.
     pub events: Vec<Event>,
     /// The law verified ([`FlightLaw::name`]; left out of the JSON for the paper's).
-    #[serde(default = "paper_law_name", skip_serializing_if = "is_paper_law")]
+    #[serde(
+        default = "crate::flight::paper_law_name",
+        skip_serializing_if = "crate::flight::is_paper_law"
+    )]
     pub law: String,
     /// For a law with states of its own (the integral law): the jumps of W where they moved
     /// (left out for the paper's law).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub estimate_jumps: Option<EstimateJumps>,
-}
-
-fn paper_law_name() -> String {
-    "paper".into()
-}
-
-fn is_paper_law(name: &String) -> bool {
-    name == "paper"
 }
 
 impl FlightVerification {

@@ -78,9 +78,7 @@ fn fly_one(
         criteria: TrackingCriteria::default(),
     };
     settings.validate(scenario.duration_s)?;
-    let plant = BuiltinVehicle::new(params, ModelKind::Truth, scenario.start.mass_kg)
-        .map_err(AnalysisError::from)?
-        .with_truth_aero(TruthAeroSource::Tables);
+    let plant = truth_plant(params, scenario.start.mass_kg)?;
     let dir = subdir(out, &format!("flights/{scenario_name}/{case_name}"))?;
     let law = build_control_law(params, &scenario, &case, *gains, flight.lever_mode)?;
     let result = simulate(&plant, law, &scenario, case_name, &settings, |_| {})?;
@@ -112,6 +110,16 @@ fn fly_one(
         figures,
         data,
     })
+}
+
+/// The report's simulated plant: the truth model with its table aerodynamics, at `mass_kg`.
+pub(crate) fn truth_plant(
+    params: &VehicleParams,
+    mass_kg: f64,
+) -> Result<BuiltinVehicle, ReportError> {
+    Ok(BuiltinVehicle::new(params, ModelKind::Truth, mass_kg)
+        .map_err(AnalysisError::from)?
+        .with_truth_aero(TruthAeroSource::Tables))
 }
 
 /// Caption of a figure file of a flight.

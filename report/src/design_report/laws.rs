@@ -3,7 +3,7 @@
 //! end of every segment, its peaks, saturation and fuel next to the paper law's, and the
 //! two trajectories of the paper's cruise under the high-torque case in one figure.
 
-use super::flights::FlightOutcome;
+use super::flights::{truth_plant, FlightOutcome};
 use super::{subdir, REPORT_SCENARIOS};
 use crate::document::{Cell, DataTable, Document};
 use crate::error::ReportError;
@@ -16,9 +16,8 @@ use waverider_analysis::flight::{
     SimulationSettings, Summary, TrackingCriteria,
 };
 use waverider_analysis::scenario::{Scenario, BUILTIN_CASES};
-use waverider_analysis::{AnalysisError, BuiltinVehicle};
 use waverider_design::{Gains, IntegralGains, LeverMode};
-use waverider_model::{ModelKind, TruthAeroSource, VehicleParams};
+use waverider_model::VehicleParams;
 
 /// The scenario and case whose two trajectories the section draws.
 const FIGURE_FLIGHT: (&str, &str) = ("paper-cruise", "paper-high-torque");
@@ -39,9 +38,7 @@ fn fly<L: waverider_design::FlightLaw<Gain = f64> + Clone>(
         record: sample_s.is_some(),
         criteria: TrackingCriteria::default(),
     };
-    let plant = BuiltinVehicle::new(params, ModelKind::Truth, scenario.start.mass_kg)
-        .map_err(AnalysisError::from)?
-        .with_truth_aero(TruthAeroSource::Tables);
+    let plant = truth_plant(params, scenario.start.mass_kg)?;
     Ok(simulate(
         &plant,
         law,

@@ -101,8 +101,12 @@ pub(super) fn run_flight(cli: &Cli, a: &FlightArgs) -> anyhow::Result<String> {
         tolerance,
         record_every,
     };
-    let law = load_law(&a.flight.gains, a.flight.law, flight.lever_mode)?
-        .build(&params, &scenario, &case)?;
+    let law = load_law(
+        &a.flight.gains,
+        a.flight.law.map(Into::into),
+        flight.lever_mode,
+    )?
+    .build(&params, &scenario, &case)?;
     // Refused before anything is written (the decomposition is the paper's).
     law.require_paper_structure("verify flight")
         .map_err(AnalysisError::from)?;
