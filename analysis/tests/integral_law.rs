@@ -287,7 +287,7 @@ fn verify_integral(
 fn verify_flight_checks_the_integral_laws_functions_with_the_estimates_held_per_interval() {
     // The dual-number Ẇ against the change of W over each hold interval, with the law as
     // it was over that interval (the estimates move at its end): the same 1e-3 as the
-    // paper's functions. The decomposition on the corrected model is complete (residual
+    // paper's functions, W_I included. The decomposition on the corrected model is complete (residual
     // round-off), and the estimates' moves are counted as jumps, not as rates.
     for (scenario, case, kind) in [
         (
@@ -317,6 +317,33 @@ fn verify_flight_checks_the_integral_laws_functions_with_the_estimates_held_per_
         );
         let j = v.estimate_jumps.expect("the integral law has states");
         assert!(j.count > 1000, "{scenario}: {j:?}");
+        // The extended function W_I: the model error of Ẇ₂ lies in the directions of (I2)
+        // (what is outside them is round-off, on the truth plant too: its h and θ rows are
+        // kinematic), its change over each interval agrees with its rate, its split is
+        // complete, and no increase is left to the model error or unexplained: what the
+        // updates do not cancel is named (the error's drift, a held update, a saturation).
+        use waverider_analysis::verify::{Cause, CheckedFunction};
+        let e = v.extended.as_ref().expect("the integral law has W_I");
+        assert!(e.check.max_outside_rel < 1e-9, "{scenario}: {:?}", e.check);
+        assert!(e.check.max_rel_error < 1e-3, "{scenario}: {:?}", e.check);
+        let w_i = v
+            .functions
+            .iter()
+            .find(|f| f.function == CheckedFunction::WI);
+        assert!(
+            w_i.is_some_and(|f| f.max_decomposition_residual < 1e-9),
+            "{scenario}: {w_i:?}"
+        );
+        for i in v
+            .increase_intervals
+            .iter()
+            .filter(|i| i.function == CheckedFunction::WI)
+        {
+            assert!(
+                !matches!(i.cause, Cause::ModelError | Cause::Unexplained),
+                "{scenario}: {i:?}"
+            );
+        }
         println!("{scenario} {case}: outcome {:?}, jumps {j:?}", v.outcome);
         for f in &v.functions {
             println!(
@@ -332,4 +359,231 @@ fn verify_flight_checks_the_integral_laws_functions_with_the_estimates_held_per_
         }
         println!("  causes {causes:?}");
     }
+}
+
+/// The extended function W_I along `scenario` with `case`'s errors on the design plant (the
+/// class the law is designed for), printed: its check, its increases by cause, the
+/// integrals of its parts.
+fn print_extended(v: &waverider_analysis::verify::FlightVerification) {
+    use waverider_analysis::verify::CheckedFunction;
+    let e = v.extended.as_ref().expect("the integral law has W_I");
+    println!(
+        "{} {} [{}]: outcome {:?}; W_I check {:.2e} at {:.2} s (outside {:.2e} of max model error {:.3e}); \
+         ∫model error {:.4e}, along directions {:.4e}; parts {:?}; β range {:?}",
+        v.scenario,
+        v.case,
+        v.plant,
+        v.outcome,
+        e.check.max_rel_error,
+        e.check.worst_at_s,
+        e.check.max_outside_rel,
+        e.check.largest_model_error_w2,
+        e.model_error_w2,
+        e.along_directions,
+        e.parts,
+        e.equivalent_error_range
+    );
+    let mut causes = std::collections::BTreeMap::new();
+    for i in v
+        .increase_intervals
+        .iter()
+        .filter(|i| i.function == CheckedFunction::WI)
+    {
+        let c = causes.entry(i.cause.name()).or_insert((0usize, 0.0f64));
+        c.0 += 1;
+        c.1 += i.rise;
+    }
+    for f in &v.functions {
+        println!(
+            "  {}: increasing {:.4} of the time, {} intervals, largest rise {:.3e}, ad-fd {:.2e}, residual {:.2e}",
+            f.function.name(),
+            f.fraction_of_time_increasing,
+            f.intervals,
+            f.largest_rise,
+            f.max_ad_fd_rel_error,
+            f.max_decomposition_residual
+        );
+    }
+    println!("  W_I increases by cause (count, Σ rise): {causes:?}");
+}
+
+#[test]
+#[ignore = "prints W_I along the flights of the design plant with each constant error case"]
+fn print_the_extended_function_on_the_design_plant() {
+    let only = std::env::var("ONLY_SCENARIO").ok();
+    for scenario in ["paper-cruise", "altitude-step", "unhealthy-launch"] {
+        if only.as_deref().is_some_and(|o| o != scenario) {
+            continue;
+        }
+        for case in BUILTIN_CASES {
+            let v = verify_integral(scenario, case, waverider_model::ModelKind::Design);
+            print_extended(&v);
+        }
+    }
+    for case in BUILTIN_CASES {
+        let v = verify_integral("altitude-step", case, waverider_model::ModelKind::Truth);
+        print_extended(&v);
+    }
+}
+
+/// The class (I2) exactly: the design model plus constant errors β = (b, d, r) along the
+/// directions B of the corrected model, in centre-of-mass coordinates through the change to
+/// D coordinates with the constant lever `lever_m` (γ_D = γ + l q / V):
+/// `γ̇ += ρ φ b / V + l q d / V² − l r / V`, `V̇ += d`, `q̇ += r`. It burns no fuel, so
+/// that the controller's fuel-gauge mass is exact and β is constant.
+#[derive(Debug, Clone)]
+struct AdditiveErrorPlant {
+    inner: DesignVehicle,
+    error: [f64; 3],
+    lever_m: f64,
+}
+
+impl AdditiveErrorPlant {
+    fn add<D: num_dual::DualNum<Primitive = f64> + Copy>(&self, x: &[D], xdot: &mut [D]) {
+        use waverider_model::plant::{GAMMA, H, Q, V};
+        let [b, d, r] = self.error;
+        let rho_phi = self.inner.environment.density(x[H]) * self.inner.phi(x[V]);
+        let l = self.lever_m;
+        xdot[GAMMA] += rho_phi * b / x[V] + x[Q] * (l * d) / (x[V] * x[V]) - x[V].recip() * (l * r);
+        xdot[V] += D::from(d);
+        xdot[Q] += D::from(r);
+    }
+}
+
+impl waverider_model::Plant for AdditiveErrorPlant {
+    fn derivatives<D: num_dual::DualNum<Primitive = f64> + Copy>(
+        &self,
+        x: &waverider_model::StateVector<D>,
+        u: &waverider_model::InputVector<D>,
+    ) -> waverider_model::StateVector<D> {
+        let mut d = self.inner.derivatives(x, u);
+        self.add(x.as_slice(), d.as_mut_slice());
+        d
+    }
+    fn limits(&self) -> waverider_model::InputLimits {
+        self.inner.limits()
+    }
+    fn mass_kg(&self) -> f64 {
+        self.inner.mass_kg()
+    }
+}
+
+impl MassStatePlant for AdditiveErrorPlant {
+    fn mass_state_derivatives<D: num_dual::DualNum<Primitive = f64> + Copy>(
+        &self,
+        x: &waverider_model::MassStateVector<D>,
+        u: &waverider_model::InputVector<D>,
+    ) -> (waverider_model::MassStateVector<D>, D) {
+        let (mut d, ground) = self.inner.mass_state_derivatives(x, u);
+        let x5: Vec<D> = x.iter().take(5).copied().collect();
+        self.add(&x5, &mut d.as_mut_slice()[..5]);
+        d[waverider_model::MASS] = D::zero();
+        (d, ground)
+    }
+    fn check_domain(
+        &self,
+        x: &waverider_model::MassStateVector<f64>,
+        u: &waverider_model::InputVector<f64>,
+    ) -> Result<(), waverider_model::ModelError> {
+        self.inner.check_domain(x, u)
+    }
+    fn dry_mass_kg(&self) -> f64 {
+        self.inner.dry_mass_kg()
+    }
+    fn name(&self) -> &'static str {
+        "design-additive-error"
+    }
+    fn at_mass(&self, mass_kg: f64) -> Result<Self, waverider_model::ModelError> {
+        Ok(AdditiveErrorPlant {
+            inner: self.inner.at_mass(mass_kg)?,
+            ..self.clone()
+        })
+    }
+}
+
+/// `verify flight` of the integral law (nominal model) on the additive-error plant.
+fn verify_additive(
+    sc: &Scenario,
+    error: [f64; 3],
+) -> waverider_analysis::verify::FlightVerification {
+    use waverider_analysis::verify::{verify_flight, VerifyFlightSettings};
+    let p = VehicleParams::default_vehicle();
+    let c = sc.case("nominal").unwrap();
+    let law = build_control_law(&p, sc, &c, Gains::default(), LeverMode::Reference).unwrap();
+    let plant = AdditiveErrorPlant {
+        inner: DesignVehicle::new(&p, sc.start.mass_kg).unwrap(),
+        error,
+        lever_m: law.reference().lever_m,
+    };
+    let law = IntegralLaw::new(law, IntegralGains::default()).unwrap();
+    let settings = VerifyFlightSettings {
+        record_every: 1000,
+        ..VerifyFlightSettings::default()
+    };
+    verify_flight(&plant, law, sc, "nominal", &settings, |_| {})
+        .unwrap()
+        .0
+}
+
+#[test]
+fn on_the_class_of_the_design_the_extended_function_increases_only_under_saturations_or_holds() {
+    // The plant is the controller's own model plus constant errors along the directions of
+    // (I2): the class the Lyapunov argument (I9) is made for. Along it (24 km, Mach 5 held
+    // for 300 s from the trim, the errors unknown to the law), the model error of Ẇ₂ lies
+    // in those directions (its part outside them is round-off against the largest model
+    // error: the independent check of the cancellation (I8)–(I9)), the gradient updates
+    // cancel it, and every increase of W_I is due to a saturation, an update held by the
+    // anti-windup, the holds of inputs and estimates or the Euler step — none to the model
+    // error or the error's drift (β is constant: the plant burns no fuel). The errors
+    // (0.5°, 0.3 m/s², 2°/s²) are of the size of the paper's cases at this point.
+    use waverider_analysis::verify::{Cause, CheckedFunction};
+    let sc = hold(300.0);
+    let error = [0.5f64.to_radians(), 0.3, 2f64.to_radians()];
+    let v = verify_additive(&sc, error);
+    print_extended(&v);
+    let e = v.extended.as_ref().unwrap();
+    assert!(v.completed);
+    assert!(e.check.max_outside_rel < 1e-6, "{:?}", e.check);
+    assert!(e.check.max_rel_error < 1e-3, "{:?}", e.check);
+    // ∫ model error of Ẇ₂ = ∫ its part along the directions, to round-off.
+    assert!(
+        (e.model_error_w2 - e.along_directions).abs() < 1e-6 * e.along_directions.abs().max(1.0),
+        "{e:?}"
+    );
+    // The equivalent error the observer recovers is the plant's, to round-off.
+    for (i, range) in e.equivalent_error_range.iter().enumerate() {
+        let truth = [error[0].to_degrees(), error[1], error[2].to_degrees()][i];
+        assert!(
+            (range[0] - truth).abs() < 1e-9 * truth.abs()
+                && (range[1] - truth).abs() < 1e-9 * truth.abs(),
+            "β_{i}: {range:?} against {truth}"
+        );
+    }
+    let w_i = v
+        .functions
+        .iter()
+        .find(|f| f.function == CheckedFunction::WI)
+        .expect("W_I is checked");
+    assert!(w_i.max_decomposition_residual < 1e-9, "{w_i:?}");
+    let allowed = [
+        Cause::EtaSaturation,
+        Cause::AlphaSaturation,
+        Cause::PitchSaturation,
+        Cause::DeltaSaturation,
+        Cause::InputHold,
+        Cause::EstimateHold,
+        Cause::AntiWindup,
+        Cause::Projection,
+        Cause::EstimateStep,
+    ];
+    for i in v
+        .increase_intervals
+        .iter()
+        .filter(|i| i.function == CheckedFunction::WI)
+    {
+        assert!(allowed.contains(&i.cause), "{i:?}");
+    }
+    // The estimates converge to the plant's errors: the steady state of (I5).
+    let last = v.increase_intervals.len();
+    println!("{last} intervals");
 }

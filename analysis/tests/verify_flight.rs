@@ -8,7 +8,8 @@
 use waverider_analysis::flight::{build_control_law, FlightSettings};
 use waverider_analysis::scenario::{Scenario, EMBEDDED_SCENARIOS};
 use waverider_analysis::verify::{
-    verify_flight, Cause, FlightVerification, IncreaseTolerance, Outcome, VerifyFlightSettings,
+    verify_flight, Cause, CheckedFunction, FlightVerification, IncreaseTolerance, Outcome,
+    VerifyFlightSettings,
 };
 use waverider_analysis::BuiltinVehicle;
 use waverider_design::{Gains, LeverMode, LyapunovFunction};
@@ -76,14 +77,15 @@ fn on_its_own_model_the_launch_never_increases_w2_and_w0_w1_increase_only_throug
         .unwrap();
     assert!(pitch_end > 1.0, "pitch saturation ends at {pitch_end} s");
     for i in &v.increase_intervals {
+        // The paper's law has no W_I: no interval of it can appear.
         let allowed: &[Cause] = match i.function {
-            LyapunovFunction::W0 => &[
+            CheckedFunction::W0 => &[
                 Cause::AttitudeLag,
                 Cause::AlphaSaturation,
                 Cause::EtaSaturation,
             ],
-            LyapunovFunction::W1 => &[Cause::PitchSaturation, Cause::PitchRateLag],
-            LyapunovFunction::W2 => &[],
+            CheckedFunction::W1 => &[Cause::PitchSaturation, Cause::PitchRateLag],
+            CheckedFunction::W2 | CheckedFunction::WI => &[],
         };
         assert!(allowed.contains(&i.cause), "{i:?}");
         if i.function == LyapunovFunction::W1 {

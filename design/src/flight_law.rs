@@ -104,6 +104,14 @@ pub trait FlightLaw: Send + Sync {
         None
     }
 
+    /// The capability of the extended function W_I (I4) of `docs/integral-law.md`: the law's
+    /// states are estimates of the model error entering along the directions B of (I2),
+    /// with weights, update rates and a preview of their next values
+    /// ([`IntegralLaw`]). `None` (the default) for a law without estimates.
+    fn estimate_structure(&self) -> Option<&IntegralLaw<Self::Gain>> {
+        None
+    }
+
     /// [`FlightLaw::paper_structure`], or a typed error naming the law and the workflow
     /// that needs it.
     fn require_paper_structure(
@@ -239,6 +247,10 @@ where
 
     fn paper_structure(&self) -> Option<&ControlLaw<G>> {
         each_law!(self, l => l.paper_structure())
+    }
+
+    fn estimate_structure(&self) -> Option<&IntegralLaw<G>> {
+        each_law!(self, l => l.estimate_structure())
     }
 }
 

@@ -10,7 +10,7 @@
 //!                        δ = (40) with q̇_des − r̂
 //! extended function (I4) W_I = W₂ + (c_b/2)(b̂ − b)² + (c_d/2)(d̂ − d)² + (c_r/2)(r̂ − r)²
 //! updates        (I5)    ḃ̂ = (ρ φ / V) ∂W₂/∂γ_D / c_b + a_h / T_I,   a_h = V ψ'(h − h₀) / (g ρ φ)
-//!                        ḋ̂ = ∂W₂/∂V / c_d        ṙ̂ = ∂W₂/∂q / c_r = c_q (q − q_c) / c_r
+//!                        ḋ̂ = ∂W₂/∂V / c_d        ṙ̂ = ∂W₂/∂q / c_r
 //! projection     (I6)    |b̂| ≤ b̄,  |d̂| ≤ d̄,  |r̂| ≤ r̄
 //! anti-windup    (I7)    ḃ̂ = 0 while θ_c is AoA-bounded (32c), k_θ(θ − θ_c) at ±q̄ (37),
 //!                        δ at a limit (40) or ψ' saturated; ḋ̂ = 0 while η is at the
@@ -57,7 +57,7 @@ pub struct IntegralGains<G = f64> {
     /// d̄: bound of the specific-force estimate |d̂| (I6), m/s² (default 5).
     pub specific_force_bound_mps2: G,
     /// c_r: weight of (r̂ − r)² in W_I (I4), s² times the units of c_q (default 2000):
-    /// ṙ̂ = c_q (q − q_c) / c_r (I5).
+    /// ṙ̂ = ∂W₂/∂q / c_r = c_q (q − q_c) / c_r (I5), q_c at the applied inputs.
     pub c_pitch_s2: G,
     /// r̄: bound of the pitch-acceleration estimate |r̂| (I6), deg/s² (default 300).
     pub pitch_acceleration_bound_deg_s2: G,
@@ -159,6 +159,35 @@ pub struct EstimateHold {
     pub pitch_at_bound: bool,
 }
 
+/// The two parts of the update rates (I5), per estimate `[b̂ rad/s, d̂ m/s³, r̂ rad/s³]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UpdateParts<G = f64> {
+    /// The gradient part `∇W₂ · B_i / c_i` (what cancels the model error in Ẇ_I).
+    pub gradient: [G; 3],
+    /// The altitude integral `a_h / T_I` of ḃ̂, rad/s.
+    pub altitude_integral_rad_s: G,
+}
+
+impl EstimateHold {
+    /// Which updates the anti-windup (I7) held: `[b̂, d̂, r̂]`.
+    pub fn frozen(&self) -> [bool; 3] {
+        [
+            self.attitude_frozen,
+            self.specific_force_frozen,
+            self.pitch_frozen,
+        ]
+    }
+
+    /// Which estimates the projection (I6) stopped at a bound: `[b̂, d̂, r̂]`.
+    pub fn at_bound(&self) -> [bool; 3] {
+        [
+            self.attitude_at_bound,
+            self.specific_force_at_bound,
+            self.pitch_at_bound,
+        ]
+    }
+}
+
 /// The integral law: the paper's [`ControlLaw`] compensating the estimates (b̂, d̂, r̂) of its
 /// model error, advanced by (I5)–(I7). Starts from b̂ = d̂ = 0.
 #[derive(Debug, Clone, PartialEq)]
@@ -255,9 +284,21 @@ impl<G: GainScalar> IntegralLaw<G> {
     /// ḃ̂ = (ρ φ / V) ∂W₂/∂γ_D / c_b + a_h / T_I     ḋ̂ = ∂W₂/∂V / c_d     ṙ̂ = ∂W₂/∂q / c_r
     /// ```
     ///
-    /// with the gradient of W₂ (38) by one dual-number evaluation per direction (γ_D, V;
-    /// `∂W₂/∂q = c_q (q − q_c)` since q_c does not depend on q).
+    /// with the gradient of W₂ (38) by one dual-number evaluation per direction (γ_D, V, q).
     pub fn update_rates(&self, x_cm: &StateVector<G>, out: &ControlOutput<G>) -> [G; 3]
+    where
+        Dual<G>: WithGains<G>,
+        Dual<Dual<G>>: WithGains<G>,
+    {
+        let parts = self.update_parts(x_cm, out);
+        let [b, d, r] = parts.gradient;
+        [b + parts.altitude_integral_rad_s, d, r]
+    }
+
+    /// The two parts of the update rates (I5): the gradient part `∇W₂ · B_i / c_i` of each
+    /// estimate, which cancels the model error in Ẇ_I (I9), and the altitude integral
+    /// `a_h / T_I` of b̂.
+    pub fn update_parts(&self, x_cm: &StateVector<G>, out: &ControlOutput<G>) -> UpdateParts<G>
     where
         Dual<G>: WithGains<G>,
         Dual<Dual<G>>: WithGains<G>,
@@ -279,11 +320,55 @@ impl<G: GainScalar> IntegralLaw<G> {
         let psi_prime = sat_gain((x[H] - r.altitude_m).mul_gain(k.k_h), k.h_bar);
         // a_h = V ψ'(h − h₀) / (g ρ φ): the altitude term of (32a), rad.
         let a_h = x[V] * psi_prime / (rho * phi * g);
-        let b_rate = rho * phi / x[V] * gradient(GAMMA) / self.gains.c_attitude
-            + a_h / self.gains.t_integral_s;
-        let d_rate = gradient(V) / self.gains.c_specific_force_s;
-        let r_rate = (x[Q] - out.q_c_rad_s) * k.c_q / self.gains.c_pitch_s2;
-        [b_rate, d_rate, r_rate]
+        UpdateParts {
+            gradient: [
+                rho * phi / x[V] * gradient(GAMMA) / self.gains.c_attitude,
+                gradient(V) / self.gains.c_specific_force_s,
+                gradient(Q) / self.gains.c_pitch_s2,
+            ],
+            altitude_integral_rad_s: a_h / self.gains.t_integral_s,
+        }
+    }
+
+    /// The weights `[c_b, c_d, c_r]` of the estimates' errors in W_I (I4).
+    pub fn weights(&self) -> [G; 3] {
+        let k = &self.gains;
+        [k.c_attitude, k.c_specific_force_s, k.c_pitch_s2]
+    }
+
+    /// What [`FlightLaw::advance`] will do over the hold interval `dt_s` from the measured
+    /// state `x` and the control `out` computed there, without doing it: the estimates at
+    /// the interval's end (forward Euler of (I5), the anti-windup (I7), the projection (I6))
+    /// and why each did or did not move.
+    pub fn next_estimates(
+        &self,
+        x: &StateVector<G>,
+        out: &ControlOutput<G>,
+        dt_s: f64,
+    ) -> ([G; 3], EstimateHold)
+    where
+        Dual<G>: WithGains<G>,
+        Dual<Dual<G>>: WithGains<G>,
+    {
+        let rates = self.update_rates(x, out);
+        let frozen = self.windup(x, out, rates[1]);
+        let bounds = self.bounds();
+        let mut estimates = self.estimates;
+        let mut at_bound = [false; 3];
+        for i in 0..3 {
+            if !frozen[i] {
+                (estimates[i], at_bound[i]) = project(estimates[i] + rates[i] * dt_s, bounds[i]);
+            }
+        }
+        let hold = EstimateHold {
+            attitude_frozen: frozen[0],
+            specific_force_frozen: frozen[1],
+            attitude_at_bound: at_bound[0],
+            specific_force_at_bound: at_bound[1],
+            pitch_frozen: frozen[2],
+            pitch_at_bound: at_bound[2],
+        };
+        (estimates, hold)
     }
 
     /// The anti-windup (I7) at a measured state `x_cm` with the control `out` computed
@@ -358,24 +443,7 @@ where
     }
 
     fn advance(&mut self, x: &StateVector<G>, out: &ControlOutput<G>, dt_s: f64) {
-        let rates = self.update_rates(x, out);
-        let frozen = self.windup(x, out, rates[1]);
-        let bounds = self.bounds();
-        let mut at_bound = [false; 3];
-        for i in 0..3 {
-            if !frozen[i] {
-                (self.estimates[i], at_bound[i]) =
-                    project(self.estimates[i] + rates[i] * dt_s, bounds[i]);
-            }
-        }
-        self.hold = EstimateHold {
-            attitude_frozen: frozen[0],
-            specific_force_frozen: frozen[1],
-            attitude_at_bound: at_bound[0],
-            specific_force_at_bound: at_bound[1],
-            pitch_frozen: frozen[2],
-            pitch_at_bound: at_bound[2],
-        };
+        (self.estimates, self.hold) = self.next_estimates(x, out, dt_s);
         self.sync_correction();
     }
 
@@ -391,6 +459,10 @@ where
     /// the decomposition of their rates are those of the corrected model (I1), (I3).
     fn paper_structure(&self) -> Option<&ControlLaw<G>> {
         Some(&self.law)
+    }
+
+    fn estimate_structure(&self) -> Option<&IntegralLaw<G>> {
+        Some(self)
     }
 }
 
@@ -488,8 +560,13 @@ mod tests {
             (rates[1] - d_expected).abs() < 1e-6 * d_expected.abs(),
             "{rates:?} {d_expected}"
         );
-        let r_expected = (xd[4] - out.q_c_rad_s) * k.c_q / g.c_pitch_s2;
-        assert_eq!(rates[2], r_expected);
+        // ∂W₂/∂q = c_q (q − q_c) with q_c at the applied inputs (those of W₂ along the flow),
+        // not the law's own q_c, which holds the previous inputs.
+        let r_expected = fd(4, 1e-7) / g.c_pitch_s2;
+        assert!(
+            (rates[2] - r_expected).abs() < 1e-6 * r_expected.abs(),
+            "{rates:?} {r_expected}"
+        );
     }
 
     #[test]

@@ -4,6 +4,7 @@
 use crate::error::DesignError;
 use crate::gains::Gains;
 use crate::scalar::GainScalar;
+use num_dual::Dual64;
 use serde::{Deserialize, Serialize};
 use waverider_model::{DesignVehicle, InputLimits, Plant};
 
@@ -218,19 +219,56 @@ impl<G: GainScalar> ControlLaw<G> {
 
 impl ControlLaw {
     /// The controller's full model (11) at the centre-of-mass state `x_cm`, inputs `u`,
-    /// corrected by the estimates (I1) when the law has them: `γ̇ += ρ(h) φ(V) b̂ / V`,
-    /// `V̇ += d̂`, `q̇ += r̂` (what the law believes happens).
+    /// corrected by the estimates when the law has them, so that its image in D coordinates
+    /// is the corrected feedback form (I1): `V̇ += d̂`, `q̇ += r̂` and
+    /// `γ̇ += ρ(h) φ(V) b̂ / V − (∂γ_D/∂V) d̂ − (∂γ_D/∂q) r̂` (with `γ_D = γ + l_e q / V`:
+    /// `+ l_e q d̂ / V² − l_e r̂ / V` for a constant lever), what the law believes happens.
+    /// The lever terms come from one dual-number derivative of the change of coordinates.
     pub fn model_derivatives(
         &self,
         x_cm: &waverider_model::StateVector<f64>,
         u: &waverider_model::InputVector<f64>,
     ) -> waverider_model::StateVector<f64> {
-        use waverider_model::plant::{H, V};
-        let f = self.model.derivatives(x_cm, u);
-        if self.correction.is_none() {
+        use waverider_model::plant::{GAMMA, H, Q, V};
+        let mut f = self.model.derivatives(x_cm, u);
+        let Some(c) = &self.correction else {
             return f;
-        }
+        };
         let env = &self.model.environment;
-        self.corrected_flow(f, x_cm, env.density(x_cm[H]), self.model.phi(x_cm[V]))
+        let lift = env.density(x_cm[H]) * self.model.phi(x_cm[V]) * c.attitude_rad / x_cm[V];
+        // ∂γ_D/∂V d̂ + ∂γ_D/∂q r̂: the D-coordinate flight-path angle along (0, d̂, 0, 0, r̂).
+        let mut xd: waverider_model::StateVector<Dual64> = x_cm.map(Dual64::from_re);
+        xd[V].eps = c.specific_force_mps2;
+        xd[Q].eps = c.pitch_acceleration_rad_s2;
+        let lever = self.to_feedback_coordinates(&xd)[GAMMA].eps;
+        f[GAMMA] += lift - lever;
+        f[V] += c.specific_force_mps2;
+        f[Q] += c.pitch_acceleration_rad_s2;
+        f
+    }
+
+    /// The plant's equivalent error β = (b, d, r) of (I2) at the centre-of-mass state
+    /// `x_cm` with inputs `u`, for the plant's flow `xdot_cm` (its first five rows): the
+    /// constants that make the *uncorrected* feedback form plus `B β` the plant's flow in the
+    /// γ_D, V and q rows, `b = Δγ̇_D V / (ρ φ)`, `d = ΔV̇`, `r = Δq̇`, with `Δ` the plant's
+    /// D-coordinate rates minus the model's (11). The h and θ rows are kinematic in both.
+    /// For the class (I2) β is constant; for the factor cases and the truth plant it varies
+    /// with the state, and its drift is what the estimates cannot follow.
+    pub fn equivalent_error(
+        &self,
+        x_cm: &waverider_model::StateVector<f64>,
+        xdot_cm: &waverider_model::StateVector<f64>,
+        u: &waverider_model::InputVector<f64>,
+    ) -> [f64; 3] {
+        use waverider_model::plant::{GAMMA, H, Q, V};
+        let model = self.model.derivatives(x_cm, u);
+        let xd: waverider_model::StateVector<Dual64> =
+            waverider_model::StateVector::from_fn(|i, _| {
+                Dual64::new(x_cm[i], xdot_cm[i] - model[i])
+            });
+        let delta = self.to_feedback_coordinates(&xd).map(|d| d.eps);
+        let env = &self.model.environment;
+        let rho_phi = env.density(x_cm[H]) * self.model.phi(x_cm[V]);
+        [delta[GAMMA] * x_cm[V] / rho_phi, delta[V], delta[Q]]
     }
 }

@@ -39,7 +39,8 @@ pub use error::DesignError;
 pub use flight_law::{AnyLaw, FlightLaw};
 pub use gains::{Gains, GainsFile, LawKind, DEFAULT_GAINS_TOML, GAIN_NAMES};
 pub use integral::{
-    EstimateHold, IntegralGains, IntegralLaw, INTEGRAL_GAIN_NAMES, INTEGRAL_STATE_NAMES,
+    EstimateHold, IntegralGains, IntegralLaw, UpdateParts, INTEGRAL_GAIN_NAMES,
+    INTEGRAL_STATE_NAMES,
 };
 pub use law::{ControlLaw, LeverMode, Reference, TrimCorrection};
 pub use lyapunov::{sat, saturated_integral, KnownOffsets, LyapunovRates};

@@ -63,6 +63,8 @@ pub struct StepView<'a, G: GainScalar = f64> {
     pub k: usize,
     /// Time, s.
     pub t_s: f64,
+    /// The hold interval (control period) that follows this instant, s.
+    pub dt_s: f64,
     /// `(h, V, γ, θ, q, m, distance)` in SI (m, m/s, rad, rad, rad/s, kg, m).
     pub state: &'a SVector<G, 7>,
     /// The control computed at this state.
@@ -349,6 +351,7 @@ impl<'a, P: MassStatePlant, G: GainScalar, L: FlightLaw<Gain = G> + Clone> Fligh
             observers.step(&StepView {
                 k,
                 t_s: t,
+                dt_s: dt,
                 state: &x,
                 control: &out,
                 held_input,

@@ -31,7 +31,8 @@
 use super::core::{Observer, StepView};
 use serde::{Deserialize, Serialize};
 use waverider_design::{
-    ControlLaw, LyapunovDecomposition, LyapunovFunction, LyapunovRates, Saturations,
+    ControlLaw, IntegralLaw, LyapunovDecomposition, LyapunovFunction, LyapunovRates, Saturations,
+    TrimCorrection,
 };
 use waverider_model::{InputVector, MassStatePlant, MassStateVector, Plant, StateVector};
 
@@ -56,6 +57,78 @@ pub struct LyapunovSample {
     pub law_changed: bool,
     /// The reference (h₀, V₀) switched since the previous instant.
     pub reference_switched: bool,
+    /// For a law with estimates ([`FlightLaw::estimate_structure`]): the extended function
+    /// W_I (I4) and its rate by part.
+    pub extended: Option<ExtendedSample>,
+}
+
+/// The extended function `W_I = W₂ + Σ (c_i/2)(β̂_i − β_i)²` (I4) of a law with estimates
+/// at one control instant, with β the plant's equivalent error there
+/// ([`ControlLaw::equivalent_error`]), and its rate over the hold interval that follows:
+///
+/// ```text
+/// Ẇ_I = Ẇ₂(plant) + (J + ΔQ + D) / dt
+/// J  = W₂(x; β̂ₖ₊₁) − W₂(x; β̂ₖ)                      the estimates move inside θ_c, q_c
+/// ΔQ = Q(β̂ₖ₊₁; β) − Q(β̂ₖ; β),  Q(β̂; β) = Σ (c_i/2)(β̂_i − β_i)²
+/// D  = Q(β̂ₖ; βₖ) − Q(β̂ₖ; βₖ₋₁)                       the plant's error drifts
+/// ```
+///
+/// split, with the gradient parts g_i of the updates (I5) and the rates applied
+/// `a_i = (β̂ₖ₊₁,i − β̂ₖ,i)/dt`, into
+///
+/// ```text
+/// Ẇ₂(plant) = Ẇ₂(corrected model) + Σ c_i g_i (β_i − β̂_i) + outside      (I8)
+/// Ẇ_I = Ẇ₂(corrected model) + outside + Σ c_i (β_i − β̂_i)(g_i − a_i) + J/dt + Σ c_i a_i² dt/2 + D/dt
+/// ```
+///
+/// where `Σ c_i (β_i − β̂_i)(g_i − a_i)` is the anti-windup (updates held), the projection
+/// and the altitude integral `c_b (b̂ − b) a_h / T_I` (I9): the model error along the
+/// directions of (I2) is cancelled wherever no update is held. `outside` is the model error
+/// outside those directions (the h and θ rows, kinematic in every plant: round-off).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ExtendedSample {
+    /// W_I at the instant.
+    pub w: f64,
+    /// Ẇ_I over the interval that follows (see the type's documentation).
+    pub rate: f64,
+    /// The estimates β̂ₖ `[b̂ rad, d̂ m/s², r̂ rad/s²]`.
+    pub estimates: [f64; 3],
+    /// The plant's equivalent error β `[b rad, d m/s², r rad/s²]`.
+    pub equivalent_error: [f64; 3],
+    /// Ẇ₂ along the plant minus along the corrected model: the model error of W₂.
+    pub model_error_w2: f64,
+    /// `Σ c_i g_i (β_i − β̂_i)`: the part of it along the directions of (I2), which the
+    /// gradient updates cancel.
+    pub along_directions: f64,
+    /// The parts of Ẇ_I that W₂ does not have.
+    pub parts: ExtendedParts,
+}
+
+/// The parts of Ẇ_I (I9) beyond Ẇ₂'s terms, W per second ([`ExtendedSample`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ExtendedParts {
+    /// `J / dt`: W₂ moving with the estimates.
+    pub estimate_hold: f64,
+    /// `c_b (b̂ − b) a_h / T_I` while b̂ is not held.
+    pub altitude_integral: f64,
+    /// `Σ_held c_i (β_i − β̂_i) g_i`: the model error of the updates the anti-windup held.
+    pub anti_windup: f64,
+    /// `Σ_moving c_i (β_i − β̂_i)(g_i + [a_h/T_I] − a_i)`: the projection (round-off when
+    /// no estimate is at a bound).
+    pub projection: f64,
+    /// `Σ c_i a_i² dt / 2`: the forward-Euler step.
+    pub estimate_step: f64,
+    /// `D / dt`: the drift of the plant's equivalent error.
+    pub error_drift: f64,
+    /// The model error outside the directions of (I2).
+    pub outside: f64,
+}
+
+/// `Q(β̂; β) = Σ (c_i/2)(β̂_i − β_i)²`, the estimates' part of W_I (I4).
+fn estimate_part(weights: &[f64; 3], estimates: &[f64; 3], error: &[f64; 3]) -> f64 {
+    (0..3)
+        .map(|i| 0.5 * weights[i] * (estimates[i] - error[i]).powi(2))
+        .sum()
 }
 
 impl LyapunovSample {
@@ -106,6 +179,9 @@ struct Previous {
     rates: LyapunovRates,
     law: (f64, f64, f64),
     branches: Branches,
+    /// For a law with estimates: W_I, the estimate jump J it predicted, its equivalent
+    /// error, and whether the move of the estimates switched a saturation there.
+    extended: Option<(f64, f64, [f64; 3], bool)>,
 }
 
 /// Something that receives every [`LyapunovSample`] as it is made (e.g. the increase-interval
@@ -134,6 +210,36 @@ pub struct LyapunovObserver<'p, 's, P: MassStatePlant> {
     /// over the interval just flown, and the jumps of W where the states moved.
     interval_law: Option<ControlLaw>,
     estimate_jumps: EstimateJumps,
+    /// For a law with estimates: the law with the next estimates (for J), and the check of
+    /// W_I's change over each interval against its rate.
+    next_law: Option<ControlLaw>,
+    extended_check: ExtendedCheck,
+}
+
+/// The check of W_I along a flight: over each hold interval checked (as W₀, W₁, W₂'s),
+/// its change `W_I(x_k+1; β̂_k+1, β_k+1) − W_I(x_k; β̂_k, β_k)` against the trapezoid of Ẇ₂
+/// plus the jump J and the change of the estimates' part Q predicted at the interval's
+/// start; and the completeness of the split of Ẇ_I into its parts.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct ExtendedCheck {
+    /// Largest |change/dt − predicted rate| over the intervals checked, relative to
+    /// `largest_rate`.
+    pub max_rel_error: f64,
+    /// Largest of |Ẇ_I| and |Ẇ₂| (along the plant) over the flight: the change compared is
+    /// W₂'s plus J, and where the updates cancel the model error |Ẇ_I| is much smaller than
+    /// the |Ẇ₂| whose trapezoid error the check carries.
+    pub largest_rate: f64,
+    /// Where the largest disagreement was found (end of its interval), s.
+    pub worst_at_s: f64,
+    /// Largest |Ẇ₂ model error − Σ c_i g_i (β_i − β̂_i)| (the model error outside the
+    /// directions of (I2)), relative to the largest |Ẇ₂ model error|.
+    pub max_outside_rel: f64,
+    /// Largest |Ẇ₂ model error|.
+    pub largest_model_error_w2: f64,
+    #[serde(skip)]
+    worst_gap: f64,
+    #[serde(skip)]
+    worst_outside: f64,
 }
 
 /// The jumps of W₀, W₁, W₂ where a law's own states moved between two control instants
@@ -179,7 +285,17 @@ impl<'p, 's, P: MassStatePlant> LyapunovObserver<'p, 's, P> {
             jumps: Vec::new(),
             interval_law: None,
             estimate_jumps: EstimateJumps::default(),
+            next_law: None,
+            extended_check: ExtendedCheck::default(),
         }
+    }
+
+    /// The check of the extended function W_I (all zero for a law without estimates).
+    pub fn extended_check(&self) -> ExtendedCheck {
+        let mut c = self.extended_check;
+        c.max_rel_error = c.worst_gap / c.largest_rate.max(f64::MIN_POSITIVE);
+        c.max_outside_rel = c.worst_outside / c.largest_model_error_w2.max(f64::MIN_POSITIVE);
+        c
     }
 
     /// The jumps of W where the law's own states moved (all zero for the paper's law).
@@ -215,6 +331,106 @@ impl<'p, 's, P: MassStatePlant> LyapunovObserver<'p, 's, P> {
     /// Where the worst disagreement of each function was found (end of its interval), s.
     pub fn worst_at_s(&self) -> [f64; 3] {
         self.worst_at_s
+    }
+
+    /// The plant's flow `(ḣ, V̇, γ̇, θ̇, q̇)` at `x` with `u`.
+    fn plant_flow(&self, x: &MassStateVector<f64>, u: &InputVector<f64>) -> StateVector<f64> {
+        let (d, _) = self.plant.mass_state_derivatives(x, u);
+        d.fixed_rows::<5>(0).into_owned()
+    }
+
+    /// W_I and its rate at instant `v` for the integral law `il` (whose compensated law is
+    /// `law`), with the plant's flow `flow`, the rates along the plant and the corrected
+    /// model, and the equivalent error of the previous instant (`None` after a change of
+    /// the law): see [`ExtendedSample`]. Also J, for the check.
+    fn extended(
+        &mut self,
+        il: &IntegralLaw,
+        v: &StepView<'_>,
+        flow: &StateVector<f64>,
+        along_plant: &LyapunovRates,
+        along_model: &LyapunovRates,
+        previous_error: Option<[f64; 3]>,
+    ) -> (ExtendedSample, f64, bool) {
+        let law = il.paper_law();
+        let x5 = v.x5();
+        let u = v.input();
+        let dt = v.dt_s;
+        let error = law.equivalent_error(&x5, flow, &u);
+        let estimates = il.estimates();
+        let (next, hold) = il.next_estimates(&x5, v.control, dt);
+        let parts = il.update_parts(&x5, v.control);
+        let c = il.weights();
+        // J: W₂ at the same state and input with the next estimates.
+        let next_law = match &mut self.next_law {
+            Some(l) => {
+                l.clone_from(law);
+                l
+            }
+            None => self.next_law.insert(law.clone()),
+        };
+        next_law.set_correction(Some(TrimCorrection {
+            attitude_rad: next[0],
+            specific_force_mps2: next[1],
+            pitch_acceleration_rad_s2: next[2],
+        }));
+        let x_d = law.to_feedback_coordinates(&x5);
+        let jump = next_law.w2(&x_d, &u) - law.w2(&x_d, &u);
+        // The move of the estimates switches a saturation at this state: J is then a jump
+        // of W₂ across a kink, not the smooth estimate hold.
+        let switches = next_law.control(&x5, &v.held_input).saturations != v.control.saturations;
+        let q_now = estimate_part(&c, &estimates, &error);
+        let q_next = estimate_part(&c, &next, &error);
+        let drift = previous_error.map_or(0.0, |p| q_now - estimate_part(&c, &estimates, &p));
+        let rate = along_plant.w2_dot + (jump + (q_next - q_now) + drift) / dt;
+
+        let model_error_w2 = along_plant.w2_dot - along_model.w2_dot;
+        let along_directions: f64 = (0..3)
+            .map(|i| c[i] * parts.gradient[i] * (error[i] - estimates[i]))
+            .sum();
+        let frozen = hold.frozen();
+        let mut p = ExtendedParts {
+            estimate_hold: jump / dt,
+            error_drift: drift / dt,
+            outside: model_error_w2 - along_directions,
+            ..ExtendedParts::default()
+        };
+        for i in 0..3 {
+            let applied = (next[i] - estimates[i]) / dt;
+            let weight = c[i] * (error[i] - estimates[i]);
+            p.estimate_step += 0.5 * c[i] * applied * applied * dt;
+            if frozen[i] {
+                p.anti_windup += weight * parts.gradient[i];
+            } else {
+                let integral = if i == 0 {
+                    parts.altitude_integral_rad_s
+                } else {
+                    0.0
+                };
+                p.altitude_integral -= weight * integral;
+                p.projection += weight * (parts.gradient[i] + integral - applied);
+            }
+        }
+        let check = &mut self.extended_check;
+        check.largest_rate = check
+            .largest_rate
+            .max(rate.abs())
+            .max(along_plant.w2_dot.abs());
+        check.largest_model_error_w2 = check.largest_model_error_w2.max(model_error_w2.abs());
+        check.worst_outside = check.worst_outside.max(p.outside.abs());
+        (
+            ExtendedSample {
+                w: along_plant.w2 + q_now,
+                rate,
+                estimates,
+                equivalent_error: error,
+                model_error_w2,
+                along_directions,
+                parts: p,
+            },
+            jump,
+            switches,
+        )
     }
 
     fn rates(
@@ -273,6 +489,16 @@ impl<P: MassStatePlant> Observer for LyapunovObserver<'_, '_, P> {
         let r = law.reference();
         let fingerprint = (r.altitude_m, r.speed_mps, law.model().mass_kg());
         let decomposition = law.decompose(&x5, &v.held_input, &u);
+        let fingerprint_changed = self.previous.as_ref().is_some_and(|p| p.law != fingerprint);
+        let extended = v.law.estimate_structure().map(|il| {
+            let previous_error = self
+                .previous
+                .as_ref()
+                .filter(|_| !fingerprint_changed)
+                .and_then(|p| p.extended.map(|e| e.2));
+            let flow = self.plant_flow(&x, &u);
+            self.extended(il, v, &flow, &along_plant, &along_model, previous_error)
+        });
         let mut law_changed = false;
         let mut reference_switched = false;
         if let (Some(p), Some(old_law)) = (&self.previous, &self.previous_law) {
@@ -303,6 +529,7 @@ impl<P: MassStatePlant> Observer for LyapunovObserver<'_, '_, P> {
             rates: start,
             law: fp,
             branches: sat,
+            extended: extended_start,
         }) = self.previous
         {
             // A branch of the law switching inside the interval makes θ_c, q_c (and W₁, W₂)
@@ -319,6 +546,29 @@ impl<P: MassStatePlant> Observer for LyapunovObserver<'_, '_, P> {
                     let moved = self.rates(law, &x, &up);
                     let jump: [f64; 3] =
                         std::array::from_fn(|i| values(&moved)[i] - values(&end)[i]);
+                    // W_I: its change over the interval (at its end with the input held over
+                    // it and the moved estimates) against the trapezoid of Ẇ₂ plus the jump
+                    // J predicted at its start. The estimates' part Q changes exactly by the
+                    // ΔQ + D of its rate (both are differences of Q), which cancels.
+                    // Intervals where the move of the estimates switches a saturation at either
+                    // end are not smooth in the estimates and are not checked.
+                    let smooth_move = |start_switch: bool| {
+                        !start_switch
+                            && flown.control(&v.x5(), &up).saturations == v.control.saturations
+                    };
+                    if let Some((_, predicted_jump, _, _)) =
+                        extended_start.filter(|e| smooth_move(e.3))
+                    {
+                        let dt = v.t_s - t_prev;
+                        let change = moved.w2 - start.w2;
+                        let predicted = 0.5 * dt * (start.w2_dot + end.w2_dot) + predicted_jump;
+                        let check = &mut self.extended_check;
+                        let gap = (change - predicted).abs() / dt;
+                        if gap > check.worst_gap {
+                            check.worst_gap = gap;
+                            check.worst_at_s = v.t_s;
+                        }
+                    }
                     let j = &mut self.estimate_jumps;
                     j.count += 1;
                     for ((total, largest), jump) in j.total.iter_mut().zip(&mut j.largest).zip(jump)
@@ -357,6 +607,7 @@ impl<P: MassStatePlant> Observer for LyapunovObserver<'_, '_, P> {
             rates: along_plant,
             law: fingerprint,
             branches: branches(law, v),
+            extended: extended.map(|(e, jump, switches)| (e.w, jump, e.equivalent_error, switches)),
         });
         let sample = LyapunovSample {
             t_s: v.t_s,
@@ -368,6 +619,7 @@ impl<P: MassStatePlant> Observer for LyapunovObserver<'_, '_, P> {
             state: x5,
             law_changed,
             reference_switched,
+            extended: extended.map(|(e, _, _)| e),
         };
         if let Some(sink) = self.sink.as_mut() {
             sink(&sample);

@@ -34,7 +34,10 @@ mod start;
 
 pub use self::core::{Event, EventKind, Flight, FlightEnd, Observer, Progress, StepView};
 pub use law::{IntegralLawDesign, LawChoice, LawDesign, PaperLaw};
-pub use lyapunov::{EstimateJumps, Jump, JumpKind, LyapunovObserver, LyapunovSample};
+pub use lyapunov::{
+    EstimateJumps, ExtendedCheck, ExtendedParts, ExtendedSample, Jump, JumpKind, LyapunovObserver,
+    LyapunovSample,
+};
 pub use observers::{
     Peaks, ProgressObserver, Recorder, SaturationFractions, SegmentSummary, TrackingObserver,
 };

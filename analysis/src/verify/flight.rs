@@ -33,11 +33,11 @@
 //! other than `unexplained`), `unexplained-increases` (some interval has none: a bug in the
 //! decomposition, or a term this analysis does not know; the interval's state says where).
 
-use super::Cause;
+use super::{Cause, N_CAUSES};
 use crate::error::AnalysisError;
 use crate::flight::{
-    EstimateJumps, Event, Flight, FlightSettings, Jump, JumpKind, LyapunovObserver, LyapunovSample,
-    Progress, ProgressObserver,
+    EstimateJumps, Event, ExtendedCheck, ExtendedSample, Flight, FlightSettings, Jump, JumpKind,
+    LyapunovObserver, LyapunovSample, Progress, ProgressObserver,
 };
 use crate::scenario::Scenario;
 use serde::{Deserialize, Serialize};
@@ -109,6 +109,61 @@ impl Default for VerifyFlightSettings {
     }
 }
 
+/// A function checked along a flight: the paper's W₀, W₁, W₂, or the extended function
+/// W_I (I4) of a law with estimates (`docs/integral-law.md`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum CheckedFunction {
+    /// W₀ (29).
+    #[serde(rename = "w0")]
+    W0,
+    /// W₁ (35).
+    #[serde(rename = "w1")]
+    W1,
+    /// W₂ (38).
+    #[serde(rename = "w2")]
+    W2,
+    /// W_I (I4) = W₂ + Σ (c_i/2)(β̂_i − β_i)², with the plant's equivalent error β.
+    #[serde(rename = "w_i")]
+    WI,
+}
+
+impl CheckedFunction {
+    /// Every function, in the order of the slots of the check.
+    pub const ALL: [CheckedFunction; 4] = [
+        CheckedFunction::W0,
+        CheckedFunction::W1,
+        CheckedFunction::W2,
+        CheckedFunction::WI,
+    ];
+
+    /// `w0`, `w1`, `w2`, `w_i`.
+    pub fn name(self) -> &'static str {
+        match self {
+            CheckedFunction::W0 => "w0",
+            CheckedFunction::W1 => "w1",
+            CheckedFunction::W2 => "w2",
+            CheckedFunction::WI => "w_i",
+        }
+    }
+
+    /// Index 0, 1, 2, 3.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+}
+
+impl From<LyapunovFunction> for CheckedFunction {
+    fn from(f: LyapunovFunction) -> Self {
+        CheckedFunction::ALL[f.index()]
+    }
+}
+
+impl PartialEq<LyapunovFunction> for CheckedFunction {
+    fn eq(&self, other: &LyapunovFunction) -> bool {
+        *self == CheckedFunction::from(*other)
+    }
+}
+
 /// The state at an instant, in user units.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct StateAt {
@@ -149,8 +204,8 @@ impl StateAt {
 /// A maximal interval where a Lyapunov function increases.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct IncreaseInterval {
-    /// `w0`, `w1` or `w2`.
-    pub function: LyapunovFunction,
+    /// `w0`, `w1`, `w2` or `w_i`.
+    pub function: CheckedFunction,
     /// First increasing instant, s.
     pub start_s: f64,
     /// First instant after it that is not increasing (or the jump that closed it), s.
@@ -176,15 +231,17 @@ pub struct IncreaseInterval {
 /// Per function: how often and how much it increases.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FunctionSummary {
-    /// `w0`, `w1` or `w2`.
-    pub function: LyapunovFunction,
+    /// `w0`, `w1`, `w2` or `w_i`.
+    pub function: CheckedFunction,
     /// Fraction of the instants that are increasing.
     pub fraction_of_time_increasing: f64,
     /// Number of increase intervals reported.
     pub intervals: usize,
     /// Largest rise of an interval (0 if none).
     pub largest_rise: f64,
-    /// Largest |AD − FD| / max|Ẇ| of the independent check.
+    /// Largest |AD − FD| / max|Ẇ| of the independent check (for W_I: its change over each
+    /// interval against the trapezoid of Ẇ₂ plus the estimate jump J predicted at the
+    /// interval's start, [`ExtendedCheck`]).
     pub max_ad_fd_rel_error: f64,
     /// Largest |residual| of the decomposition over the flight, relative to the largest
     /// Σ|terms| of the flight.
@@ -244,7 +301,7 @@ pub struct FlightVerification {
     /// The outcome.
     pub outcome: Outcome,
     /// Largest relative disagreement of the AD Ẇ with the change of W over a hold interval
-    /// (trapezoid), over the three functions; the scale is each function's largest |Ẇ|.
+    /// (trapezoid), over the functions checked; the scale is each function's largest |Ẇ|.
     pub max_ad_fd_rel_error: f64,
     /// Hold intervals in that check (those without a law change or branch switch).
     pub ad_fd_intervals_checked: usize,
@@ -276,6 +333,30 @@ pub struct FlightVerification {
     /// (left out for the paper's law).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub estimate_jumps: Option<EstimateJumps>,
+    /// For a law with estimates: the extended function W_I (left out for the paper's law).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub extended: Option<ExtendedVerification>,
+}
+
+/// What `verify flight` found of the extended function W_I (I4) of a law with estimates
+/// ([`ExtendedSample`]): its checks, and the integrals of its parts over the flight.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ExtendedVerification {
+    /// The change of W_I against its rate, and the model error outside the directions of
+    /// (I2) relative to the largest model error of Ẇ₂.
+    pub check: ExtendedCheck,
+    /// ∫ over the flight of the model error of Ẇ₂ (plant − corrected model).
+    pub model_error_w2: f64,
+    /// ∫ of its part along the directions of (I2), `Σ c_i g_i (β_i − β̂_i)`: what the
+    /// gradient updates cancel where no update is held.
+    pub along_directions: f64,
+    /// ∫ of each part of Ẇ_I that W₂ has not, by cause name (`estimate-hold`,
+    /// `altitude-integral`, `anti-windup`, `projection`, `estimate-step`, `error-drift`,
+    /// `model-error`: the part outside the directions).
+    pub parts: BTreeMap<String, f64>,
+    /// Range of the plant's equivalent error over the flight, `[min, max]` of b (deg),
+    /// d (m/s²), r (deg/s²).
+    pub equivalent_error_range: [[f64; 2]; 3],
 }
 
 impl FlightVerification {
@@ -288,8 +369,47 @@ impl FlightVerification {
 }
 
 /// Contributions per cause (index in [`Cause::ALL`]) and the definite part, for `f` at `s`.
-fn contributions(s: &LyapunovSample, f: LyapunovFunction) -> ([f64; 11], f64) {
+fn contributions(s: &LyapunovSample, f: LyapunovFunction) -> ([f64; N_CAUSES], f64) {
     super::contributions(&s.decomposition, f, s.reduction(f), s.model_error(f))
+}
+
+/// The parts of Ẇ_I that W₂ has not, by cause ([`ExtendedSample`]).
+fn extended_parts(e: &ExtendedSample) -> [(Cause, f64); 7] {
+    let p = &e.parts;
+    [
+        (Cause::EstimateHold, p.estimate_hold),
+        (Cause::AltitudeIntegral, p.altitude_integral),
+        (Cause::AntiWindup, p.anti_windup),
+        (Cause::Projection, p.projection),
+        (Cause::EstimateStep, p.estimate_step),
+        (Cause::ErrorDrift, p.error_drift),
+        (Cause::ModelError, p.outside),
+    ]
+}
+
+/// Contributions to Ẇ_I and its definite part at `s`: W₂'s, with its model error replaced
+/// by the parts of [`ExtendedSample`]; what they leave of Ẇ_I (round-off) is added to
+/// `unexplained`.
+fn extended_contributions(s: &LyapunovSample, e: &ExtendedSample) -> ([f64; N_CAUSES], f64) {
+    let f = LyapunovFunction::W2;
+    let (mut c, definite) = super::contributions(&s.decomposition, f, s.reduction(f), 0.0);
+    for (cause, v) in extended_parts(e) {
+        c[cause as usize] = v;
+    }
+    let gap = e.rate - definite - c.iter().sum::<f64>();
+    c[Cause::Unexplained as usize] += gap;
+    (c, definite)
+}
+
+/// One function at one instant, as the tracker integrates it.
+#[derive(Debug, Clone, Copy)]
+struct Reading {
+    rate: f64,
+    w: f64,
+    contributions: [f64; N_CAUSES],
+    definite: f64,
+    /// Σ |terms| of the rate (the scale of its residual).
+    scale: f64,
 }
 
 #[derive(Debug, Clone)]
@@ -297,7 +417,7 @@ struct Open {
     start_s: f64,
     w_start: f64,
     rise: f64,
-    contributions: [f64; 11],
+    contributions: [f64; N_CAUSES],
     definite: f64,
     peak_rate: f64,
     at_peak: StateAt,
@@ -307,34 +427,49 @@ struct Open {
 struct Instant {
     t_s: f64,
     rate: f64,
-    contributions: [f64; 11],
+    contributions: [f64; N_CAUSES],
     definite: f64,
 }
 
 /// Finds the increase intervals from the samples, one at a time.
+/// Four slots, in the order of [`CheckedFunction::ALL`]; W_I's only for a law with
+/// estimates.
 struct Tracker {
     tolerance: IncreaseTolerance,
-    previous: [Option<Instant>; 3],
-    open: [Option<Open>; 3],
+    previous: [Option<Instant>; 4],
+    open: [Option<Open>; 4],
     intervals: Vec<IncreaseInterval>,
-    increasing: [usize; 3],
-    instants: usize,
+    increasing: [usize; 4],
+    /// Instants seen per function.
+    instants: [usize; 4],
     /// Largest |residual| and largest Σ|terms| seen, per function.
-    worst_residual: [f64; 3],
-    largest_terms: [f64; 3],
+    worst_residual: [f64; 4],
+    largest_terms: [f64; 4],
+    /// W_I's parts integrated over the flight (trapezoid), by cause; ∫ Ẇ₂'s model error
+    /// and its part along the directions of (I2); the range of β.
+    extended_integrals: [f64; N_CAUSES],
+    model_error_w2: f64,
+    along_directions: f64,
+    previous_extended: Option<(f64, ExtendedSample)>,
+    error_range: [[f64; 2]; 3],
 }
 
 impl Tracker {
     fn new(tolerance: IncreaseTolerance) -> Self {
         Tracker {
             tolerance,
-            previous: [None; 3],
-            open: [None, None, None],
+            previous: [None; 4],
+            open: [None, None, None, None],
             intervals: Vec::new(),
-            increasing: [0; 3],
-            instants: 0,
-            worst_residual: [0.0; 3],
-            largest_terms: [0.0; 3],
+            increasing: [0; 4],
+            instants: [0; 4],
+            worst_residual: [0.0; 4],
+            largest_terms: [0.0; 4],
+            extended_integrals: [0.0; N_CAUSES],
+            model_error_w2: 0.0,
+            along_directions: 0.0,
+            previous_extended: None,
+            error_range: [[f64::INFINITY, f64::NEG_INFINITY]; 3],
         }
     }
 
@@ -345,7 +480,7 @@ impl Tracker {
             }
             let cause = super::dominant_cause(&o.contributions);
             self.intervals.push(IncreaseInterval {
-                function: LyapunovFunction::ALL[i],
+                function: CheckedFunction::ALL[i],
                 start_s: o.start_s,
                 end_s,
                 duration_s: end_s - o.start_s,
@@ -366,13 +501,9 @@ impl Tracker {
     }
 
     fn sample(&mut self, s: &LyapunovSample) {
-        self.instants += 1;
         for f in LyapunovFunction::ALL {
-            let i = f.index();
-            let rate = f.rate(&s.along_plant);
-            let w = f.value(&s.along_plant);
-            let (c, definite) = contributions(s, f);
-            let scale: f64 = s
+            let (contributions, definite) = contributions(s, f);
+            let scale = s
                 .decomposition
                 .terms
                 .values
@@ -381,60 +512,108 @@ impl Tracker {
                 .filter(|(_, t)| t.enters(f))
                 .map(|(v, _)| v.abs())
                 .sum();
-            self.largest_terms[i] = self.largest_terms[i].max(scale);
-            self.worst_residual[i] = self.worst_residual[i].max(s.decomposition.residual(f).abs());
-            let now = Instant {
-                t_s: s.t_s,
-                rate,
-                contributions: c,
+            let reading = Reading {
+                rate: f.rate(&s.along_plant),
+                w: f.value(&s.along_plant),
+                contributions,
                 definite,
+                scale,
             };
-            // Integrate the open interval over [t_prev, t].
-            if let (Some(o), Some(p)) = (self.open[i].as_mut(), self.previous[i]) {
-                let dt = s.t_s - p.t_s;
-                // Across a reference switch only the old law's rate at the start is known.
-                let (wa, wb) = if s.reference_switched {
-                    (1.0, 0.0)
-                } else {
-                    (0.5, 0.5)
-                };
-                o.rise += dt * (wa * p.rate + wb * now.rate);
-                o.definite += dt * (wa * p.definite + wb * now.definite);
-                for k in 0..11 {
-                    o.contributions[k] +=
-                        dt * (wa * p.contributions[k] + wb * now.contributions[k]);
-                }
-            }
-            let increasing = rate > self.tolerance.relative_rate_per_s * w;
-            if increasing {
-                self.increasing[i] += 1;
-            }
-            if self.open[i].is_some() && (s.reference_switched || !increasing) {
-                self.close(i, s.t_s);
-            }
-            if increasing {
-                match self.open[i].as_mut() {
-                    Some(o) => {
-                        if rate > o.peak_rate {
-                            o.peak_rate = rate;
-                            o.at_peak = StateAt::of(s);
-                        }
-                    }
-                    None => {
-                        self.open[i] = Some(Open {
-                            start_s: s.t_s,
-                            w_start: w,
-                            rise: 0.0,
-                            contributions: [0.0; 11],
-                            definite: 0.0,
-                            peak_rate: rate,
-                            at_peak: StateAt::of(s),
-                        })
-                    }
-                }
-            }
-            self.previous[i] = Some(now);
+            self.read(f.index(), s, &reading);
         }
+        if let Some(e) = &s.extended {
+            let (contributions, definite) = extended_contributions(s, e);
+            let scale = s
+                .decomposition
+                .terms
+                .values
+                .iter()
+                .map(|v| v.abs())
+                .sum::<f64>()
+                + extended_parts(e).iter().map(|(_, v)| v.abs()).sum::<f64>();
+            let reading = Reading {
+                rate: e.rate,
+                w: e.w,
+                contributions,
+                definite,
+                scale,
+            };
+            self.read(CheckedFunction::WI.index(), s, &reading);
+            if let Some((t_prev, p)) = self.previous_extended {
+                let dt = s.t_s - t_prev;
+                let (now, before) = (extended_parts(e), extended_parts(&p));
+                for k in 0..now.len() {
+                    self.extended_integrals[now[k].0 as usize] +=
+                        0.5 * dt * (now[k].1 + before[k].1);
+                }
+                self.model_error_w2 += 0.5 * dt * (e.model_error_w2 + p.model_error_w2);
+                self.along_directions += 0.5 * dt * (e.along_directions + p.along_directions);
+            }
+            for (range, v) in self.error_range.iter_mut().zip(e.equivalent_error) {
+                range[0] = range[0].min(v);
+                range[1] = range[1].max(v);
+            }
+            self.previous_extended = Some((s.t_s, *e));
+        }
+    }
+
+    /// One reading of function slot `i` at sample `s`: integrates the open interval, opens
+    /// or closes intervals.
+    fn read(&mut self, i: usize, s: &LyapunovSample, r: &Reading) {
+        self.instants[i] += 1;
+        self.largest_terms[i] = self.largest_terms[i].max(r.scale);
+        self.worst_residual[i] =
+            self.worst_residual[i].max(r.contributions[Cause::Unexplained as usize].abs());
+        let now = Instant {
+            t_s: s.t_s,
+            rate: r.rate,
+            contributions: r.contributions,
+            definite: r.definite,
+        };
+        // Integrate the open interval over [t_prev, t].
+        if let (Some(o), Some(p)) = (self.open[i].as_mut(), self.previous[i]) {
+            let dt = s.t_s - p.t_s;
+            // Across a reference switch only the old law's rate at the start is known.
+            let (wa, wb) = if s.reference_switched {
+                (1.0, 0.0)
+            } else {
+                (0.5, 0.5)
+            };
+            o.rise += dt * (wa * p.rate + wb * now.rate);
+            o.definite += dt * (wa * p.definite + wb * now.definite);
+            for k in 0..N_CAUSES {
+                o.contributions[k] += dt * (wa * p.contributions[k] + wb * now.contributions[k]);
+            }
+        }
+        let increasing = r.rate > self.tolerance.relative_rate_per_s * r.w;
+        if increasing {
+            self.increasing[i] += 1;
+        }
+        if self.open[i].is_some() && (s.reference_switched || !increasing) {
+            self.close(i, s.t_s);
+        }
+        if increasing {
+            match self.open[i].as_mut() {
+                Some(o) => {
+                    if r.rate > o.peak_rate {
+                        o.peak_rate = r.rate;
+                        o.at_peak = StateAt::of(s);
+                    }
+                }
+                None => {
+                    self.open[i] = Some(Open {
+                        start_s: s.t_s,
+                        w_start: r.w,
+                        rise: 0.0,
+                        contributions: [0.0; N_CAUSES],
+                        definite: 0.0,
+                        peak_rate: r.rate,
+                        at_peak: StateAt::of(s),
+                    })
+                }
+            }
+        }
+        self.previous[i] = Some(now);
     }
 
     fn relative_residual(&self, i: usize) -> f64 {
@@ -442,7 +621,7 @@ impl Tracker {
     }
 
     fn finish(&mut self, end_s: f64) {
-        for i in 0..3 {
+        for i in 0..4 {
             self.close(i, end_s);
         }
         self.intervals.sort_by(|a, b| {
@@ -483,27 +662,51 @@ pub fn verify_flight<P: MassStatePlant, L: FlightLaw<Gain = f64> + Clone>(
     let mut progress = ProgressObserver::new(scenario.duration_s, progress);
     let end = flight.run(&mut (&mut observer, &mut progress))?;
     let (ad_fd, checked) = observer.max_ad_fd_rel_error();
+    let extended_check = observer.extended_check();
     let jumps = observer.jumps().to_vec();
     let estimate_jumps = has_states.then(|| observer.estimate_jumps());
     let samples = observer.into_samples();
     tracker.finish(end.t_s);
 
-    let n = tracker.instants.max(1) as f64;
-    let fractions: [f64; 3] = std::array::from_fn(|i| tracker.increasing[i] as f64 / n);
-    let functions = LyapunovFunction::ALL
-        .iter()
-        .map(|&f| {
+    let checked_functions = CheckedFunction::ALL
+        .into_iter()
+        .filter(|f| tracker.instants[f.index()] > 0);
+    let ad_fd_of = |f: CheckedFunction| match f {
+        CheckedFunction::WI => extended_check.max_rel_error,
+        f => ad_fd[f.index()],
+    };
+    let fraction = |f: CheckedFunction| {
+        tracker.increasing[f.index()] as f64 / tracker.instants[f.index()].max(1) as f64
+    };
+    let functions: Vec<FunctionSummary> = checked_functions
+        .map(|f| {
             let mine = tracker.intervals.iter().filter(|i| i.function == f);
             FunctionSummary {
                 function: f,
-                fraction_of_time_increasing: fractions[f.index()],
+                fraction_of_time_increasing: fraction(f),
                 intervals: mine.clone().count(),
                 largest_rise: mine.map(|i| i.rise).fold(0.0, f64::max),
-                max_ad_fd_rel_error: ad_fd[f.index()],
+                max_ad_fd_rel_error: ad_fd_of(f),
                 max_decomposition_residual: tracker.relative_residual(f.index()),
             }
         })
         .collect();
+    let fractions: [f64; 3] = std::array::from_fn(|i| fraction(CheckedFunction::ALL[i]));
+    let extended = (tracker.instants[CheckedFunction::WI.index()] > 0).then(|| {
+        let [b, d, r] = tracker.error_range;
+        ExtendedVerification {
+            check: extended_check,
+            model_error_w2: tracker.model_error_w2,
+            along_directions: tracker.along_directions,
+            parts: Cause::ALL
+                .iter()
+                .zip(tracker.extended_integrals)
+                .filter(|(c, v)| *v != 0.0 || **c == Cause::ModelError)
+                .map(|(c, v)| (c.name().to_string(), v))
+                .collect(),
+            equivalent_error_range: [b.map(f64::to_degrees), d, r.map(f64::to_degrees)],
+        }
+    });
     let outcome = if tracker.intervals.is_empty() {
         Outcome::Decreasing
     } else if tracker
@@ -528,14 +731,18 @@ pub fn verify_flight<P: MassStatePlant, L: FlightLaw<Gain = f64> + Clone>(
             case: case_name.to_string(),
             plant: plant.name().to_string(),
             dt_s: settings.flight.dt_s,
-            instants: tracker.instants,
+            instants: tracker.instants[0],
             duration_s: end.t_s,
             completed: end.completed,
             outcome,
-            max_ad_fd_rel_error: ad_fd.iter().copied().fold(0.0, f64::max),
+            max_ad_fd_rel_error: functions
+                .iter()
+                .map(|f| f.max_ad_fd_rel_error)
+                .fold(0.0, f64::max),
             ad_fd_intervals_checked: checked,
-            max_decomposition_residual: (0..3)
-                .map(|i| tracker.relative_residual(i))
+            max_decomposition_residual: functions
+                .iter()
+                .map(|f| f.max_decomposition_residual)
                 .fold(0.0, f64::max),
             tolerance: settings.tolerance,
             functions,
@@ -547,6 +754,7 @@ pub fn verify_flight<P: MassStatePlant, L: FlightLaw<Gain = f64> + Clone>(
             events: end.events,
             law: law_name,
             estimate_jumps,
+            extended,
         },
         samples,
     ))
@@ -658,6 +866,7 @@ mod tests {
             state: StateVector::from([20_000.0, 1200.0, 0.0, 0.05, 0.0]),
             law_changed: false,
             reference_switched: false,
+            extended: None,
         }
     }
 

@@ -17,9 +17,9 @@ pub mod flight;
 pub mod region;
 
 pub use flight::{
-    lyapunov_terms_csv_header, verify_flight, write_lyapunov_terms_csv, FlightVerification,
-    FunctionSummary, IncreaseInterval, IncreaseTolerance, Outcome, PerFunction, StateAt,
-    VerifyFlightSettings,
+    lyapunov_terms_csv_header, verify_flight, write_lyapunov_terms_csv, CheckedFunction,
+    ExtendedVerification, FlightVerification, FunctionSummary, IncreaseInterval, IncreaseTolerance,
+    Outcome, PerFunction, StateAt, VerifyFlightSettings,
 };
 pub use region::{
     region_slices, verify_region, write_samples_csv, AtmosphereModel, RegionBox, RegionCenter,
@@ -39,8 +39,8 @@ pub fn contributions(
     f: LyapunovFunction,
     reduction: f64,
     model_error: f64,
-) -> ([f64; 11], f64) {
-    let mut c = [0.0; 11];
+) -> ([f64; N_CAUSES], f64) {
+    let mut c = [0.0; N_CAUSES];
     let mut definite = 0.0;
     for t in Term::ALL.iter().filter(|t| t.enters(f)) {
         match Cause::of_term(*t) {
@@ -55,8 +55,8 @@ pub fn contributions(
 }
 
 /// The cause with the largest positive contribution; `unexplained` if none is positive.
-pub fn dominant_cause(c: &[f64; 11]) -> Cause {
-    (0..11)
+pub fn dominant_cause(c: &[f64; N_CAUSES]) -> Cause {
+    (0..N_CAUSES)
         .filter(|&i| c[i] > 0.0)
         .max_by(|&a, &b| c[a].total_cmp(&c[b]))
         .map_or(Cause::Unexplained, |i| Cause::ALL[i])
@@ -92,11 +92,32 @@ pub enum Cause {
     /// None of the above: the dual-number rate and the sum of the terms disagree. A bug or a
     /// new finding.
     Unexplained,
+    /// W_I only (a law with estimates, `docs/integral-law.md` (I9)): W₂ moves with the
+    /// estimates through θ_c and q_c, `(∂W₂/∂β̂)·β̂̇`; the estimates are held inside the Lie
+    /// derivatives like the inputs (the estimates' input hold).
+    EstimateHold,
+    /// W_I only: the altitude integral of ḃ̂, `c_b (b̂ − b) a_h / T_I` (I9), indefinite,
+    /// zero at h = h₀.
+    AltitudeIntegral,
+    /// W_I only: an update held by the anti-windup (I7) under a saturation, so that its
+    /// share of the model error, `c_i (β_i − β̂_i) ∇W₂·B_i / c_i`, is not cancelled.
+    AntiWindup,
+    /// W_I only: an estimate stopped at its bound (I6); ≤ 0 when the plant's error is
+    /// inside the bounds.
+    Projection,
+    /// W_I only: the forward-Euler step of the updates, `Σ c_i β̂̇_i² dt / 2 ≥ 0`.
+    EstimateStep,
+    /// W_I only: the plant's equivalent error β (I2) is not constant (the factor cases and
+    /// the truth plant are in the class (I2) only to first order): `−Σ c_i (β̂_i − β_i) β̇_i`.
+    ErrorDrift,
 }
+
+/// Number of [`Cause`]s.
+pub const N_CAUSES: usize = 17;
 
 impl Cause {
     /// Every cause, in a fixed order (also the colour order of the figures).
-    pub const ALL: [Cause; 11] = [
+    pub const ALL: [Cause; N_CAUSES] = [
         Cause::EtaSaturation,
         Cause::AlphaSaturation,
         Cause::PitchSaturation,
@@ -108,6 +129,12 @@ impl Cause {
         Cause::Reduction,
         Cause::ModelError,
         Cause::Unexplained,
+        Cause::EstimateHold,
+        Cause::AltitudeIntegral,
+        Cause::AntiWindup,
+        Cause::Projection,
+        Cause::EstimateStep,
+        Cause::ErrorDrift,
     ];
 
     /// Kebab-case name, as in JSON and files.
@@ -124,6 +151,12 @@ impl Cause {
             Cause::Reduction => "reduction",
             Cause::ModelError => "model-error",
             Cause::Unexplained => "unexplained",
+            Cause::EstimateHold => "estimate-hold",
+            Cause::AltitudeIntegral => "altitude-integral",
+            Cause::AntiWindup => "anti-windup",
+            Cause::Projection => "projection",
+            Cause::EstimateStep => "estimate-step",
+            Cause::ErrorDrift => "error-drift",
         }
     }
 

@@ -351,7 +351,7 @@ pub struct RegionPoint {
     /// Round-off scale of Ẇ₂: Σ|terms|.
     pub scale: f64,
     /// Contributions to Ẇ₂ by cause (order of [`Cause::ALL`]).
-    pub contributions: [f64; 11],
+    pub contributions: [f64; super::N_CAUSES],
     /// The definite part of Ẇ₂ (≤ 0).
     pub definite: f64,
     /// Saturations active at the fixed-point inputs.

@@ -188,6 +188,21 @@ fn render(r: &FlightVerification, files: &[String]) -> String {
             &format!("sum {:.3e}, largest {:.3e}", j.total[2], j.largest[2]),
         );
     }
+    if let Some(e) = &r.extended {
+        kv.row(
+            "W_I: model error of dW2/dt outside (I2)",
+            format!("{:.2e}", e.check.max_outside_rel),
+            &format!(
+                "of its largest {:.3e} (the updates cancel the rest)",
+                e.check.largest_model_error_w2
+            ),
+        )
+        .row(
+            "W_I: integral of dW2/dt model error",
+            format!("{:.4e}", e.model_error_w2),
+            &format!("along the directions of (I2) {:.4e}", e.along_directions),
+        );
+    }
     kv.row("duration", num(r.duration_s), "s")
         .row("instants checked", r.instants, "")
         .row("outcome", serde_plain(&r.outcome), "")
@@ -236,11 +251,15 @@ fn render(r: &FlightVerification, files: &[String]) -> String {
     out.push_str(&t.render());
     if !r.increase_intervals.is_empty() {
         // Per function and cause: how many intervals, their total rise and duration.
-        let mut by_cause: std::collections::BTreeMap<(usize, String), (usize, f64, f64)> =
+        let mut by_cause: std::collections::BTreeMap<(usize, &str, String), (usize, f64, f64)> =
             std::collections::BTreeMap::new();
         for i in &r.increase_intervals {
             let e = by_cause
-                .entry((i.function.index(), i.cause.name().to_string()))
+                .entry((
+                    i.function.index(),
+                    i.function.name(),
+                    i.cause.name().to_string(),
+                ))
                 .or_default();
             e.0 += 1;
             e.1 += i.rise;
@@ -248,9 +267,9 @@ fn render(r: &FlightVerification, files: &[String]) -> String {
         }
         out.push_str("\nincrease intervals by cause (cause = largest positive term of dW/dt over the interval)\n");
         let mut t = Table::new(&["function", "cause", "intervals", "total_rise", "total_s"]);
-        for ((f, cause), (n, rise, dur)) in &by_cause {
+        for ((_, f, cause), (n, rise, dur)) in &by_cause {
             t.push(vec![
-                format!("w{f}"),
+                f.to_string(),
                 cause.clone(),
                 n.to_string(),
                 format!("{rise:.3e}"),
