@@ -676,7 +676,7 @@ const VERIFY: &[Case] = &[
     Case { files: &[("{dir}/bad", F::Absent)], ..refused("verify certify --altitude 24000 --mach 5 --max-seconds -1 --out {dir}/bad", 2, &["max seconds = -1"]) },
     Case { files: &[("{dir}/bad", F::Absent)], ..refused("verify certify --altitude 24000 --mach 5 --c2 1 --cross-time-s -1 --out {dir}/bad", 2, &["cross time (s) = -1", "at least 0"]) },
     refused("verify check-certificate {dir}/missing.json", 2, &["missing.json"]),
-    refused("verify check-certificate {dir}/light.toml", 2, &["is not a certificate"]),
+    refused("verify check-certificate {dir}/light.toml", 2, &["certificate = \"", "light.toml\": is not a certificate"]),
 ];
 
 /// A box around (h₀ + 600 m, V₀ − 30 m/s, γ_D 0.8°, θ − θ_c 0.2°, q − q_c −0.5°/s) at
@@ -802,7 +802,11 @@ const MONTECARLO: &[Case] = &[
         ..json("montecarlo --scenario unhealthy-launch --runs 12 --seed 1 --out {dir}/mc --json", &[("replay", Len(5)), ("files", Len(13))])
     },
     refused("montecarlo --scenario unhealthy-launch --runs 0", 2, &["runs = 0"]),
-    refused("montecarlo --scenario unhealthy-launch --runs 5 --shard 3/2", 2, &["3/2", "1 ≤ I ≤ N"]),
+    // Sizes are bounded before anything is allocated (the request once aborted the process
+    // allocating 80 TB of run indices).
+    refused("montecarlo --scenario unhealthy-launch --runs 10000000000000", 2, &["runs = 10000000000000", "[1, 10000000]"]),
+    refused("montecarlo --scenario unhealthy-launch --runs=-3", 2, &["runs = -3", "[1, 10000000]"]),
+    refused("montecarlo --scenario unhealthy-launch --runs 5 --shard 3/2", 2, &["shard = \"3/2\": must be I/N with 1 ≤ I ≤ N"]),
     refused("montecarlo --scenario unhealthy-launch --runs 5 --threads 0", 2, &["threads = 0"]),
     refused("montecarlo --scenario unhealthy-launch --runs 5 --campaign {dir}/campaign-unknown.toml", 2, &["wind"]),
     refused("montecarlo --scenario unhealthy-launch --runs 5 --campaign {dir}/campaign-inverted.toml", 2, &["factors.drag.min = 2"]),
@@ -1123,6 +1127,13 @@ fn check(case: &Case, dir: &Path) -> Vec<String> {
                 if !stderr.contains(n) {
                     errors.push(format!("{n:?} not in stderr {stderr:?}"));
                 }
+            }
+            // A value that is not a number is quoted as given: no message says `NaN` unless
+            // the user typed it.
+            if stderr.contains("NaN") && !case.args.to_lowercase().contains("nan") {
+                errors.push(format!(
+                    "NaN in a message the user did not type it in: {stderr:?}"
+                ));
             }
         }
         Err::Clap(needles) => {

@@ -32,6 +32,25 @@ pub enum AnalysisError {
         /// What it must satisfy.
         reason: String,
     },
+    /// A user-supplied text (a path, a name, `I/N`) is unusable: quoted as given.
+    #[error("{name} = {value:?}: {reason}")]
+    InvalidText {
+        /// Name of the option or quantity.
+        name: String,
+        /// The text given.
+        value: String,
+        /// What it must satisfy.
+        reason: String,
+    },
+    /// A request is refused for a reason that is not one value (a missing option, a file
+    /// that does not parse, settings that do not go together).
+    #[error("{what}: {reason}")]
+    Refused {
+        /// What is refused (an option, a file).
+        what: String,
+        /// Why.
+        reason: String,
+    },
     /// A scenario name that is neither embedded nor an existing file.
     #[error("scenario {name:?} is neither an embedded scenario ({}) nor an existing file", .embedded.join(", "))]
     UnknownScenario {
@@ -103,6 +122,28 @@ impl AnalysisError {
         }
     }
 
+    /// [`AnalysisError::InvalidText`]: the option or quantity `name`, the `value` as given
+    /// and why it is refused.
+    pub fn invalid_text(
+        name: impl Into<String>,
+        value: impl Into<String>,
+        reason: impl Into<String>,
+    ) -> Self {
+        AnalysisError::InvalidText {
+            name: name.into(),
+            value: value.into(),
+            reason: reason.into(),
+        }
+    }
+
+    /// [`AnalysisError::Refused`]: `what` is refused, and why.
+    pub fn refused(what: impl Into<String>, reason: impl Into<String>) -> Self {
+        AnalysisError::Refused {
+            what: what.into(),
+            reason: reason.into(),
+        }
+    }
+
     /// `true` when the error is the user's request (bad file, out of range, NaN, unknown
     /// name; exit code 2), `false` when a computation on a valid request failed (no trim, no
     /// convergence, I/O; exit code 1).
@@ -111,6 +152,8 @@ impl AnalysisError {
             AnalysisError::Model(_)
             | AnalysisError::Design(_)
             | AnalysisError::InvalidInput { .. }
+            | AnalysisError::InvalidText { .. }
+            | AnalysisError::Refused { .. }
             | AnalysisError::UnknownScenario { .. }
             | AnalysisError::NoEmbeddedScenario { .. }
             | AnalysisError::UnknownCase { .. }

@@ -130,11 +130,8 @@ impl Campaign {
 
     /// Parses a campaign file (unknown keys refused).
     pub fn from_toml_str(text: &str, source: &str) -> Result<Campaign, AnalysisError> {
-        let c: Campaign = toml::from_str(text).map_err(|e| AnalysisError::InvalidInput {
-            name: format!("campaign file {source}"),
-            value: f64::NAN,
-            reason: e.message().to_string(),
-        })?;
+        let c: Campaign = toml::from_str(text)
+            .map_err(|e| AnalysisError::refused(format!("campaign file {source}"), e.message()))?;
         c.validate()?;
         Ok(c)
     }
@@ -488,6 +485,24 @@ fn fly_run<P: MassStatePlant, L: LawDesign>(
         },
         trace,
     ))
+}
+
+/// The largest campaign accepted, checked before anything is allocated: a campaign keeps
+/// each run's result in memory for its summary (a few hundred bytes each, ≈ 2 GB at this
+/// bound) and lists its run indices. Larger studies are run as shards (`--shard I/N`) and
+/// merged.
+pub const MAX_RUNS: usize = 10_000_000;
+
+/// A requested number of runs, checked: at least 1 and at most [`MAX_RUNS`].
+pub fn check_runs(runs: i64) -> Result<usize, AnalysisError> {
+    if runs < 1 || runs > MAX_RUNS as i64 {
+        return Err(AnalysisError::invalid_input(
+            "runs",
+            runs as f64,
+            format!("must be in [1, {MAX_RUNS}] (run larger studies as shards and merge them)"),
+        ));
+    }
+    Ok(runs as usize)
 }
 
 /// The indices of shard `shard` (1-based) of `count` over `runs` runs: i with

@@ -105,10 +105,7 @@ pub fn run(cli: &Cli, a: &MonteCarloArgs) -> anyhow::Result<String> {
     }
     let scenario_name = a.scenario.clone().expect("clap requires it");
     let runs = a.runs.expect("clap requires it");
-    if runs <= 0 {
-        return Err(bad("runs", runs as f64, "must be at least 1".into()));
-    }
-    let runs = runs as usize;
+    let runs = waverider_analysis::montecarlo::check_runs(runs)?;
     let scenario = Scenario::load(&scenario_name, &params)?;
     let campaign = match &a.campaign {
         Some(p) => {
@@ -327,11 +324,11 @@ fn finish(
 
 fn merge(params: &waverider_model::VehicleParams, a: &MonteCarloArgs) -> anyhow::Result<String> {
     let Some(out) = &a.out else {
-        return Err(bad(
+        return Err(AnalysisError::refused(
             "--out",
-            f64::NAN,
-            "--merge writes the merged campaign to --out DIR".into(),
-        ));
+            "--merge writes the merged campaign to --out DIR",
+        )
+        .into());
     };
     let (dir, results) = merge_campaigns(&a.merge, out)?;
     let meta = dir.meta().clone();

@@ -231,11 +231,10 @@ impl<'a, P: MassStatePlant, G: GainScalar, L: FlightLaw<Gain = G> + Clone> Fligh
         settings.validate(scenario.duration_s)?;
         let speed_of_sound_mps = law.speed_of_sound_mps();
         if G::NDERIV > 0 && settings.integrator != Integrator::Rk4 {
-            return Err(AnalysisError::InvalidInput {
-                name: "integrator".into(),
-                value: f64::NAN,
-                reason: "a flight on dual-number gains integrates with RK4 only".into(),
-            });
+            return Err(AnalysisError::refused(
+                "integrator",
+                "a flight on dual-number gains integrates with RK4 only",
+            ));
         }
         let (x0, u0) = initial_conditions(plant, speed_of_sound_mps, scenario)?;
         Ok(Flight {

@@ -87,9 +87,9 @@ impl CampaignDir {
     pub fn resume(path: &Path, meta: CampaignMeta) -> Result<CampaignDir, AnalysisError> {
         let old = CampaignDir::read_meta(path)?;
         if old != meta {
-            return Err(AnalysisError::invalid_input(
-                format!("--resume {}", path.display()),
-                f64::NAN,
+            return Err(AnalysisError::invalid_text(
+                "--resume",
+                path.display().to_string(),
                 format!(
                     "the campaign there differs (it has scenario {}, {} runs, seed {}): resume with the same settings",
                     old.scenario, old.runs, old.seed
@@ -109,19 +109,21 @@ impl CampaignDir {
     pub fn read_meta(path: &Path) -> Result<CampaignMeta, AnalysisError> {
         let p = path.join("montecarlo.json");
         let text = std::fs::read_to_string(&p).map_err(|_| {
-            AnalysisError::invalid_input(
-                format!("campaign directory {}", path.display()),
-                f64::NAN,
+            AnalysisError::invalid_text(
+                "campaign directory",
+                path.display().to_string(),
                 "is not a campaign directory (no montecarlo.json)",
             )
         })?;
-        serde_json::from_str(&text).map_err(|e| {
-            AnalysisError::invalid_input(
-                format!("campaign file {}", p.display()),
-                f64::NAN,
+        let meta: CampaignMeta = serde_json::from_str(&text).map_err(|e| {
+            AnalysisError::invalid_text(
+                "campaign file",
+                p.display().to_string(),
                 format!("cannot be read: {e}"),
             )
-        })
+        })?;
+        crate::montecarlo::check_runs(i64::try_from(meta.runs).unwrap_or(i64::MAX))?;
+        Ok(meta)
     }
 
     /// The directory.
@@ -187,9 +189,9 @@ impl CampaignDir {
     ) -> Result<CampaignResults, AnalysisError> {
         let meta = &self.meta;
         if problem.seed != meta.seed || *problem.campaign != meta.campaign {
-            return Err(AnalysisError::invalid_input(
-                format!("campaign of {}", self.path.display()),
-                f64::NAN,
+            return Err(AnalysisError::invalid_text(
+                "campaign directory",
+                self.path.display().to_string(),
                 "results are written for the campaign the directory holds (same seed and draws)",
             ));
         }
@@ -213,9 +215,8 @@ impl CampaignDir {
             let name = format!("run-{}", r.index);
             sc.cases = BTreeMap::from([(name.clone(), case)]);
             let path = self.path.join(format!("replay-{}.toml", r.index));
-            let scenario_toml = toml::to_string(&sc).map_err(|e| {
-                AnalysisError::invalid_input("replay scenario", f64::NAN, e.to_string())
-            })?;
+            let scenario_toml = toml::to_string(&sc)
+                .map_err(|e| AnalysisError::refused("replay scenario", e.to_string()))?;
             let text = format!(
                 "# Replays run {} of the campaign (seed {}) exactly:\n#   waverider simulate --scenario {} --case {name}{gains_flag}\n{scenario_toml}",
                 r.index,
@@ -282,17 +283,17 @@ pub fn merge_campaigns(
     dirs: &[PathBuf],
     out: &Path,
 ) -> Result<(CampaignDir, Vec<RunResult>), AnalysisError> {
-    let first = dirs.first().ok_or_else(|| {
-        AnalysisError::invalid_input("--merge", f64::NAN, "needs at least one directory")
-    })?;
+    let first = dirs
+        .first()
+        .ok_or_else(|| AnalysisError::refused("--merge", "needs at least one directory"))?;
     let meta = CampaignDir::read_meta(first)?;
     let mut by_index: BTreeMap<usize, RunResult> = BTreeMap::new();
     for d in dirs {
         let m = CampaignDir::read_meta(d)?;
         if m != meta {
-            return Err(AnalysisError::invalid_input(
-                format!("--merge {}", d.display()),
-                f64::NAN,
+            return Err(AnalysisError::invalid_text(
+                "--merge",
+                d.display().to_string(),
                 format!(
                     "another campaign (scenario {}, {} runs, seed {}) than {}",
                     m.scenario,
@@ -319,9 +320,9 @@ pub fn parse_shard(s: &str) -> Result<(usize, usize), AnalysisError> {
     };
     match parsed {
         Some((i, n)) if n >= 1 && (1..=n).contains(&i) => Ok((i, n)),
-        _ => Err(AnalysisError::invalid_input(
-            format!("shard \"{s}\""),
-            f64::NAN,
+        _ => Err(AnalysisError::invalid_text(
+            "shard",
+            s,
             "must be I/N with 1 ≤ I ≤ N",
         )),
     }

@@ -217,11 +217,8 @@ impl Default for Targets {
 impl Targets {
     /// Parses a targets file (unknown keys and names refused).
     pub fn from_toml_str(text: &str, source: &str) -> Result<Targets, AnalysisError> {
-        let t: Targets = toml::from_str(text).map_err(|e| AnalysisError::InvalidInput {
-            name: format!("targets file {source}"),
-            value: f64::NAN,
-            reason: e.message().to_string(),
-        })?;
+        let t: Targets = toml::from_str(text)
+            .map_err(|e| AnalysisError::refused(format!("targets file {source}"), e.message()))?;
         t.validate()?;
         Ok(t)
     }
@@ -246,11 +243,11 @@ impl Targets {
         }
         for (name, r) in &self.free {
             if !VARIABLES.contains(&name.as_str()) {
-                return Err(AnalysisError::InvalidInput {
-                    name: format!("targets: unknown gain \"{name}\""),
-                    value: f64::NAN,
-                    reason: format!("known: {}", VARIABLES.join(", ")),
-                });
+                return Err(AnalysisError::invalid_text(
+                    "targets: free gain",
+                    name.as_str(),
+                    format!("unknown; known: {}", VARIABLES.join(", ")),
+                ));
             }
             let bad = |what: &str, v: f64, why: &str| AnalysisError::InvalidInput {
                 name: format!("targets: {name}.{what}"),

@@ -118,11 +118,8 @@ impl Qp {
     /// Checks the shapes and that every number is finite.
     fn check(&self) -> Result<(), AnalysisError> {
         let n = self.n();
-        let bad = |what: &str| AnalysisError::InvalidInput {
-            name: format!("QP {what}"),
-            value: f64::NAN,
-            reason: "wrong shape or not finite".into(),
-        };
+        let bad =
+            |what: &str| AnalysisError::refused(format!("QP {what}"), "wrong shape or not finite");
         if self.p.len() != n || self.p.iter().any(|r| r.len() != n) {
             return Err(bad("P"));
         }
@@ -159,11 +156,7 @@ impl Qp {
         };
         let mut solver =
             DefaultSolver::new(&p, &self.q, &a, &self.b, &cones, settings).map_err(|e| {
-                AnalysisError::InvalidInput {
-                    name: "QP".into(),
-                    value: f64::NAN,
-                    reason: format!("Clarabel refused the problem: {e:?}"),
-                }
+                AnalysisError::refused("QP", format!("Clarabel refused the problem: {e:?}"))
             })?;
         solver.solve();
         let s = &solver.solution;

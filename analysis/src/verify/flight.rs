@@ -390,7 +390,7 @@ fn extended_parts(e: &ExtendedSample) -> [(Cause, f64); 7] {
 /// Contributions to Ẇ_I and its definite part at `s`: W₂'s, with its model error replaced
 /// by the parts of [`ExtendedSample`]; what they leave of Ẇ_I (round-off) is added to
 /// `unexplained`.
-fn extended_contributions(s: &LyapunovSample, e: &ExtendedSample) -> ([f64; N_CAUSES], f64) {
+pub fn extended_contributions(s: &LyapunovSample, e: &ExtendedSample) -> ([f64; N_CAUSES], f64) {
     let f = LyapunovFunction::W2;
     let (mut c, definite) = super::contributions(&s.decomposition, f, s.reduction(f), 0.0);
     for (cause, v) in extended_parts(e) {

@@ -59,6 +59,16 @@ pub enum RegionFlow {
     FeedbackForm,
 }
 
+impl RegionFlow {
+    /// `full` or `feedback-form`, as in files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            RegionFlow::Full => "full",
+            RegionFlow::FeedbackForm => "feedback-form",
+        }
+    }
+}
+
 /// The atmosphere of the model, the law and the flow.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]

@@ -1,6 +1,7 @@
 //! Figures of the verification: W₀, W₁, W₂ along a flight on log axes with the increase
-//! intervals shaded by cause and the terms of Ẇ₂ stacked (`lyapunov_verification`), and the
-//! slices of a region check (`region_slices`).
+//! intervals shaded by cause and the terms of Ẇ₂ stacked (`lyapunov_verification`; for a law
+//! with estimates also W_I and the terms of Ẇ_I), and the slices of a region check
+//! (`region_slices`).
 //!
 //! Nothing is computed here but the grouping of recorded numbers: every curve is a column of
 //! `lyapunov_terms.csv` (terms summed by cause) or of the region's slice grids.
@@ -10,7 +11,9 @@ use crate::error::ReportError;
 use std::path::Path;
 use waverider_analysis::flight::LyapunovSample;
 use waverider_analysis::verify::certify::{Certificate, Leaf, LeafKind};
-use waverider_analysis::verify::flight::{FlightVerification, IncreaseInterval};
+use waverider_analysis::verify::flight::{
+    extended_contributions, CheckedFunction, FlightVerification, IncreaseInterval,
+};
 use waverider_analysis::verify::region::{RegionResult, RegionSlice};
 use waverider_analysis::verify::{self as analysis_verify, Cause};
 use waverider_analysis::AnalysisError;
@@ -57,6 +60,145 @@ fn bands(intervals: &[IncreaseInterval], f: LyapunovFunction) -> Vec<Band> {
             color: cause_color(i.cause),
         })
         .collect()
+}
+
+/// The groups stacked in the Ẇ_I panel of a law with estimates, in palette order: the
+/// definite terms, the saturations together, then W₂'s other causes and the extended
+/// function's own (`docs/integral-law.md` §9); the small ones together as `other` (the Euler
+/// step, the model error outside the directions of (I2), the residual).
+const EXTENDED_STACK: [&str; 10] = [
+    "definite terms",
+    "saturations",
+    "atmosphere",
+    "input-hold",
+    "reduction",
+    "estimate-hold",
+    "altitude-integral",
+    "anti-windup, projection",
+    "error-drift",
+    "other",
+];
+
+/// The group of [`EXTENDED_STACK`] a cause of Ẇ_I belongs to (the definite terms are 0).
+fn extended_group(c: Cause) -> usize {
+    match c {
+        Cause::EtaSaturation
+        | Cause::AlphaSaturation
+        | Cause::PitchSaturation
+        | Cause::DeltaSaturation => 1,
+        Cause::Atmosphere => 2,
+        Cause::InputHold => 3,
+        Cause::Reduction => 4,
+        Cause::EstimateHold => 5,
+        Cause::AltitudeIntegral => 6,
+        Cause::AntiWindup | Cause::Projection => 7,
+        Cause::ErrorDrift => 8,
+        Cause::AttitudeLag
+        | Cause::PitchRateLag
+        | Cause::ModelError
+        | Cause::Unexplained
+        | Cause::EstimateStep => 9,
+    }
+}
+
+/// For a law with estimates: W₂ and W_I on a log panel (W_I's increase intervals shaded by
+/// cause), and the contributions to Ẇ_I / W_I stacked by group with the total.
+fn extended_panels(v: &FlightVerification, samples: &[LyapunovSample]) -> Vec<Panel> {
+    let with: Vec<(&LyapunovSample, _)> = samples
+        .iter()
+        .filter_map(|s| s.extended.as_ref().map(|e| (s, e)))
+        .collect();
+    if with.is_empty() {
+        return Vec::new();
+    }
+    let t: Vec<f64> = with.iter().map(|(s, _)| s.t_s).collect();
+    let bands = v
+        .increase_intervals
+        .iter()
+        .filter(|i| i.function == CheckedFunction::WI)
+        .map(|i| Band {
+            x_start: i.start_s,
+            x_end: i.end_s,
+            label: format!("W_I increase: {}", i.cause.name()),
+            color: PALETTE[extended_group(i.cause)],
+        })
+        .collect();
+    let values = Panel {
+        y_label: "W_I [m²/s³]".into(),
+        series: vec![
+            Series {
+                label: "W₂ (corrected model)".into(),
+                x: t.clone(),
+                y: with.iter().map(|(s, _)| s.along_plant.w2).collect(),
+                style: LineStyle::Dashed,
+            },
+            Series {
+                label: "W_I (W₂ + estimate errors)".into(),
+                x: t.clone(),
+                y: with.iter().map(|(_, e)| e.w).collect(),
+                style: LineStyle::Solid,
+            },
+        ],
+        y_scale: YScale::Log10,
+        bands,
+    };
+    let w_max = with.iter().map(|(_, e)| e.w).fold(0.0, f64::max);
+    let relative = |w: f64, x: f64| {
+        if w > RELATIVE_FLOOR * w_max {
+            x / w
+        } else {
+            f64::NAN
+        }
+    };
+    let grouped: Vec<[f64; 10]> = with
+        .iter()
+        .map(|(s, e)| {
+            let (c, definite) = extended_contributions(s, e);
+            let mut g = [0.0; 10];
+            g[0] = definite;
+            for cause in Cause::ALL {
+                g[extended_group(cause)] += c[cause as usize];
+            }
+            g.map(|x| relative(e.w, x))
+        })
+        .collect();
+    let mut stacked: Vec<Series> = EXTENDED_STACK
+        .iter()
+        .enumerate()
+        .map(|(k, label)| Series {
+            label: label.to_string(),
+            x: t.clone(),
+            y: grouped.iter().map(|g| g[k]).collect(),
+            style: LineStyle::StackedArea,
+        })
+        .collect();
+    hide_small(&mut stacked);
+    let total = Panel::new(
+        "dW_I/dt / W_I [1/s]",
+        vec![Series {
+            label: "dW_I/dt / W_I along the plant".into(),
+            x: t,
+            y: with.iter().map(|(_, e)| relative(e.w, e.rate)).collect(),
+            style: LineStyle::Solid,
+        }],
+    );
+    vec![values, Panel::new("terms / W_I [1/s]", stacked), total]
+}
+
+/// A stacked group too small to see (below 1e-3 of the largest group's peak: round-off, or
+/// a saturation that never acts) keeps its colour but gets no legend entry.
+fn hide_small(stacked: &mut [Series]) {
+    let peak = |s: &Series| {
+        s.y.iter()
+            .filter(|v| v.is_finite())
+            .fold(0.0, |m: f64, v| m.max(v.abs()))
+    };
+    let largest = stacked.iter().map(peak).fold(0.0, f64::max);
+    for s in stacked.iter_mut() {
+        if peak(s) <= 1e-3 * largest {
+            s.label.clear();
+        }
+    }
 }
 
 /// W above this fraction of its largest value counts for the relative rate; below it Ẇ/W is
@@ -118,19 +260,7 @@ pub fn verification_figure(v: &FlightVerification, samples: &[LyapunovSample]) -
             }
         })
         .collect();
-    // A group too small to see (below 1e-3 of the largest group's peak: round-off, or a
-    // saturation that never acts) keeps its colour but gets no legend entry.
-    let peak = |s: &Series| {
-        s.y.iter()
-            .filter(|v| v.is_finite())
-            .fold(0.0, |m: f64, v| m.max(v.abs()))
-    };
-    let largest = stacked.iter().map(peak).fold(0.0, f64::max);
-    for s in stacked.iter_mut() {
-        if peak(s) <= 1e-3 * largest {
-            s.label.clear();
-        }
-    }
+    hide_small(&mut stacked);
     panels.push(Panel::new("terms / W₂ [1/s]", std::mem::take(&mut stacked)));
     panels.push(Panel::new(
         "dW₂/dt / W₂ [1/s]",
@@ -144,7 +274,10 @@ pub fn verification_figure(v: &FlightVerification, samples: &[LyapunovSample]) -
             style: LineStyle::Solid,
         }],
     ));
+    panels.extend(extended_panels(v, samples));
     let n = panels.len() as u32;
+    // The extended function's stacked panel lists up to seven groups: taller panels.
+    let per_panel = if n > 5 { 250 } else { 210 };
     Some(Figure {
         title: format!(
             "{}, {}, {} plant: {}",
@@ -159,7 +292,7 @@ pub fn verification_figure(v: &FlightVerification, samples: &[LyapunovSample]) -
         x_label: "t [s]".into(),
         panels,
         width_px: 1200,
-        height_px: 120 + 210 * n,
+        height_px: 120 + per_panel * n,
     })
 }
 

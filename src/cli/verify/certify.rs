@@ -313,17 +313,13 @@ fn render_certify(j: &CertifyJson) -> String {
 
 pub(super) fn run_check_certificate(cli: &Cli, a: &CheckCertificateArgs) -> anyhow::Result<String> {
     let params = load_vehicle(cli)?;
-    let text = std::fs::read_to_string(&a.file).map_err(|e| AnalysisError::InvalidInput {
-        name: format!("certificate {}", a.file.display()),
-        value: f64::NAN,
-        reason: format!("cannot be read: {e}"),
+    let path = a.file.display().to_string();
+    let text = std::fs::read_to_string(&a.file).map_err(|e| {
+        AnalysisError::invalid_text("certificate", &path, format!("cannot be read: {e}"))
     })?;
-    let cert: Certificate =
-        serde_json::from_str(&text).map_err(|e| AnalysisError::InvalidInput {
-            name: format!("certificate {}", a.file.display()),
-            value: f64::NAN,
-            reason: format!("is not a certificate: {e}"),
-        })?;
+    let cert: Certificate = serde_json::from_str(&text).map_err(|e| {
+        AnalysisError::invalid_text("certificate", &path, format!("is not a certificate: {e}"))
+    })?;
     let check = check_certificate(&params, &cert)?;
     #[derive(Serialize)]
     struct CheckJson<'a> {

@@ -74,9 +74,9 @@ pub fn check_certificate(
     c: &Certificate,
 ) -> Result<LeafCheck, AnalysisError> {
     if c.format != CERTIFICATE_FORMAT {
-        return Err(AnalysisError::invalid_input(
-            format!("certificate format {:?}", c.format),
-            f64::NAN,
+        return Err(AnalysisError::invalid_text(
+            "certificate format",
+            c.format.as_str(),
             format!("this build reads {CERTIFICATE_FORMAT}"),
         ));
     }

@@ -34,9 +34,9 @@ impl CertifyProblem {
         cross_time_s: f64,
     ) -> Result<CertifyProblem, AnalysisError> {
         if spec.region.flow != RegionFlow::Full {
-            return Err(AnalysisError::invalid_input(
+            return Err(AnalysisError::invalid_text(
                 "flow",
-                f64::NAN,
+                spec.region.flow.name(),
                 "the certificate is along the full flow (11) only",
             ));
         }
@@ -95,9 +95,8 @@ impl CertifyProblem {
             None => {
                 let (r, _) = crate::verify::region::verify_region(&self.params, &self.spec)?;
                 let level = r.level_set_c.ok_or_else(|| {
-                    AnalysisError::invalid_input(
+                    AnalysisError::refused(
                         "c2",
-                        f64::NAN,
                         "the box does not contain the reference, so verify region gives no level set: give c2",
                     )
                 })?;
