@@ -578,6 +578,18 @@ const LYAPUNOV_TERMS_HEADER: &str = "t_s,segment,w0,w1,w2,w0_dot_plant,w1_dot_pl
     model_error_w1,model_error_w2,residual_w0,residual_w1,residual_w2,sat_eta,sat_alpha,\
     sat_pitch,sat_delta";
 
+/// The columns of `lyapunov_terms.csv` for a law with estimates (docs/commands.md).
+const LYAPUNOV_TERMS_INTEGRAL_HEADER: &str =
+    "t_s,segment,w0,w1,w2,w0_dot_plant,w1_dot_plant,w2_dot_plant,\
+    w0_dot_model,w1_dot_model,w2_dot_model,w0_dot_feedback_form,w1_dot_feedback_form,\
+    w2_dot_feedback_form,phugoid,flight_path_damping,atmosphere,alpha_saturation,attitude_lag,\
+    throttle,eta_saturation,throttle_hold,attitude,pitch_saturation,pitch_rate_lag,pitch_rate,\
+    delta_saturation,pitch_rate_hold,reduction_w0,reduction_w1,reduction_w2,model_error_w0,\
+    model_error_w1,model_error_w2,residual_w0,residual_w1,residual_w2,w_i,w_i_dot,b_hat_deg,\
+    d_hat_mps2,r_hat_deg_s2,b_eq_deg,d_eq_mps2,r_eq_deg_s2,along_directions_w2,\
+    estimate_hold,altitude_integral,anti_windup,projection,estimate_step,error_drift,\
+    outside_directions,sat_eta,sat_alpha,sat_pitch,sat_delta";
+
 /// The columns of `samples.csv` (docs/commands.md).
 const SAMPLES_HEADER: &str = "index,d_altitude_m,d_speed_mps,gamma_d_deg,d_theta_deg,d_q_deg_s,\
     altitude_m,speed_mps,gamma_deg,theta_deg,q_deg_s,w2,w2_dot,relative_rate_per_s,violation,\
@@ -586,9 +598,21 @@ const SAMPLES_HEADER: &str = "index,d_altitude_m,d_speed_mps,gamma_d_deg,d_theta
 #[rustfmt::skip]
 const VERIFY: &[Case] = &[
     // The integral law: its functions on the corrected model, the estimates' moves counted.
-    json("verify flight --scenario unhealthy-launch --plant design --law integral --json", &[
-        ("law", Str("integral")), ("completed", Bool(true)), ("estimate_jumps.count", Number),
-        ("estimate_jumps.total", Len(3)), ("max_ad_fd_rel_error", Number)]),
+    // The extended function W_I is a fourth function, with its checks in `extended` and
+    // its columns in lyapunov_terms.csv (before the saturation flags).
+    Case {
+        files: &[
+            ("{dir}/vi/lyapunov_terms.csv", F::CsvHeader(LYAPUNOV_TERMS_INTEGRAL_HEADER)),
+            ("{dir}/vi/lyapunov_verification.png", F::Figure),
+        ],
+        ..json("verify flight --scenario unhealthy-launch --plant design --law integral --out {dir}/vi --json", &[
+            ("law", Str("integral")), ("completed", Bool(true)), ("estimate_jumps.count", Number),
+            ("estimate_jumps.total", Len(3)), ("max_ad_fd_rel_error", Number),
+            ("functions", Len(4)), ("functions.3.function", Str("w_i")),
+            ("extended.check.max_outside_rel", Number), ("extended.check.max_rel_error", Number),
+            ("extended.model_error_w2", Number), ("extended.along_directions", Number),
+            ("extended.parts.error-drift", Number), ("extended.equivalent_error_range", Len(3))])
+    },
     json("verify flight --scenario unhealthy-launch --plant design --json", &[
         ("scenario", Str("unhealthy-launch")), ("case", Str("nominal")), ("plant", Str("design")),
         ("dt_s", Num(0.01)), ("instants", Num(6001.0)), ("duration_s", Num(60.0)),

@@ -787,6 +787,55 @@ pub fn lyapunov_terms_csv_header() -> String {
     cols.join(",")
 }
 
+/// The columns `lyapunov_terms.csv` inserts before [`lyapunov_terms_csv_header`]'s four
+/// saturation flags for a law with estimates ([`ExtendedSample`]): W_I and its rate, the estimates and the plant's
+/// equivalent error (deg, m/s², deg/s²), the part of Ẇ₂'s model error (`model_error_w2`)
+/// along the directions of (I2), and the parts of Ẇ_I.
+pub const EXTENDED_CSV_COLUMNS: [&str; 16] = [
+    "w_i",
+    "w_i_dot",
+    "b_hat_deg",
+    "d_hat_mps2",
+    "r_hat_deg_s2",
+    "b_eq_deg",
+    "d_eq_mps2",
+    "r_eq_deg_s2",
+    "along_directions_w2",
+    "estimate_hold",
+    "altitude_integral",
+    "anti_windup",
+    "projection",
+    "estimate_step",
+    "error_drift",
+    "outside_directions",
+];
+
+/// The values of [`EXTENDED_CSV_COLUMNS`] of one sample.
+fn extended_values(e: &ExtendedSample) -> [f64; 16] {
+    let p = &e.parts;
+    let units = |v: [f64; 3]| [v[0].to_degrees(), v[1], v[2].to_degrees()];
+    let [bh, dh, rh] = units(e.estimates);
+    let [be, de, re] = units(e.equivalent_error);
+    [
+        e.w,
+        e.rate,
+        bh,
+        dh,
+        rh,
+        be,
+        de,
+        re,
+        e.along_directions,
+        p.estimate_hold,
+        p.altitude_integral,
+        p.anti_windup,
+        p.projection,
+        p.estimate_step,
+        p.error_drift,
+        p.outside,
+    ]
+}
+
 /// Writes the samples as `lyapunov_terms.csv` (header [`lyapunov_terms_csv_header`]; the
 /// terms are those of Ẇ along (15), see [`waverider_design::decomposition`]), atomically.
 pub fn write_lyapunov_terms_csv(
@@ -806,7 +855,13 @@ pub fn write_lyapunov_terms_csv(
         saturations: [u8; 4],
     }
     let header = lyapunov_terms_csv_header();
-    let header: Vec<&str> = header.split(',').collect();
+    let mut header: Vec<&str> = header.split(',').collect();
+    let extended = samples.iter().all(|s| s.extended.is_some()) && !samples.is_empty();
+    if extended {
+        // After the numbers, before the four saturation flags (the row's order).
+        let at = header.len() - 4;
+        header.splice(at..at, EXTENDED_CSV_COLUMNS);
+    }
     let rows = samples.iter().map(|s| {
         let mut values = Vec::with_capacity(header.len());
         values.extend(LyapunovFunction::ALL.map(|f| Plain(f.value(&s.along_plant))));
@@ -828,6 +883,9 @@ pub fn write_lyapunov_terms_csv(
         values.extend(LyapunovFunction::ALL.map(|f| Plain(s.reduction(f))));
         values.extend(LyapunovFunction::ALL.map(|f| Plain(s.model_error(f))));
         values.extend(LyapunovFunction::ALL.map(|f| Plain(s.decomposition.residual(f))));
+        if let Some(e) = s.extended.as_ref().filter(|_| extended) {
+            values.extend(extended_values(e).map(Plain));
+        }
         let sat = s.saturations;
         Row {
             t_s: Plain(s.t_s),
