@@ -1278,6 +1278,60 @@ fn json_of(args: &[&str]) -> Value {
 }
 
 #[test]
+fn a_campaign_directory_in_use_is_refused_naming_its_holder_and_not_touched() {
+    // A second run on a directory another run writes to (its lock names this test's own
+    // process, which is alive) exits 1 with the holder in one error line, and leaves every
+    // file as it was.
+    let dir = fixtures();
+    let out = dir.path().join("busy");
+    let args = |flag: &str| -> Vec<String> {
+        [
+            "montecarlo",
+            "--scenario",
+            "unhealthy-launch",
+            "--runs",
+            "3",
+            flag,
+            &out.display().to_string(),
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect()
+    };
+    let first = run(&args("--out"));
+    assert_eq!(first.status.code(), Some(0));
+    let lock = out.join(".waverider.lock");
+    assert!(!lock.exists(), "the lock is released when the run ends");
+    let snapshot = |d: &std::path::Path| -> Vec<(std::path::PathBuf, Vec<u8>)> {
+        let mut v: Vec<_> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| {
+                let p = e.unwrap().path();
+                let bytes = std::fs::read(&p).unwrap();
+                (p, bytes)
+            })
+            .collect();
+        v.sort();
+        v
+    };
+    let holder = format!("pid {} since 0 (unix time)\n", std::process::id());
+    std::fs::write(&lock, &holder).unwrap();
+    let before = snapshot(&out);
+    for flag in ["--resume", "--out"] {
+        let o = run(&args(flag));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{flag}: {err}");
+        assert!(
+            err.contains("being written by another run")
+                && err.contains(&format!("pid {}", std::process::id()))
+                && err.trim_end().lines().count() == 1,
+            "{flag}: {err}"
+        );
+        assert_eq!(snapshot(&out), before, "{flag} touched the directory");
+    }
+}
+
+#[test]
 fn campaigns_are_identical_whatever_the_threads_shards_and_resumes_and_replay_exactly() {
     // The README's promises: one seed, one result — with 1 or 2 threads, as two shards
     // merged, or interrupted (a truncated runs.csv) and resumed; and a worst run's replay

@@ -42,12 +42,92 @@ pub struct CampaignMeta {
     pub law: Option<waverider_design::LawKind>,
 }
 
-/// A campaign directory, created or resumed.
+/// A campaign directory, created or resumed, locked while this value lives.
 #[derive(Debug)]
 pub struct CampaignDir {
     path: PathBuf,
     meta: CampaignMeta,
     done: Vec<RunResult>,
+    _lock: CampaignLock,
+}
+
+/// The name of a campaign directory's lock file.
+pub const LOCK_FILE: &str = ".waverider.lock";
+
+/// The lock of a campaign directory while a run writes to it: the file [`LOCK_FILE`],
+/// created exclusively with the holder's process id and start time, removed when the lock is
+/// dropped. A second run on the same directory is refused, naming the holder, and touches
+/// nothing. A lock left by a process that no longer runs (killed: no drop) is taken over
+/// where that can be told (`/proc/<pid>` on Linux); elsewhere the message says to remove it.
+#[derive(Debug)]
+pub struct CampaignLock {
+    path: PathBuf,
+}
+
+impl CampaignLock {
+    /// Locks the existing directory `dir`.
+    pub fn acquire(dir: &Path) -> Result<CampaignLock, AnalysisError> {
+        let path = dir.join(LOCK_FILE);
+        for attempt in 0..2 {
+            match std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(&path)
+            {
+                Ok(mut f) => {
+                    let since = std::time::SystemTime::now()
+                        .duration_since(std::time::UNIX_EPOCH)
+                        .map_or(0, |d| d.as_secs());
+                    writeln!(f, "pid {} since {since} (unix time)", std::process::id())
+                        .map_err(|e| io(&path, e))?;
+                    return Ok(CampaignLock { path });
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                    let holder = std::fs::read_to_string(&path).unwrap_or_default();
+                    let holder = holder.trim();
+                    if attempt == 0 && holder_is_gone(holder) {
+                        // Left by a run that was killed: take it over.
+                        let _ = std::fs::remove_file(&path);
+                        continue;
+                    }
+                    return Err(io(
+                        &path,
+                        std::io::Error::new(
+                            std::io::ErrorKind::AlreadyExists,
+                            format!(
+                                "the campaign directory {} is being written by another run ({holder}); wait for it \
+                                 to end, or remove the lock if that process is gone",
+                                dir.display()
+                            ),
+                        ),
+                    ));
+                }
+                Err(e) => return Err(io(&path, e)),
+            }
+        }
+        unreachable!("the second attempt returns")
+    }
+}
+
+/// The holder `pid N …` of a lock no longer runs (Linux: no `/proc/N`); `false` where that
+/// cannot be told.
+fn holder_is_gone(holder: &str) -> bool {
+    let pid = holder
+        .strip_prefix("pid ")
+        .and_then(|r| r.split_whitespace().next())
+        .and_then(|p| p.parse::<u32>().ok());
+    match pid {
+        Some(pid) if Path::new("/proc/self").exists() => {
+            !Path::new(&format!("/proc/{pid}")).exists()
+        }
+        _ => false,
+    }
+}
+
+impl Drop for CampaignLock {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.path);
+    }
 }
 
 /// What [`CampaignDir::write_results`] wrote.
@@ -73,11 +153,13 @@ impl CampaignDir {
     /// `montecarlo.json` written; no finished runs.
     pub fn create(path: &Path, meta: CampaignMeta) -> Result<CampaignDir, AnalysisError> {
         std::fs::create_dir_all(path).map_err(|e| io(path, e))?;
+        let lock = CampaignLock::acquire(path)?;
         write_json(&meta, &path.join("montecarlo.json"))?;
         Ok(CampaignDir {
             path: path.to_path_buf(),
             meta,
             done: Vec::new(),
+            _lock: lock,
         })
     }
 
@@ -96,12 +178,14 @@ impl CampaignDir {
                 ),
             ));
         }
+        let lock = CampaignLock::acquire(path)?;
         let done = read_runs_csv(&path.join("runs.csv"))?;
         write_json(&meta, &path.join("montecarlo.json"))?;
         Ok(CampaignDir {
             path: path.to_path_buf(),
             meta,
             done,
+            _lock: lock,
         })
     }
 
@@ -353,6 +437,7 @@ mod tests {
         let sc = Scenario::load("unhealthy-launch", &p).unwrap();
         let tmp = tempfile::tempdir().unwrap();
         let dir = CampaignDir::create(tmp.path(), meta(4)).unwrap();
+        let campaign = dir.meta().campaign;
         let sink = dir.runs_sink().unwrap();
         let plant = waverider_model::TruthVehicle::new(&p, sc.start.mass_kg).unwrap();
         let problem = super::super::CampaignProblem {
@@ -360,7 +445,7 @@ mod tests {
             plant: &plant,
             law: &crate::flight::PaperLaw::new(waverider_design::Gains::default()),
             scenario: &sc,
-            campaign: &dir.meta().campaign,
+            campaign: &campaign,
             seed: 7,
         };
         let flown: Vec<RunResult> = (0..3).map(|i| problem.run_one(i, 0).unwrap().0).collect();
@@ -368,6 +453,8 @@ mod tests {
             sink.append(r);
         }
         sink.finish().unwrap();
+        // The run that wrote them ends (its lock is released).
+        drop(dir);
         let csv = tmp.path().join("runs.csv");
         let text = std::fs::read_to_string(&csv).unwrap();
         let cut = text.len() - text.lines().last().unwrap().len() / 2 - 1;
@@ -389,6 +476,46 @@ mod tests {
         assert_eq!(read_runs_csv(&csv).unwrap(), flown);
         assert_eq!(written.summary.runs, 3);
         assert!(written.files.iter().any(|f| f.ends_with("summary.json")));
+    }
+
+    #[test]
+    fn a_directory_in_use_is_refused_naming_its_holder_and_left_untouched() {
+        let tmp = tempfile::tempdir().unwrap();
+        let first = CampaignDir::create(tmp.path(), meta(4)).unwrap();
+        let json = std::fs::read(tmp.path().join("montecarlo.json")).unwrap();
+        for second in [
+            CampaignDir::create(tmp.path(), meta(6)),
+            CampaignDir::resume(tmp.path(), meta(4)),
+        ] {
+            let e = second.unwrap_err();
+            assert!(
+                !e.is_bad_input(),
+                "a busy directory is not the user's mistake: {e}"
+            );
+            let e = e.to_string();
+            let holder = format!("pid {}", std::process::id());
+            assert!(
+                e.contains("being written by another run") && e.contains(&holder),
+                "{e}"
+            );
+        }
+        // Nothing of the first run's was touched (the second `create` had other settings).
+        assert_eq!(
+            std::fs::read(tmp.path().join("montecarlo.json")).unwrap(),
+            json
+        );
+        drop(first);
+        assert!(!tmp.path().join(LOCK_FILE).exists());
+        // A lock left by a process that is gone (killed: no drop) is taken over on Linux.
+        std::fs::write(
+            tmp.path().join(LOCK_FILE),
+            "pid 4294967295 since 0 (unix time)\n",
+        )
+        .unwrap();
+        let taken = CampaignDir::resume(tmp.path(), meta(4));
+        if Path::new("/proc/self").exists() {
+            assert!(taken.is_ok(), "{taken:?}");
+        }
     }
 
     #[test]
