@@ -42,7 +42,9 @@ pub use observers::{
     Peaks, ProgressObserver, Recorder, SaturationFractions, SegmentSummary, TrackingObserver,
 };
 pub use sample::{Sample, Trajectory};
-pub use settings::{FlightSettings, Integrator, SimulationSettings, TrackingCriteria};
+pub use settings::{
+    FlightSettings, Integrator, SimulationSettings, TrackingCriteria, MAX_PERIOD_S,
+};
 pub(crate) use simulate::{is_paper_law, paper_law_name};
 pub use simulate::{simulate, FinalState, SimulationResult, Summary};
 pub use start::{build_control_law, initial_conditions};

@@ -46,6 +46,10 @@ impl Default for FlightSettings {
     }
 }
 
+/// The longest fuel-gauge refresh or sampling period accepted, s (a flight of 1e6 s is
+/// eleven days; a longer period is never one).
+pub const MAX_PERIOD_S: f64 = 1e6;
+
 impl FlightSettings {
     /// Refuses non-positive or non-finite periods and unusable tolerances, naming them;
     /// `duration_s` bounds the number of steps (at most 5e7).
@@ -64,11 +68,14 @@ impl FlightSettings {
                 "would need more than 5e7 steps",
             ));
         }
-        if !(self.mass_refresh_s.is_finite() && self.mass_refresh_s >= self.dt_s) {
+        if !(self.mass_refresh_s.is_finite()
+            && self.mass_refresh_s >= self.dt_s
+            && self.mass_refresh_s <= MAX_PERIOD_S)
+        {
             return Err(AnalysisError::invalid_input(
                 "mass_refresh_s",
                 self.mass_refresh_s,
-                "must be at least dt_s",
+                format!("must lie in [dt_s, {MAX_PERIOD_S:e}] s"),
             ));
         }
         if let Integrator::Dopri5 { rtol, atol } = self.integrator {
@@ -177,11 +184,11 @@ impl SimulationSettings {
     pub fn validate(&self, duration_s: f64) -> Result<(), AnalysisError> {
         self.flight.validate(duration_s)?;
         if let Some(s) = self.sample_s {
-            if !(s.is_finite() && s >= self.flight.dt_s) {
+            if !(s.is_finite() && s >= self.flight.dt_s && s <= MAX_PERIOD_S) {
                 return Err(AnalysisError::invalid_input(
                     "sample_s",
                     s,
-                    "must be at least dt_s",
+                    format!("must lie in [dt_s, {MAX_PERIOD_S:e}] s"),
                 ));
             }
         }

@@ -70,15 +70,16 @@ impl Default for IncreaseTolerance {
 impl IncreaseTolerance {
     /// Both tolerances finite and ≥ 0.
     pub fn validate(&self) -> Result<(), AnalysisError> {
-        for (name, v) in [
-            ("relative_rate_per_s", self.relative_rate_per_s),
-            ("min_relative_rise", self.min_relative_rise),
+        // τ = 10 /s: W grows tenfold per second; a rise of 1000 W is no longer a tolerance.
+        for (name, v, limit) in [
+            ("relative_rate_per_s", self.relative_rate_per_s, 10.0),
+            ("min_relative_rise", self.min_relative_rise, 1e3),
         ] {
-            if !(v.is_finite() && v >= 0.0) {
+            if !(v.is_finite() && (0.0..=limit).contains(&v)) {
                 return Err(AnalysisError::InvalidInput {
                     name: format!("increase tolerance {name}"),
                     value: v,
-                    reason: "must be finite and ≥ 0".into(),
+                    reason: format!("must lie in [0, {limit}]"),
                 });
             }
         }

@@ -203,6 +203,11 @@ impl Default for RegionSettings {
 /// At most this many samples (16 scrambles of 2¹⁶).
 pub const MAX_SAMPLES: usize = 1 << 24;
 
+/// The largest half-width or centre offset of a region box, per axis (altitude m, speed m/s,
+/// γ deg, θ deg, q deg/s): the whole envelope's span (10–40 km, Mach 4–8), a quarter turn of
+/// the angles, a turn per second of the pitch rate.
+pub const OFFSET_LIMITS: [f64; 5] = [30_000.0, 3_000.0, 90.0, 90.0, 360.0];
+
 impl RegionSettings {
     /// Positive sample count (≤ [`MAX_SAMPLES`]), finite non-negative half-widths, positive
     /// thread count.
@@ -214,28 +219,31 @@ impl RegionSettings {
                 reason: format!("must be between 1 and {MAX_SAMPLES}"),
             });
         }
-        for (name, v) in self.half_widths.named() {
-            if !(v.is_finite() && v >= 0.0) {
+        for ((name, v), limit) in self.half_widths.named().into_iter().zip(OFFSET_LIMITS) {
+            if !(v.is_finite() && (0.0..=limit).contains(&v)) {
                 return Err(AnalysisError::InvalidInput {
                     name: name.into(),
                     value: v,
-                    reason: "must be finite and ≥ 0 (0 pins the offset)".into(),
+                    reason: format!("must lie in [0, {limit}] (0 pins the offset)"),
                 });
             }
         }
         let c = &self.center;
-        for (name, v) in [
+        for ((name, v), limit) in [
             ("box centre altitude_m", c.altitude_m),
             ("box centre speed_mps", c.speed_mps),
             ("box centre gamma_deg", c.gamma_deg),
             ("box centre theta_deg", c.theta_deg),
             ("box centre q_deg_s", c.q_deg_s),
-        ] {
-            if !v.is_finite() {
+        ]
+        .into_iter()
+        .zip(OFFSET_LIMITS)
+        {
+            if !(v.is_finite() && v.abs() <= limit) {
                 return Err(AnalysisError::InvalidInput {
                     name: name.into(),
                     value: v,
-                    reason: "must be finite".into(),
+                    reason: format!("must lie in [−{limit}, {limit}]"),
                 });
             }
         }

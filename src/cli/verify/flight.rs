@@ -81,14 +81,12 @@ pub(super) fn run_flight(cli: &Cli, a: &FlightArgs) -> anyhow::Result<String> {
     let n_steps = (scenario.duration_s / a.flight.dt).round().max(1.0);
     let record_every = match a.sample {
         Some(s) => {
-            if !(s.is_finite() && s >= a.flight.dt) {
+            let most = waverider_analysis::flight::MAX_PERIOD_S;
+            if !(s.is_finite() && s >= a.flight.dt && s <= most) {
                 return Err(AnalysisError::InvalidInput {
                     name: "sample period (--sample), s".into(),
                     value: s,
-                    reason: format!(
-                        "must be finite and at least the step --dt = {} s",
-                        a.flight.dt
-                    ),
+                    reason: format!("must lie in [--dt = {} s, {most:e} s]", a.flight.dt),
                 }
                 .into());
             }
