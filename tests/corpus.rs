@@ -3,7 +3,8 @@
 //! [`BAD_NUMBERS`], every option that takes a file each of the bad files of
 //! [`bad_files`]. A case that runs past the time limit was accepted and started work: a
 //! missing check. Each case must exit 2 (bad input) or 1 (I/O, failed computation) within
-//! [`TIME_LIMIT`], with one `error:` line on stderr (clap's usage errors: its own block),
+//! [`TIME_LIMIT`], with one `error:` line on stderr (clap's usage errors: its own block)
+//! that names a number as it was typed,
 //! never a panic (101) or an abort (134), and write nothing under `--out`. The cases that are
 //! legitimately accepted are listed in [`ACCEPTED`] with the reason.
 //!
@@ -300,6 +301,14 @@ fn every_option_refuses_bad_numbers_and_bad_files_cleanly() {
                         if errors != 1 || (!clap_error && r.stderr.trim_end().lines().count() != 1)
                         {
                             failures.push(format!("{line}: not one error line: {:?}", r.stderr));
+                        }
+                        // A number is named as typed (2^64 as the f64 it parses to).
+                        let said = r.stderr.to_lowercase();
+                        let named = said.contains(&value.to_lowercase())
+                            || (value == "18446744073709551616"
+                                && said.contains("1.8446744073709552e19"));
+                        if o.kind == Kind::Number && !clap_error && !named {
+                            failures.push(format!("{line}: the value is not in {:?}", r.stderr));
                         }
                         if out.exists()
                             && std::fs::read_dir(&out).map_or(true, |mut d| d.next().is_some())

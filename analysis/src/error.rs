@@ -23,7 +23,7 @@ pub enum AnalysisError {
     #[error(transparent)]
     Design(#[from] DesignError),
     /// A user-supplied value is unusable.
-    #[error("{name} = {value}: {reason}")]
+    #[error("{name} = {}: {reason}", waverider_model::error::DisplayNumber(*.value))]
     InvalidInput {
         /// Name of the quantity, with its unit.
         name: String,

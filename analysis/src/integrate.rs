@@ -82,7 +82,7 @@ pub enum IntegrateError {
         max_steps: usize,
     },
     /// A setting (or an integration bound) is out of range.
-    #[error("invalid setting {name} = {value}: {reason}")]
+    #[error("invalid setting {name} = {}: {reason}", waverider_model::error::DisplayNumber(*.value))]
     InvalidSettings {
         /// Name of the offending field or argument.
         name: &'static str,

@@ -14,7 +14,7 @@ pub enum DesignError {
         message: String,
     },
     /// A gain or setting has an unusable value.
-    #[error("{name} = {value}: {reason}")]
+    #[error("{name} = {}: {reason}", waverider_model::error::DisplayNumber(*.value))]
     InvalidSetting {
         /// Name of the setting, as in the file.
         name: String,

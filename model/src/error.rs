@@ -2,6 +2,23 @@
 
 use thiserror::Error;
 
+/// A number as an error message shows it: plainly in [1e-4, 1e15), in exponent form beyond
+/// (`1e308`, not 309 digits), `NaN` and `inf` as Rust writes them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DisplayNumber(pub f64);
+
+impl std::fmt::Display for DisplayNumber {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let v = self.0;
+        let a = v.abs();
+        if v.is_finite() && v != 0.0 && !(1e-4..1e15).contains(&a) {
+            write!(f, "{v:e}")
+        } else {
+            write!(f, "{v}")
+        }
+    }
+}
+
 /// Everything that can go wrong in the model layer: bad parameters, requests outside the
 /// envelope, and trims that fail or violate a limit.
 #[derive(Debug, Error, Clone, PartialEq)]
@@ -15,7 +32,7 @@ pub enum ModelError {
         message: String,
     },
     /// A parameter has a value the model cannot use.
-    #[error("{name} = {value}: {reason}")]
+    #[error("{name} = {}: {reason}", DisplayNumber(*.value))]
     InvalidParameter {
         /// Dotted name of the parameter, as in the vehicle file.
         name: String,
@@ -25,7 +42,7 @@ pub enum ModelError {
         reason: String,
     },
     /// A requested operating point or quantity lies outside the model's envelope.
-    #[error("{name} = {value} is outside the envelope [{min}, {max}]")]
+    #[error("{name} = {} is outside the envelope [{min}, {max}]", DisplayNumber(*.value))]
     OutOfEnvelope {
         /// Name of the quantity, with its unit.
         name: String,
@@ -51,5 +68,26 @@ impl ModelError {
                 max,
             })
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::DisplayNumber;
+
+    #[test]
+    fn numbers_in_messages_are_short_beyond_the_plain_range() {
+        let shown = |v: f64| DisplayNumber(v).to_string();
+        // Plain inside [1e-4, 1e15), exponent form outside, as Rust's `{}` and `{:e}` write.
+        assert_eq!(shown(24000.0), "24000");
+        assert_eq!(shown(-5.0), "-5");
+        assert_eq!(shown(0.001), "0.001");
+        assert_eq!(shown(0.0), "0");
+        assert_eq!(shown(1e13), "10000000000000");
+        assert_eq!(shown(1e308), "1e308");
+        assert_eq!(shown(-2.5e-7), "-2.5e-7");
+        assert_eq!(shown(18446744073709551616.0), "1.8446744073709552e19");
+        assert_eq!(shown(f64::NAN), "NaN");
+        assert_eq!(shown(f64::NEG_INFINITY), "-inf");
     }
 }
