@@ -168,6 +168,14 @@ pub struct UpdateParts<G = f64> {
     pub altitude_integral_rad_s: G,
 }
 
+impl<G: GainScalar> UpdateParts<G> {
+    /// The update rates (I5): the gradient parts, with the altitude integral added to ḃ̂.
+    pub fn rates(&self) -> [G; 3] {
+        let [b, d, r] = self.gradient;
+        [b + self.altitude_integral_rad_s, d, r]
+    }
+}
+
 impl EstimateHold {
     /// Which updates the anti-windup (I7) held: `[b̂, d̂, r̂]`.
     pub fn frozen(&self) -> [bool; 3] {
@@ -290,9 +298,7 @@ impl<G: GainScalar> IntegralLaw<G> {
         Dual<G>: WithGains<G>,
         Dual<Dual<G>>: WithGains<G>,
     {
-        let parts = self.update_parts(x_cm, out);
-        let [b, d, r] = parts.gradient;
-        [b + parts.altitude_integral_rad_s, d, r]
+        self.update_parts(x_cm, out).rates()
     }
 
     /// The two parts of the update rates (I5): the gradient part `∇W₂ · B_i / c_i` of each
@@ -350,7 +356,19 @@ impl<G: GainScalar> IntegralLaw<G> {
         Dual<G>: WithGains<G>,
         Dual<Dual<G>>: WithGains<G>,
     {
-        let rates = self.update_rates(x, out);
+        self.next_estimates_from(x, out, &self.update_parts(x, out), dt_s)
+    }
+
+    /// [`IntegralLaw::next_estimates`] from the update rates' `parts` already computed at
+    /// `x` with `out` ([`IntegralLaw::update_parts`]).
+    pub fn next_estimates_from(
+        &self,
+        x: &StateVector<G>,
+        out: &ControlOutput<G>,
+        parts: &UpdateParts<G>,
+        dt_s: f64,
+    ) -> ([G; 3], EstimateHold) {
+        let rates = parts.rates();
         let frozen = self.windup(x, out, rates[1]);
         let bounds = self.bounds();
         let mut estimates = self.estimates;

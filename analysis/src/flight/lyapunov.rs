@@ -179,9 +179,19 @@ struct Previous {
     rates: LyapunovRates,
     law: (f64, f64, f64),
     branches: Branches,
-    /// For a law with estimates: W_I, the estimate jump J it predicted, its equivalent
-    /// error, and whether the move of the estimates switched a saturation there.
-    extended: Option<(f64, f64, [f64; 3], bool)>,
+    /// For a law with estimates: what the next instant needs of this one's W_I.
+    extended: Option<ExtendedStart>,
+}
+
+/// What the check of W_I over an interval keeps of the instant that starts it.
+#[derive(Debug, Clone, Copy)]
+struct ExtendedStart {
+    /// The estimate jump J predicted there.
+    jump: f64,
+    /// The plant's equivalent error there (for the next instant's drift).
+    error: [f64; 3],
+    /// The move of the estimates switched a saturation there.
+    switches: bool,
 }
 
 /// Something that receives every [`LyapunovSample`] as it is made (e.g. the increase-interval
@@ -358,8 +368,8 @@ impl<'p, 's, P: MassStatePlant> LyapunovObserver<'p, 's, P> {
         let dt = v.dt_s;
         let error = law.equivalent_error(&x5, flow, &u);
         let estimates = il.estimates();
-        let (next, hold) = il.next_estimates(&x5, v.control, dt);
         let parts = il.update_parts(&x5, v.control);
+        let (next, hold) = il.next_estimates_from(&x5, v.control, &parts, dt);
         let c = il.weights();
         // J: W₂ at the same state and input with the next estimates.
         let next_law = match &mut self.next_law {
@@ -440,9 +450,7 @@ impl<'p, 's, P: MassStatePlant> LyapunovObserver<'p, 's, P> {
         u: &InputVector<f64>,
     ) -> LyapunovRates {
         let x5: StateVector<f64> = x.fixed_rows::<5>(0).into_owned();
-        let (d, _) = self.plant.mass_state_derivatives(x, u);
-        let d5: StateVector<f64> = d.fixed_rows::<5>(0).into_owned();
-        law.lyapunov_along(&x5, &d5, u)
+        law.lyapunov_along(&x5, &self.plant_flow(x, u), u)
     }
 }
 
@@ -483,7 +491,9 @@ impl<P: MassStatePlant> Observer for LyapunovObserver<'_, '_, P> {
         let x: MassStateVector<f64> = v.state.fixed_rows::<6>(0).into_owned();
         let u = v.input();
         let x5 = v.x5();
-        let along_plant = self.rates(law, &x, &u);
+        // The plant's flow at this instant, for Ẇ along it and for W_I's equivalent error.
+        let flow = self.plant_flow(&x, &u);
+        let along_plant = law.lyapunov_along(&x5, &flow, &u);
         let along_model = law.lyapunov_along(&x5, &law.model_derivatives(&x5, &u), &u);
         let has_states = !v.law.states().is_empty();
         let r = law.reference();
@@ -495,14 +505,13 @@ impl<P: MassStatePlant> Observer for LyapunovObserver<'_, '_, P> {
                 .previous
                 .as_ref()
                 .filter(|_| !fingerprint_changed)
-                .and_then(|p| p.extended.map(|e| e.2));
-            let flow = self.plant_flow(&x, &u);
+                .and_then(|p| p.extended.map(|e| e.error));
             self.extended(il, v, &flow, &along_plant, &along_model, previous_error)
         });
         let mut law_changed = false;
         let mut reference_switched = false;
         if let (Some(p), Some(old_law)) = (&self.previous, &self.previous_law) {
-            if p.law != fingerprint {
+            if fingerprint_changed {
                 law_changed = true;
                 let kind = if (p.law.0, p.law.1) != (fingerprint.0, fingerprint.1) {
                     reference_switched = true;
@@ -520,7 +529,7 @@ impl<P: MassStatePlant> Observer for LyapunovObserver<'_, '_, P> {
                 });
             }
         }
-        if self.previous.as_ref().is_none_or(|p| p.law != fingerprint) {
+        if self.previous.is_none() || fingerprint_changed {
             self.previous_law = Some(law.clone());
         }
         if let Some(Previous {
@@ -556,8 +565,10 @@ impl<P: MassStatePlant> Observer for LyapunovObserver<'_, '_, P> {
                         !start_switch
                             && flown.control(&v.x5(), &up).saturations == v.control.saturations
                     };
-                    if let Some((_, predicted_jump, _, _)) =
-                        extended_start.filter(|e| smooth_move(e.3))
+                    if let Some(ExtendedStart {
+                        jump: predicted_jump,
+                        ..
+                    }) = extended_start.filter(|e| smooth_move(e.switches))
                     {
                         let dt = v.t_s - t_prev;
                         let change = moved.w2 - start.w2;
@@ -607,7 +618,11 @@ impl<P: MassStatePlant> Observer for LyapunovObserver<'_, '_, P> {
             rates: along_plant,
             law: fingerprint,
             branches: branches(law, v),
-            extended: extended.map(|(e, jump, switches)| (e.w, jump, e.equivalent_error, switches)),
+            extended: extended.map(|(e, jump, switches)| ExtendedStart {
+                jump,
+                error: e.equivalent_error,
+                switches,
+            }),
         });
         let sample = LyapunovSample {
             t_s: v.t_s,

@@ -68,26 +68,30 @@ impl CampaignLock {
     /// Locks the existing directory `dir`.
     pub fn acquire(dir: &Path) -> Result<CampaignLock, AnalysisError> {
         let path = dir.join(LOCK_FILE);
-        for attempt in 0..2 {
+        let mut taken_over = false;
+        loop {
             match std::fs::OpenOptions::new()
                 .write(true)
                 .create_new(true)
                 .open(&path)
             {
                 Ok(mut f) => {
+                    // Held from here: a failed write below drops (removes) it.
+                    let lock = CampaignLock { path };
                     let since = std::time::SystemTime::now()
                         .duration_since(std::time::UNIX_EPOCH)
                         .map_or(0, |d| d.as_secs());
                     writeln!(f, "pid {} since {since} (unix time)", std::process::id())
-                        .map_err(|e| io(&path, e))?;
-                    return Ok(CampaignLock { path });
+                        .map_err(|e| io(&lock.path, e))?;
+                    return Ok(lock);
                 }
                 Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
                     let holder = std::fs::read_to_string(&path).unwrap_or_default();
                     let holder = holder.trim();
-                    if attempt == 0 && holder_is_gone(holder) {
+                    if !taken_over && holder_is_gone(holder) {
                         // Left by a run that was killed: take it over.
                         let _ = std::fs::remove_file(&path);
+                        taken_over = true;
                         continue;
                     }
                     return Err(io(
@@ -105,7 +109,6 @@ impl CampaignLock {
                 Err(e) => return Err(io(&path, e)),
             }
         }
-        unreachable!("the second attempt returns")
     }
 }
 
