@@ -109,6 +109,10 @@ pub enum AnalysisError {
         /// The cause.
         source: std::io::Error,
     },
+    /// The computation was asked to stop ([`crate::interrupt::request`]: Ctrl-C, SIGTERM,
+    /// Python's `KeyboardInterrupt`) before it finished; nothing was written.
+    #[error("interrupted before the end: no result, nothing written")]
+    Interrupted,
 }
 
 impl AnalysisError {
@@ -165,9 +169,26 @@ impl AnalysisError {
             AnalysisError::Integrate(crate::integrate::IntegrateError::InvalidSettings {
                 ..
             }) => true,
-            AnalysisError::Linear(_) | AnalysisError::Integrate(_) | AnalysisError::Io { .. } => {
-                false
-            }
+            AnalysisError::Linear(_)
+            | AnalysisError::Integrate(_)
+            | AnalysisError::Io { .. }
+            | AnalysisError::Interrupted => false,
         }
     }
+}
+
+/// An error and its sources on one line (`context: cause`), a source left out where the
+/// line already ends with it (transparent wrappers): the message the CLI prints after
+/// `error: ` and the Python package raises.
+pub fn one_line(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut parts: Vec<String> = Vec::new();
+    let mut cause = Some(e);
+    while let Some(c) = cause {
+        let s = c.to_string().replace('\n', " ");
+        if !parts.last().is_some_and(|last| last.ends_with(&s)) {
+            parts.push(s);
+        }
+        cause = c.source();
+    }
+    parts.join(": ")
 }

@@ -18,6 +18,7 @@
 //! * [`tune`]: gain tuning by sequential convex programming (Clarabel QPs) under the AoA
 //!   and pitch-rate limits, with exact sensitivities from dual-number flights;
 //! * [`integrate`]: RK4 and Dormand–Prince 5(4);
+//! * [`interrupt`]: the process-wide request to stop (Ctrl-C, SIGTERM, Python);
 //! * [`manifold`]: the trim-manifold curves as CSV;
 //! * [`atomic`]: the one writer of files, whole or not at all (`tempfile` + persist);
 //! * [`output`]: JSON and CSV tables (serde rows through `csv::Writer`), written through
@@ -29,6 +30,7 @@ pub mod builtin_vehicle;
 pub mod error;
 pub mod flight;
 pub mod integrate;
+pub mod interrupt;
 pub mod linearize;
 pub mod manifold;
 pub mod modes;

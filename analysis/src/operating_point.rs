@@ -108,3 +108,26 @@ pub fn reference_altitude_m(params: &VehicleParams, mach: f64) -> f64 {
         params.envelope.altitude_max_m,
     )
 }
+
+/// The altitude of a request at `mach`: `altitude_m` when one is given (`"given"`), else the
+/// [reference schedule's](reference_altitude_m) (`"reference schedule"`), the Mach number
+/// first checked against the vehicle's envelope. What `waverider lever` (and the Python
+/// `lever`) fly when no altitude is typed.
+pub fn altitude_or_reference(
+    params: &VehicleParams,
+    altitude_m: Option<f64>,
+    mach: f64,
+) -> Result<(f64, &'static str), ModelError> {
+    match altitude_m {
+        Some(h) => Ok((h, "given")),
+        None => {
+            ModelError::check_range(
+                "mach",
+                mach,
+                params.envelope.mach_min,
+                params.envelope.mach_max,
+            )?;
+            Ok((reference_altitude_m(params, mach), "reference schedule"))
+        }
+    }
+}

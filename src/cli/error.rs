@@ -49,13 +49,5 @@ pub fn exit_code(e: &anyhow::Error) -> u8 {
 
 /// The whole chain on one line (`context: cause`), without repeating transparent wrappers.
 pub fn one_line(e: &anyhow::Error) -> String {
-    let mut parts: Vec<String> = Vec::new();
-    for cause in e.chain() {
-        let s = cause.to_string().replace('\n', " ");
-        if parts.last().is_some_and(|last| last.ends_with(&s)) {
-            continue;
-        }
-        parts.push(s);
-    }
-    parts.join(": ")
+    waverider_analysis::error::one_line(e.as_ref())
 }

@@ -4,7 +4,8 @@ use super::table::{num, KeyValues};
 use super::{load_vehicle, to_json, Cli, ModelArg};
 use clap::Args;
 use serde::Serialize;
-use waverider_analysis::{reference_altitude_m, OperatingPoint};
+use waverider_analysis::operating_point::altitude_or_reference;
+use waverider_analysis::OperatingPoint;
 use waverider_model::{lever_at, LeverReport, LimitViolation, ModelKind, TrimSettings};
 
 /// The reduction-point lever l_e (14) at a trim, with the partials it is built from.
@@ -55,18 +56,7 @@ struct LeverJson {
 pub fn run(cli: &Cli, a: &LeverArgs) -> anyhow::Result<String> {
     let params = load_vehicle(cli)?;
     let kind: ModelKind = a.model.into();
-    let (altitude, source) = match a.altitude {
-        Some(h) => (h, "given"),
-        None => {
-            waverider_model::ModelError::check_range(
-                "mach",
-                a.mach,
-                params.envelope.mach_min,
-                params.envelope.mach_max,
-            )?;
-            (reference_altitude_m(&params, a.mach), "reference schedule")
-        }
-    };
+    let (altitude, source) = altitude_or_reference(&params, a.altitude, a.mach)?;
     let op = OperatingPoint::new(&params, altitude, a.mach, a.mass);
     let (vehicle, point, violations) = op.equilibrium(&params, kind, &TrimSettings::default())?;
     let lever = lever_at(&vehicle, &point.state(), &point.input());

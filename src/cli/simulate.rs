@@ -279,23 +279,14 @@ pub fn run(cli: &Cli, a: &SimulateArgs) -> anyhow::Result<String> {
     let params = load_vehicle(cli)?;
     let scenario = Scenario::load(&a.flight.scenario, &params)?;
     let case = scenario.case(&a.flight.case)?;
-    // A tolerance typed with rk4 is ignored, but still has to be one.
-    if !(a.tolerance.is_finite() && a.tolerance > 0.0 && a.tolerance < 1e-2) {
-        return Err(AnalysisError::invalid_input(
-            "tolerance (rtol)",
-            a.tolerance,
-            "must lie in (0, 1e-2)",
-        )
-        .into());
-    }
     let settings = SimulationSettings {
-        flight: a.flight.settings(match a.integrator {
-            IntegratorArg::Rk4 => Integrator::Rk4,
-            IntegratorArg::Dopri5 => Integrator::Dopri5 {
-                rtol: a.tolerance,
-                atol: a.tolerance,
+        flight: a.flight.settings(Integrator::named(
+            match a.integrator {
+                IntegratorArg::Rk4 => "rk4",
+                IntegratorArg::Dopri5 => "dopri5",
             },
-        }),
+            a.tolerance,
+        )?),
         sample_s: a.sample,
         record: a.out.is_some(),
         criteria: TrackingCriteria::default(),

@@ -314,6 +314,8 @@ impl<'a, P: MassStatePlant, G: GainScalar, L: FlightLaw<Gain = G> + Clone> Fligh
         }
 
         for k in 0..=n_steps {
+            // A stop asked for (Ctrl-C, SIGTERM, Python) ends the flight without a result.
+            crate::interrupt::check()?;
             let t = k as f64 * dt;
             // Reference schedule.
             while seg + 1 < switch_steps.len() && k >= switch_steps[seg + 1] {

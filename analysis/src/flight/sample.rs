@@ -98,6 +98,48 @@ impl Trajectory {
         self.samples.iter().map(field).collect()
     }
 
+    /// The trajectory by column, in the CSV's order and with its names (the estimates'
+    /// columns only when the samples carry them; `saturation_bits` as a number): what the
+    /// Python package hands NumPy. A test checks the names against [`Trajectory::csv_header`].
+    pub fn columns(&self) -> Vec<(&'static str, Vec<f64>)> {
+        macro_rules! columns {
+            ($($field:ident),+) => {
+                vec![$((stringify!($field), self.column(|s| f64::from(s.$field)))),+]
+            };
+        }
+        let mut out = columns!(
+            t_s,
+            altitude_m,
+            speed_mps,
+            mach,
+            gamma_deg,
+            theta_deg,
+            alpha_deg,
+            q_deg_s,
+            eta,
+            delta_deg,
+            mass_kg,
+            w0,
+            w1,
+            w2,
+            distance_km,
+            reference_altitude_m,
+            reference_mach,
+            theta_c_deg,
+            saturation_bits
+        );
+        if self.samples.first().is_some_and(Sample::has_estimates) {
+            let nan = f64::NAN;
+            out.push(("b_hat_deg", self.column(|s| s.b_hat_deg.unwrap_or(nan))));
+            out.push(("d_hat_mps2", self.column(|s| s.d_hat_mps2.unwrap_or(nan))));
+            out.push((
+                "r_hat_deg_s2",
+                self.column(|s| s.r_hat_deg_s2.unwrap_or(nan)),
+            ));
+        }
+        out
+    }
+
     /// The CSV header of a law without estimates: the [`Sample`] field names in order.
     pub fn csv_header() -> String {
         Trajectory::csv_header_of(&Sample::default())
@@ -169,6 +211,37 @@ mod tests {
             b_hat_deg: None,
             d_hat_mps2: None,
             r_hat_deg_s2: None,
+        }
+    }
+
+    #[test]
+    fn the_columns_are_the_csv_columns_with_the_csv_values() {
+        for estimates in [false, true] {
+            let mut a = sample(0.25);
+            a.alpha_deg = 2.5;
+            if estimates {
+                a.b_hat_deg = Some(1.25);
+                a.d_hat_mps2 = Some(-0.5);
+                a.r_hat_deg_s2 = Some(-30.0);
+            }
+            let traj = Trajectory { samples: vec![a] };
+            let mut buf = Vec::new();
+            traj.write_csv_to(&mut buf).unwrap();
+            let text = String::from_utf8(buf).unwrap();
+            let mut lines = text.lines();
+            let names: Vec<&str> = lines.next().unwrap().split(',').collect();
+            let values: Vec<f64> = lines
+                .next()
+                .unwrap()
+                .split(',')
+                .map(|v| v.parse().unwrap())
+                .collect();
+            let columns = traj.columns();
+            assert_eq!(columns.iter().map(|c| c.0).collect::<Vec<_>>(), names);
+            for ((name, column), value) in columns.iter().zip(&values) {
+                assert_eq!(column.len(), 1);
+                assert_eq!(column[0].to_bits(), value.to_bits(), "{name}");
+            }
         }
     }
 

@@ -21,6 +21,33 @@ pub enum Integrator {
     },
 }
 
+impl Integrator {
+    /// `"rk4"` or `"dopri5"` with `tolerance` as its relative and absolute tolerance. The
+    /// tolerance must lie in (0, 1e-2) even with RK4, which ignores it (a typed value still
+    /// has to be one).
+    pub fn named(name: &str, tolerance: f64) -> Result<Integrator, AnalysisError> {
+        if !(tolerance.is_finite() && tolerance > 0.0 && tolerance < 1e-2) {
+            return Err(AnalysisError::invalid_input(
+                "tolerance (rtol)",
+                tolerance,
+                "must lie in (0, 1e-2)",
+            ));
+        }
+        match name {
+            "rk4" => Ok(Integrator::Rk4),
+            "dopri5" => Ok(Integrator::Dopri5 {
+                rtol: tolerance,
+                atol: tolerance,
+            }),
+            other => Err(AnalysisError::InvalidText {
+                name: "integrator".into(),
+                value: other.into(),
+                reason: "must be \"rk4\" or \"dopri5\"".into(),
+            }),
+        }
+    }
+}
+
 /// How a flight is flown: the control period, the integrator, the fuel gauge, the lever.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

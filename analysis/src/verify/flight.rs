@@ -37,7 +37,7 @@ use super::{Cause, N_CAUSES};
 use crate::error::AnalysisError;
 use crate::flight::{
     EstimateJumps, Event, ExtendedCheck, ExtendedSample, Flight, FlightSettings, Jump, JumpKind,
-    LyapunovObserver, LyapunovSample, Progress, ProgressObserver,
+    LyapunovObserver, LyapunovSample, Progress, ProgressObserver, MAX_PERIOD_S,
 };
 use crate::scenario::Scenario;
 use serde::{Deserialize, Serialize};
@@ -106,6 +106,35 @@ impl Default for VerifyFlightSettings {
             flight: FlightSettings::default(),
             tolerance: IncreaseTolerance::default(),
             record_every: 1,
+        }
+    }
+}
+
+impl VerifyFlightSettings {
+    /// Rows of the CSV and the figure kept by default at most.
+    pub const DEFAULT_MAX_ROWS: f64 = 20_000.0;
+
+    /// How many instants make one recorded sample: one every `sample_s` seconds (in
+    /// [`dt_s`, [`MAX_PERIOD_S`]]), or by default as many as keep at most
+    /// [`Self::DEFAULT_MAX_ROWS`] rows over `duration_s`.
+    pub fn record_every_for(
+        sample_s: Option<f64>,
+        dt_s: f64,
+        duration_s: f64,
+    ) -> Result<usize, AnalysisError> {
+        let n_steps = (duration_s / dt_s).round().max(1.0);
+        match sample_s {
+            Some(s) => {
+                if !(s.is_finite() && s >= dt_s && s <= MAX_PERIOD_S) {
+                    return Err(AnalysisError::InvalidInput {
+                        name: "sample period (--sample), s".into(),
+                        value: s,
+                        reason: format!("must lie in [--dt = {dt_s} s, {MAX_PERIOD_S:e} s]"),
+                    });
+                }
+                Ok((s / dt_s).round() as usize)
+            }
+            None => Ok((n_steps / Self::DEFAULT_MAX_ROWS).ceil().max(1.0) as usize),
         }
     }
 }
@@ -837,63 +866,87 @@ fn extended_values(e: &ExtendedSample) -> [f64; 16] {
     ]
 }
 
-/// Writes the samples as `lyapunov_terms.csv` (header [`lyapunov_terms_csv_header`]; the
-/// terms are those of Ẇ along (15), see [`waverider_design::decomposition`]), atomically.
+/// The header of `lyapunov_terms.csv` for `samples`: [`lyapunov_terms_csv_header`], with
+/// [`EXTENDED_CSV_COLUMNS`] before the four saturation flags when every sample carries the
+/// extended function (and there is one).
+pub fn lyapunov_terms_columns(samples: &[LyapunovSample]) -> Vec<&'static str> {
+    let header: &'static str = LYAPUNOV_TERMS_HEADER.get_or_init(lyapunov_terms_csv_header);
+    let mut header: Vec<&'static str> = header.split(',').collect();
+    if has_extended_columns(samples) {
+        // After the numbers, before the four saturation flags (the row's order).
+        let at = header.len() - 4;
+        header.splice(at..at, EXTENDED_CSV_COLUMNS);
+    }
+    header
+}
+
+static LYAPUNOV_TERMS_HEADER: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+
+fn has_extended_columns(samples: &[LyapunovSample]) -> bool {
+    samples.iter().all(|s| s.extended.is_some()) && !samples.is_empty()
+}
+
+/// One row of `lyapunov_terms.csv` as numbers, the columns of [`lyapunov_terms_columns`] in
+/// order: t, the segment, W₀, W₁, W₂, their rates along the plant, the model and (15), the
+/// terms of (15) (see [`waverider_design::decomposition`]), the reduction, model-error and
+/// residual parts, the extended function's columns when `extended`, then the saturation
+/// flags (η, AoA, k_θ, δ) as 0 or 1.
+pub fn lyapunov_terms_row(s: &LyapunovSample, extended: bool) -> Vec<f64> {
+    let mut values = Vec::with_capacity(96);
+    values.push(s.t_s);
+    values.push(s.segment as f64);
+    values.extend(LyapunovFunction::ALL.map(|f| f.value(&s.along_plant)));
+    for r in [
+        &s.along_plant,
+        &s.along_model,
+        &s.decomposition.feedback_form,
+    ] {
+        values.extend(LyapunovFunction::ALL.map(|f| f.rate(r)));
+    }
+    values.extend(s.decomposition.terms.values.iter().take(N_TERMS).copied());
+    values.extend(LyapunovFunction::ALL.map(|f| s.reduction(f)));
+    values.extend(LyapunovFunction::ALL.map(|f| s.model_error(f)));
+    values.extend(LyapunovFunction::ALL.map(|f| s.decomposition.residual(f)));
+    if let Some(e) = s.extended.as_ref().filter(|_| extended) {
+        values.extend(extended_values(e));
+    }
+    let sat = s.saturations;
+    values.extend([sat.eta, sat.alpha, sat.pitch, sat.delta].map(|b| f64::from(u8::from(b))));
+    values
+}
+
+/// The samples by column (the names and numbers of `lyapunov_terms.csv`): what the Python
+/// package hands NumPy.
+pub fn lyapunov_terms_by_column(samples: &[LyapunovSample]) -> Vec<(&'static str, Vec<f64>)> {
+    let names = lyapunov_terms_columns(samples);
+    let extended = has_extended_columns(samples);
+    let mut columns: Vec<(&'static str, Vec<f64>)> = names
+        .iter()
+        .map(|&n| (n, Vec::with_capacity(samples.len())))
+        .collect();
+    for s in samples {
+        for (c, v) in columns.iter_mut().zip(lyapunov_terms_row(s, extended)) {
+            c.1.push(v);
+        }
+    }
+    columns
+}
+
+/// Writes the samples as `lyapunov_terms.csv` (header [`lyapunov_terms_columns`], rows
+/// [`lyapunov_terms_row`]; numbers in `Display` form, so the segment and the flags print
+/// as integers), atomically.
 pub fn write_lyapunov_terms_csv(
     samples: &[LyapunovSample],
     path: &Path,
 ) -> Result<(), AnalysisError> {
     use crate::output::Plain;
-    /// One row of `lyapunov_terms.csv`: numbers in `Display` form, flags as 0/1, the
-    /// columns of [`lyapunov_terms_csv_header`] in order.
-    #[derive(serde::Serialize)]
-    struct Row {
-        t_s: Plain,
-        segment: usize,
-        /// W₀, W₁, W₂, then their rates along the plant, the model and (15), the terms, the
-        /// reduction, model-error and residual parts.
-        values: Vec<Plain>,
-        saturations: [u8; 4],
-    }
-    let header = lyapunov_terms_csv_header();
-    let mut header: Vec<&str> = header.split(',').collect();
-    let extended = samples.iter().all(|s| s.extended.is_some()) && !samples.is_empty();
-    if extended {
-        // After the numbers, before the four saturation flags (the row's order).
-        let at = header.len() - 4;
-        header.splice(at..at, EXTENDED_CSV_COLUMNS);
-    }
+    let header = lyapunov_terms_columns(samples);
+    let extended = has_extended_columns(samples);
     let rows = samples.iter().map(|s| {
-        let mut values = Vec::with_capacity(header.len());
-        values.extend(LyapunovFunction::ALL.map(|f| Plain(f.value(&s.along_plant))));
-        for r in [
-            &s.along_plant,
-            &s.along_model,
-            &s.decomposition.feedback_form,
-        ] {
-            values.extend(LyapunovFunction::ALL.map(|f| Plain(f.rate(r))));
-        }
-        values.extend(
-            s.decomposition
-                .terms
-                .values
-                .iter()
-                .take(N_TERMS)
-                .map(|v| Plain(*v)),
-        );
-        values.extend(LyapunovFunction::ALL.map(|f| Plain(s.reduction(f))));
-        values.extend(LyapunovFunction::ALL.map(|f| Plain(s.model_error(f))));
-        values.extend(LyapunovFunction::ALL.map(|f| Plain(s.decomposition.residual(f))));
-        if let Some(e) = s.extended.as_ref().filter(|_| extended) {
-            values.extend(extended_values(e).map(Plain));
-        }
-        let sat = s.saturations;
-        Row {
-            t_s: Plain(s.t_s),
-            segment: s.segment,
-            values,
-            saturations: [sat.eta, sat.alpha, sat.pitch, sat.delta].map(u8::from),
-        }
+        lyapunov_terms_row(s, extended)
+            .into_iter()
+            .map(Plain)
+            .collect::<Vec<_>>()
     });
     crate::output::write_csv(path, &header, rows)
 }

@@ -895,6 +895,7 @@ pub fn verify_region(
         (points, refined, surface, floor)
     };
     let (points, refined, surface_min, floor) = crate::parallel::on_threads(settings.threads, run)?;
+    crate::interrupt::check()?;
     let violations = points.iter().filter(|p| p.violates()).count();
     // The worst state: the largest Ẇ₂ of a violation if there is one, else the weakest
     // decrease relative to W₂ (where the certificate is closest to failing).

@@ -57,9 +57,6 @@ pub struct FlightArgs {
     pub json: bool,
 }
 
-/// Rows of the CSV kept by default at most.
-const DEFAULT_MAX_ROWS: f64 = 20_000.0;
-
 #[derive(Debug, Serialize)]
 struct VerifyJson<'a> {
     #[serde(flatten)]
@@ -78,22 +75,8 @@ pub(super) fn run_flight(cli: &Cli, a: &FlightArgs) -> anyhow::Result<String> {
         ..IncreaseTolerance::default()
     };
     tolerance.validate()?;
-    let n_steps = (scenario.duration_s / a.flight.dt).round().max(1.0);
-    let record_every = match a.sample {
-        Some(s) => {
-            let most = waverider_analysis::flight::MAX_PERIOD_S;
-            if !(s.is_finite() && s >= a.flight.dt && s <= most) {
-                return Err(AnalysisError::InvalidInput {
-                    name: "sample period (--sample), s".into(),
-                    value: s,
-                    reason: format!("must lie in [--dt = {} s, {most:e} s]", a.flight.dt),
-                }
-                .into());
-            }
-            (s / a.flight.dt).round() as usize
-        }
-        None => (n_steps / DEFAULT_MAX_ROWS).ceil().max(1.0) as usize,
-    };
+    let record_every =
+        VerifyFlightSettings::record_every_for(a.sample, a.flight.dt, scenario.duration_s)?;
     let settings = VerifyFlightSettings {
         flight,
         tolerance,

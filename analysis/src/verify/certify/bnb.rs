@@ -154,6 +154,11 @@ pub fn branch_and_bound(
         }
         boxes += pending.len();
         let evaluated = evaluate_generation(&pending, enclose);
+        if crate::interrupt::requested() {
+            // The caller returns `Interrupted` (the generation was cut short).
+            exhausted = true;
+            break;
+        }
         let mut next = Vec::new();
         for (b, d, e) in evaluated {
             depth = depth.max(d);
@@ -246,10 +251,15 @@ pub(super) fn evaluate_generation(
     pending: &[(ScaledBox, usize)],
     enclose: &(dyn Fn(&ScaledBox) -> BoxEnclosure + Sync),
 ) -> Vec<(ScaledBox, usize, BoxEnclosure)> {
-    pending
-        .par_iter()
-        .map(|(b, d)| (*b, *d, enclose(b)))
-        .collect()
+    // In chunks, so that a stop asked for ([`crate::interrupt`]) is seen within one chunk.
+    let mut out = Vec::with_capacity(pending.len());
+    for chunk in pending.chunks(1024) {
+        if crate::interrupt::requested() {
+            break;
+        }
+        out.par_extend(chunk.par_iter().map(|(b, d)| (*b, *d, enclose(b))));
+    }
+    out
 }
 
 /// The direction to bisect an unclassified box along: the *smear* rule (the scaled offset

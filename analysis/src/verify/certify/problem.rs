@@ -145,6 +145,8 @@ impl CertifyProblem {
                 .then(|| check_faces(root, &half, bnb, &enclose));
             (result, faces)
         })?;
+        // A stop asked for cut the branch and bound short: no certificate.
+        crate::interrupt::check()?;
         let spec = &self.spec;
         Ok(Certificate {
             format: CERTIFICATE_FORMAT.into(),

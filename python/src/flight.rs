@@ -1,0 +1,295 @@
+//! Closed-loop flights: `simulate` and `verify_flight`, long calls ([`crate::run::detached`]).
+
+use crate::errors::{guard, Failure};
+use crate::files::{choice, law_kind, params_of, Gains, Vehicle};
+use crate::run::detached;
+use numpy::PyArray1;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::path::{Path, PathBuf};
+use waverider_analysis::flight::{
+    simulate as fly, FlightSettings, Integrator, LawChoice, LawDesign, SimulationSettings,
+    TrackingCriteria,
+};
+use waverider_analysis::output::write_json;
+use waverider_analysis::scenario::Scenario;
+use waverider_analysis::verify::flight::{
+    lyapunov_terms_by_column, verify_flight as verify, write_lyapunov_terms_csv,
+};
+use waverider_analysis::verify::{IncreaseTolerance, VerifyFlightSettings};
+use waverider_analysis::{AnalysisError, BuiltinVehicle};
+use waverider_design::{FlightLaw, GainsFile, LeverMode};
+use waverider_model::{ModelKind, TruthAeroSource, VehicleParams};
+
+/// What flies, against what, with which gains and step: the options `simulate` and
+/// `verify flight` share (the CLI's `FlightOptions`).
+struct FlightRequest {
+    scenario: Scenario,
+    case: String,
+    plant: BuiltinVehicle,
+    law: LawChoice,
+}
+
+#[allow(clippy::too_many_arguments)]
+fn flight_request(
+    params: &VehicleParams,
+    scenario: &str,
+    case: &str,
+    plant: &str,
+    truth_aero: &str,
+    gains: Option<&Gains>,
+    law: Option<&str>,
+    lever: LeverMode,
+) -> Result<FlightRequest, Failure> {
+    let scenario = Scenario::load(scenario, params)?;
+    scenario.case(case)?;
+    let kind = choice(
+        "plant",
+        plant,
+        &[("truth", ModelKind::Truth), ("design", ModelKind::Design)],
+    )?;
+    let aero = choice(
+        "truth_aero",
+        truth_aero,
+        &[
+            ("tables", TruthAeroSource::Tables),
+            ("formulas", TruthAeroSource::Formulas),
+        ],
+    )?;
+    let mut plant = BuiltinVehicle::new(params, kind, scenario.start.mass_kg)?;
+    if kind == ModelKind::Truth {
+        plant = plant.with_truth_aero(aero);
+    }
+    let file = gains.map(|g| g.file).unwrap_or_default();
+    let law_kind = match law {
+        Some(name) => law_kind(name)?,
+        None => file.law,
+    };
+    Ok(FlightRequest {
+        scenario,
+        case: case.to_string(),
+        plant,
+        law: LawChoice::new(law_kind, &file, lever),
+    })
+}
+
+fn lever_mode(lever: &str) -> Result<LeverMode, Failure> {
+    choice(
+        "lever",
+        lever,
+        &[
+            ("reference", LeverMode::Reference),
+            ("speed", LeverMode::Speed),
+        ],
+    )
+}
+
+fn create_dir(dir: &Path) -> Result<(), Failure> {
+    std::fs::create_dir_all(dir).map_err(|e| {
+        Failure::Failed(format!(
+            "cannot create the output directory {}: {e}",
+            dir.display()
+        ))
+    })
+}
+
+/// Columns as a dict of 1-D float64 arrays, in order.
+fn columns_dict<'py>(
+    py: Python<'py>,
+    columns: Vec<(&'static str, Vec<f64>)>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (name, values) in columns {
+        d.set_item(name, PyArray1::from_vec(py, values))?;
+    }
+    Ok(d)
+}
+
+/// Flies the scenario in closed loop (`waverider simulate`). Returns `(summary, trajectory,
+/// files)`: the library's `Summary` as a dict, the recorded trajectory as `{column: array}`
+/// with `trajectory.csv`'s columns (empty when `record` is false), and the files written
+/// under `out` (trajectory.csv, summary.json, the figures). A run that stops early is
+/// returned, not raised: `summary["completed"]` is false and the events say why.
+#[pyfunction]
+#[pyo3(signature = (
+    scenario, case = "nominal", *, plant = "truth", truth_aero = "tables", gains = None,
+    law = None, dt_s = 0.01, lever = "reference", mass_refresh_s = 10.0, sample_s = None,
+    integrator = "rk4", tolerance = 1e-10, record = true, out = None, vehicle = None,
+    progress = None
+))]
+#[allow(clippy::too_many_arguments)]
+pub fn simulate<'py>(
+    py: Python<'py>,
+    scenario: &str,
+    case: &str,
+    plant: &str,
+    truth_aero: &str,
+    gains: Option<&Gains>,
+    law: Option<&str>,
+    dt_s: f64,
+    lever: &str,
+    mass_refresh_s: f64,
+    sample_s: Option<f64>,
+    integrator: &str,
+    tolerance: f64,
+    record: bool,
+    out: Option<PathBuf>,
+    vehicle: Option<&Vehicle>,
+    progress: Option<&Bound<'py, PyAny>>,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>, Vec<String>)> {
+    let params = params_of(vehicle);
+    let (request, settings) = guard(|| {
+        let lever = lever_mode(lever)?;
+        let request = flight_request(params, scenario, case, plant, truth_aero, gains, law, lever)?;
+        let settings = SimulationSettings {
+            flight: FlightSettings {
+                dt_s,
+                integrator: Integrator::named(integrator, tolerance)?,
+                mass_refresh_s,
+                lever_mode: lever,
+            },
+            sample_s,
+            record: record || out.is_some(),
+            criteria: TrackingCriteria::default(),
+        };
+        settings.validate(request.scenario.duration_s)?;
+        Ok((request, settings))
+    })?;
+    let (result, files) = detached(py, progress, out.as_deref(), |report, written| {
+        let FlightRequest {
+            scenario,
+            case,
+            plant,
+            law,
+        } = &request;
+        let law = law.build(params, scenario, &scenario.case(case)?)?;
+        if let Some(dir) = &out {
+            create_dir(dir)?;
+        }
+        let result = fly(plant, law, scenario, case, &settings, |p| {
+            report(p.t_s, p.duration_s)
+        })?;
+        if let Some(dir) = &out {
+            // A stop asked for between two files leaves none (see `detached`).
+            waverider_analysis::interrupt::check()?;
+            let csv = dir.join("trajectory.csv");
+            result.trajectory.write_csv(&csv)?;
+            written.push(&csv);
+            let json = dir.join("summary.json");
+            write_json(&result.summary, &json)?;
+            written.push(&json);
+            waverider_analysis::interrupt::check()?;
+            let figs = waverider_report::figures::paper::write_paper_figures(
+                &result, scenario, params, dir,
+            )?;
+            for p in waverider_report::figures::paths(&figs) {
+                written.push(&p);
+            }
+        }
+        Ok(result)
+    })?;
+    let summary = pythonize::pythonize(py, &result.summary).map_err(Failure::from)?;
+    let trajectory = if record {
+        result.trajectory.columns()
+    } else {
+        Vec::new()
+    };
+    Ok((summary, columns_dict(py, trajectory)?, files))
+}
+
+/// Flies the scenario and checks the Lyapunov functions along it (`waverider verify
+/// flight`). Returns `(verification, samples, files)`: the library's `FlightVerification`
+/// as a dict, the recorded instants as `{column: array}` with `lyapunov_terms.csv`'s
+/// columns, and the files written under `out`.
+#[pyfunction]
+#[pyo3(signature = (
+    scenario, case = "nominal", *, plant = "truth", truth_aero = "tables", gains = None,
+    law = None, dt_s = 0.01, lever = "reference", mass_refresh_s = 10.0,
+    relative_rate_per_s = None, sample_s = None, out = None, vehicle = None, progress = None
+))]
+#[allow(clippy::too_many_arguments)]
+pub fn verify_flight<'py>(
+    py: Python<'py>,
+    scenario: &str,
+    case: &str,
+    plant: &str,
+    truth_aero: &str,
+    gains: Option<&Gains>,
+    law: Option<&str>,
+    dt_s: f64,
+    lever: &str,
+    mass_refresh_s: f64,
+    relative_rate_per_s: Option<f64>,
+    sample_s: Option<f64>,
+    out: Option<PathBuf>,
+    vehicle: Option<&Vehicle>,
+    progress: Option<&Bound<'py, PyAny>>,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>, Vec<String>)> {
+    let params = params_of(vehicle);
+    let (request, settings) = guard(|| {
+        let lever = lever_mode(lever)?;
+        let request = flight_request(params, scenario, case, plant, truth_aero, gains, law, lever)?;
+        let flight = FlightSettings {
+            dt_s,
+            integrator: Integrator::Rk4,
+            mass_refresh_s,
+            lever_mode: lever,
+        };
+        flight.validate(request.scenario.duration_s)?;
+        let mut tolerance = IncreaseTolerance::default();
+        if let Some(r) = relative_rate_per_s {
+            tolerance.relative_rate_per_s = r;
+        }
+        tolerance.validate()?;
+        let record_every =
+            VerifyFlightSettings::record_every_for(sample_s, dt_s, request.scenario.duration_s)?;
+        Ok((
+            request,
+            VerifyFlightSettings {
+                flight,
+                tolerance,
+                record_every,
+            },
+        ))
+    })?;
+    let ((result, samples), files) = detached(py, progress, out.as_deref(), |report, written| {
+        let FlightRequest {
+            scenario,
+            case,
+            plant,
+            law,
+        } = &request;
+        let law = law.build(params, scenario, &scenario.case(case)?)?;
+        law.require_paper_structure("verify flight")
+            .map_err(AnalysisError::from)?;
+        if let Some(dir) = &out {
+            create_dir(dir)?;
+        }
+        let (result, samples) = verify(plant, law, scenario, case, &settings, |p| {
+            report(p.t_s, p.duration_s)
+        })?;
+        if let Some(dir) = &out {
+            waverider_analysis::interrupt::check()?;
+            let csv = dir.join("lyapunov_terms.csv");
+            write_lyapunov_terms_csv(&samples, &csv)?;
+            written.push(&csv);
+            let json = dir.join("verification.json");
+            write_json(&result, &json)?;
+            written.push(&json);
+            waverider_analysis::interrupt::check()?;
+            let fig = waverider_report::figures::verify::write_verification_figure(
+                &result, &samples, dir,
+            )?;
+            for p in fig.paths() {
+                written.push(p);
+            }
+        }
+        Ok((result, samples))
+    })?;
+    let verification = pythonize::pythonize(py, &result).map_err(Failure::from)?;
+    Ok((
+        verification,
+        columns_dict(py, lyapunov_terms_by_column(&samples))?,
+        files,
+    ))
+}

@@ -1,0 +1,122 @@
+//! Long calls: on a worker thread with the GIL released, progress to a Python callback,
+//! Ctrl-C within a fraction of a second.
+//!
+//! The calling thread waits for the worker in slices of [`POLL`] with the GIL released;
+//! between slices it takes the GIL, hands the latest progress to the callback and runs the
+//! interpreter's signal handlers (`PyErr_CheckSignals`). A `KeyboardInterrupt` there (or an
+//! exception raised by the callback) asks the library to stop
+//! ([`waverider_analysis::interrupt`]): every flight checks the request at each control
+//! instant, so the worker returns `Interrupted` within a control period, having written
+//! nothing; the exception is then raised in Python.
+
+use crate::errors::{panic_message, Failure, WaveriderError};
+use pyo3::prelude::*;
+use std::path::Path;
+use std::sync::mpsc::{channel, RecvTimeoutError};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+use waverider_analysis::interrupt;
+
+/// How long the caller waits with the GIL released before it looks at signals again.
+const POLL: Duration = Duration::from_millis(50);
+
+/// Least time between two progress reports handed to Python.
+const REPORT_EVERY: Duration = Duration::from_millis(100);
+
+/// What a long call reports: `(done, total)` in the call's own unit (simulated seconds,
+/// runs, iterations). `Sync`: the library may report from its worker threads.
+pub type Report<'a> = &'a (dyn Fn(f64, f64) + Sync);
+
+/// Runs `work` on a worker thread with the GIL released (see the module documentation);
+/// `progress`, if given, is called as `progress(done, total)` at most every 0.1 s and once
+/// at the end. `work` records every file it writes (under `out`) in its [`Written`]: when
+/// the call is interrupted after some were written, they are removed again (and `out` too
+/// if this call created it and it is left empty), so that an interrupted call writes
+/// nothing. Returns the result and the files written.
+pub fn detached<T: Send>(
+    py: Python<'_>,
+    progress: Option<&Bound<'_, PyAny>>,
+    out: Option<&Path>,
+    work: impl FnOnce(Report<'_>, &Written) -> Result<T, Failure> + Send,
+) -> PyResult<(T, Vec<String>)> {
+    let out_existed = out.is_some_and(Path::exists);
+    let written = Written::default();
+    let written_ref = &written;
+    let (tx, rx) = channel::<(f64, f64)>();
+    std::thread::scope(|scope| {
+        let worker = scope.spawn(move || {
+            let last: Mutex<Option<Instant>> = Mutex::new(None);
+            let report = move |done: f64, total: f64| {
+                let mut last = last.lock().unwrap_or_else(|e| e.into_inner());
+                let due = last.is_none_or(|t| t.elapsed() >= REPORT_EVERY) || done >= total;
+                if due {
+                    *last = Some(Instant::now());
+                    let _ = tx.send((done, total));
+                }
+            };
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| work(&report, written_ref)))
+        });
+        let mut rx = rx;
+        let mut stop: Option<PyErr> = None;
+        loop {
+            let (message, back) = py.detach(move || (rx.recv_timeout(POLL), rx));
+            rx = back;
+            match message {
+                Ok((done, total)) => {
+                    if let (None, Some(callback)) = (&stop, progress) {
+                        if let Err(e) = callback.call1((done, total)) {
+                            interrupt::request();
+                            stop = Some(e);
+                        }
+                    }
+                }
+                Err(RecvTimeoutError::Timeout) => {}
+                Err(RecvTimeoutError::Disconnected) => break,
+            }
+            if stop.is_none() {
+                if let Err(e) = py.check_signals() {
+                    interrupt::request();
+                    stop = Some(e);
+                }
+            }
+        }
+        // The worker dropped its sender: it has returned (or unwound).
+        let outcome = py.detach(move || worker.join());
+        let files = written.take();
+        if let Some(e) = stop {
+            interrupt::clear();
+            for f in &files {
+                let _ = std::fs::remove_file(f);
+            }
+            if let (Some(dir), false) = (out, out_existed) {
+                // Only if empty: a directory with files of its own is left alone.
+                let _ = std::fs::remove_dir(dir);
+            }
+            return Err(e);
+        }
+        match outcome {
+            Ok(Ok(result)) => result.map(|r| (r, files)).map_err(PyErr::from),
+            Ok(Err(payload)) | Err(payload) => {
+                Err(WaveriderError::new_err(panic_message(payload.as_ref())))
+            }
+        }
+    })
+}
+
+/// The files a long call has written, in order.
+#[derive(Default)]
+pub struct Written(Mutex<Vec<String>>);
+
+impl Written {
+    /// Records a file just written.
+    pub fn push(&self, path: &Path) {
+        self.0
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .push(path.display().to_string());
+    }
+
+    fn take(&self) -> Vec<String> {
+        std::mem::take(&mut *self.0.lock().unwrap_or_else(|e| e.into_inner()))
+    }
+}

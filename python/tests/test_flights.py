@@ -1,0 +1,89 @@
+"""Flights from Python against the CLI: the summary, the trajectory, the Lyapunov check."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import waverider as wr
+from conftest import assert_same, read_csv_columns
+
+CASES = ["nominal", "paper-low-torque", "paper-high-torque"]
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_simulate_is_the_cli_simulate(cli, tmp_path, case):
+    out = tmp_path / "cli"
+    want = cli.json(
+        ["simulate", "--scenario", "altitude-step", "--case", case, "--sample", "0.5", "--out", str(out)]
+    )
+    sim = wr.simulate("altitude-step", case, sample_s=0.5)
+    assert sim.completed and sim.files == []
+    assert assert_same(sim.to_dict(), want, ignore=("files",)) > 30
+    # The trajectory, column by column, against the CLI's trajectory.csv.
+    csv = read_csv_columns(out / "trajectory.csv")
+    assert list(sim.trajectory) == list(csv)
+    for name, column in csv.items():
+        got = sim.trajectory[name]
+        assert got.dtype == np.float64 and got.ndim == 1
+        np.testing.assert_allclose(got, column, rtol=1e-12, atol=0, err_msg=name)
+    # The tracking error the summary reports is the trajectory's last sample.
+    last = sim.summary.segments[-1]
+    h_err = sim.trajectory["altitude_m"][-1] - sim.trajectory["reference_altitude_m"][-1]
+    assert h_err == pytest.approx(last.final_altitude_error_m, rel=1e-12)
+
+
+def test_the_integral_law_records_its_estimates(cli, tmp_path):
+    out = tmp_path / "cli"
+    want = cli.json(
+        ["simulate", "--scenario", "altitude-step", "--case", "paper-high-torque", "--law", "integral",
+         "--sample", "1", "--out", str(out)]
+    )
+    sim = wr.simulate("altitude-step", "paper-high-torque", law="integral", sample_s=1.0)
+    assert assert_same(sim.to_dict(), want, ignore=("files",)) > 30
+    csv = read_csv_columns(out / "trajectory.csv")
+    assert {"b_hat_deg", "d_hat_mps2", "r_hat_deg_s2"} <= set(sim.trajectory)
+    for name, column in csv.items():
+        np.testing.assert_allclose(sim.trajectory[name], column, rtol=1e-12, atol=0, err_msg=name)
+    # The same law chosen through the gains file.
+    again = wr.simulate("altitude-step", "paper-high-torque", gains=wr.Gains().with_law("integral"), sample_s=1.0)
+    assert again.to_dict() == sim.to_dict()
+
+
+def test_files_written_under_out_are_the_clis(cli, tmp_path):
+    sim = wr.simulate("altitude-step", out=tmp_path / "py")
+    names = sorted(p.split("/")[-1] for p in sim.files)
+    assert "trajectory.csv" in names and "summary.json" in names
+    assert any(n.endswith(".png") for n in names) and any(n.endswith(".svg") for n in names)
+    cli.json(["simulate", "--scenario", "altitude-step", "--out", str(tmp_path / "cli")])
+    assert (tmp_path / "py" / "trajectory.csv").read_text() == (tmp_path / "cli" / "trajectory.csv").read_text()
+    assert (tmp_path / "py" / "summary.json").read_text() == (tmp_path / "cli" / "summary.json").read_text()
+
+
+def test_record_false_keeps_only_the_summary():
+    sim = wr.simulate("altitude-step", record=False)
+    assert sim.trajectory == {} and sim.completed
+
+
+@pytest.mark.parametrize("case", ["nominal", "paper-high-torque"])
+def test_verify_flight_is_the_cli_verify_flight(cli, tmp_path, case):
+    out = tmp_path / "cli"
+    want = cli.json(["verify", "flight", "--scenario", "altitude-step", "--case", case, "--sample", "0.1",
+                     "--out", str(out)])
+    v = wr.verify_flight("altitude-step", case, sample_s=0.1)
+    assert assert_same(v.to_dict(), want, ignore=("files",)) > 30
+    csv = read_csv_columns(out / "lyapunov_terms.csv")
+    assert list(v.samples) == list(csv)
+    for name, column in csv.items():
+        np.testing.assert_allclose(v.samples[name], column, rtol=1e-12, atol=0, err_msg=name)
+    # The decomposition closes along the recorded instants: Ẇ₂ along (15) minus the terms.
+    assert np.max(np.abs(v.samples["residual_w2"])) <= 1e-9 * np.max(np.abs(v.samples["w2_dot_feedback_form"]))
+
+
+def test_progress_is_reported_in_simulated_seconds():
+    calls = []
+    wr.simulate("altitude-step", record=False, progress=lambda done, total: calls.append((done, total)))
+    assert calls, "no progress reported"
+    assert all(total == 400.0 for _, total in calls)
+    assert calls[-1][0] == 400.0
+    assert all(a <= b for (a, _), (b, _) in zip(calls, calls[1:]))
