@@ -160,6 +160,25 @@ fn dual_launch(c: &mut Criterion) {
     group.bench_function("f64 gains", |b| {
         b.iter(|| flight.run(&mut Nothing).unwrap().steps)
     });
+    // What Python's `waverider.simulate("unhealthy-launch", record=False)` calls, for its
+    // overhead (README "From Python"): the scenario loaded, the law built, the flight with
+    // the summary's observers.
+    group.bench_function("simulate as a request (load, build, summary)", |b| {
+        b.iter(|| {
+            let sc = Scenario::load("unhealthy-launch", &p).unwrap();
+            let case = sc.case("nominal").unwrap();
+            let law =
+                build_control_law(&p, &sc, &case, Gains::default(), LeverMode::Reference).unwrap();
+            let settings = SimulationSettings {
+                record: false,
+                ..SimulationSettings::default()
+            };
+            simulate(&truth, law, &sc, "nominal", &settings, |_| {})
+                .unwrap()
+                .summary
+                .steps
+        })
+    });
     let seeded = Gains::default().map(|name, v| {
         let mut d = DualSVec64::<10>::from(v);
         let free = [

@@ -5,6 +5,9 @@ use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use nalgebra::SVector;
 use num_dual::{jacobian, DualSVec64};
 use waverider_analysis::linearize::{jacobians, linearize};
+use waverider_analysis::{OperatingPoint, TrimReport};
+use waverider_model::plant::AirData;
+use waverider_model::ModelKind;
 use waverider_model::{trim, DesignVehicle, Plant, TrimSettings, TruthVehicle, VehicleParams};
 
 fn benches(c: &mut Criterion) {
@@ -35,6 +38,19 @@ fn benches(c: &mut Criterion) {
     c.bench_function("trim design (20 km, Mach 4)", |b| {
         b.iter(|| trim(&design, black_box(20_000.0), 1200.0, &settings).unwrap())
     });
+    // What Python's `waverider.trim` calls, for its overhead (README "From Python"): the
+    // request in user units, the vehicle built, the trim, its report with air data.
+    c.bench_function(
+        "trim design as a request (OperatingPoint::trim + TrimReport)",
+        |b| {
+            b.iter(|| {
+                let op = OperatingPoint::new(&p, black_box(20_000.0), 4.0, None);
+                let (v, t) = op.trim(&p, ModelKind::Design, &settings).unwrap();
+                let air = AirData::from_environment(&p.environment, t.altitude_m, t.speed_mps);
+                TrimReport::with_air_data(&v, &t, Some(air))
+            })
+        },
+    );
     c.bench_function("trim truth (20 km, Mach 4)", |b| {
         b.iter(|| trim(&truth, black_box(20_000.0), 1200.0, &settings).unwrap())
     });

@@ -2,7 +2,8 @@
 //! and printing only; every number is computed in `waverider-model` / `waverider-analysis`.
 //!
 //! Exit codes: 0 success, 2 bad input (unparseable, out of range, unknown key, missing
-//! file), 1 a computation that failed (no trim, no convergence).
+//! file), 1 a computation that failed (no trim, no convergence), 130 interrupted (SIGINT,
+//! SIGTERM).
 
 mod cli;
 
@@ -11,6 +12,16 @@ use std::io::Write;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
+    // The first SIGINT or SIGTERM asks the computation to stop: it returns at the next
+    // control instant (or box generation), the files written so far are whole, nothing
+    // half-written is left (exit code 130). A second one ends the process at once.
+    let _ = ctrlc::set_handler(|| {
+        static ASKED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+        if ASKED.swap(true, std::sync::atomic::Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+        waverider_analysis::interrupt::request();
+    });
     let args = cli::Cli::parse();
     match cli::run(&args) {
         Ok(text) => {

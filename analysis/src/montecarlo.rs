@@ -16,10 +16,12 @@
 //! `alpha_window_s`, and the final errors of the last segment are within the tolerances.
 
 pub mod directory;
+mod request;
 
 pub use directory::{
     merge_campaigns, parse_shard, CampaignDir, CampaignMeta, CampaignResults, RunsSink,
 };
+pub use request::{CampaignOutcome, CampaignOutput, CampaignRequest, BAND_POINTS, TRACED_RUNS};
 
 use crate::error::AnalysisError;
 use crate::flight::{simulate, LawDesign, SimulationSettings, TrackingCriteria};

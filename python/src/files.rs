@@ -78,6 +78,8 @@ impl Vehicle {
 #[derive(Clone)]
 pub struct Gains {
     pub file: GainsFile,
+    /// The file it was read from (named in a campaign's replay commands and the report).
+    pub source: Option<String>,
 }
 
 #[pymethods]
@@ -87,6 +89,7 @@ impl Gains {
     fn new() -> Gains {
         Gains {
             file: GainsFile::default(),
+            source: None,
         }
     }
 
@@ -96,6 +99,7 @@ impl Gains {
         guard(|| {
             Ok(Gains {
                 file: GainsFile::from_file(&path)?,
+                source: Some(path.display().to_string()),
             })
         })
     }
@@ -107,6 +111,7 @@ impl Gains {
         guard(|| {
             Ok(Gains {
                 file: GainsFile::from_toml_str(text, source_name)?,
+                source: None,
             })
         })
     }
@@ -128,7 +133,9 @@ impl Gains {
         guard(|| {
             let mut file = self.file;
             file.law = law_kind(law)?;
-            Ok(Gains { file })
+            // The file no longer says which law flies: it is not named as the source.
+            let source = self.source.clone().filter(|_| file.law == self.file.law);
+            Ok(Gains { file, source })
         })
     }
 

@@ -6,20 +6,18 @@ use crate::run::detached;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use waverider_analysis::flight::{
     simulate as fly, FlightSettings, Integrator, LawChoice, LawDesign, SimulationSettings,
     TrackingCriteria,
 };
-use waverider_analysis::output::write_json;
 use waverider_analysis::scenario::Scenario;
-use waverider_analysis::verify::flight::{
-    lyapunov_terms_by_column, verify_flight as verify, write_lyapunov_terms_csv,
-};
+use waverider_analysis::verify::flight::{lyapunov_terms_by_column, verify_flight as verify};
 use waverider_analysis::verify::{IncreaseTolerance, VerifyFlightSettings};
 use waverider_analysis::{AnalysisError, BuiltinVehicle};
-use waverider_design::{FlightLaw, GainsFile, LeverMode};
+use waverider_design::{FlightLaw, LeverMode};
 use waverider_model::{ModelKind, TruthAeroSource, VehicleParams};
+use waverider_report::outputs::{create_out_dir, simulation_files, verification_files};
 
 /// What flies, against what, with which gains and step: the options `simulate` and
 /// `verify flight` share (the CLI's `FlightOptions`).
@@ -82,15 +80,6 @@ fn lever_mode(lever: &str) -> Result<LeverMode, Failure> {
             ("speed", LeverMode::Speed),
         ],
     )
-}
-
-fn create_dir(dir: &Path) -> Result<(), Failure> {
-    std::fs::create_dir_all(dir).map_err(|e| {
-        Failure::Failed(format!(
-            "cannot create the output directory {}: {e}",
-            dir.display()
-        ))
-    })
 }
 
 /// Columns as a dict of 1-D float64 arrays, in order.
@@ -164,27 +153,16 @@ pub fn simulate<'py>(
         } = &request;
         let law = law.build(params, scenario, &scenario.case(case)?)?;
         if let Some(dir) = &out {
-            create_dir(dir)?;
+            create_out_dir(dir)?;
         }
         let result = fly(plant, law, scenario, case, &settings, |p| {
             report(p.t_s, p.duration_s)
         })?;
         if let Some(dir) = &out {
-            // A stop asked for between two files leaves none (see `detached`).
-            waverider_analysis::interrupt::check()?;
-            let csv = dir.join("trajectory.csv");
-            result.trajectory.write_csv(&csv)?;
-            written.push(&csv);
-            let json = dir.join("summary.json");
-            write_json(&result.summary, &json)?;
-            written.push(&json);
-            waverider_analysis::interrupt::check()?;
-            let figs = waverider_report::figures::paper::write_paper_figures(
-                &result, scenario, params, dir,
-            )?;
-            for p in waverider_report::figures::paths(&figs) {
-                written.push(&p);
-            }
+            let mut paths = Vec::new();
+            let r = simulation_files(&result, scenario, params, dir, &mut paths);
+            written.extend(&paths);
+            r?;
         }
         Ok(result)
     })?;
@@ -263,26 +241,16 @@ pub fn verify_flight<'py>(
         law.require_paper_structure("verify flight")
             .map_err(AnalysisError::from)?;
         if let Some(dir) = &out {
-            create_dir(dir)?;
+            create_out_dir(dir)?;
         }
         let (result, samples) = verify(plant, law, scenario, case, &settings, |p| {
             report(p.t_s, p.duration_s)
         })?;
         if let Some(dir) = &out {
-            waverider_analysis::interrupt::check()?;
-            let csv = dir.join("lyapunov_terms.csv");
-            write_lyapunov_terms_csv(&samples, &csv)?;
-            written.push(&csv);
-            let json = dir.join("verification.json");
-            write_json(&result, &json)?;
-            written.push(&json);
-            waverider_analysis::interrupt::check()?;
-            let fig = waverider_report::figures::verify::write_verification_figure(
-                &result, &samples, dir,
-            )?;
-            for p in fig.paths() {
-                written.push(p);
-            }
+            let mut paths = Vec::new();
+            let r = verification_files(&result, &samples, dir, &mut paths);
+            written.extend(&paths);
+            r?;
         }
         Ok((result, samples))
     })?;

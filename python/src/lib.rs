@@ -18,6 +18,8 @@ mod files;
 mod flight;
 mod point;
 mod run;
+mod verify;
+mod workflows;
 
 use pyo3::prelude::*;
 
@@ -40,5 +42,15 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(point::reference_altitude_m, m)?)?;
     m.add_function(wrap_pyfunction!(flight::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(flight::verify_flight, m)?)?;
+    m.add_function(wrap_pyfunction!(verify::region_problem, m)?)?;
+    m.add_function(wrap_pyfunction!(verify::verify_region, m)?)?;
+    m.add_function(wrap_pyfunction!(verify::verify_certify, m)?)?;
+    m.add_function(wrap_pyfunction!(verify::check_certificate, m)?)?;
+    m.add_function(wrap_pyfunction!(workflows::schedule_settings, m)?)?;
+    m.add_function(wrap_pyfunction!(workflows::schedule, m)?)?;
+    m.add_function(wrap_pyfunction!(workflows::tune_settings, m)?)?;
+    m.add_function(wrap_pyfunction!(workflows::tune, m)?)?;
+    m.add_function(wrap_pyfunction!(workflows::montecarlo, m)?)?;
+    m.add_function(wrap_pyfunction!(workflows::report, m)?)?;
     Ok(())
 }

@@ -39,7 +39,7 @@ pub fn detached<T: Send>(
     out: Option<&Path>,
     work: impl FnOnce(Report<'_>, &Written) -> Result<T, Failure> + Send,
 ) -> PyResult<(T, Vec<String>)> {
-    let out_existed = out.is_some_and(Path::exists);
+    let before = out.map(Tree::of);
     let written = Written::default();
     let written_ref = &written;
     let (tx, rx) = channel::<(f64, f64)>();
@@ -88,9 +88,9 @@ pub fn detached<T: Send>(
             for f in &files {
                 let _ = std::fs::remove_file(f);
             }
-            if let (Some(dir), false) = (out, out_existed) {
-                // Only if empty: a directory with files of its own is left alone.
-                let _ = std::fs::remove_dir(dir);
+            // Whatever else the call created under `out` (the report writes many files).
+            if let (Some(dir), Some(before)) = (out, &before) {
+                before.remove_what_is_new(dir);
             }
             return Err(e);
         }
@@ -116,7 +116,70 @@ impl Written {
             .push(path.display().to_string());
     }
 
+    /// Records files just written.
+    pub fn extend(&self, paths: &[std::path::PathBuf]) {
+        for p in paths {
+            self.push(p);
+        }
+    }
+
     fn take(&self) -> Vec<String> {
         std::mem::take(&mut *self.0.lock().unwrap_or_else(|e| e.into_inner()))
+    }
+}
+
+/// The files and directories under a directory (all of them, recursively): what a call
+/// found there before it started.
+struct Tree {
+    paths: std::collections::HashSet<std::path::PathBuf>,
+}
+
+impl Tree {
+    fn of(dir: &Path) -> Tree {
+        let mut paths = std::collections::HashSet::new();
+        walk(dir, &mut |p| {
+            paths.insert(p.to_path_buf());
+        });
+        Tree { paths }
+    }
+
+    /// Removes the files under `dir` that were not there before, then the directories
+    /// (deepest first) that were not there before and are now empty, `dir` included.
+    fn remove_what_is_new(&self, dir: &Path) {
+        let mut dirs = Vec::new();
+        walk(dir, &mut |p| {
+            if self.paths.contains(p) {
+                return;
+            }
+            if p.is_dir() {
+                dirs.push(p.to_path_buf());
+            } else {
+                let _ = std::fs::remove_file(p);
+            }
+        });
+        dirs.sort_by_key(|d| std::cmp::Reverse(d.components().count()));
+        for d in dirs {
+            let _ = std::fs::remove_dir(d);
+        }
+    }
+}
+
+/// Calls `f` on `dir` (if it exists) and on everything under it; symbolic links are not
+/// followed.
+fn walk(dir: &Path, f: &mut dyn FnMut(&Path)) {
+    if !dir.is_dir() {
+        return;
+    }
+    f(dir);
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let p = e.path();
+        match e.file_type() {
+            Ok(t) if t.is_dir() => walk(&p, f),
+            Ok(_) => f(&p),
+            Err(_) => {}
+        }
     }
 }

@@ -52,6 +52,15 @@ __all__ = [
     "embedded_scenarios",
     "simulate",
     "verify_flight",
+    "region_problem",
+    "verify_region",
+    "verify_certify",
+    "check_certificate",
+    "schedule",
+    "tune",
+    "Tuning",
+    "montecarlo",
+    "report",
 ]
 
 Progress = Callable[[float, float], Any]
@@ -255,7 +264,10 @@ def manifold(
     """The trim manifold ρ(h₀)φ(V₀) = g/ᾱ₀ of the design model for each body-axis trim
     AoA in ``alpha_deg`` (``waverider manifold``): one curve per angle, its ``points``
     (Mach, altitude, δ, η, feasibility)."""
-    angles = [float(alpha_deg)] if np.isscalar(alpha_deg) else [float(a) for a in alpha_deg]  # type: ignore[arg-type]
+    if isinstance(alpha_deg, (int, float)):
+        angles = [float(alpha_deg)]
+    else:
+        angles = [float(a) for a in alpha_deg]
     curves = _native.manifold(angles, mach_min, mach_max, points, mass_kg, vehicle)
     return [Record(c) for c in curves]
 
@@ -400,3 +412,249 @@ def verify_flight(
         progress=progress,
     )
     return FlightVerification(Record(result), dict(samples), list(files))
+
+
+# --------------------------------------------------------------------------- regions
+
+
+def region_problem(
+    altitude_m: float,
+    mach: float,
+    *,
+    mass_kg: Optional[float] = None,
+    case: str = "nominal",
+    gains: Optional[Gains] = None,
+    box: Optional[Dict[str, float]] = None,
+    center: Optional[Dict[str, float]] = None,
+    flow: Optional[str] = None,
+    atmosphere: Optional[str] = None,
+    samples: Optional[int] = None,
+    seed: Optional[int] = None,
+    refine: Optional[int] = None,
+    threads: Optional[int] = None,
+    vehicle: Optional[Vehicle] = None,
+) -> Dict[str, Any]:
+    """The region problem at the reference (``altitude_m``, ``mach``): the controller's
+    design model scaled by the built-in ``case``, the paper's gains of ``gains``, and the box
+    of offsets (h − h₀ m, V − V₀ m/s, γ_D deg, θ − θ_c deg, q − q_c deg/s). A dict with the
+    library's (and a certificate file's) field names; ``box`` and ``center`` update
+    ``region.half_widths`` and ``region.center`` (keys ``altitude_m``, ``speed_mps``,
+    ``gamma_deg``, ``theta_deg``, ``q_deg_s``), ``flow`` is ``"full"`` or
+    ``"feedback-form"``, ``atmosphere`` ``"exponential"`` or ``"homogeneous"``. An unknown
+    key is refused by name when the problem is used."""
+    p = _native.region_problem(float(altitude_m), float(mach), mass_kg, case, gains, vehicle)
+    r = p["region"]
+    if box:
+        r["half_widths"].update(box)
+    if center:
+        r["center"].update(center)
+    for key, value in (("flow", flow), ("atmosphere", atmosphere), ("samples", samples),
+                       ("seed", seed), ("refine", refine), ("threads", threads)):
+        if value is not None:
+            r[key] = value
+    return p
+
+
+def verify_region(
+    altitude_m: Optional[float] = None,
+    mach: Optional[float] = None,
+    *,
+    problem: Optional[Dict[str, Any]] = None,
+    out: Optional[PathArg] = None,
+    vehicle: Optional[Vehicle] = None,
+    progress: Optional[Progress] = None,
+    **problem_options: Any,
+) -> Record:
+    """Ẇ₂ over a box of states around a reference (``waverider verify region``): at
+    quasi-random samples (scrambled Sobol, seeded) on the controller's design model, the
+    worst refined by a local search, and the largest sublevel set {W₂ < c} in the box with
+    no increase found — sampling evidence, not a proof. The problem is ``problem`` (from
+    :func:`region_problem`) or built from ``altitude_m``, ``mach`` and the keyword options
+    of :func:`region_problem`. Returns the result (``outcome``, ``violations``, ``worst``,
+    ``level_set_c``, …, ``files``)."""
+    p = _problem(altitude_m, mach, problem, vehicle, problem_options)
+    result, files = _native.verify_region(p, None if out is None else str(out), vehicle, progress)
+    result["files"] = files
+    return Record(result)
+
+
+def verify_certify(
+    altitude_m: Optional[float] = None,
+    mach: Optional[float] = None,
+    *,
+    problem: Optional[Dict[str, Any]] = None,
+    c1: Optional[float] = None,
+    c2: Optional[float] = None,
+    cross_time_s: Optional[float] = None,
+    max_boxes: int = 1_000_000,
+    max_depth: int = 60,
+    max_seconds: Optional[float] = None,
+    out: Optional[PathArg] = None,
+    vehicle: Optional[Vehicle] = None,
+    progress: Optional[Progress] = None,
+    **problem_options: Any,
+) -> Record:
+    """A certificate of decrease by interval arithmetic (``waverider verify certify``):
+    branch and bound of W = W₂ + τ C over the shell c₁ ≤ W ≤ c₂ in the box (default c₂
+    from the region's level set, below θ_c's first switch; c₁ = c₂/10; τ =
+    ``cross_time_s``, 0 for the paper's W₂). Returns the summary (``outcome``: certified,
+    not-certified or budget-exhausted — not raised —, the leaves, the proven volume
+    fraction, ``files``); with ``out`` the certificate.json that
+    :func:`check_certificate` re-checks."""
+    p = _problem(altitude_m, mach, problem, vehicle, problem_options)
+    summary, files = _native.verify_certify(
+        p, c1, c2, cross_time_s, max_boxes, max_depth, max_seconds,
+        None if out is None else str(out), vehicle, progress,
+    )
+    summary["files"] = files
+    return Record(summary)
+
+
+def check_certificate(
+    path: PathArg, *, vehicle: Optional[Vehicle] = None, progress: Optional[Progress] = None
+) -> Record:
+    """Re-checks a certificate file from its problem alone (``waverider verify
+    check-certificate``): ``valid``, ``outcome``, ``leaves`` and the first ``problem``."""
+    return Record(_native.check_certificate(str(path), vehicle, progress))
+
+
+def _problem(altitude_m, mach, problem, vehicle, options) -> Dict[str, Any]:
+    if problem is not None:
+        if altitude_m is not None or mach is not None or options:
+            raise ValueError("problem: give either a problem or altitude_m, mach and its options")
+        return problem
+    if altitude_m is None or mach is None:
+        raise ValueError("altitude_m, mach: the reference is needed (or a problem)")
+    return region_problem(altitude_m, mach, vehicle=vehicle, **options)
+
+
+# --------------------------------------------------------------------------- workflows
+
+
+def schedule(
+    *,
+    mach_min: Optional[float] = None,
+    mach_max: Optional[float] = None,
+    points: Optional[int] = None,
+    masses_kg: Optional[Sequence[float]] = None,
+    model: Optional[str] = None,
+    out: Optional[PathArg] = None,
+    vehicle: Optional[Vehicle] = None,
+    progress: Optional[Progress] = None,
+) -> Record:
+    """Trim, lever, modes and zeros along the reference schedule
+    h = 20 000 + 2 500 (M − 4) m (``waverider schedule``): ``settings`` and ``points``
+    (one per Mach number, mass and model), ``files``. ``model``: ``"design"`` or
+    ``"truth"`` (default both)."""
+    settings = _native.schedule_settings(vehicle)
+    for key, value in (("mach_min", mach_min), ("mach_max", mach_max), ("points", points)):
+        if value is not None:
+            settings[key] = value
+    if masses_kg is not None:
+        settings["masses_kg"] = [float(m) for m in masses_kg]
+    if model is not None:
+        settings["models"] = [model]
+    doc, _ = _native.schedule(settings, None if out is None else str(out), vehicle, progress)
+    return Record(doc)
+
+
+class Tuning(Record):
+    """A tuning (``waverider tune``): ``status``, ``iterations``, the ``gains`` found, the
+    ``history``, the ``validation`` flights of the starting and the tuned gains, ``files``;
+    :attr:`tuned_gains` as a :class:`Gains` (``None`` when the tuning has no gains)."""
+
+    __slots__ = ("_tuned",)
+
+    def __init__(self, data: Dict[str, Any], tuned_toml: Optional[str]):
+        super().__init__(data)
+        object.__setattr__(
+            self, "_tuned", None if tuned_toml is None else Gains.from_toml(tuned_toml, "tuned gains")
+        )
+
+    @property
+    def tuned_gains(self) -> Optional[Gains]:
+        """The tuned gains, ready for :func:`simulate` (``gains=``)."""
+        return self._tuned
+
+
+def tune(
+    *,
+    gains: Optional[Gains] = None,
+    targets: Optional[PathArg] = None,
+    max_iterations: Optional[int] = None,
+    cases: Optional[Sequence[str]] = None,
+    alpha_min_deg: Optional[float] = None,
+    alpha_max_deg: Optional[float] = None,
+    q_max_deg_s: Optional[float] = None,
+    margin_deg: Optional[float] = None,
+    window_s: Optional[float] = None,
+    write: Optional[PathArg] = None,
+    out: Optional[PathArg] = None,
+    vehicle: Optional[Vehicle] = None,
+    progress: Optional[Progress] = None,
+) -> Tuning:
+    """Tunes the paper's gains (``waverider tune``) by sequential convex programming
+    (Clarabel QPs) with exact sensitivities from dual-number flights, under the AoA and
+    pitch-rate limits (minus ``margin_deg``, after ``window_s``) on the stress scenarios ×
+    ``cases`` × masses, then validates them by simulation. ``progress(iteration,
+    max_iterations)``. ``write``: a path for the tuned gains file."""
+    settings = _native.tune_settings(vehicle)
+    for key, value in (("max_iterations", max_iterations), ("alpha_min_deg", alpha_min_deg),
+                       ("alpha_max_deg", alpha_max_deg), ("q_max_deg_s", q_max_deg_s),
+                       ("margin_deg", margin_deg), ("window_s", window_s)):
+        if value is not None:
+            settings[key] = value
+    if cases is not None:
+        settings["cases"] = list(cases)
+    doc, tuned, _ = _native.tune(
+        settings, gains, None if targets is None else str(targets),
+        None if write is None else str(write), None if out is None else str(out), vehicle, progress,
+    )
+    return Tuning(doc, tuned)
+
+
+def montecarlo(
+    scenario: str,
+    runs: int,
+    *,
+    seed: int = 0,
+    threads: Optional[int] = None,
+    gains: Optional[Gains] = None,
+    law: Optional[str] = None,
+    campaign: Optional[PathArg] = None,
+    out: Optional[PathArg] = None,
+    resume: Optional[PathArg] = None,
+    shard: Optional[str] = None,
+    vehicle: Optional[Vehicle] = None,
+    progress: Optional[Progress] = None,
+) -> Record:
+    """A robustness campaign (``waverider montecarlo``): ``runs`` flights of ``scenario``
+    with the controller's model-error factors and the initial offsets drawn from the
+    campaign file (default: the embedded one) by ``seed`` — the same runs whatever
+    ``threads``. Returns ``scenario``, ``runs``, ``seed``, ``summary`` (success rate with its
+    95 % Wilson interval, spreads, worst runs), ``replay`` and ``files``. With ``out`` (or
+    ``resume``) a campaign directory; an interrupted campaign keeps its finished runs in
+    runs.csv and ``resume=`` carries on from them. ``shard="I/N"`` flies one slice."""
+    doc, _ = _native.montecarlo(
+        str(scenario), int(runs), seed, threads, gains, law,
+        None if campaign is None else str(campaign), None if out is None else str(out),
+        None if resume is None else str(resume), shard, vehicle, progress,
+    )
+    return Record(doc)
+
+
+def report(
+    out: PathArg,
+    *,
+    quick: bool = False,
+    gains: Optional[Gains] = None,
+    runs: Optional[int] = None,
+    threads: Optional[int] = None,
+    vehicle: Optional[Vehicle] = None,
+    progress: Optional[Progress] = None,
+) -> Record:
+    """The design report (``waverider report``) under ``out``: report.html (self-contained),
+    report.md, report.json and the data and figures of every section. Returns the index
+    (``findings``, ``timings_s``, ``files``). ``quick``: the short version; ``runs``: the
+    campaign's runs."""
+    return Record(_native.report(str(out), quick, gains, runs, threads, vehicle, progress))

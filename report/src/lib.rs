@@ -23,6 +23,7 @@ pub mod design_report;
 pub mod document;
 pub mod error;
 pub mod figures;
+pub mod outputs;
 
 pub use design_report::{
     build_report, Findings, ReportIndex, ReportProgress, ReportSettings, REPORT_SCENARIOS,

@@ -16,10 +16,18 @@ pub struct FailedRun {
     pub message: String,
 }
 
-/// 2 for bad input, 1 for a failed computation, decided by the first typed error in the
-/// chain.
+/// 2 for bad input, 1 for a failed computation, 130 for an interruption (SIGINT, SIGTERM),
+/// decided by the first typed error in the chain.
 pub fn exit_code(e: &anyhow::Error) -> u8 {
     for cause in e.chain() {
+        if let Some(AnalysisError::Interrupted) = cause.downcast_ref::<AnalysisError>() {
+            return 130;
+        }
+        if let Some(ReportError::Analysis(AnalysisError::Interrupted)) =
+            cause.downcast_ref::<ReportError>()
+        {
+            return 130;
+        }
         if cause.is::<ModelError>() {
             return 2;
         }

@@ -5,17 +5,16 @@ use super::table::{num, KeyValues, Table};
 use super::{load_vehicle, to_json, Cli};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use serde::Serialize;
 use std::io::IsTerminal;
 use std::path::PathBuf;
-use waverider_analysis::flight::LawChoice;
 use waverider_analysis::montecarlo::{
-    merge_campaigns, parse_shard, run_campaign, shard_indices, summarise, Campaign, CampaignDir,
-    CampaignMeta, CampaignProblem, CampaignSummary, RunResult,
+    merge_campaigns, parse_shard, Campaign, CampaignOutcome, CampaignOutput, CampaignProblem,
+    CampaignRequest,
 };
 use waverider_analysis::scenario::Scenario;
 use waverider_analysis::AnalysisError;
 use waverider_design::{LawKind, LeverMode};
+use waverider_report::outputs::CampaignDocument;
 
 /// Fly a scenario many times with random model-error factors of the controller's model
 /// (lift, drag, moment, thrust; defaults spanning the paper's ranges) and perturbed initial
@@ -70,22 +69,6 @@ pub struct MonteCarloArgs {
     pub json: bool,
 }
 
-/// Runs of one invocation that keep a trajectory for the percentile bands, at most.
-const TRACED_RUNS: usize = 5000;
-/// Intervals of a run's trace (101 instants).
-const BAND_POINTS: usize = 100;
-
-#[derive(Debug, Serialize)]
-struct MonteCarloJson<'a> {
-    scenario: &'a str,
-    runs: usize,
-    seed: u64,
-    shard: Option<(usize, usize)>,
-    summary: &'a CampaignSummary,
-    replay: Vec<String>,
-    files: Vec<String>,
-}
-
 fn bad(name: &str, value: f64, reason: String) -> anyhow::Error {
     AnalysisError::InvalidInput {
         name: name.into(),
@@ -106,7 +89,8 @@ pub fn run(cli: &Cli, a: &MonteCarloArgs) -> anyhow::Result<String> {
     let scenario_name = a.scenario.clone().expect("clap requires it");
     let runs = a.runs.expect("clap requires it");
     let runs = waverider_analysis::montecarlo::check_runs(runs)?;
-    let scenario = Scenario::load(&scenario_name, &params)?;
+    // Checked before the campaign file is read (the request loads it again).
+    Scenario::load(&scenario_name, &params)?;
     let campaign = match &a.campaign {
         Some(p) => {
             let text = std::fs::read_to_string(p).map_err(|e| AnalysisError::Io {
@@ -122,31 +106,26 @@ pub fn run(cli: &Cli, a: &MonteCarloArgs) -> anyhow::Result<String> {
     if a.threads == Some(0) {
         return Err(bad("threads", 0.0, "must be at least 1".into()));
     }
-    let meta = CampaignMeta {
-        scenario: scenario_name.clone(),
+    let output = match (&a.resume, &a.out) {
+        (Some(d), _) => CampaignOutput::Resume(d),
+        (None, Some(d)) => CampaignOutput::Create(d),
+        (None, None) => CampaignOutput::Summary,
+    };
+    let request = CampaignRequest {
+        params: &params,
+        scenario_name,
         runs,
         seed: a.seed,
         campaign,
-        gains: a.gains.as_ref().map(|p| p.display().to_string()),
-        law: a.law.map(LawKind::from),
+        law,
+        gains_source: a.gains.as_ref().map(|p| p.display().to_string()),
+        law_flag: a.law.map(LawKind::from),
+        shard,
+        threads: a.threads,
+        output,
     };
-    let mut dir = match (&a.resume, &a.out) {
-        (Some(d), _) => Some(CampaignDir::resume(d, meta.clone())?),
-        (None, Some(d)) => Some(CampaignDir::create(d, meta.clone())?),
-        (None, None) => None,
-    };
-    let all = match shard {
-        Some((i, n)) => shard_indices(runs, i, n),
-        None => (0..runs).collect(),
-    };
-    let todo: Vec<usize> = match &dir {
-        Some(d) => d.todo(&all),
-        None => all,
-    };
-    // runs.csv, appended line by line as runs finish.
-    let sink = dir.as_ref().map(CampaignDir::runs_sink).transpose()?;
     let bar = (!a.json || std::io::stderr().is_terminal()).then(|| {
-        let b = ProgressBar::new(todo.len() as u64);
+        let b = ProgressBar::new(0);
         b.set_style(
             ProgressStyle::with_template(
                 "{spinner} campaign [{bar:40}] {pos}/{len} runs ({eta} left)",
@@ -156,102 +135,33 @@ pub fn run(cli: &Cli, a: &MonteCarloArgs) -> anyhow::Result<String> {
         );
         b
     });
-    let on_run = |r: &RunResult| {
-        if let Some(f) = &sink {
-            f.append(r);
-        }
+    let outcome = request.run(&|done, total| {
         if let Some(b) = &bar {
-            b.inc(1);
+            b.set_length(total as u64);
+            b.set_position(done as u64);
         }
-    };
-    // Traces for the percentile bands, for at most TRACED_RUNS runs of this invocation.
-    let trace_points = if dir.is_some() && todo.len() <= TRACED_RUNS {
-        BAND_POINTS
-    } else {
-        0
-    };
-    let plant = waverider_model::TruthVehicle::new(&params, scenario.start.mass_kg)?;
-    let problem = CampaignProblem {
-        params: &params,
-        plant: &plant,
-        law: &law,
-        scenario: &scenario,
-        campaign: &meta.campaign,
-        seed: a.seed,
-    };
-    let flown = run_campaign(&problem, &todo, a.threads, trace_points, &on_run)?;
-    let (new, traces): (Vec<RunResult>, Vec<_>) = flown.into_iter().unzip();
+    })?;
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    if let Some(s) = sink {
-        s.finish()?;
-    }
-    let done = dir.as_mut().map(CampaignDir::take_done).unwrap_or_default();
-    let mut results: Vec<RunResult> = done.into_iter().chain(new).collect();
-    results.sort_by_key(|r| r.index);
-    let out = Outcome {
-        meta: &meta,
-        shard,
-        results: &results,
-        traces: &traces,
-    };
-    finish(&problem, &out, dir.as_ref(), a.json)
+    finish(&outcome, a.json)
 }
 
-/// What one invocation produced.
-struct Outcome<'a> {
-    meta: &'a CampaignMeta,
-    shard: Option<(usize, usize)>,
-    results: &'a [RunResult],
-    traces: &'a [waverider_analysis::montecarlo::Trace],
-}
-
-/// The summary, the replay files and the output of a campaign's runs.
-fn finish(
-    problem: &CampaignProblem<'_, waverider_model::TruthVehicle, LawChoice>,
-    out: &Outcome<'_>,
-    dir: Option<&CampaignDir>,
-    json: bool,
-) -> anyhow::Result<String> {
-    let Outcome {
+/// The figures of a campaign directory, and what to print.
+fn finish(outcome: &CampaignOutcome, json: bool) -> anyhow::Result<String> {
+    let mut written = Vec::new();
+    waverider_report::outputs::campaign_files(outcome, &mut written)?;
+    let files: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
+    let CampaignOutcome {
         meta,
         shard,
-        results,
-        traces,
-    } = *out;
-    let mut files = Vec::new();
-    let mut replay = Vec::new();
-    let summary = match dir {
-        Some(d) => {
-            let written = d.write_results(problem, results)?;
-            files.extend(written.files.iter().map(|f| f.display().to_string()));
-            replay = written.replay;
-            let figs = waverider_report::figures::campaign::write_campaign_figures(
-                results,
-                traces,
-                &meta.scenario,
-                d.path(),
-            )?;
-            files.extend(
-                waverider_report::figures::paths(&figs)
-                    .iter()
-                    .map(|p| p.display().to_string()),
-            );
-            written.summary
-        }
-        None => summarise(results),
-    };
+        summary,
+        replay,
+        ..
+    } = outcome;
+    let shard = *shard;
     if json {
-        return to_json(&MonteCarloJson {
-            scenario: &meta.scenario,
-            runs: results.len(),
-            seed: meta.seed,
-            shard,
-            summary: &summary,
-            replay,
-            files,
-        });
+        return to_json(&CampaignDocument::of(outcome, files));
     }
     let mut kv = KeyValues::default();
     let (lo, hi) = summary.success_interval_95;
@@ -313,7 +223,7 @@ fn finish(
         ]);
     }
     out.push_str(&t.render());
-    for c in &replay {
+    for c in replay {
         out.push_str(&format!("replay: {c}\n"));
     }
     for f in &files {
@@ -355,11 +265,16 @@ fn merge(params: &waverider_model::VehicleParams, a: &MonteCarloArgs) -> anyhow:
         campaign: &meta.campaign,
         seed: meta.seed,
     };
-    let outcome = Outcome {
-        meta: &meta,
+    let written = dir.write_results(&problem, &results)?;
+    let outcome = CampaignOutcome {
+        meta: meta.clone(),
         shard: None,
-        results: &results,
-        traces: &[],
+        results,
+        traces: Vec::new(),
+        summary: written.summary,
+        replay: written.replay,
+        files: written.files,
+        dir: Some(dir.path().to_path_buf()),
     };
-    finish(&problem, &outcome, Some(&dir), a.json)
+    finish(&outcome, a.json)
 }

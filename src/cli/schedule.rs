@@ -2,13 +2,11 @@
 
 use super::table::{num, Table};
 use super::{load_vehicle, to_json, Cli, ModelArg};
-use anyhow::Context;
 use clap::Args;
-use serde::Serialize;
 use std::path::PathBuf;
 use waverider_analysis::modes::ModeKind;
-use waverider_analysis::output::write_json;
-use waverider_analysis::schedule::{schedule, write_schedule_csv, SchedulePoint, ScheduleSettings};
+use waverider_analysis::schedule::{schedule, ScheduleSettings};
+use waverider_report::outputs::ScheduleDocument;
 
 /// Trim, lever, modes and zeros along the reference schedule h(M) = 20000 + 2500 (M − 4) m
 /// (clamped to [20 km, 30 km] and the envelope), for each mass, for the design and the truth
@@ -64,13 +62,6 @@ pub struct ScheduleArgs {
     pub json: bool,
 }
 
-#[derive(Debug, Serialize)]
-struct ScheduleJson<'a> {
-    settings: &'a ScheduleSettings,
-    points: &'a [SchedulePoint],
-    files: Vec<String>,
-}
-
 pub fn run(cli: &Cli, a: &ScheduleArgs) -> anyhow::Result<String> {
     let params = load_vehicle(cli)?;
     let mut settings = ScheduleSettings::for_vehicle(&params);
@@ -95,31 +86,13 @@ pub fn run(cli: &Cli, a: &ScheduleArgs) -> anyhow::Result<String> {
     let points = schedule(&params, &settings)?;
     let mut files = Vec::new();
     if let Some(dir) = &a.out {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
-        let csv = dir.join("schedule.csv");
-        write_schedule_csv(&points, &csv)?;
-        files.push(csv.display().to_string());
-        let json = dir.join("schedule.json");
-        write_json(
-            &ScheduleJson {
-                settings: &settings,
-                points: &points,
-                files: Vec::new(),
-            },
-            &json,
-        )?;
-        files.push(json.display().to_string());
-        let figs =
-            waverider_report::figures::schedule::write_schedule_figures(&points, &params, dir)?;
-        files.extend(
-            waverider_report::figures::paths(&figs)
-                .iter()
-                .map(|p| p.display().to_string()),
-        );
+        waverider_report::outputs::create_out_dir(dir)?;
+        let mut written = Vec::new();
+        waverider_report::outputs::schedule_files(&params, &settings, &points, dir, &mut written)?;
+        files.extend(written.iter().map(|p| p.display().to_string()));
     }
     if a.json {
-        return to_json(&ScheduleJson {
+        return to_json(&ScheduleDocument {
             settings: &settings,
             points: &points,
             files,

@@ -14,12 +14,10 @@ use waverider_analysis::flight::{
     simulate, EventKind, FlightSettings, Integrator, LawChoice, LawDesign, Progress,
     SimulationResult, SimulationSettings, Summary, TrackingCriteria,
 };
-use waverider_analysis::output::write_json;
 use waverider_analysis::scenario::Scenario;
 use waverider_analysis::{AnalysisError, BuiltinVehicle};
 use waverider_design::{Gains, GainsFile, LawKind, LeverMode};
 use waverider_model::{ModelKind, TruthAeroSource};
-use waverider_report::figures::paper::write_paper_figures;
 
 /// Fly the paper's controller in closed loop against a simulated vehicle.
 ///
@@ -318,18 +316,15 @@ pub fn run(cli: &Cli, a: &SimulateArgs) -> anyhow::Result<String> {
 
     let mut files = Vec::new();
     if let Some(dir) = &a.out {
-        let csv = dir.join("trajectory.csv");
-        result.trajectory.write_csv(&csv)?;
-        files.push(csv.display().to_string());
-        let json = dir.join("summary.json");
-        write_json(&result.summary, &json)?;
-        files.push(json.display().to_string());
-        let figs = write_paper_figures(&result, &scenario, &params, dir)?;
-        files.extend(
-            waverider_report::figures::paths(&figs)
-                .iter()
-                .map(|p| p.display().to_string()),
-        );
+        let mut written = Vec::new();
+        waverider_report::outputs::simulation_files(
+            &result,
+            &scenario,
+            &params,
+            dir,
+            &mut written,
+        )?;
+        files.extend(written.iter().map(|p| p.display().to_string()));
     }
 
     let text = if a.json {

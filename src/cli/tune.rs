@@ -8,16 +8,13 @@ use super::{load_vehicle, to_json, Cli};
 use anyhow::Context;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use serde::Serialize;
 use std::io::IsTerminal;
 use std::path::PathBuf;
-use waverider_analysis::output::{write_atomic, write_json};
-use waverider_analysis::scenario::builtin_case;
 use waverider_analysis::tune::{
     Targets, TuneResult, TuneSettings, TuneStatus, TunedAndValidated, TuningProblem, Validation,
-    ValidationRow, VALIDATION_CASES, VALIDATION_SCENARIOS,
+    ValidationRow, VALIDATION_SCENARIOS,
 };
-use waverider_analysis::AnalysisError;
+use waverider_report::outputs::TuneDocument;
 
 /// Tune the law's saturation levels and gains by sequential convex programming: each
 /// subproblem a QP solved by Clarabel, built from exact sensitivities of dual-number flights
@@ -86,14 +83,6 @@ pub struct TuneArgs {
     pub json: bool,
 }
 
-#[derive(Debug, Serialize)]
-struct TuneJson<'a> {
-    #[serde(flatten)]
-    result: &'a TuneResult,
-    validation: &'a Option<Validation>,
-    files: Vec<String>,
-}
-
 pub fn run(cli: &Cli, a: &TuneArgs) -> anyhow::Result<String> {
     let params = load_vehicle(cli)?;
     let mut settings = TuneSettings::for_vehicle(&params);
@@ -110,15 +99,6 @@ pub fn run(cli: &Cli, a: &TuneArgs) -> anyhow::Result<String> {
     settings.window_s = a.window_s;
     settings.max_iterations = a.max_iterations;
     settings.cases = a.cases.clone();
-    for c in &settings.cases {
-        if builtin_case(c).is_none() {
-            return Err(AnalysisError::UnknownCase {
-                name: c.clone(),
-                known: VALIDATION_CASES.iter().map(|s| s.to_string()).collect(),
-            }
-            .into());
-        }
-    }
     settings.validate()?;
     let targets = match &a.targets {
         Some(path) => Targets::from_file(path)?,
@@ -153,34 +133,17 @@ pub fn run(cli: &Cli, a: &TuneArgs) -> anyhow::Result<String> {
         b.finish_and_clear();
     }
     let TunedAndValidated { result, validation } = &outcome;
-    let feasible = result.status.has_gains();
-    let mut files = Vec::new();
-    if let (Some(path), Some(text)) = (&a.write, outcome.gains_file("waverider tune")) {
-        write_atomic(path, text.as_bytes())?;
-        files.push(path.display().to_string());
-    }
-    if let Some(dir) = &a.out {
-        let json = dir.join("tune.json");
-        write_json(
-            &TuneJson {
-                result,
-                validation,
-                files: Vec::new(),
-            },
-            &json,
-        )?;
-        files.push(json.display().to_string());
-        if feasible {
-            let figs = waverider_report::figures::tune::write_tune_figures(&params, result, dir)?;
-            files.extend(
-                waverider_report::figures::paths(&figs)
-                    .iter()
-                    .map(|p| p.display().to_string()),
-            );
-        }
-    }
+    let mut written = Vec::new();
+    waverider_report::outputs::tune_files(
+        &params,
+        &outcome,
+        a.write.as_deref(),
+        a.out.as_deref(),
+        &mut written,
+    )?;
+    let files: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
     let text = if a.json {
-        to_json(&TuneJson {
+        to_json(&TuneDocument {
             result,
             validation,
             files,

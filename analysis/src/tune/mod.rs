@@ -350,6 +350,14 @@ impl TuneSettings {
     /// Finite limits in order, a margin smaller than half of each range, a positive window
     /// and trust radius, at least one case, mass and scenario.
     pub fn validate(&self) -> Result<(), AnalysisError> {
+        for c in &self.cases {
+            if crate::scenario::builtin_case(c).is_none() {
+                return Err(AnalysisError::UnknownCase {
+                    name: c.clone(),
+                    known: VALIDATION_CASES.iter().map(|s| s.to_string()).collect(),
+                });
+            }
+        }
         let bad = |name: &str, v: f64, why: String| AnalysisError::InvalidInput {
             name: name.into(),
             value: v,

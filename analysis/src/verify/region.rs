@@ -318,6 +318,20 @@ impl RegionProblem {
         }
     }
 
+    /// The same problem for the built-in case `name` (nominal, paper-low-torque,
+    /// paper-high-torque); another name is refused with the known ones.
+    pub fn with_builtin_case(self, name: &str) -> Result<RegionProblem, AnalysisError> {
+        let scaling =
+            crate::scenario::builtin_case(name).ok_or_else(|| AnalysisError::UnknownCase {
+                name: name.into(),
+                known: crate::scenario::BUILTIN_CASES
+                    .iter()
+                    .map(|s| s.to_string())
+                    .collect(),
+            })?;
+        Ok(self.with_case(name, scaling))
+    }
+
     /// The same problem with other settings (box, flow, atmosphere, samples, …).
     pub fn with_settings(self, region: RegionSettings) -> RegionProblem {
         RegionProblem { region, ..self }

@@ -3,13 +3,12 @@
 use crate::cli::error::FailedRun;
 use crate::cli::table::{KeyValues, Table};
 use crate::cli::{load_vehicle, to_json, Cli};
-use anyhow::Context;
 use clap::Args;
 use serde::Serialize;
 use std::path::PathBuf;
 use waverider_analysis::verify::certify::{
-    check_certificate, BnbSettings, Certificate, CertifyOutcome, CertifyProblem, FaceCheck,
-    FailedBox, DEFAULT_CROSS_TIME_S,
+    read_certificate, BnbSettings, CertificateVerdict, CertifyProblem, CertifySummary,
+    DEFAULT_CROSS_TIME_S,
 };
 use waverider_analysis::AnalysisError;
 
@@ -102,26 +101,8 @@ pub struct CheckCertificateArgs {
 
 #[derive(Debug, Serialize)]
 struct CertifyJson<'a> {
-    outcome: CertifyOutcome,
-    /// τ of the certified function W₂ + τ k_h (h − h₀) V₀ sin γ_D, s (0: W₂).
-    cross_time_s: f64,
-    c1: f64,
-    c2: f64,
-    /// The lowest W found where θ_c first switches (AoA limit or ψ's altitude saturation)
-    /// along rays from the reference: W jumps there, so a certified shell lies below it.
-    first_switch_w: Option<f64>,
-    boxes: usize,
-    depth: usize,
-    leaves_outside: usize,
-    leaves_proven: usize,
-    leaves_failed: usize,
-    leaves_open: usize,
-    proven_volume_fraction: f64,
-    undecided_boxes: usize,
-    faces: &'a Option<FaceCheck>,
-    failed: &'a [FailedBox],
-    seconds: f64,
-    boxes_per_second: f64,
+    #[serde(flatten)]
+    summary: &'a CertifySummary,
     files: Vec<String>,
 }
 
@@ -161,47 +142,14 @@ pub(super) fn run_certify(cli: &Cli, a: &CertifyArgs) -> anyhow::Result<String> 
     let seconds = t0.elapsed().as_secs_f64();
     let mut files = Vec::new();
     if let Some(dir) = &a.out {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
-        let path = dir.join("certificate.json");
-        waverider_analysis::output::write_json_compact(&cert, &path)?;
-        files.push(path.display().to_string());
-        use waverider_report::figures::verify::{write_certificate_figures, CertificateZoom};
-        // The slices through the centre, zoomed to where the shell's leaves are.
-        let zoom = CertificateZoom::of(&cert);
-        let mut slices = problem
-            .spec()
-            .clone()
-            .with_settings(zoom.region(&region))
-            .slices(&params, SLICE_GRID)?;
-        // Level sets of the certified function (W₂ + τ C), not of W₂ alone.
-        problem.certified_function_slices(&mut slices);
-        let figs = write_certificate_figures(&cert, &slices, &zoom, dir)?;
-        files.extend(
-            waverider_report::figures::paths(&figs)
-                .iter()
-                .map(|p| p.display().to_string()),
-        );
+        waverider_report::outputs::create_out_dir(dir)?;
+        let mut written = Vec::new();
+        waverider_report::outputs::certificate_files(&params, &problem, &cert, dir, &mut written)?;
+        files.extend(written.iter().map(|p| p.display().to_string()));
     }
-    let r = &cert.result;
+    let summary = CertifySummary::of(&cert, &shell, seconds);
     let j = CertifyJson {
-        outcome: r.outcome,
-        cross_time_s: a.cross_time_s,
-        c1: bnb.c1,
-        c2: bnb.c2,
-        first_switch_w: shell.first_switch_w,
-        boxes: r.boxes,
-        depth: r.depth,
-        leaves_outside: r.counts[0],
-        leaves_proven: r.counts[1],
-        leaves_failed: r.counts[2],
-        leaves_open: r.counts[3],
-        proven_volume_fraction: r.proven_volume_fraction,
-        undecided_boxes: r.undecided_boxes,
-        faces: &cert.faces,
-        failed: &r.failed,
-        seconds,
-        boxes_per_second: r.boxes as f64 / seconds.max(1e-9),
+        summary: &summary,
         files,
     };
     let text = if a.json {
@@ -209,27 +157,18 @@ pub(super) fn run_certify(cli: &Cli, a: &CertifyArgs) -> anyhow::Result<String> 
     } else {
         render_certify(&j)
     };
-    match r.outcome {
-        CertifyOutcome::Certified => Ok(text),
-        other => Err(FailedRun {
+    match summary.failure() {
+        None => Ok(text),
+        Some(message) => Err(FailedRun {
             output: text,
-            message: format!(
-                "no certificate on c1 = {:.4} <= W2 <= c2 = {:.4}: {} ({} boxes, {:.1} % of the shell's volume proven)",
-                bnb.c1,
-                bnb.c2,
-                match other {
-                    CertifyOutcome::NotCertified => "boxes at the depth limit could not be proven",
-                    _ => "the box or time budget ran out",
-                },
-                r.boxes,
-                100.0 * r.proven_volume_fraction
-            ),
+            message,
         }
         .into()),
     }
 }
 
-fn render_certify(j: &CertifyJson) -> String {
+fn render_certify(doc: &CertifyJson) -> String {
+    let j = doc.summary;
     let mut kv = KeyValues::default();
     kv.row(
         "outcome",
@@ -278,7 +217,7 @@ fn render_certify(j: &CertifyJson) -> String {
         format!("{:.2} s ({:.0} boxes/s)", j.seconds, j.boxes_per_second),
         "",
     );
-    if let Some(f) = j.faces {
+    if let Some(f) = &j.faces {
         kv.row(
             "W > c2 on every face",
             if f.proven { "proven" } else { "not proven" },
@@ -305,7 +244,7 @@ fn render_certify(j: &CertifyJson) -> String {
         }
         out.push_str(&t.render());
     }
-    for f in &j.files {
+    for f in &doc.files {
         out.push_str(&format!("wrote {f}\n"));
     }
     out
@@ -313,51 +252,28 @@ fn render_certify(j: &CertifyJson) -> String {
 
 pub(super) fn run_check_certificate(cli: &Cli, a: &CheckCertificateArgs) -> anyhow::Result<String> {
     let params = load_vehicle(cli)?;
-    let path = a.file.display().to_string();
-    let text = std::fs::read_to_string(&a.file).map_err(|e| {
-        AnalysisError::invalid_text("certificate", &path, format!("cannot be read: {e}"))
-    })?;
-    let cert: Certificate = serde_json::from_str(&text).map_err(|e| {
-        AnalysisError::invalid_text("certificate", &path, format!("is not a certificate: {e}"))
-    })?;
-    let check = check_certificate(&params, &cert)?;
-    #[derive(Serialize)]
-    struct CheckJson<'a> {
-        valid: bool,
-        outcome: CertifyOutcome,
-        leaves: usize,
-        problem: &'a Option<String>,
-    }
-    let valid = check.problem.is_none() && cert.result.outcome == CertifyOutcome::Certified;
+    let cert = read_certificate(&a.file)?;
+    let verdict = CertificateVerdict::of(&params, &cert)?;
     let out = if a.json {
-        to_json(&CheckJson {
-            valid,
-            outcome: cert.result.outcome,
-            leaves: check.leaves,
-            problem: &check.problem,
-        })?
+        to_json(&verdict)?
     } else {
         format!(
             "{}: {} leaves re-checked; {}\n",
             a.file.display(),
-            check.leaves,
-            match &check.problem {
+            verdict.leaves,
+            match &verdict.problem {
                 Some(p) => format!("INVALID: {p}"),
-                None if valid => "valid certificate".to_string(),
+                None if verdict.valid => "valid certificate".to_string(),
                 None => "the leaves hold, but the run certified nothing".to_string(),
             }
         )
     };
-    if valid {
-        Ok(out)
-    } else {
-        Err(FailedRun {
+    match verdict.failure() {
+        None => Ok(out),
+        Some(message) => Err(FailedRun {
             output: out,
-            message: match check.problem {
-                Some(p) => format!("the certificate does not hold: {p}"),
-                None => "the certificate's outcome is not certified".into(),
-            },
+            message,
         }
-        .into())
+        .into()),
     }
 }

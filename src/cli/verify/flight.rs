@@ -9,11 +9,9 @@ use clap::Args;
 use serde::Serialize;
 use std::path::PathBuf;
 use waverider_analysis::flight::{Integrator, JumpKind, LawDesign};
-use waverider_analysis::output::write_json;
 use waverider_analysis::scenario::Scenario;
 use waverider_analysis::verify::{
-    verify_flight, write_lyapunov_terms_csv, FlightVerification, IncreaseTolerance,
-    VerifyFlightSettings,
+    verify_flight, FlightVerification, IncreaseTolerance, VerifyFlightSettings,
 };
 use waverider_analysis::AnalysisError;
 use waverider_design::FlightLaw;
@@ -110,15 +108,9 @@ pub(super) fn run_flight(cli: &Cli, a: &FlightArgs) -> anyhow::Result<String> {
 
     let mut files = Vec::new();
     if let Some(dir) = &a.out {
-        let csv = dir.join("lyapunov_terms.csv");
-        write_lyapunov_terms_csv(&samples, &csv)?;
-        files.push(csv.display().to_string());
-        let json = dir.join("verification.json");
-        write_json(&result, &json)?;
-        files.push(json.display().to_string());
-        let fig =
-            waverider_report::figures::verify::write_verification_figure(&result, &samples, dir)?;
-        files.extend(fig.paths().map(|p| p.display().to_string()));
+        let mut written = Vec::new();
+        waverider_report::outputs::verification_files(&result, &samples, dir, &mut written)?;
+        files.extend(written.iter().map(|p| p.display().to_string()));
     }
     let text = if a.json {
         to_json(&VerifyJson {

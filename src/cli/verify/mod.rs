@@ -20,9 +20,6 @@ pub enum VerifyCommand {
     CheckCertificate(CheckCertificateArgs),
 }
 
-/// Points per side of the slice grids of `verify region` and of the certificate's figures.
-const SLICE_GRID: usize = 81;
-
 /// Runs the subcommand: each lives in its own file (`flight.rs`, `region.rs`, `certify.rs`).
 pub fn run(cli: &Cli, a: &VerifyArgs) -> anyhow::Result<String> {
     match &a.command {

@@ -3,15 +3,12 @@
 use crate::cli::simulate::load_gains;
 use crate::cli::table::{num, KeyValues};
 use crate::cli::{load_vehicle, to_json, Cli};
-use anyhow::Context;
 use clap::Args;
 use serde::Serialize;
 use std::path::PathBuf;
-use waverider_analysis::output::write_json;
-use waverider_analysis::scenario::{builtin_case, BUILTIN_CASES};
 use waverider_analysis::verify::{
-    write_samples_csv, AtmosphereModel, RegionBox, RegionCenter, RegionFlow, RegionProblem,
-    RegionResult, RegionSettings,
+    AtmosphereModel, RegionBox, RegionCenter, RegionFlow, RegionProblem, RegionResult,
+    RegionSettings,
 };
 use waverider_analysis::AnalysisError;
 use waverider_analysis::OperatingPoint;
@@ -161,7 +158,6 @@ impl RegionProblemArgs {
         }
     }
 
-    /// The model-error case, or the error naming the known ones.
     /// The library's problem: operating point, case, gains and box settings.
     pub(super) fn problem(
         &self,
@@ -170,15 +166,8 @@ impl RegionProblemArgs {
     ) -> anyhow::Result<RegionProblem> {
         let point = OperatingPoint::new(params, self.altitude, self.mach, self.mass);
         Ok(RegionProblem::new(point, load_gains(&self.gains)?)
-            .with_case(self.case.clone(), self.case()?)
+            .with_builtin_case(&self.case)?
             .with_settings(settings))
-    }
-
-    fn case(&self) -> Result<waverider_model::ModelScaling, AnalysisError> {
-        builtin_case(&self.case).ok_or_else(|| AnalysisError::UnknownCase {
-            name: self.case.clone(),
-            known: BUILTIN_CASES.iter().map(|s| s.to_string()).collect(),
-        })
     }
 }
 
@@ -268,21 +257,17 @@ pub(super) fn run_region(cli: &Cli, a: &RegionArgs) -> anyhow::Result<String> {
     let (result, points) = problem.check(&params)?;
     let mut files = Vec::new();
     if let Some(dir) = &a.out {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
-        let csv = dir.join("samples.csv");
-        write_samples_csv(&points, &csv)?;
-        files.push(csv.display().to_string());
-        let json = dir.join("region.json");
-        write_json(&result, &json)?;
-        files.push(json.display().to_string());
-        let slices = problem.slices(&params, SLICE_GRID)?;
-        let figs = waverider_report::figures::verify::write_region_figures(&result, &slices, dir)?;
-        files.extend(
-            waverider_report::figures::paths(&figs)
-                .iter()
-                .map(|p| p.display().to_string()),
-        );
+        waverider_report::outputs::create_out_dir(dir)?;
+        let mut written = Vec::new();
+        waverider_report::outputs::region_files(
+            &params,
+            &problem,
+            &result,
+            &points,
+            dir,
+            &mut written,
+        )?;
+        files.extend(written.iter().map(|p| p.display().to_string()));
     }
     Ok(if a.json {
         to_json(&RegionJson {

@@ -88,3 +88,134 @@ pub fn check_certificate(
         check_leaves(p.whole(), &c.result.settings, &c.result.leaves, &enclose)
     })
 }
+
+/// What a certification run reports (`verify certify --json` without its `files`): the
+/// outcome, the certified function's τ, the shell, the branch and bound's counts, the face
+/// check, the failed boxes and the time it took.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CertifySummary {
+    /// Certified, not certified, or out of budget.
+    pub outcome: CertifyOutcome,
+    /// τ of `W₂ + τ C`, s.
+    pub cross_time_s: f64,
+    /// Inner level c₁.
+    pub c1: f64,
+    /// Outer level c₂.
+    pub c2: f64,
+    /// The lowest W where θ_c first switches (see [`Shell::first_switch_w`]).
+    pub first_switch_w: Option<f64>,
+    /// Boxes evaluated.
+    pub boxes: usize,
+    /// Deepest bisection.
+    pub depth: usize,
+    /// Leaves outside the shell.
+    pub leaves_outside: usize,
+    /// Leaves proven (Ẇ < 0 on all of them).
+    pub leaves_proven: usize,
+    /// Leaves at the depth limit, not proven.
+    pub leaves_failed: usize,
+    /// Leaves left when the budget ran out.
+    pub leaves_open: usize,
+    /// Share of the shell's volume proven.
+    pub proven_volume_fraction: f64,
+    /// Boxes with an undecided branch (a switch inside the box).
+    pub undecided_boxes: usize,
+    /// `W > c₂` on the box's faces (when the box contains the reference).
+    pub faces: Option<FaceCheck>,
+    /// The failed boxes, largest Ẇ at the centre first.
+    pub failed: Vec<FailedBox>,
+    /// Wall time, s.
+    pub seconds: f64,
+    /// Boxes per second.
+    pub boxes_per_second: f64,
+}
+
+impl CertifySummary {
+    /// The summary of `cert`, made on `shell` in `seconds`.
+    pub fn of(cert: &Certificate, shell: &Shell, seconds: f64) -> CertifySummary {
+        let r = &cert.result;
+        CertifySummary {
+            outcome: r.outcome,
+            cross_time_s: cert.cross_time_s,
+            c1: r.settings.c1,
+            c2: r.settings.c2,
+            first_switch_w: shell.first_switch_w,
+            boxes: r.boxes,
+            depth: r.depth,
+            leaves_outside: r.counts[0],
+            leaves_proven: r.counts[1],
+            leaves_failed: r.counts[2],
+            leaves_open: r.counts[3],
+            proven_volume_fraction: r.proven_volume_fraction,
+            undecided_boxes: r.undecided_boxes,
+            faces: cert.faces.clone(),
+            failed: r.failed.clone(),
+            seconds,
+            boxes_per_second: r.boxes as f64 / seconds.max(1e-9),
+        }
+    }
+
+    /// Why nothing was certified, on one line (`None` when certified).
+    pub fn failure(&self) -> Option<String> {
+        let why = match self.outcome {
+            CertifyOutcome::Certified => return None,
+            CertifyOutcome::NotCertified => "boxes at the depth limit could not be proven",
+            _ => "the box or time budget ran out",
+        };
+        Some(format!(
+            "no certificate on c1 = {:.4} <= W2 <= c2 = {:.4}: {why} ({} boxes, {:.1} % of the shell's volume proven)",
+            self.c1,
+            self.c2,
+            self.boxes,
+            100.0 * self.proven_volume_fraction
+        ))
+    }
+}
+
+/// Reads a certificate file (`certificate.json`): a file that cannot be read or is not a
+/// certificate is refused, quoted as given.
+pub fn read_certificate(path: &std::path::Path) -> Result<Certificate, AnalysisError> {
+    let shown = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        AnalysisError::invalid_text("certificate", &shown, format!("cannot be read: {e}"))
+    })?;
+    serde_json::from_str(&text).map_err(|e| {
+        AnalysisError::invalid_text("certificate", &shown, format!("is not a certificate: {e}"))
+    })
+}
+
+/// The verdict of a re-check (`verify check-certificate --json`): valid when every leaf
+/// re-evaluates to its claim and the run certified.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CertificateVerdict {
+    /// The leaves hold and the outcome is certified.
+    pub valid: bool,
+    /// The certificate's outcome.
+    pub outcome: CertifyOutcome,
+    /// Leaves re-checked.
+    pub leaves: usize,
+    /// The first leaf (or tiling) that does not hold.
+    pub problem: Option<String>,
+}
+
+impl CertificateVerdict {
+    /// Re-checks `cert` on `params` ([`check_certificate`]).
+    pub fn of(params: &VehicleParams, cert: &Certificate) -> Result<Self, AnalysisError> {
+        let check = check_certificate(params, cert)?;
+        Ok(CertificateVerdict {
+            valid: check.problem.is_none() && cert.result.outcome == CertifyOutcome::Certified,
+            outcome: cert.result.outcome,
+            leaves: check.leaves,
+            problem: check.problem,
+        })
+    }
+
+    /// Why the certificate is not valid, on one line (`None` when valid).
+    pub fn failure(&self) -> Option<String> {
+        match &self.problem {
+            Some(p) => Some(format!("the certificate does not hold: {p}")),
+            None if !self.valid => Some("the certificate's outcome is not certified".into()),
+            None => None,
+        }
+    }
+}

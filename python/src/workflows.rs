@@ -1,0 +1,295 @@
+//! The workflows over many flights or points: the schedule, tuning, campaigns, the report.
+//! Settings are the library's serde structures as dicts (`schedule_settings`,
+//! `tune_settings` give the defaults to adjust).
+
+use crate::errors::{guard, Failure};
+use crate::files::{law_kind, params_of, Gains, Vehicle};
+use crate::run::detached;
+use crate::verify::from_py;
+use pyo3::prelude::*;
+use std::path::PathBuf;
+use waverider_analysis::flight::LawChoice;
+use waverider_analysis::montecarlo::{
+    check_runs, parse_shard, Campaign, CampaignOutput, CampaignRequest,
+};
+use waverider_analysis::schedule::{schedule as schedule_points, ScheduleSettings};
+use waverider_analysis::tune::{Targets, TuneSettings, TuningProblem, VALIDATION_SCENARIOS};
+use waverider_analysis::AnalysisError;
+use waverider_design::LeverMode;
+use waverider_report::outputs::{
+    campaign_files, create_out_dir, schedule_files, tune_files, CampaignDocument, ScheduleDocument,
+    TuneDocument,
+};
+use waverider_report::{build_report, ReportSettings};
+
+/// `schedule`'s default settings for the vehicle (Mach range, points, masses, models).
+#[pyfunction]
+#[pyo3(signature = (vehicle = None))]
+pub fn schedule_settings<'py>(
+    py: Python<'py>,
+    vehicle: Option<&Vehicle>,
+) -> PyResult<Bound<'py, PyAny>> {
+    guard(|| {
+        Ok(pythonize::pythonize(
+            py,
+            &ScheduleSettings::for_vehicle(params_of(vehicle)),
+        )?)
+    })
+}
+
+/// Trim, lever, modes and zeros along the reference schedule (`waverider schedule`):
+/// returns `(document, files)` with `schedule --json`'s document.
+#[pyfunction]
+#[pyo3(signature = (settings, out = None, vehicle = None, progress = None))]
+pub fn schedule<'py>(
+    py: Python<'py>,
+    settings: &Bound<'py, PyAny>,
+    out: Option<PathBuf>,
+    vehicle: Option<&Vehicle>,
+    progress: Option<&Bound<'py, PyAny>>,
+) -> PyResult<(Bound<'py, PyAny>, Vec<String>)> {
+    let params = params_of(vehicle);
+    let settings: ScheduleSettings = guard(|| {
+        let s: ScheduleSettings = from_py("schedule settings", settings)?;
+        s.validate(params)?;
+        Ok(s)
+    })?;
+    let ((settings, points), files) = detached(py, progress, out.as_deref(), |report, written| {
+        report(0.0, 1.0);
+        let points = schedule_points(params, &settings)?;
+        if let Some(dir) = &out {
+            create_out_dir(dir)?;
+            let mut paths = Vec::new();
+            let r = schedule_files(params, &settings, &points, dir, &mut paths);
+            written.extend(&paths);
+            r?;
+        }
+        report(1.0, 1.0);
+        Ok((settings, points))
+    })?;
+    let doc = ScheduleDocument {
+        settings: &settings,
+        points: &points,
+        files: files.clone(),
+    };
+    Ok((
+        pythonize::pythonize(py, &doc).map_err(Failure::from)?,
+        files,
+    ))
+}
+
+/// `tune`'s default settings for the vehicle (AoA and pitch-rate limits, margin, window,
+/// scenarios, cases, masses, iterations).
+#[pyfunction]
+#[pyo3(signature = (vehicle = None))]
+pub fn tune_settings<'py>(
+    py: Python<'py>,
+    vehicle: Option<&Vehicle>,
+) -> PyResult<Bound<'py, PyAny>> {
+    guard(|| {
+        Ok(pythonize::pythonize(
+            py,
+            &TuneSettings::for_vehicle(params_of(vehicle)),
+        )?)
+    })
+}
+
+/// Tunes the paper's gains by sequential convex programming under the AoA and pitch-rate
+/// limits, then validates them (`waverider tune`). Returns `(document, tuned_gains_toml,
+/// files)`: `tune --json`'s document, the tuned gains file's text (`None` without gains),
+/// and the files written (`write`, then tune.json and the figures under `out`).
+#[pyfunction]
+#[pyo3(signature = (settings, gains = None, targets = None, write = None, out = None, vehicle = None, progress = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn tune<'py>(
+    py: Python<'py>,
+    settings: &Bound<'py, PyAny>,
+    gains: Option<&Gains>,
+    targets: Option<PathBuf>,
+    write: Option<PathBuf>,
+    out: Option<PathBuf>,
+    vehicle: Option<&Vehicle>,
+    progress: Option<&Bound<'py, PyAny>>,
+) -> PyResult<(Bound<'py, PyAny>, Option<String>, Vec<String>)> {
+    let params = params_of(vehicle);
+    let (settings, targets): (TuneSettings, Targets) = guard(|| {
+        let s: TuneSettings = from_py("tune settings", settings)?;
+        s.validate()?;
+        let t = match &targets {
+            Some(path) => Targets::from_file(path)?,
+            None => Targets::default(),
+        };
+        Ok((s, t))
+    })?;
+    let start = gains.map(|g| g.file.gains).unwrap_or_default();
+    let out_dir = out.as_deref();
+    let (outcome, files) = detached(py, progress, out_dir, |report, written| {
+        if let Some(dir) = &out {
+            create_out_dir(dir)?;
+        }
+        let plant = waverider_model::TruthVehicle::new(params, params.mass.initial_kg)?;
+        let max = settings.max_iterations as f64;
+        let problem = TuningProblem::new(params, &plant, start, targets, settings)?;
+        let outcome = problem
+            .tune_and_validate(&VALIDATION_SCENARIOS, |it| report(it.iteration as f64, max))?;
+        let mut paths = Vec::new();
+        let r = tune_files(params, &outcome, write.as_deref(), out_dir, &mut paths);
+        written.extend(&paths);
+        r?;
+        Ok(outcome)
+    })?;
+    let doc = TuneDocument {
+        result: &outcome.result,
+        validation: &outcome.validation,
+        files: files.clone(),
+    };
+    Ok((
+        pythonize::pythonize(py, &doc).map_err(Failure::from)?,
+        outcome.gains_file("waverider tune (Python)"),
+        files,
+    ))
+}
+
+/// A robustness campaign (`waverider montecarlo`): `runs` flights of `scenario` with the
+/// model-error factors and initial offsets drawn from the campaign file (default: the
+/// embedded one) by `seed`. With `out` (or `resume`) a campaign directory: runs.csv is
+/// appended run by run, so an interrupted campaign keeps its finished runs and resumes
+/// from them. Returns `(document, files)` with `montecarlo --json`'s document.
+#[pyfunction]
+#[pyo3(signature = (
+    scenario, runs, seed = 0, threads = None, gains = None, law = None, campaign = None,
+    out = None, resume = None, shard = None, vehicle = None, progress = None
+))]
+#[allow(clippy::too_many_arguments)]
+pub fn montecarlo<'py>(
+    py: Python<'py>,
+    scenario: &str,
+    runs: i64,
+    seed: u64,
+    threads: Option<usize>,
+    gains: Option<&Gains>,
+    law: Option<&str>,
+    campaign: Option<PathBuf>,
+    out: Option<PathBuf>,
+    resume: Option<PathBuf>,
+    shard: Option<&str>,
+    vehicle: Option<&Vehicle>,
+    progress: Option<&Bound<'py, PyAny>>,
+) -> PyResult<(Bound<'py, PyAny>, Vec<String>)> {
+    let params = params_of(vehicle);
+    let request = guard(|| {
+        let runs = check_runs(runs)?;
+        waverider_analysis::scenario::Scenario::load(scenario, params)?;
+        let campaign = match &campaign {
+            Some(p) => {
+                let text = std::fs::read_to_string(p).map_err(|e| AnalysisError::Io {
+                    path: p.display().to_string(),
+                    source: e,
+                })?;
+                Campaign::from_toml_str(&text, &p.display().to_string())?
+            }
+            None => Campaign::default(),
+        };
+        let file = gains.map(|g| g.file).unwrap_or_default();
+        let law_flag = law.map(law_kind).transpose()?;
+        let shard = shard.map(parse_shard).transpose()?;
+        if out.is_some() && resume.is_some() {
+            return Err(Failure::from(AnalysisError::refused(
+                "resume",
+                "give out (a new campaign) or resume (an existing one), not both",
+            )));
+        }
+        Ok(CampaignRequest {
+            params,
+            scenario_name: scenario.to_string(),
+            runs,
+            seed,
+            campaign,
+            law: LawChoice::new(law_flag.unwrap_or(file.law), &file, LeverMode::Reference),
+            gains_source: gains.and_then(|g| g.source.clone()),
+            law_flag,
+            shard,
+            threads,
+            output: match (&resume, &out) {
+                (Some(d), _) => CampaignOutput::Resume(d),
+                (None, Some(d)) => CampaignOutput::Create(d),
+                (None, None) => CampaignOutput::Summary,
+            },
+        })
+    })?;
+    // No cleanup directory: an interrupted campaign keeps its finished runs (resumable).
+    let (outcome, files) = detached(py, progress, None, |report, written| {
+        let outcome = request.run(&|done, total| report(done as f64, total as f64))?;
+        let mut paths = Vec::new();
+        let r = campaign_files(&outcome, &mut paths);
+        written.extend(&paths);
+        r?;
+        Ok(outcome)
+    })?;
+    let doc = CampaignDocument::of(&outcome, files.clone());
+    Ok((
+        pythonize::pythonize(py, &doc).map_err(Failure::from)?,
+        files,
+    ))
+}
+
+/// The design report (`waverider report`): every section on the embedded default or
+/// `vehicle`, written under `out` (report.html, report.md, report.json, the data and the
+/// figures). Returns the report's index (`report.json`) as a dict.
+#[pyfunction]
+#[pyo3(signature = (out, quick = false, gains = None, runs = None, threads = None, vehicle = None, progress = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn report<'py>(
+    py: Python<'py>,
+    out: PathBuf,
+    quick: bool,
+    gains: Option<&Gains>,
+    runs: Option<i64>,
+    threads: Option<i64>,
+    vehicle: Option<&Vehicle>,
+    progress: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let params = params_of(vehicle);
+    let settings = guard(|| {
+        let mut settings = if quick {
+            ReportSettings::quick(params)
+        } else {
+            ReportSettings::full(params)
+        };
+        if let Some(n) = runs {
+            if n <= 0 {
+                return Err(
+                    AnalysisError::invalid_input("runs", n as f64, "must be at least 1").into(),
+                );
+            }
+            settings.campaign_runs = n as usize;
+        }
+        if let Some(t) = threads {
+            if t <= 0 {
+                return Err(AnalysisError::invalid_input(
+                    "threads",
+                    t as f64,
+                    "must be at least 1",
+                )
+                .into());
+            }
+            settings.threads = Some(t as usize);
+        }
+        Ok(settings)
+    })?;
+    let start = gains.map(|g| g.file.gains).unwrap_or_default();
+    let source = gains
+        .and_then(|g| g.source.clone())
+        .unwrap_or_else(|| "default".into());
+    let (index, _) = detached(py, progress, Some(&out), |report, _| {
+        Ok(build_report(
+            params,
+            &start,
+            &source,
+            &settings,
+            &out,
+            &|p| report(p.done as f64, p.total as f64),
+        )?)
+    })?;
+    Ok(pythonize::pythonize(py, &index).map_err(Failure::from)?)
+}
