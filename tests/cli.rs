@@ -740,12 +740,35 @@ fn check_certificate_accepts_a_certificate_and_rejects_it_altered() {
         String::from_utf8_lossy(&ok.stderr)
     );
     assert!(String::from_utf8_lossy(&ok.stdout).contains("valid certificate"));
-    // One leaf box moved by a thousandth of its scaled width.
-    let mut cert: Value = serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
-    let lo = &mut cert["result"]["leaves"][0]["scaled"]["lo"][0];
-    *lo = serde_json::json!(lo.as_f64().unwrap() + 1e-3);
+    // The file holds the bisection tree, one character per node, not every leaf's box.
+    let text = std::fs::read_to_string(&file).unwrap();
+    let mut cert: Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(cert["format"], "waverider-certificate-2");
+    assert!(cert["result"].get("leaves").is_none());
+    let nodes = cert["result"]["tree"]["nodes"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    let leaves = nodes.chars().filter(|c| "opfn".contains(*c)).count();
+    assert_eq!(
+        leaves,
+        nodes.chars().filter(|c| c.is_ascii_digit()).count() + 1
+    );
+    // One leaf's claim changed: proven → outside the shell (0 ≤ W₂ ≤ 1e9 here).
+    let k = nodes.find('p').expect("a proven leaf");
+    let mut lie = nodes.clone();
+    lie.replace_range(k..k + 1, "o");
+    cert["result"]["tree"]["nodes"] = serde_json::json!(lie);
     let altered = dir.path().join("altered.json");
     std::fs::write(&altered, serde_json::to_string(&cert).unwrap()).unwrap();
+    // A tree cut short is not a certificate (exit 2, the place named).
+    cert["result"]["tree"]["nodes"] = serde_json::json!(&nodes[..nodes.len() - 1]);
+    let truncated = dir.path().join("truncated.json");
+    std::fs::write(&truncated, serde_json::to_string(&cert).unwrap()).unwrap();
+    let o = check(&truncated);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("bisection tree: the tree ends after"), "{err}");
     // The default box: c₂ from the region check, c₁ = c₂/10; nowhere near provable in 50
     // boxes: exit 1, the table printed, the budget named.
     let o = run(&"verify certify --altitude 24000 --mach 5 --max-boxes 50"

@@ -306,6 +306,45 @@ fn check_certificate_accepts_the_leaves_and_rejects_an_altered_one() {
     lied.result.leaves[i].kind = LeafKind::Proven;
     let why = check_certificate(&params, &lied).unwrap().problem.unwrap();
     assert!(why.contains("re-evaluates"), "{why}");
+
+    // The file holds the bisection tree: read back, it rebuilds every leaf's box bit for
+    // bit and the same claims (in preorder instead of the branch and bound's order), and
+    // the re-check holds.
+    let key = |l: &waverider_analysis::verify::certify::Leaf| {
+        (
+            l.scaled.lo.map(f64::to_bits),
+            l.scaled.hi.map(f64::to_bits),
+            l.kind as u8,
+        )
+    };
+    let mut made: Vec<_> = c.result.leaves.iter().map(key).collect();
+    made.sort();
+    let text = serde_json::to_string(&c).unwrap();
+    let back: waverider_analysis::verify::certify::Certificate =
+        serde_json::from_str(&text).unwrap();
+    let mut read: Vec<_> = back.result.leaves.iter().map(key).collect();
+    read.sort();
+    assert_eq!(read, made);
+    assert_eq!(check_certificate(&params, &back).unwrap().problem, None);
+    let nodes = &back.result.tree.as_ref().unwrap().nodes;
+    assert_eq!(nodes.len(), 2 * c.result.leaves.len() - 1, "a binary tree");
+    // About one byte a node, against the first format's box and enclosure per leaf.
+    let mut v1: serde_json::Value = serde_json::from_str(&text).unwrap();
+    v1["format"] = "waverider-certificate-1".into();
+    v1["result"].as_object_mut().unwrap().remove("tree");
+    v1["result"]["leaves"] = serde_json::to_value(&c.result.leaves).unwrap();
+    let v1_text = serde_json::to_string(&v1).unwrap();
+    assert!(
+        text.len() * 20 < v1_text.len(),
+        "{} vs {} bytes",
+        text.len(),
+        v1_text.len()
+    );
+    // The first format is still read and re-checked.
+    let old: waverider_analysis::verify::certify::Certificate =
+        serde_json::from_str(&v1_text).unwrap();
+    assert_eq!(old.result.leaves, c.result.leaves);
+    assert_eq!(check_certificate(&params, &old).unwrap().problem, None);
 }
 
 #[test]

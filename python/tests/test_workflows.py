@@ -52,7 +52,7 @@ def test_verify_certify_and_the_re_check_are_the_clis(cli, tmp_path):
     assert got.outcome == "budget-exhausted" == want["outcome"]
     assert assert_same(got.to_dict(), want, ignore=(*TIMINGS, "files")) > 8
     cert = tmp_path / "py" / "certificate.json"
-    assert json.loads(cert.read_text())["format"] == "waverider-certificate-1"
+    assert json.loads(cert.read_text())["format"] == "waverider-certificate-2"
     want = cli.json(["verify", "check-certificate", str(cert)], ok_codes=(1,))
     verdict = wr.check_certificate(cert)
     assert assert_same(verdict.to_dict(), want) >= 1

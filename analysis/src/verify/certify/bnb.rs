@@ -103,6 +103,7 @@ pub struct FailedBox {
 
 /// The result of a branch and bound.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "BnbResultFile")]
 pub struct BnbResult {
     /// The outcome.
     pub outcome: CertifyOutcome,
@@ -120,8 +121,55 @@ pub struct BnbResult {
     pub undecided_boxes: usize,
     /// The failed boxes (at most 20, largest Ẇ₂ at the centre first).
     pub failed: Vec<FailedBox>,
-    /// Every leaf (the tree is rebuilt from them by [`check_leaves`]).
+    /// The bisection tree (what a certificate file holds of the leaves; `None` only for a
+    /// certificate of the first format, which listed every leaf).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tree: Option<BisectionTree>,
+    /// Every leaf: with its enclosure after a branch and bound, rebuilt from the tree
+    /// (without enclosures) when read from a file. Not written (the tree is).
+    #[serde(skip_serializing)]
     pub leaves: Vec<Leaf>,
+}
+
+/// A [`BnbResult`] as a certificate file holds it: the tree (format 2) or every leaf
+/// (format 1).
+#[derive(Deserialize)]
+struct BnbResultFile {
+    outcome: CertifyOutcome,
+    settings: BnbSettings,
+    boxes: usize,
+    depth: usize,
+    counts: [usize; 4],
+    proven_volume_fraction: f64,
+    undecided_boxes: usize,
+    failed: Vec<FailedBox>,
+    #[serde(default)]
+    tree: Option<BisectionTree>,
+    #[serde(default)]
+    leaves: Option<Vec<Leaf>>,
+}
+
+impl TryFrom<BnbResultFile> for BnbResult {
+    type Error = String;
+    fn try_from(f: BnbResultFile) -> Result<BnbResult, String> {
+        let leaves = match (&f.tree, f.leaves) {
+            (Some(t), _) => t.leaves().map_err(|e| format!("bisection tree: {e}"))?,
+            (None, Some(leaves)) => leaves,
+            (None, None) => return Err("neither a bisection tree nor leaves".into()),
+        };
+        Ok(BnbResult {
+            outcome: f.outcome,
+            settings: f.settings,
+            boxes: f.boxes,
+            depth: f.depth,
+            counts: f.counts,
+            proven_volume_fraction: f.proven_volume_fraction,
+            undecided_boxes: f.undecided_boxes,
+            failed: f.failed,
+            tree: f.tree,
+            leaves,
+        })
+    }
 }
 
 /// The branch and bound of Ẇ₂ < 0 over the shell `c₁ ≤ W₂ ≤ c₂` within `root`: boxes
@@ -137,6 +185,10 @@ pub fn branch_and_bound(
     sample: &(dyn Fn(&[f64; 5]) -> (f64, f64) + Sync),
 ) -> BnbResult {
     let mut pending = vec![(root, 0usize)];
+    // The tree as it grows: `nodes[k]` for the k-th box made, `pending_nodes` aligned with
+    // `pending`.
+    let mut nodes = vec![TreeNode::Open];
+    let mut pending_nodes = vec![0usize];
     let mut boxes = 0;
     let mut depth = 0;
     let mut leaves = Vec::new();
@@ -160,27 +212,40 @@ pub fn branch_and_bound(
             break;
         }
         let mut next = Vec::new();
-        for (b, d, e) in evaluated {
+        let mut next_nodes = Vec::new();
+        for ((b, d, e), &node) in evaluated.into_iter().zip(&pending_nodes) {
             depth = depth.max(d);
             undecided_boxes += usize::from(e.undecided > 0);
             let kind = classify(&e, s);
             match kind {
-                Some(kind) => leaves.push(Leaf {
-                    scaled: b,
-                    kind,
-                    enclosure: Some(e),
-                }),
-                None if d < s.max_depth => {
-                    next.extend(b.split(split_direction(&b, &e, s)).map(|c| (c, d + 1)));
+                Some(kind) => {
+                    nodes[node] = TreeNode::Leaf(kind);
+                    leaves.push(Leaf {
+                        scaled: b,
+                        kind,
+                        enclosure: Some(e),
+                    })
                 }
-                None => leaves.push(Leaf {
-                    scaled: b,
-                    kind: LeafKind::Failed,
-                    enclosure: Some(e),
-                }),
+                None if d < s.max_depth => {
+                    let dir = split_direction(&b, &e, s);
+                    let first = nodes.len();
+                    nodes[node] = TreeNode::Split(dir as u8, first);
+                    nodes.extend([TreeNode::Open, TreeNode::Open]);
+                    next.extend(b.split(dir).map(|c| (c, d + 1)));
+                    next_nodes.extend([first, first + 1]);
+                }
+                None => {
+                    nodes[node] = TreeNode::Leaf(LeafKind::Failed);
+                    leaves.push(Leaf {
+                        scaled: b,
+                        kind: LeafKind::Failed,
+                        enclosure: Some(e),
+                    })
+                }
             }
         }
         pending = next;
+        pending_nodes = next_nodes;
     }
     leaves.extend(pending.iter().map(|(b, _)| Leaf {
         scaled: *b,
@@ -242,7 +307,114 @@ pub fn branch_and_bound(
         },
         undecided_boxes,
         failed,
+        tree: Some(BisectionTree::encode(root, &nodes)),
         leaves,
+    }
+}
+
+/// A node of the tree while the branch and bound grows it.
+#[derive(Debug, Clone, Copy)]
+enum TreeNode {
+    /// Not evaluated (left when the budget runs out).
+    Open,
+    /// Bisected along a direction; its halves are nodes `first` and `first + 1`.
+    Split(u8, usize),
+    /// A leaf.
+    Leaf(LeafKind),
+}
+
+/// The bisection tree of a branch and bound, the compact form of its leaves in a
+/// certificate file: the root box, and every node in preorder as one character — `0`…`4`
+/// a node bisected at its midpoint along that direction (the subtree of its lower half
+/// follows, then that of its upper half), `o`, `p`, `f`, `n` a leaf outside the shell,
+/// proven, failed, open. Rebuilding halves the boxes the same way the branch and bound did
+/// ([`ScaledBox::split`]), so every leaf's box comes back bit for bit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BisectionTree {
+    /// The root box.
+    pub root: ScaledBox,
+    /// The nodes in preorder.
+    pub nodes: String,
+}
+
+impl BisectionTree {
+    fn code(kind: LeafKind) -> char {
+        match kind {
+            LeafKind::Outside => 'o',
+            LeafKind::Proven => 'p',
+            LeafKind::Failed => 'f',
+            LeafKind::Open => 'n',
+        }
+    }
+
+    fn encode(root: ScaledBox, nodes: &[TreeNode]) -> BisectionTree {
+        let mut out = String::with_capacity(nodes.len());
+        let mut stack = vec![0usize];
+        while let Some(k) = stack.pop() {
+            match nodes[k] {
+                TreeNode::Open => out.push('n'),
+                TreeNode::Leaf(kind) => out.push(Self::code(kind)),
+                TreeNode::Split(dir, first) => {
+                    out.push(char::from(b'0' + dir));
+                    // Preorder: the lower half's subtree first.
+                    stack.push(first + 1);
+                    stack.push(first);
+                }
+            }
+        }
+        BisectionTree { root, nodes: out }
+    }
+
+    /// The leaves in preorder, their boxes rebuilt from the root; a malformed tree (an
+    /// unknown character, a split along a pinned or unknown direction, a tree that ends
+    /// early or goes on after its last leaf) is refused with where it goes wrong.
+    pub fn leaves(&self) -> Result<Vec<Leaf>, String> {
+        let mut leaves = Vec::new();
+        let mut stack = vec![self.root];
+        let mut chars = self.nodes.char_indices();
+        while let Some(b) = stack.pop() {
+            let Some((at, c)) = chars.next() else {
+                return Err(format!(
+                    "the tree ends after {} nodes with {} boxes left to describe",
+                    self.nodes.chars().count(),
+                    stack.len() + 1
+                ));
+            };
+            let kind = match c {
+                'o' => LeafKind::Outside,
+                'p' => LeafKind::Proven,
+                'f' => LeafKind::Failed,
+                'n' => LeafKind::Open,
+                '0'..='4' => {
+                    let dir = c as usize - '0' as usize;
+                    if !(b.hi[dir] > b.lo[dir]) {
+                        return Err(format!(
+                            "node {at} bisects direction {dir}, which has no width there"
+                        ));
+                    }
+                    let [lower, upper] = b.split(dir);
+                    stack.push(upper);
+                    stack.push(lower);
+                    continue;
+                }
+                other => {
+                    return Err(format!(
+                        "node {at} is {other:?}, not one of 0-4, o, p, f, n"
+                    ))
+                }
+            };
+            leaves.push(Leaf {
+                scaled: b,
+                kind,
+                enclosure: None,
+            });
+        }
+        if let Some((at, _)) = chars.next() {
+            return Err(format!(
+                "the tree goes on after its last leaf, at node {at}"
+            ));
+        }
+        Ok(leaves)
     }
 }
 

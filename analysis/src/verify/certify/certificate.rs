@@ -11,7 +11,8 @@ use waverider_model::{ModelScaling, VehicleParams};
 /// bound with every leaf, and the face check.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Certificate {
-    /// Always `waverider-certificate-1`.
+    /// [`CERTIFICATE_FORMAT`] when written by this build; [`CERTIFICATE_FORMAT_1`] (every
+    /// leaf listed with its enclosure) is still read and re-checked.
     pub format: String,
     /// h₀, m.
     pub altitude_m: f64,
@@ -38,7 +39,11 @@ pub struct Certificate {
 }
 
 /// The certificate format tag.
-pub const CERTIFICATE_FORMAT: &str = "waverider-certificate-1";
+/// The leaves as a [`BisectionTree`] (one character per node).
+pub const CERTIFICATE_FORMAT: &str = "waverider-certificate-2";
+
+/// The first format: every leaf's box and enclosure (about 750 bytes a leaf).
+pub const CERTIFICATE_FORMAT_1: &str = "waverider-certificate-1";
 
 impl Certificate {
     /// The problem the certificate is about, as a [`RegionProblem`].
@@ -73,11 +78,14 @@ pub fn check_certificate(
     params: &VehicleParams,
     c: &Certificate,
 ) -> Result<LeafCheck, AnalysisError> {
-    if c.format != CERTIFICATE_FORMAT {
+    if c.format != CERTIFICATE_FORMAT && c.format != CERTIFICATE_FORMAT_1 {
         return Err(AnalysisError::invalid_text(
             "certificate format",
             c.format.as_str(),
-            format!("this build reads {CERTIFICATE_FORMAT}"),
+            format!(
+                "this build reads {CERTIFICATE_FORMAT} and {CERTIFICATE_FORMAT_1}; regenerate \
+                 it with `waverider verify certify ... --out DIR`"
+            ),
         ));
     }
     c.result.settings.validate()?;
