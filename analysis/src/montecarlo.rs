@@ -138,6 +138,15 @@ impl Campaign {
         Ok(c)
     }
 
+    /// Reads and parses a campaign file (`--campaign FILE`).
+    pub fn from_file(path: &std::path::Path) -> Result<Campaign, AnalysisError> {
+        let text = std::fs::read_to_string(path).map_err(|e| AnalysisError::Io {
+            path: path.display().to_string(),
+            source: e,
+        })?;
+        Campaign::from_toml_str(&text, &path.display().to_string())
+    }
+
     /// Finite ranges in order with positive factors, non-negative half-widths and
     /// tolerances.
     pub fn validate(&self) -> Result<(), AnalysisError> {

@@ -159,10 +159,7 @@ pub fn simulate<'py>(
             report(p.t_s, p.duration_s)
         })?;
         if let Some(dir) = &out {
-            let mut paths = Vec::new();
-            let r = simulation_files(&result, scenario, params, dir, &mut paths);
-            written.extend(&paths);
-            r?;
+            written.record(|paths| simulation_files(&result, scenario, params, dir, paths))?;
         }
         Ok(result)
     })?;
@@ -247,10 +244,7 @@ pub fn verify_flight<'py>(
             report(p.t_s, p.duration_s)
         })?;
         if let Some(dir) = &out {
-            let mut paths = Vec::new();
-            let r = verification_files(&result, &samples, dir, &mut paths);
-            written.extend(&paths);
-            r?;
+            written.record(|paths| verification_files(&result, &samples, dir, paths))?;
         }
         Ok((result, samples))
     })?;

@@ -116,11 +116,18 @@ impl Written {
             .push(path.display().to_string());
     }
 
-    /// Records files just written.
-    pub fn extend(&self, paths: &[std::path::PathBuf]) {
-        for p in paths {
+    /// Runs a writer of several files (`waverider_report::outputs`), recording every file
+    /// it wrote, also when it stops half-way.
+    pub fn record(
+        &self,
+        write: impl FnOnce(&mut Vec<std::path::PathBuf>) -> Result<(), waverider_report::ReportError>,
+    ) -> Result<(), Failure> {
+        let mut paths = Vec::new();
+        let result = write(&mut paths);
+        for p in &paths {
             self.push(p);
         }
+        result.map_err(Failure::from)
     }
 
     fn take(&self) -> Vec<String> {

@@ -77,10 +77,7 @@ pub fn verify_region<'py>(
         let (result, points) = problem.check(params)?;
         if let Some(dir) = &out {
             create_out_dir(dir)?;
-            let mut paths = Vec::new();
-            let r = region_files(params, &problem, &result, &points, dir, &mut paths);
-            written.extend(&paths);
-            r?;
+            written.record(|paths| region_files(params, &problem, &result, &points, dir, paths))?;
         }
         report(1.0, 1.0);
         Ok(result)
@@ -147,10 +144,7 @@ pub fn verify_certify<'py>(
         let summary = CertifySummary::of(&cert, &shell, t0.elapsed().as_secs_f64());
         if let Some(dir) = &out {
             create_out_dir(dir)?;
-            let mut paths = Vec::new();
-            let r = certificate_files(params, &problem, &cert, dir, &mut paths);
-            written.extend(&paths);
-            r?;
+            written.record(|paths| certificate_files(params, &problem, &cert, dir, paths))?;
         }
         report(1.0, 1.0);
         Ok(summary)

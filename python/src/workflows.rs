@@ -59,10 +59,7 @@ pub fn schedule<'py>(
         let points = schedule_points(params, &settings)?;
         if let Some(dir) = &out {
             create_out_dir(dir)?;
-            let mut paths = Vec::new();
-            let r = schedule_files(params, &settings, &points, dir, &mut paths);
-            written.extend(&paths);
-            r?;
+            written.record(|paths| schedule_files(params, &settings, &points, dir, paths))?;
         }
         report(1.0, 1.0);
         Ok((settings, points))
@@ -132,10 +129,7 @@ pub fn tune<'py>(
         let problem = TuningProblem::new(params, &plant, start, targets, settings)?;
         let outcome = problem
             .tune_and_validate(&VALIDATION_SCENARIOS, |it| report(it.iteration as f64, max))?;
-        let mut paths = Vec::new();
-        let r = tune_files(params, &outcome, write.as_deref(), out_dir, &mut paths);
-        written.extend(&paths);
-        r?;
+        written.record(|paths| tune_files(params, &outcome, write.as_deref(), out_dir, paths))?;
         Ok(outcome)
     })?;
     let doc = TuneDocument {
@@ -181,13 +175,7 @@ pub fn montecarlo<'py>(
         let runs = check_runs(runs)?;
         waverider_analysis::scenario::Scenario::load(scenario, params)?;
         let campaign = match &campaign {
-            Some(p) => {
-                let text = std::fs::read_to_string(p).map_err(|e| AnalysisError::Io {
-                    path: p.display().to_string(),
-                    source: e,
-                })?;
-                Campaign::from_toml_str(&text, &p.display().to_string())?
-            }
+            Some(p) => Campaign::from_file(p)?,
             None => Campaign::default(),
         };
         let file = gains.map(|g| g.file).unwrap_or_default();
@@ -220,10 +208,7 @@ pub fn montecarlo<'py>(
     // No cleanup directory: an interrupted campaign keeps its finished runs (resumable).
     let (outcome, files) = detached(py, progress, None, |report, written| {
         let outcome = request.run(&|done, total| report(done as f64, total as f64))?;
-        let mut paths = Vec::new();
-        let r = campaign_files(&outcome, &mut paths);
-        written.extend(&paths);
-        r?;
+        written.record(|paths| campaign_files(&outcome, paths))?;
         Ok(outcome)
     })?;
     let doc = CampaignDocument::of(&outcome, files.clone());

@@ -87,3 +87,11 @@ def test_progress_is_reported_in_simulated_seconds():
     assert all(total == 400.0 for _, total in calls)
     assert calls[-1][0] == 400.0
     assert all(a <= b for (a, _), (b, _) in zip(calls, calls[1:]))
+
+
+def test_the_trajectory_is_a_table_for_pandas():
+    pd = pytest.importorskip("pandas")
+    sim = wr.simulate("altitude-step", sample_s=1.0)
+    df = pd.DataFrame(sim.trajectory)
+    assert list(df.columns) == list(sim.trajectory) and len(df) == 401
+    assert df["t_s"].iloc[-1] == 400.0

@@ -122,3 +122,16 @@ def test_files_are_the_cli_files(cli, tmp_path):
     want = cli.json(["scenario", "altitude-step"])
     assert assert_same([wr.scenario("altitude-step").to_dict()], want) > 5
     assert set(wr.embedded_scenarios()) == {"paper-cruise", "altitude-step", "unhealthy-launch"}
+
+
+def test_results_copy_and_pickle():
+    import copy
+    import pickle
+
+    t = wr.trim(24_000, 5.0)
+    for again in (copy.copy(t), copy.deepcopy(t), pickle.loads(pickle.dumps(t))):
+        assert type(again) is wr.Trim and again == t and again.alpha_deg == t.alpha_deg
+    lin = wr.linearize(24_000, 5.0)
+    assert pickle.loads(pickle.dumps(lin)).mode("short_period") == lin.mode("short_period")
+    with pytest.raises(AttributeError, match="no field 'alpha'"):
+        t.alpha

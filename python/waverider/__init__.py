@@ -571,6 +571,9 @@ class Tuning(Record):
             self, "_tuned", None if tuned_toml is None else Gains.from_toml(tuned_toml, "tuned gains")
         )
 
+    def __reduce__(self) -> Any:
+        return (type(self), (self._data, None if self._tuned is None else self._tuned.to_toml()))
+
     @property
     def tuned_gains(self) -> Optional[Gains]:
         """The tuned gains, ready for :func:`simulate` (``gains=``)."""

@@ -31,6 +31,10 @@ class Record(Mapping[str, Any]):
         object.__setattr__(self, "_data", dict(data))
 
     def __getattr__(self, name: str) -> Any:
+        if name.startswith("_"):
+            # Private and special names are never fields (copy and pickle look them up on
+            # an instance whose `_data` is not set yet).
+            raise AttributeError(name)
         try:
             return _wrap(self._data[name])
         except KeyError:
@@ -52,6 +56,14 @@ class Record(Mapping[str, Any]):
 
     def __dir__(self) -> List[str]:
         return sorted(set(super().__dir__()) | set(self._data))
+
+    def __reduce__(self) -> Any:
+        return (type(self), (self._data,))
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Record) and type(self) is type(other) and self._data == other._data
+
+    __hash__ = None  # type: ignore[assignment]
 
     def to_dict(self) -> Dict[str, Any]:
         """The fields as plain (deep-copied) dicts, lists and numbers."""

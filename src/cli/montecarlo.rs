@@ -92,13 +92,7 @@ pub fn run(cli: &Cli, a: &MonteCarloArgs) -> anyhow::Result<String> {
     // Checked before the campaign file is read (the request loads it again).
     Scenario::load(&scenario_name, &params)?;
     let campaign = match &a.campaign {
-        Some(p) => {
-            let text = std::fs::read_to_string(p).map_err(|e| AnalysisError::Io {
-                path: p.display().to_string(),
-                source: e,
-            })?;
-            Campaign::from_toml_str(&text, &p.display().to_string())?
-        }
+        Some(p) => Campaign::from_file(p)?,
         None => Campaign::default(),
     };
     let law = load_law(&a.gains, a.law.map(LawKind::from), LeverMode::Reference)?;

@@ -182,7 +182,9 @@ impl CampaignDir {
             ));
         }
         let lock = CampaignLock::acquire(path)?;
-        let done = read_runs_csv(&path.join("runs.csv"))?;
+        let runs_csv = path.join("runs.csv");
+        let done = read_runs_csv(&runs_csv)?;
+        check_runs_of(&done, &meta, &runs_csv)?;
         write_json(&meta, &path.join("montecarlo.json"))?;
         Ok(CampaignDir {
             path: path.to_path_buf(),
@@ -328,6 +330,44 @@ impl CampaignDir {
     }
 }
 
+/// The runs a directory holds are runs of its campaign, each once: an index below the
+/// campaign's runs, the seed [`super::run_seed`] gives it, no index twice (a line repeated
+/// or edited by hand would be counted twice or as another run).
+fn check_runs_of(
+    done: &[RunResult],
+    meta: &CampaignMeta,
+    path: &Path,
+) -> Result<(), AnalysisError> {
+    let mut seen = BTreeSet::new();
+    for (k, r) in done.iter().enumerate() {
+        let line = k + 2;
+        let bad = |why: String| {
+            AnalysisError::invalid_text(
+                "runs.csv",
+                path.display().to_string(),
+                format!("line {line}: {why}"),
+            )
+        };
+        if r.index >= meta.runs {
+            return Err(bad(format!(
+                "run {} is not a run of this {}-run campaign",
+                r.index, meta.runs
+            )));
+        }
+        let seed = super::run_seed(meta.seed, r.index);
+        if r.seed != seed {
+            return Err(bad(format!(
+                "run {} has seed {}, not the campaign's {seed} for it",
+                r.index, r.seed
+            )));
+        }
+        if !seen.insert(r.index) {
+            return Err(bad(format!("run {} appears twice", r.index)));
+        }
+    }
+    Ok(())
+}
+
 /// `runs.csv` open for appending: one line per finished run, flushed at once. Safe to share
 /// between worker threads; the first write error is kept for [`RunsSink::finish`].
 #[derive(Debug)]
@@ -390,7 +430,10 @@ pub fn merge_campaigns(
                 ),
             ));
         }
-        for r in read_runs_csv(&d.join("runs.csv"))? {
+        let runs_csv = d.join("runs.csv");
+        let runs = read_runs_csv(&runs_csv)?;
+        check_runs_of(&runs, &meta, &runs_csv)?;
+        for r in runs {
             by_index.insert(r.index, r);
         }
     }

@@ -387,7 +387,7 @@ impl BisectionTree {
                 'n' => LeafKind::Open,
                 '0'..='4' => {
                     let dir = c as usize - '0' as usize;
-                    if !(b.hi[dir] > b.lo[dir]) {
+                    if b.hi[dir].partial_cmp(&b.lo[dir]) != Some(std::cmp::Ordering::Greater) {
                         return Err(format!(
                             "node {at} bisects direction {dir}, which has no width there"
                         ));
