@@ -26,7 +26,8 @@ pub const BAND_POINTS: usize = 100;
 pub enum CampaignOutput<'a> {
     /// Nowhere: only the summary is returned.
     Summary,
-    /// A new campaign directory (refused if it holds another campaign).
+    /// A campaign directory, created if missing; a campaign it held is started anew (its
+    /// `runs.csv` replaced: `Resume` continues one).
     Create(&'a Path),
     /// An existing campaign directory: the runs it lacks are flown and appended.
     Resume(&'a Path),
