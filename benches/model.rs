@@ -5,8 +5,7 @@ use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use nalgebra::SVector;
 use num_dual::{jacobian, DualSVec64};
 use waverider_analysis::linearize::{jacobians, linearize};
-use waverider_analysis::{OperatingPoint, TrimReport};
-use waverider_model::plant::AirData;
+use waverider_analysis::OperatingPoint;
 use waverider_model::ModelKind;
 use waverider_model::{trim, DesignVehicle, Plant, TrimSettings, TruthVehicle, VehicleParams};
 
@@ -41,13 +40,12 @@ fn benches(c: &mut Criterion) {
     // What Python's `waverider.trim` calls, for its overhead (README "From Python"): the
     // request in user units, the vehicle built, the trim, its report with air data.
     c.bench_function(
-        "trim design as a request (OperatingPoint::trim + TrimReport)",
+        "trim design as a request (OperatingPoint::trim_report)",
         |b| {
             b.iter(|| {
-                let op = OperatingPoint::new(&p, black_box(20_000.0), 4.0, None);
-                let (v, t) = op.trim(&p, ModelKind::Design, &settings).unwrap();
-                let air = AirData::from_environment(&p.environment, t.altitude_m, t.speed_mps);
-                TrimReport::with_air_data(&v, &t, Some(air))
+                OperatingPoint::new(&p, black_box(20_000.0), 4.0, None)
+                    .trim_report(&p, ModelKind::Design, &settings)
+                    .unwrap()
             })
         },
     );

@@ -289,6 +289,7 @@ fn campaign_dir() -> (&'static Path, &'static CampaignMeta) {
         let request = CampaignRequest {
             params: &params,
             scenario_name: "altitude-step".into(),
+            scenario: Scenario::load("altitude-step", &params).unwrap(),
             runs: 4,
             seed: 11,
             campaign: Campaign::default(),

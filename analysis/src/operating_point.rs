@@ -9,7 +9,8 @@ use waverider_model::{
     TrimSettings, VehicleParams,
 };
 
-use crate::BuiltinVehicle;
+use crate::{BuiltinVehicle, TrimReport};
+use waverider_model::plant::AirData;
 
 /// An operating-point request in user units.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -73,6 +74,19 @@ impl OperatingPoint {
         let vehicle = BuiltinVehicle::new(params, kind, self.mass_kg)?;
         let point = trim(&vehicle, self.altitude_m, self.speed_mps(params), settings)?;
         Ok((vehicle, point))
+    }
+
+    /// [`Self::trim`], then its [`TrimReport`] with the air data of the vehicle file's
+    /// environment (the built-in vehicles' own): what `waverider trim` prints.
+    pub fn trim_report(
+        &self,
+        params: &VehicleParams,
+        kind: ModelKind,
+        settings: &TrimSettings,
+    ) -> Result<TrimReport, AnalysisError> {
+        let (vehicle, point) = self.trim(params, kind, settings)?;
+        let air = AirData::from_environment(&params.environment, point.altitude_m, point.speed_mps);
+        Ok(TrimReport::with_air_data(&vehicle, &point, Some(air)))
     }
 
     /// Builds the chosen model and solves for the equilibrium here **without** refusing it

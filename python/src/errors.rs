@@ -93,15 +93,6 @@ impl From<Failure> for PyErr {
     }
 }
 
-/// A bad argument named as the CLI names it: `{name} = {value}: {reason}`.
-pub fn bad_text(name: &str, value: &str, reason: impl Into<String>) -> Failure {
-    Failure::from(AnalysisError::InvalidText {
-        name: name.into(),
-        value: value.into(),
-        reason: reason.into(),
-    })
-}
-
 /// Runs `f`, turning a panic into a `WaveriderError` that names it as a bug (a panic must
 /// never unwind into the interpreter).
 pub fn guard<T>(f: impl FnOnce() -> Result<T, Failure>) -> PyResult<T> {

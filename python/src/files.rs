@@ -173,8 +173,8 @@ impl Gains {
 
 /// The law named `name`, or a `ValueError` naming the choices.
 pub fn law_kind(name: &str) -> Result<LawKind, Failure> {
-    LawKind::from_name(name)
-        .ok_or_else(|| crate::errors::bad_text("law", name, "must be \"paper\" or \"integral\""))
+    let choices = LawKind::ALL.map(|k| (k.name(), k));
+    choice("law", name, &choices)
 }
 
 /// The vehicle of `vehicle`, or the embedded default (parsed once per process).

@@ -19,13 +19,14 @@ use waverider_design::{FlightLaw, LeverMode};
 use waverider_model::{ModelKind, TruthAeroSource, VehicleParams};
 use waverider_report::outputs::{create_out_dir, simulation_files, verification_files};
 
-/// What flies, against what, with which gains and step: the options `simulate` and
-/// `verify flight` share (the CLI's `FlightOptions`).
+/// What flies, against what, with which gains and lever: the options `simulate` and
+/// `verify flight` share (the CLI's `FlightOptions`), parsed and built before the flight.
 struct FlightRequest {
     scenario: Scenario,
     case: String,
     plant: BuiltinVehicle,
-    law: LawChoice,
+    law: <LawChoice as LawDesign>::Law,
+    lever: LeverMode,
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -37,10 +38,18 @@ fn flight_request(
     truth_aero: &str,
     gains: Option<&Gains>,
     law: Option<&str>,
-    lever: LeverMode,
+    lever: &str,
 ) -> Result<FlightRequest, Failure> {
+    let lever = choice(
+        "lever",
+        lever,
+        &[
+            ("reference", LeverMode::Reference),
+            ("speed", LeverMode::Speed),
+        ],
+    )?;
     let scenario = Scenario::load(scenario, params)?;
-    scenario.case(case)?;
+    let scaling = scenario.case(case)?;
     let kind = choice(
         "plant",
         plant,
@@ -63,23 +72,14 @@ fn flight_request(
         Some(name) => law_kind(name)?,
         None => file.law,
     };
+    let law = LawChoice::new(law_kind, &file, lever).build(params, &scenario, &scaling)?;
     Ok(FlightRequest {
         scenario,
         case: case.to_string(),
         plant,
-        law: LawChoice::new(law_kind, &file, lever),
-    })
-}
-
-fn lever_mode(lever: &str) -> Result<LeverMode, Failure> {
-    choice(
-        "lever",
+        law,
         lever,
-        &[
-            ("reference", LeverMode::Reference),
-            ("speed", LeverMode::Speed),
-        ],
-    )
+    })
 }
 
 /// Columns as a dict of 1-D float64 arrays, in order.
@@ -128,14 +128,13 @@ pub fn simulate<'py>(
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>, Vec<String>)> {
     let params = params_of(vehicle);
     let (request, settings) = guard(|| {
-        let lever = lever_mode(lever)?;
         let request = flight_request(params, scenario, case, plant, truth_aero, gains, law, lever)?;
         let settings = SimulationSettings {
             flight: FlightSettings {
                 dt_s,
                 integrator: Integrator::named(integrator, tolerance)?,
                 mass_refresh_s,
-                lever_mode: lever,
+                lever_mode: request.lever,
             },
             sample_s,
             record: record || out.is_some(),
@@ -150,12 +149,12 @@ pub fn simulate<'py>(
             case,
             plant,
             law,
+            ..
         } = &request;
-        let law = law.build(params, scenario, &scenario.case(case)?)?;
         if let Some(dir) = &out {
             create_out_dir(dir)?;
         }
-        let result = fly(plant, law, scenario, case, &settings, |p| {
+        let result = fly(plant, law.clone(), scenario, case, &settings, |p| {
             report(p.t_s, p.duration_s)
         })?;
         if let Some(dir) = &out {
@@ -202,13 +201,17 @@ pub fn verify_flight<'py>(
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>, Vec<String>)> {
     let params = params_of(vehicle);
     let (request, settings) = guard(|| {
-        let lever = lever_mode(lever)?;
         let request = flight_request(params, scenario, case, plant, truth_aero, gains, law, lever)?;
+        // Refused before anything is flown or written (the decomposition is the paper's).
+        request
+            .law
+            .require_paper_structure("verify flight")
+            .map_err(AnalysisError::from)?;
         let flight = FlightSettings {
             dt_s,
             integrator: Integrator::Rk4,
             mass_refresh_s,
-            lever_mode: lever,
+            lever_mode: request.lever,
         };
         flight.validate(request.scenario.duration_s)?;
         let mut tolerance = IncreaseTolerance::default();
@@ -233,14 +236,12 @@ pub fn verify_flight<'py>(
             case,
             plant,
             law,
+            ..
         } = &request;
-        let law = law.build(params, scenario, &scenario.case(case)?)?;
-        law.require_paper_structure("verify flight")
-            .map_err(AnalysisError::from)?;
         if let Some(dir) = &out {
             create_out_dir(dir)?;
         }
-        let (result, samples) = verify(plant, law, scenario, case, &settings, |p| {
+        let (result, samples) = verify(plant, law.clone(), scenario, case, &settings, |p| {
             report(p.t_s, p.duration_s)
         })?;
         if let Some(dir) = &out {

@@ -4,10 +4,8 @@
 use crate::errors::{guard, Failure};
 use crate::files::{choice, params_of, Vehicle};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
 use waverider_analysis::operating_point::altitude_or_reference;
 use waverider_analysis::{linearize as linearize_at, AnalysisError, OperatingPoint, TrimReport};
-use waverider_model::plant::AirData;
 use waverider_model::{lever_at, trim_manifold, DesignVehicle, ModelKind, TrimSettings};
 
 /// `"design"` or `"truth"`.
@@ -32,20 +30,24 @@ pub fn trim<'py>(
     model: &str,
     vehicle: Option<&Vehicle>,
 ) -> PyResult<Bound<'py, PyAny>> {
+    #[derive(serde::Serialize)]
+    struct TrimOut {
+        model: ModelKind,
+        #[serde(flatten)]
+        report: TrimReport,
+    }
     guard(|| {
         let kind = model_kind(model)?;
         let params = params_of(vehicle);
         let op = OperatingPoint::new(params, altitude_m, mach, mass_kg);
-        let (v, point) = op.trim(params, kind, &TrimSettings::default())?;
-        // The built-in vehicles' air data is that of the vehicle file's environment.
-        let air = AirData::from_environment(&params.environment, point.altitude_m, point.speed_mps);
-        let report = TrimReport::with_air_data(&v, &point, Some(air));
-        let d = pythonize::pythonize(py, &report)?;
-        d.cast::<PyDict>()
-            .map_err(|e| Failure::Failed(e.to_string()))?
-            .set_item("model", kind.to_string())
-            .map_err(|e| Failure::Failed(e.to_string()))?;
-        Ok(d)
+        let report = op.trim_report(params, kind, &TrimSettings::default())?;
+        Ok(pythonize::pythonize(
+            py,
+            &TrimOut {
+                model: kind,
+                report,
+            },
+        )?)
     })
 }
 

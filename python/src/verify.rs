@@ -8,9 +8,7 @@ use crate::run::detached;
 use pyo3::prelude::*;
 use serde::de::DeserializeOwned;
 use std::path::PathBuf;
-use waverider_analysis::verify::certify::{
-    read_certificate, BnbSettings, CertificateVerdict, CertifyProblem, CertifySummary,
-};
+use waverider_analysis::verify::certify::{read_certificate, CertificateVerdict, CertifyProblem};
 use waverider_analysis::verify::RegionProblem;
 use waverider_analysis::{AnalysisError, OperatingPoint};
 use waverider_report::outputs::{certificate_files, create_out_dir, region_files};
@@ -130,18 +128,8 @@ pub fn verify_certify<'py>(
     let (summary, files) = detached(py, progress, out.as_deref(), |report, written| {
         report(0.0, 1.0);
         let problem = CertifyProblem::new(params, &spec, cross_time_s)?;
-        let shell = problem.shell(c1, c2)?;
-        let bnb = BnbSettings {
-            c1: shell.c1,
-            c2: shell.c2,
-            max_boxes: max_boxes as usize,
-            max_depth,
-            max_seconds,
-        };
-        bnb.validate()?;
-        let t0 = std::time::Instant::now();
-        let cert = problem.certify(&bnb)?;
-        let summary = CertifySummary::of(&cert, &shell, t0.elapsed().as_secs_f64());
+        let (cert, summary) =
+            problem.certify_shell(c1, c2, max_boxes as usize, max_depth, max_seconds)?;
         if let Some(dir) = &out {
             create_out_dir(dir)?;
             written.record(|paths| certificate_files(params, &problem, &cert, dir, paths))?;

@@ -173,7 +173,7 @@ pub fn montecarlo<'py>(
     let params = params_of(vehicle);
     let request = guard(|| {
         let runs = check_runs(runs)?;
-        waverider_analysis::scenario::Scenario::load(scenario, params)?;
+        let loaded = waverider_analysis::scenario::Scenario::load(scenario, params)?;
         let campaign = match &campaign {
             Some(p) => Campaign::from_file(p)?,
             None => Campaign::default(),
@@ -190,6 +190,7 @@ pub fn montecarlo<'py>(
         Ok(CampaignRequest {
             params,
             scenario_name: scenario.to_string(),
+            scenario: loaded,
             runs,
             seed,
             campaign,

@@ -69,15 +69,6 @@ pub struct MonteCarloArgs {
     pub json: bool,
 }
 
-fn bad(name: &str, value: f64, reason: String) -> anyhow::Error {
-    AnalysisError::InvalidInput {
-        name: name.into(),
-        value,
-        reason,
-    }
-    .into()
-}
-
 pub fn run(cli: &Cli, a: &MonteCarloArgs) -> anyhow::Result<String> {
     if a.print_default {
         return Ok(Campaign::default_toml());
@@ -89,17 +80,13 @@ pub fn run(cli: &Cli, a: &MonteCarloArgs) -> anyhow::Result<String> {
     let scenario_name = a.scenario.clone().expect("clap requires it");
     let runs = a.runs.expect("clap requires it");
     let runs = waverider_analysis::montecarlo::check_runs(runs)?;
-    // Checked before the campaign file is read (the request loads it again).
-    Scenario::load(&scenario_name, &params)?;
+    let scenario = Scenario::load(&scenario_name, &params)?;
     let campaign = match &a.campaign {
         Some(p) => Campaign::from_file(p)?,
         None => Campaign::default(),
     };
     let law = load_law(&a.gains, a.law.map(LawKind::from), LeverMode::Reference)?;
     let shard = a.shard.as_deref().map(parse_shard).transpose()?;
-    if a.threads == Some(0) {
-        return Err(bad("threads", 0.0, "must be at least 1".into()));
-    }
     let output = match (&a.resume, &a.out) {
         (Some(d), _) => CampaignOutput::Resume(d),
         (None, Some(d)) => CampaignOutput::Create(d),
@@ -108,6 +95,7 @@ pub fn run(cli: &Cli, a: &MonteCarloArgs) -> anyhow::Result<String> {
     let request = CampaignRequest {
         params: &params,
         scenario_name,
+        scenario,
         runs,
         seed: a.seed,
         campaign,

@@ -5,7 +5,6 @@ use super::{load_vehicle, to_json, Cli, OperatingPointArgs};
 use clap::Args;
 use serde::Serialize;
 use waverider_analysis::{OperatingPoint, TrimReport};
-use waverider_model::plant::AirData;
 use waverider_model::{ModelKind, TrimSettings};
 
 /// Trim the vehicle in level flight at an altitude and Mach number.
@@ -102,10 +101,7 @@ pub fn run(cli: &Cli, a: &TrimArgs) -> anyhow::Result<String> {
     let params = load_vehicle(cli)?;
     let kind: ModelKind = a.point.model.into();
     let op = OperatingPoint::new(&params, a.point.altitude, a.point.mach, a.point.mass);
-    let (vehicle, point) = op.trim(&params, kind, &TrimSettings::default())?;
-    // The built-in vehicles' air data is that of the vehicle file's environment.
-    let air = AirData::from_environment(&params.environment, point.altitude_m, point.speed_mps);
-    let report = TrimReport::with_air_data(&vehicle, &point, Some(air));
+    let report = op.trim_report(&params, kind, &TrimSettings::default())?;
     let doc = TrimJson::new(kind, &report);
     if a.json {
         to_json(&doc)

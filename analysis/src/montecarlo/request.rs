@@ -40,6 +40,8 @@ pub struct CampaignRequest<'a> {
     pub params: &'a VehicleParams,
     /// The scenario as the user named it (embedded name or file), for the directory's meta.
     pub scenario_name: String,
+    /// That scenario, loaded ([`Scenario::load`]).
+    pub scenario: Scenario,
     /// Runs of the whole campaign ([`super::check_runs`]).
     pub runs: usize,
     /// The campaign seed.
@@ -91,7 +93,7 @@ impl CampaignRequest<'_> {
         &self,
         progress: &(dyn Fn(usize, usize) + Sync),
     ) -> Result<CampaignOutcome, AnalysisError> {
-        let scenario = Scenario::load(&self.scenario_name, self.params)?;
+        let scenario = &self.scenario;
         self.campaign.validate()?;
         if self.threads == Some(0) {
             return Err(AnalysisError::invalid_input(
@@ -142,7 +144,7 @@ impl CampaignRequest<'_> {
             params: self.params,
             plant: &plant,
             law: &self.law,
-            scenario: &scenario,
+            scenario,
             campaign: &meta.campaign,
             seed: self.seed,
         };

@@ -7,8 +7,7 @@ use clap::Args;
 use serde::Serialize;
 use std::path::PathBuf;
 use waverider_analysis::verify::certify::{
-    read_certificate, BnbSettings, CertificateVerdict, CertifyProblem, CertifySummary,
-    DEFAULT_CROSS_TIME_S,
+    read_certificate, CertificateVerdict, CertifyProblem, CertifySummary, DEFAULT_CROSS_TIME_S,
 };
 use waverider_analysis::AnalysisError;
 
@@ -128,18 +127,8 @@ pub(super) fn run_certify(cli: &Cli, a: &CertifyArgs) -> anyhow::Result<String> 
         );
     }
     // The shell: the default c₂ stays below where θ_c first switches (W jumps there).
-    let shell = problem.shell(a.c1, a.c2)?;
-    let bnb = BnbSettings {
-        c1: shell.c1,
-        c2: shell.c2,
-        max_boxes: a.max_boxes as usize,
-        max_depth: a.max_depth,
-        max_seconds: a.max_seconds,
-    };
-    bnb.validate()?;
-    let t0 = std::time::Instant::now();
-    let cert = problem.certify(&bnb)?;
-    let seconds = t0.elapsed().as_secs_f64();
+    let (cert, summary) =
+        problem.certify_shell(a.c1, a.c2, a.max_boxes as usize, a.max_depth, a.max_seconds)?;
     let mut files = Vec::new();
     if let Some(dir) = &a.out {
         waverider_report::outputs::create_out_dir(dir)?;
@@ -147,7 +136,6 @@ pub(super) fn run_certify(cli: &Cli, a: &CertifyArgs) -> anyhow::Result<String> 
         waverider_report::outputs::certificate_files(&params, &problem, &cert, dir, &mut written)?;
         files.extend(written.iter().map(|p| p.display().to_string()));
     }
-    let summary = CertifySummary::of(&cert, &shell, seconds);
     let j = CertifyJson {
         summary: &summary,
         files,

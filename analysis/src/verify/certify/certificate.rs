@@ -180,6 +180,34 @@ impl CertifySummary {
     }
 }
 
+impl CertifyProblem {
+    /// Certifies over the shell `c₁ ≤ W ≤ c₂` ([`Self::shell`] gives the levels not given)
+    /// within the budget of boxes, depth and seconds: the certificate and its summary, with
+    /// the wall time of the branch and bound. What `verify certify` runs.
+    pub fn certify_shell(
+        &self,
+        c1: Option<f64>,
+        c2: Option<f64>,
+        max_boxes: usize,
+        max_depth: usize,
+        max_seconds: Option<f64>,
+    ) -> Result<(Certificate, CertifySummary), AnalysisError> {
+        let shell = self.shell(c1, c2)?;
+        let bnb = BnbSettings {
+            c1: shell.c1,
+            c2: shell.c2,
+            max_boxes,
+            max_depth,
+            max_seconds,
+        };
+        bnb.validate()?;
+        let t0 = std::time::Instant::now();
+        let cert = self.certify(&bnb)?;
+        let summary = CertifySummary::of(&cert, &shell, t0.elapsed().as_secs_f64());
+        Ok((cert, summary))
+    }
+}
+
 /// Reads a certificate file (`certificate.json`): a file that cannot be read or is not a
 /// certificate is refused, quoted as given.
 pub fn read_certificate(path: &std::path::Path) -> Result<Certificate, AnalysisError> {
