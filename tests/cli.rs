@@ -692,7 +692,7 @@ const VERIFY: &[Case] = &[
         ("undecided_boxes", Num(0.0)), ("boxes_per_second", Number), ("failed", Len(0))]),
     // The default box: c₂ from the region check, c₁ = c₂/10; nowhere near provable in 50 boxes.
     Case { files: &[("{dir}/bad", F::Absent)], ..refused("verify certify --altitude 24000 --mach 5 --c2 -1 --out {dir}/bad", 2, &["c2 = -1", "positive"]) },
-    Case { files: &[("{dir}/bad", F::Absent)], ..refused("verify certify --altitude 24000 --mach 5 --c1 5 --c2 1 --out {dir}/bad", 2, &["c2 = 1", "above c1"]) },
+    Case { files: &[("{dir}/bad", F::Absent)], ..refused("verify certify --altitude 24000 --mach 5 --c1 5 --c2 1 --out {dir}/bad", 2, &["c2 = 1", "must be below c2 = 1"]) },
     Case { files: &[("{dir}/bad", F::Absent)], ..refused("verify certify --altitude 24000 --mach 5 --c2 nan --out {dir}/bad", 2, &["c2 = NaN"]) },
     Case { files: &[("{dir}/bad", F::Absent)], ..refused("verify certify --altitude 24000 --mach 5 --max-boxes 0 --out {dir}/bad", 2, &["max-boxes = 0"]) },
     Case { files: &[("{dir}/bad", F::Absent)], ..refused("verify certify --altitude 24000 --mach 5 --flow feedback-form --c2 1 --out {dir}/bad", 2, &["flow", "full flow (11) only"]) },
@@ -1352,6 +1352,21 @@ fn a_campaign_directory_in_use_is_refused_naming_its_holder_and_not_touched() {
         );
         assert_eq!(snapshot(&out), before, "{flag} touched the directory");
     }
+    // Unlocked, the directory that holds a campaign is not started anew by --out (exit 2,
+    // untouched) unless --force is given.
+    std::fs::remove_file(&lock).unwrap();
+    let before = snapshot(&out);
+    let o = run(&args("--out"));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("holds a campaign") && err.contains("--force"),
+        "{err}"
+    );
+    assert_eq!(snapshot(&out), before, "--out touched the campaign");
+    let mut forced = args("--out");
+    forced.push("--force".into());
+    assert_eq!(run(&forced).status.code(), Some(0));
 }
 
 #[test]

@@ -20,9 +20,11 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-/// The values every numeric option is tried with: none is meaningful for any option (−1
-/// and 0 often are — an offset, a seed — and are covered case by case in `tests/cli.rs`).
-const BAD_NUMBERS: [&str; 7] = [
+/// The values every numeric option is tried with. −1 and 0 are meaningful for some options
+/// (a seed, an offset, a lower bound): those cases are listed in [`ACCEPTED`].
+const BAD_NUMBERS: [&str; 9] = [
+    "-1",
+    "0",
     "nan",
     "inf",
     "-inf",
@@ -36,20 +38,302 @@ const BAD_NUMBERS: [&str; 7] = [
 const TIME_LIMIT: Duration = Duration::from_secs(20);
 
 /// `(command path, option, value, why it is accepted)`: a bad-looking value that is
-/// meaningful there (the command then succeeds, exit 0).
-const ACCEPTED: &[(&str, &str, &str, &str)] = &[];
-
-/// Commands left out of the default run, with the reason: some of their options accept
-/// large finite values that are valid (a level set, a box budget, a number of iterations)
-/// and then do the whole work, minutes each; their bounds are the next step (issue 20).
-const LONG_COMMANDS: &[(&str, &str)] = &[
+/// meaningful there. The command then runs its computation: exit 0, or 1 when the
+/// computation's verdict is a failure (a certificate not found within the bounded budget,
+/// an infeasible tuning), with its record written as for any such run.
+const ACCEPTED: &[(&str, &str, &str, &str)] = &[
+    (
+        "manifold",
+        "--alpha-deg",
+        "-1",
+        "α₀ = −1° lies within the AoA limits and above the zero-lift angle (ᾱ₀ = 0.51° > 0): a trim AoA",
+    ),
+    (
+        "manifold",
+        "--alpha-deg",
+        "0",
+        "α₀ = 0° is a trim AoA (ᾱ₀ = 1.51° > 0)",
+    ),
+    (
+        "verify flight",
+        "--relative-rate",
+        "0",
+        "τ = 0 tests Ẇ > 0 exactly: every increase is reported",
+    ),
+    (
+        "verify region",
+        "--box-altitude-m",
+        "0",
+        "a zero half-width pins that coordinate: the region is the slice of the box through the centre",
+    ),
+    (
+        "verify region",
+        "--box-speed-mps",
+        "0",
+        "a zero half-width pins that coordinate: the region is the slice of the box through the centre",
+    ),
+    (
+        "verify region",
+        "--box-gamma-deg",
+        "0",
+        "a zero half-width pins that coordinate: the region is the slice of the box through the centre",
+    ),
+    (
+        "verify region",
+        "--box-theta-deg",
+        "0",
+        "a zero half-width pins that coordinate: the region is the slice of the box through the centre",
+    ),
+    (
+        "verify region",
+        "--box-q-deg-s",
+        "0",
+        "a zero half-width pins that coordinate: the region is the slice of the box through the centre",
+    ),
+    (
+        "verify region",
+        "--center-altitude-m",
+        "-1",
+        "the box's centre is an offset from the operating point: any finite value (0 or −1) is one",
+    ),
+    (
+        "verify region",
+        "--center-altitude-m",
+        "0",
+        "the box's centre is an offset from the operating point: any finite value (0 or −1) is one",
+    ),
+    (
+        "verify region",
+        "--center-speed-mps",
+        "-1",
+        "the box's centre is an offset from the operating point: any finite value (0 or −1) is one",
+    ),
+    (
+        "verify region",
+        "--center-speed-mps",
+        "0",
+        "the box's centre is an offset from the operating point: any finite value (0 or −1) is one",
+    ),
+    (
+        "verify region",
+        "--center-gamma-deg",
+        "-1",
+        "the box's centre is an offset from the operating point: any finite value (0 or −1) is one",
+    ),
+    (
+        "verify region",
+        "--center-gamma-deg",
+        "0",
+        "the box's centre is an offset from the operating point: any finite value (0 or −1) is one",
+    ),
+    (
+        "verify region",
+        "--center-theta-deg",
+        "-1",
+        "the box's centre is an offset from the operating point: any finite value (0 or −1) is one",
+    ),
+    (
+        "verify region",
+        "--center-theta-deg",
+        "0",
+        "the box's centre is an offset from the operating point: any finite value (0 or −1) is one",
+    ),
+    (
+        "verify region",
+        "--center-q-deg-s",
+        "-1",
+        "the box's centre is an offset from the operating point: any finite value (0 or −1) is one",
+    ),
+    (
+        "verify region",
+        "--center-q-deg-s",
+        "0",
+        "the box's centre is an offset from the operating point: any finite value (0 or −1) is one",
+    ),
+    (
+        "verify region",
+        "--seed",
+        "0",
+        "any seed is one (the scrambling of the Sobol sequence)",
+    ),
+    (
+        "verify region",
+        "--refine",
+        "0",
+        "no sample refined by local maximisation of Ẇ₂/W₂: the samples as drawn",
+    ),
+    (
+        "montecarlo",
+        "--seed",
+        "0",
+        "any seed is one (the campaign's draws)",
+    ),
     (
         "verify certify",
-        "--c2=1e19 and the like are valid and run the 1e6-box budget",
+        "--box-altitude-m",
+        "0",
+        "a zero half-width pins that coordinate: the region is the slice of the box through the centre; within the bounded budget (2 s, 2000 boxes) the shell is not proven: exit 1, the attempt's certificate written",
     ),
-    ("tune", "accepted values run the SCP iterations (minutes)"),
-    ("report", "accepted values build the whole report (minutes)"),
+    (
+        "verify certify",
+        "--box-speed-mps",
+        "0",
+        "a zero half-width pins that coordinate: the region is the slice of the box through the centre; within the bounded budget (2 s, 2000 boxes) the shell is not proven: exit 1, the attempt's certificate written",
+    ),
+    (
+        "verify certify",
+        "--box-gamma-deg",
+        "0",
+        "a zero half-width pins that coordinate: the region is the slice of the box through the centre; within the bounded budget (2 s, 2000 boxes) the shell is not proven: exit 1, the attempt's certificate written",
+    ),
+    (
+        "verify certify",
+        "--box-theta-deg",
+        "0",
+        "a zero half-width pins that coordinate: the region is the slice of the box through the centre; within the bounded budget (2 s, 2000 boxes) the shell is not proven: exit 1, the attempt's certificate written",
+    ),
+    (
+        "verify certify",
+        "--box-q-deg-s",
+        "0",
+        "a zero half-width pins that coordinate: the region is the slice of the box through the centre; within the bounded budget (2 s, 2000 boxes) the shell is not proven: exit 1, the attempt's certificate written",
+    ),
+    (
+        "verify certify",
+        "--center-altitude-m",
+        "-1",
+        "the box's centre is an offset from the operating point: any finite value (0 or −1) is one; within the bounded budget (2 s, 2000 boxes) the shell is not proven: exit 1, the attempt's certificate written",
+    ),
+    (
+        "verify certify",
+        "--center-altitude-m",
+        "0",
+        "the box's centre is an offset from the operating point: any finite value (0 or −1) is one; within the bounded budget (2 s, 2000 boxes) the shell is not proven: exit 1, the attempt's certificate written",
+    ),
+    (
+        "verify certify",
+        "--center-speed-mps",
+        "-1",
+        "the box's centre is an offset from the operating point: any finite value (0 or −1) is one; within the bounded budget (2 s, 2000 boxes) the shell is not proven: exit 1, the attempt's certificate written",
+    ),
+    (
+        "verify certify",
+        "--center-speed-mps",
+        "0",
+        "the box's centre is an offset from the operating point: any finite value (0 or −1) is one; within the bounded budget (2 s, 2000 boxes) the shell is not proven: exit 1, the attempt's certificate written",
+    ),
+    (
+        "verify certify",
+        "--center-gamma-deg",
+        "-1",
+        "the box's centre is an offset from the operating point: any finite value (0 or −1) is one; within the bounded budget (2 s, 2000 boxes) the shell is not proven: exit 1, the attempt's certificate written",
+    ),
+    (
+        "verify certify",
+        "--center-gamma-deg",
+        "0",
+        "the box's centre is an offset from the operating point: any finite value (0 or −1) is one; within the bounded budget (2 s, 2000 boxes) the shell is not proven: exit 1, the attempt's certificate written",
+    ),
+    (
+        "verify certify",
+        "--center-theta-deg",
+        "-1",
+        "the box's centre is an offset from the operating point: any finite value (0 or −1) is one; within the bounded budget (2 s, 2000 boxes) the shell is not proven: exit 1, the attempt's certificate written",
+    ),
+    (
+        "verify certify",
+        "--center-theta-deg",
+        "0",
+        "the box's centre is an offset from the operating point: any finite value (0 or −1) is one; within the bounded budget (2 s, 2000 boxes) the shell is not proven: exit 1, the attempt's certificate written",
+    ),
+    (
+        "verify certify",
+        "--center-q-deg-s",
+        "-1",
+        "the box's centre is an offset from the operating point: any finite value (0 or −1) is one; within the bounded budget (2 s, 2000 boxes) the shell is not proven: exit 1, the attempt's certificate written",
+    ),
+    (
+        "verify certify",
+        "--center-q-deg-s",
+        "0",
+        "the box's centre is an offset from the operating point: any finite value (0 or −1) is one; within the bounded budget (2 s, 2000 boxes) the shell is not proven: exit 1, the attempt's certificate written",
+    ),
+    (
+        "verify certify",
+        "--c1",
+        "0",
+        "the shell reaches down to the reference (c1 = 0 ≤ W); within the bounded budget (2 s, 2000 boxes) the shell is not proven: exit 1, the attempt's certificate written",
+    ),
+    (
+        "verify certify",
+        "--cross-time-s",
+        "0",
+        "τ = 0 is the paper's W2 (a note says that its rate vanishes on every shell); within the bounded budget (2 s, 2000 boxes) the shell is not proven: exit 1, the attempt's certificate written",
+    ),
+    (
+        "verify certify",
+        "--max-depth",
+        "0",
+        "no bisection: the whole box is enclosed once, not proven (exit 1)",
+    ),
+    (
+        "verify certify",
+        "--max-seconds",
+        "1e308",
+        "no wall-clock limit in effect: the 2000-box budget ends the run (exit 1)",
+    ),
+    (
+        "verify certify",
+        "--max-seconds",
+        "18446744073709551616",
+        "no wall-clock limit in effect: the 2000-box budget ends the run (exit 1)",
+    ),
+    (
+        "tune",
+        "--alpha-max-deg",
+        "0",
+        "a valid limit below the launch's trim AoA: the tuning reports the alpha-max constraint infeasible (exit 1, its record written)",
+    ),
+    (
+        "tune",
+        "--alpha-min-deg",
+        "-1",
+        "a lower AoA limit of −1°",
+    ),
+    (
+        "tune",
+        "--alpha-min-deg",
+        "0",
+        "a lower AoA limit of 0°",
+    ),
+    (
+        "tune",
+        "--margin-deg",
+        "0",
+        "no margin inside the limits",
+    ),
+    (
+        "tune",
+        "--window-s",
+        "0",
+        "limits enforced from t = 0: the launch's initial pitch rate makes the pitch-rate constraint infeasible (exit 1, its record written)",
+    ),
 ];
+
+/// Options that name a file or directory the command writes.
+const OUTPUTS: [&str; 2] = ["--out", "--write"];
+
+/// What the long commands get besides the option under test, so that a case that is
+/// accepted does a bounded piece of the work (a wall-clock and box budget, one SCP
+/// iteration, the quick report) rather than all of it.
+fn bounded_work(command: &str) -> &'static [&'static [&'static str]] {
+    match command {
+        "verify certify" => &[&["--max-seconds", "2"], &["--max-boxes", "2000"]],
+        "tune" => &[&["--max-iterations", "1"]],
+        "report" => &[&["--quick"]],
+        _ => &[],
+    }
+}
 
 /// A valid value for an option a command requires (so that the case isolates the option
 /// under test).
@@ -129,9 +413,36 @@ fn leaves() -> Vec<(String, Vec<Opt>)> {
             walk(&format!("{prefix} {}", s.get_name()), s, out);
         }
     }
+    let root = cli::Cli::command();
     let mut out = Vec::new();
-    walk("", &cli::Cli::command(), &mut out);
+    walk("", &root, &mut out);
+    // The global options (`--vehicle FILE`), tried on every command: clap lists them on
+    // the root only until the tree is built.
+    let mut globals = Vec::new();
+    walk_globals(&root, &mut globals);
+    for (_, opts) in &mut out {
+        for g in &globals {
+            if !opts.iter().any(|o| o.long == g.long) {
+                opts.push(g.clone());
+            }
+        }
+    }
     out
+}
+
+/// The global options of the root command that take a file.
+fn walk_globals(root: &clap::Command, out: &mut Vec<Opt>) {
+    for a in root.get_arguments().filter(|a| a.is_global_set()) {
+        if let Some(l) = a.get_long() {
+            if a.get_value_parser().type_id() == std::any::TypeId::of::<PathBuf>() {
+                out.push(Opt {
+                    long: format!("--{l}"),
+                    kind: Kind::File,
+                    required: false,
+                });
+            }
+        }
+    }
 }
 
 /// The bad files every file option is tried with, written into `dir`: `(name, path)`.
@@ -160,6 +471,10 @@ fn bad_files(dir: &Path) -> Vec<(&'static str, String)> {
                 "wrong-type.toml",
                 b"name = 3\n[mass]\ninitial_kg = \"heavy\"\n",
             ),
+        ),
+        (
+            "a 50 MB file",
+            write("large.toml", &b"# padding\n".repeat(5 << 20)),
         ),
     ]
 }
@@ -214,45 +529,48 @@ fn every_option_refuses_bad_numbers_and_bad_files_cleanly() {
     let mut failures = Vec::new();
     let mut counts: BTreeMap<String, usize> = BTreeMap::new();
     let mut k = 0usize;
-    // `CORPUS_COMMANDS="tune,report"` runs those commands only (the long ones included).
+    // `CORPUS_COMMANDS="tune,report"` runs those commands only.
     let only = std::env::var("CORPUS_COMMANDS").ok();
     for (command, opts) in leaves() {
         let chosen = match only.as_deref() {
             Some(o) => o.split(',').any(|c| c == command),
-            None => !LONG_COMMANDS.iter().any(|(c, _)| *c == command),
+            None => true,
         };
         if !chosen {
             continue;
         }
         let mut base: Vec<String> = command.split(' ').map(str::to_string).collect();
         let mut skip = false;
-        // A required positional is the option under test of its own cases.
-        for o in opts
-            .iter()
-            .filter(|o| o.required && !o.long.starts_with('<'))
-        {
+        // The options a case needs to reach the option under test: those required, and
+        // those required unless another is given (`montecarlo --scenario --runs`), each
+        // with a valid value. A required positional is the option under test of its own
+        // cases.
+        for o in opts.iter().filter(|o| !o.long.starts_with('<')) {
             match required_value(&o.long) {
                 Some(v) => base.extend([o.long.clone(), v.to_string()]),
-                None => {
+                None if o.required => {
                     failures.push(format!(
                         "{command}: no valid value known for the required {}",
                         o.long
                     ));
                     skip = true;
                 }
+                None => {}
             }
         }
         if skip {
             continue;
         }
         let has_out = opts.iter().any(|o| o.long == "--out");
+        let bounded = bounded_work(&command);
         for o in &opts {
             let values: Vec<(String, String)> = match o.kind {
                 Kind::Number => BAD_NUMBERS
                     .iter()
                     .map(|v| (v.to_string(), v.to_string()))
                     .collect(),
-                Kind::File if o.long != "--out" => files
+                // Outputs (`--out DIR`, `tune --write FILE`) are written, not read.
+                Kind::File if !OUTPUTS.contains(&o.long.as_str()) => files
                     .iter()
                     .map(|(what, p)| (what.to_string(), p.clone()))
                     .collect(),
@@ -275,6 +593,12 @@ fn every_option_refuses_bad_numbers_and_bad_files_cleanly() {
                 if has_out {
                     args.extend(["--out".into(), out.display().to_string()]);
                 }
+                // The bounds of the work, except the one under test.
+                for group in bounded {
+                    if group[0] != o.long {
+                        args.extend(group.iter().map(|a| a.to_string()));
+                    }
+                }
                 if o.long.starts_with('<') {
                     args.push(value.clone());
                 } else {
@@ -293,7 +617,9 @@ fn every_option_refuses_bad_numbers_and_bad_files_cleanly() {
                 );
                 let before = failures.len();
                 match r.code {
-                    Some(0) if accepted => {}
+                    // Accepted: the command ran; its verdict is the computation's (a
+                    // certificate not found within the bounded budget exits 1).
+                    Some(0 | 1) if accepted => {}
                     Some(1 | 2) if !accepted => {
                         let errors = r.stderr.lines().filter(|l| l.starts_with("error")).count();
                         let clap_error = r.stderr.contains("Usage:")
@@ -309,6 +635,15 @@ fn every_option_refuses_bad_numbers_and_bad_files_cleanly() {
                                 && said.contains("1.8446744073709552e19"));
                         if o.kind == Kind::Number && !clap_error && !named {
                             failures.push(format!("{line}: the value is not in {:?}", r.stderr));
+                        }
+                        // The error is about the option under test (its name or its value),
+                        // not another one the case lacks.
+                        let option = o.long.trim_start_matches('-').trim_matches(['<', '>']);
+                        if !named && !said.contains(option) && !said.contains(&value) {
+                            failures.push(format!(
+                                "{line}: neither the option nor its value is named in {:?}",
+                                r.stderr
+                            ));
                         }
                         if out.exists()
                             && std::fs::read_dir(&out).map_or(true, |mut d| d.next().is_some())

@@ -225,10 +225,15 @@ proptest! {
         let text = ms.iter().fold(std::fs::read_to_string(&path).unwrap(), |t, m| apply(&t, m));
         std::fs::write(&path, &text).unwrap();
         if let Ok(d) = CampaignDir::resume(work.path(), meta.clone()) {
-            // Accepted: every run it holds is a run of this campaign, once.
+            // Accepted: every run it holds is a run of this campaign, once, and the
+            // runs.csv it appends to (rewritten from what it read) holds just those.
+            d.runs_sink().unwrap().finish().unwrap();
+            let kept = waverider_analysis::montecarlo::read_runs_csv(&work.path().join("runs.csv")).unwrap();
+            prop_assert_eq!(kept.len(), d.done_count());
             let mut seen = std::collections::BTreeSet::new();
-            for r in d.done() {
+            for r in &kept {
                 prop_assert!(r.index < meta.runs, "run {} of a {}-run campaign: {text}", r.index, meta.runs);
+                prop_assert!(d.is_done(r.index));
                 prop_assert!(seen.insert(r.index), "run {} twice: {text}", r.index);
             }
         }

@@ -110,8 +110,9 @@ pub enum AnalysisError {
         source: std::io::Error,
     },
     /// The computation was asked to stop ([`crate::interrupt::request`]: Ctrl-C, SIGTERM,
-    /// Python's `KeyboardInterrupt`) before it finished; nothing was written.
-    #[error("interrupted before the end: no result, nothing written")]
+    /// Python's `KeyboardInterrupt`) before it finished: no result; every file already
+    /// written is whole, none is half-written (a campaign keeps its finished runs).
+    #[error("interrupted before the end: no result (the files already written are whole; a campaign keeps its finished runs for --resume)")]
     Interrupted,
 }
 

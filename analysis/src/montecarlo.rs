@@ -17,16 +17,22 @@
 
 pub mod directory;
 mod request;
+pub mod runs_file;
+pub mod statistics;
 
 pub use directory::{
     merge_campaigns, parse_shard, CampaignDir, CampaignMeta, CampaignResults, RunsSink,
 };
 pub use request::{CampaignOutcome, CampaignOutput, CampaignRequest, BAND_POINTS, TRACED_RUNS};
+pub use runs_file::{write_sorted, RunsCsv, RunsSpool, SORT_BLOCK};
+pub use statistics::{
+    campaign_statistics, CampaignHistograms, CampaignStatistics, Histogram, RunSource,
+    HISTOGRAM_BINS,
+};
 
 use crate::error::AnalysisError;
 use crate::flight::{simulate, LawDesign, SimulationSettings, TrackingCriteria};
 use crate::scenario::{Scenario, StartKind};
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use waverider_model::{MassStatePlant, ModelScaling, TruthVehicle, VehicleParams};
 
@@ -140,10 +146,12 @@ impl Campaign {
 
     /// Reads and parses a campaign file (`--campaign FILE`).
     pub fn from_file(path: &std::path::Path) -> Result<Campaign, AnalysisError> {
-        let text = std::fs::read_to_string(path).map_err(|e| AnalysisError::Io {
-            path: path.display().to_string(),
-            source: e,
-        })?;
+        let text =
+            waverider_model::input::read_text(path, waverider_model::input::MAX_CONFIG_BYTES)
+                .map_err(|e| AnalysisError::Io {
+                    path: path.display().to_string(),
+                    source: e,
+                })?;
         Campaign::from_toml_str(&text, &path.display().to_string())
     }
 
@@ -498,9 +506,9 @@ fn fly_run<P: MassStatePlant, L: LawDesign>(
     ))
 }
 
-/// The largest campaign accepted, checked before anything is allocated: a campaign keeps
-/// each run's result in memory for its summary (a few hundred bytes each, ≈ 2 GB at this
-/// bound) and lists its run indices. Larger studies are run as shards (`--shard I/N`) and
+/// The largest campaign accepted, checked before anything starts: a bound on what one
+/// invocation may be asked to fly (the memory does not grow with the runs, the time and
+/// `runs.csv`, ≈ 340 bytes a run, do). Larger studies are run as shards (`--shard I/N`) and
 /// merged.
 pub const MAX_RUNS: usize = 10_000_000;
 
@@ -523,7 +531,7 @@ pub fn shard_indices(runs: usize, shard: usize, count: usize) -> Vec<usize> {
 }
 
 /// Flies the runs `indices` of `problem` in parallel (`threads` workers, or all cores),
-/// calling `on_run` as each finishes (from a worker thread), and returns them in index
+/// calling `on_run` as each is delivered (in index order), and returns them in index
 /// order, each with its [`Trace`] (empty unless `trace_points` > 0).
 pub fn run_campaign<P: MassStatePlant, L: LawDesign>(
     problem: &CampaignProblem<'_, P, L>,
@@ -532,18 +540,120 @@ pub fn run_campaign<P: MassStatePlant, L: LawDesign>(
     trace_points: usize,
     on_run: &(dyn Fn(&RunResult) + Sync),
 ) -> Result<Vec<(RunResult, Trace)>, AnalysisError> {
+    let mut flown = Vec::with_capacity(indices.len());
+    fly_in_order(
+        problem,
+        &mut indices.iter().copied(),
+        threads,
+        trace_points,
+        &mut |r, t| {
+            on_run(&r);
+            flown.push((r, t));
+        },
+    )?;
+    Ok(flown)
+}
+
+/// Runs flown but not yet delivered at most (a run that takes long holds back those after
+/// it; the workers wait rather than hold more).
+pub const IN_ORDER_WINDOW: usize = 1024;
+
+/// The shared state of [`fly_in_order`]'s workers.
+struct InOrder<'s> {
+    todo: &'s mut (dyn Iterator<Item = usize> + Send),
+    deliver: &'s mut (dyn FnMut(RunResult, Trace) + Send),
+    /// Sequence number of the next run handed out, and of the next delivered.
+    handed: usize,
+    delivered: usize,
+    /// Finished runs waiting for those before them (`None`: failed).
+    waiting: std::collections::BTreeMap<usize, Option<(RunResult, Trace)>>,
+    /// The failure of the earliest run that failed, by sequence number.
+    failure: Option<(usize, AnalysisError)>,
+}
+
+/// Flies the runs `todo` yields (increasing indices, drawn lazily: nothing is held per
+/// run) on `threads` workers (or all cores) and hands each to `deliver` in the order of
+/// `todo`, whatever order they finish in, holding at most [`IN_ORDER_WINDOW`] finished runs.
+/// After a failure (or an interruption) no new run starts; the runs in flight finish and
+/// every finished run is still delivered, in order, before the failure of the earliest
+/// failed run is returned.
+pub fn fly_in_order<P: MassStatePlant, L: LawDesign>(
+    problem: &CampaignProblem<'_, P, L>,
+    todo: &mut (dyn Iterator<Item = usize> + Send),
+    threads: Option<usize>,
+    trace_points: usize,
+    deliver: &mut (dyn FnMut(RunResult, Trace) + Send),
+) -> Result<(), AnalysisError> {
     problem.campaign.validate()?;
-    let work = || -> Result<Vec<(RunResult, Trace)>, AnalysisError> {
-        indices
-            .par_iter()
-            .map(|&i| {
-                let r = problem.run_one(i, trace_points)?;
-                on_run(&r.0);
-                Ok(r)
-            })
-            .collect()
+    let state = std::sync::Mutex::new(InOrder {
+        todo,
+        deliver,
+        handed: 0,
+        delivered: 0,
+        waiting: std::collections::BTreeMap::new(),
+        failure: None,
+    });
+    let turn = std::sync::Condvar::new();
+    let lock = || {
+        state
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
     };
-    crate::parallel::on_threads(threads, work)?
+    let worker = || loop {
+        let (seq, index) = {
+            let mut s = lock();
+            while s.failure.is_none() && s.handed - s.delivered >= IN_ORDER_WINDOW {
+                s = turn
+                    .wait(s)
+                    .unwrap_or_else(std::sync::PoisonError::into_inner);
+            }
+            if s.failure.is_none() {
+                if let Err(e) = crate::interrupt::check() {
+                    s.failure = Some((s.handed, e));
+                }
+            }
+            if s.failure.is_some() {
+                break;
+            }
+            let Some(index) = s.todo.next() else { break };
+            s.handed += 1;
+            (s.handed - 1, index)
+        };
+        let flown = problem.run_one(index, trace_points);
+        let mut s = lock();
+        let entry = match flown {
+            Ok(run) => Some(run),
+            Err(e) => {
+                if s.failure.as_ref().is_none_or(|(at, _)| seq < *at) {
+                    s.failure = Some((seq, e));
+                }
+                None
+            }
+        };
+        s.waiting.insert(seq, entry);
+        let s = &mut *s;
+        while let Some(entry) = s.waiting.remove(&s.delivered) {
+            if let Some((run, trace)) = entry {
+                (s.deliver)(run, trace);
+            }
+            s.delivered += 1;
+        }
+        turn.notify_all();
+    };
+    crate::parallel::on_threads(threads, || {
+        rayon::scope(|scope| {
+            for _ in 0..rayon::current_num_threads() {
+                scope.spawn(|_| worker());
+            }
+        })
+    })?;
+    let s = state
+        .into_inner()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    match s.failure {
+        Some((_, e)) => Err(e),
+        None => Ok(()),
+    }
 }
 
 /// The 95 % Wilson score interval of `successes` out of `n`.
@@ -580,17 +690,6 @@ pub struct Spread {
     pub p95: f64,
     /// Largest.
     pub max: f64,
-}
-
-fn spread(values: impl Iterator<Item = f64>) -> Spread {
-    let mut v: Vec<f64> = values.filter(|x| x.is_finite()).collect();
-    v.sort_by(f64::total_cmp);
-    Spread {
-        p5: percentile(&v, 0.05),
-        p50: percentile(&v, 0.5),
-        p95: percentile(&v, 0.95),
-        max: v.last().copied().unwrap_or(f64::NAN),
-    }
 }
 
 /// The summary of a campaign.
@@ -637,37 +736,11 @@ impl CampaignSummary {
     }
 }
 
-/// Summarises runs.
+/// Summarises runs ([`campaign_statistics`] without histograms).
 pub fn summarise(runs: &[RunResult]) -> CampaignSummary {
-    let n = runs.len();
-    let successes = runs.iter().filter(|r| r.success).count();
-    let mut worst: Vec<RunResult> = runs.to_vec();
-    worst.sort_by(|a, b| {
-        a.success
-            .cmp(&b.success)
-            .then(
-                b.final_altitude_error_m
-                    .abs()
-                    .total_cmp(&a.final_altitude_error_m.abs()),
-            )
-            .then(a.index.cmp(&b.index))
-    });
-    worst.truncate(5);
-    CampaignSummary {
-        runs: n,
-        successes,
-        success_rate: if n == 0 {
-            f64::NAN
-        } else {
-            successes as f64 / n as f64
-        },
-        success_interval_95: wilson_interval(successes, n),
-        max_abs_q_deg_s: spread(runs.iter().map(|r| r.max_abs_q_deg_s)),
-        max_abs_q_after_window_deg_s: spread(runs.iter().map(|r| r.max_abs_q_after_window_deg_s)),
-        abs_final_altitude_error_m: spread(runs.iter().map(|r| r.final_altitude_error_m.abs())),
-        abs_final_mach_error: spread(runs.iter().map(|r| r.final_mach_error.abs())),
-        worst,
-    }
+    campaign_statistics(runs, 0)
+        .expect("a slice is read without error")
+        .summary
 }
 
 /// Per instant of the traces (those of full length only), the 5th, 50th and 95th percentile
@@ -695,37 +768,12 @@ pub fn trace_bands(traces: &[Trace]) -> Vec<(f64, [[f64; 3]; 3])> {
         .collect()
 }
 
-/// `(bin centres, counts)` of `values` in `bins` equal bins over their range.
-pub fn histogram(values: &[f64], bins: usize) -> (Vec<f64>, Vec<f64>) {
-    let v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
-    if v.is_empty() || bins == 0 {
-        return (Vec::new(), Vec::new());
-    }
-    let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let width = if hi > lo {
-        (hi - lo) / bins as f64
-    } else {
-        1.0
-    };
-    let mut counts = vec![0.0; bins];
-    for x in v {
-        let b = (((x - lo) / width) as usize).min(bins - 1);
-        counts[b] += 1.0;
-    }
-    (
-        (0..bins).map(|b| lo + (b as f64 + 0.5) * width).collect(),
-        counts,
-    )
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    #[test]
-    fn runs_csv_round_trips_and_its_header_is_serdes() {
-        let run = RunResult {
+    fn sample_run() -> RunResult {
+        RunResult {
             index: 7,
             seed: 0xDEAD_BEEF_0123_4567,
             lift: 0.1 + 0.2,
@@ -746,7 +794,12 @@ mod tests {
             final_altitude_error_m: f64::MIN_POSITIVE,
             final_mach_error: -0.0,
             fuel_kg: 12.0,
-        };
+        }
+    }
+
+    #[test]
+    fn runs_csv_round_trips_and_its_header_is_serdes() {
+        let run = sample_run();
         // The header written by the csv crate from serde's field names.
         let mut w = csv::Writer::from_writer(Vec::new());
         w.serialize(&run).unwrap();
@@ -789,9 +842,19 @@ mod tests {
 
     #[test]
     fn histograms_count_every_value_once_and_bands_are_the_percentiles_per_instant() {
-        // 0, 1, …, 9 in 5 bins of width 1.8: two values per bin, centres 0.9, 2.7, …
-        let v: Vec<f64> = (0..10).map(f64::from).collect();
-        let (c, n) = histogram(&v, 5);
+        // |q| = 0, 1, …, 9 in 5 bins of width 1.8: two values per bin, centres 0.9, 2.7, …
+        let runs: Vec<RunResult> = (0..10)
+            .map(|i| RunResult {
+                index: i,
+                max_abs_q_deg_s: i as f64,
+                ..sample_run()
+            })
+            .collect();
+        let h = campaign_statistics(runs.as_slice(), 5)
+            .unwrap()
+            .histograms
+            .max_abs_q_deg_s;
+        let (c, n) = (h.centres, h.counts);
         assert_eq!(n, vec![2.0; 5]);
         assert!(
             (c[0] - 0.9).abs() < 1e-12 && (c[4] - 8.1).abs() < 1e-12,

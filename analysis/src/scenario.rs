@@ -127,10 +127,12 @@ impl Scenario {
                     .collect(),
             });
         }
-        let text = std::fs::read_to_string(path).map_err(|e| AnalysisError::ScenarioFile {
-            source_name: path.display().to_string(),
-            message: format!("cannot read: {e}"),
-        })?;
+        let text =
+            waverider_model::input::read_text(path, waverider_model::input::MAX_CONFIG_BYTES)
+                .map_err(|e| AnalysisError::ScenarioFile {
+                    source_name: path.display().to_string(),
+                    message: format!("cannot read: {e}"),
+                })?;
         Scenario::from_toml_str(&text, &path.display().to_string(), vehicle)
     }
 

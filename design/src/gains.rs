@@ -193,10 +193,12 @@ impl GainsFile {
 
     /// Reads a gains file from disk.
     pub fn from_file(path: &std::path::Path) -> Result<GainsFile, DesignError> {
-        let text = std::fs::read_to_string(path).map_err(|e| DesignError::Parse {
-            source_name: path.display().to_string(),
-            message: format!("cannot read the file: {e}"),
-        })?;
+        let text =
+            waverider_model::input::read_text(path, waverider_model::input::MAX_CONFIG_BYTES)
+                .map_err(|e| DesignError::Parse {
+                    source_name: path.display().to_string(),
+                    message: format!("cannot read the file: {e}"),
+                })?;
         GainsFile::from_toml_str(&text, &path.display().to_string())
     }
 
@@ -232,10 +234,12 @@ impl Gains {
 
     /// Reads a gains file from disk.
     pub fn from_file(path: &std::path::Path) -> Result<Gains, DesignError> {
-        let text = std::fs::read_to_string(path).map_err(|e| DesignError::Parse {
-            source_name: path.display().to_string(),
-            message: format!("cannot read the file: {e}"),
-        })?;
+        let text =
+            waverider_model::input::read_text(path, waverider_model::input::MAX_CONFIG_BYTES)
+                .map_err(|e| DesignError::Parse {
+                    source_name: path.display().to_string(),
+                    message: format!("cannot read the file: {e}"),
+                })?;
         Gains::from_toml_str(&text, &path.display().to_string())
     }
 

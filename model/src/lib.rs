@@ -20,6 +20,7 @@
 pub mod aero;
 pub mod atmosphere;
 pub mod error;
+pub mod input;
 pub mod lever;
 pub mod manifold;
 pub mod mass_state;

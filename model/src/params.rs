@@ -355,9 +355,11 @@ impl VehicleParams {
 
     /// Reads, parses and validates a vehicle file from disk.
     pub fn from_file(path: &std::path::Path) -> Result<VehicleParams, ModelError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ModelError::Parse {
-            source_name: path.display().to_string(),
-            message: format!("cannot read the file: {e}"),
+        let text = crate::input::read_text(path, crate::input::MAX_CONFIG_BYTES).map_err(|e| {
+            ModelError::Parse {
+                source_name: path.display().to_string(),
+                message: format!("cannot read the file: {e}"),
+            }
         })?;
         VehicleParams::from_toml_str(&text, &path.display().to_string())
     }

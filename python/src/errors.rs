@@ -87,7 +87,7 @@ impl From<Failure> for PyErr {
             Failure::BadInput(m) => PyValueError::new_err(m),
             Failure::Failed(m) => WaveriderError::new_err(m),
             Failure::Interrupted => PyKeyboardInterrupt::new_err(
-                "interrupted before the end: no result, nothing written",
+                "interrupted before the end: no result (what the call had created under `out` is removed; a campaign keeps its finished runs for `resume=`)",
             ),
         }
     }

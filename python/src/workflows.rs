@@ -148,11 +148,12 @@ pub fn tune<'py>(
 /// model-error factors and initial offsets drawn from the campaign file (default: the
 /// embedded one) by `seed`. With `out` (or `resume`) a campaign directory: runs.csv is
 /// appended run by run, so an interrupted campaign keeps its finished runs and resumes
-/// from them. Returns `(document, files)` with `montecarlo --json`'s document.
+/// from them; an `out` that holds a campaign is refused unless `force` (started anew).
+/// Returns `(document, files)` with `montecarlo --json`'s document.
 #[pyfunction]
 #[pyo3(signature = (
     scenario, runs, seed = 0, threads = None, gains = None, law = None, campaign = None,
-    out = None, resume = None, shard = None, vehicle = None, progress = None
+    out = None, resume = None, shard = None, force = false, vehicle = None, progress = None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn montecarlo<'py>(
@@ -167,6 +168,7 @@ pub fn montecarlo<'py>(
     out: Option<PathBuf>,
     resume: Option<PathBuf>,
     shard: Option<&str>,
+    force: bool,
     vehicle: Option<&Vehicle>,
     progress: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<(Bound<'py, PyAny>, Vec<String>)> {
@@ -201,6 +203,7 @@ pub fn montecarlo<'py>(
             threads,
             output: match (&resume, &out) {
                 (Some(d), _) => CampaignOutput::Resume(d),
+                (None, Some(d)) if force => CampaignOutput::Replace(d),
                 (None, Some(d)) => CampaignOutput::Create(d),
                 (None, None) => CampaignOutput::Summary,
             },

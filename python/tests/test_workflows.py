@@ -88,6 +88,13 @@ def test_a_campaign_of_20_runs_is_the_cli_campaign(cli, tmp_path):
     # Resuming a finished campaign flies nothing and gives the same summary.
     resumed = wr.montecarlo("altitude-step", 20, seed=7, resume=tmp_path / "mc")
     assert resumed.summary.to_dict() == got.summary.to_dict()
+    # A directory that holds a campaign is not started anew unless asked (force=True).
+    with pytest.raises(ValueError, match="holds a campaign.*--force"):
+        wr.montecarlo("altitude-step", 5, seed=7, out=tmp_path / "mc")
+    assert len((tmp_path / "mc" / "runs.csv").read_text().splitlines()) == 1 + 20
+    anew = wr.montecarlo("altitude-step", 5, seed=7, out=tmp_path / "mc", force=True)
+    assert anew.summary.runs == 5
+    assert len((tmp_path / "mc" / "runs.csv").read_text().splitlines()) == 1 + 5
 
 
 def test_the_quick_report_is_the_cli_report(cli, tmp_path):

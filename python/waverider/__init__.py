@@ -628,6 +628,7 @@ def montecarlo(
     out: Optional[PathArg] = None,
     resume: Optional[PathArg] = None,
     shard: Optional[str] = None,
+    force: bool = False,
     vehicle: Optional[Vehicle] = None,
     progress: Optional[Progress] = None,
 ) -> Record:
@@ -637,11 +638,14 @@ def montecarlo(
     ``threads``. Returns ``scenario``, ``runs``, ``seed``, ``summary`` (success rate with its
     95 % Wilson interval, spreads, worst runs), ``replay`` and ``files``. With ``out`` (or
     ``resume``) a campaign directory; an interrupted campaign keeps its finished runs in
-    runs.csv and ``resume=`` carries on from them. ``shard="I/N"`` flies one slice."""
+    runs.csv and ``resume=`` carries on from them; an ``out`` that holds a campaign is
+    refused unless ``force=True`` (started anew). ``shard="I/N"`` flies one slice. The
+    runs are streamed to runs.csv (or a temporary file) and summarised from it: memory does
+    not grow with ``runs``."""
     doc, _ = _native.montecarlo(
         str(scenario), int(runs), seed, threads, gains, law,
         None if campaign is None else str(campaign), None if out is None else str(out),
-        None if resume is None else str(resume), shard, vehicle, progress,
+        None if resume is None else str(resume), shard, force, vehicle, progress,
     )
     return Record(doc)
 

@@ -106,7 +106,7 @@ def montecarlo(
     scenario: str, runs: int, seed: int = 0, threads: Optional[int] = None,
     gains: Optional[Gains] = None, law: Optional[str] = None, campaign: Optional[str] = None,
     out: Optional[str] = None, resume: Optional[str] = None, shard: Optional[str] = None,
-    vehicle: Optional[Vehicle] = None, progress: _Progress = None,
+    force: bool = False, vehicle: Optional[Vehicle] = None, progress: _Progress = None,
 ) -> Tuple[Dict[str, Any], List[str]]: ...
 def report(
     out: str, quick: bool = False, gains: Optional[Gains] = None, runs: Optional[int] = None,

@@ -209,7 +209,7 @@ impl<'a> CampaignDocument<'a> {
     ) -> Self {
         CampaignDocument {
             scenario: &outcome.meta.scenario,
-            runs: outcome.results.len(),
+            runs: outcome.summary.runs,
             seed: outcome.meta.seed,
             shard: outcome.shard,
             summary: &outcome.summary,
@@ -231,7 +231,8 @@ pub fn campaign_files(
     written.extend(outcome.files.iter().cloned());
     interrupt::check()?;
     let figs = figures::campaign::write_campaign_figures(
-        &outcome.results,
+        &outcome.histograms,
+        outcome.summary.runs,
         &outcome.traces,
         &outcome.meta.scenario,
         dir,

@@ -27,7 +27,12 @@ pub struct GainsArgs {
     pub json: bool,
 }
 
-pub fn run_gains(_cli: &Cli, a: &GainsArgs) -> anyhow::Result<String> {
+pub fn run_gains(cli: &Cli, a: &GainsArgs) -> anyhow::Result<String> {
+    // The gains do not depend on the vehicle, but a vehicle file given is checked: a bad
+    // one is refused rather than ignored.
+    if cli.vehicle.is_some() {
+        load_vehicle(cli)?;
+    }
     if a.print_default {
         return Ok(DEFAULT_GAINS_TOML.to_string());
     }

@@ -49,9 +49,14 @@ pub struct MonteCarloArgs {
     /// Campaign file (TOML; `--print-default` shows its format).
     #[arg(long, value_name = "FILE")]
     pub campaign: Option<PathBuf>,
-    /// Directory for runs.csv, montecarlo.json, summary.json and the replay files.
+    /// Directory for runs.csv, montecarlo.json, summary.json and the replay files. One that
+    /// holds a campaign is refused (continue it with --resume, or replace it with --force).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
+    /// Start the campaign in --out anew even where one is (its runs, summary, replay files
+    /// and figures are removed).
+    #[arg(long, requires = "out")]
+    pub force: bool,
     /// Run only the I-th of N disjoint slices of the campaign (1 ≤ I ≤ N).
     #[arg(long, value_name = "I/N")]
     pub shard: Option<String>,
@@ -89,6 +94,7 @@ pub fn run(cli: &Cli, a: &MonteCarloArgs) -> anyhow::Result<String> {
     let shard = a.shard.as_deref().map(parse_shard).transpose()?;
     let output = match (&a.resume, &a.out) {
         (Some(d), _) => CampaignOutput::Resume(d),
+        (None, Some(d)) if a.force => CampaignOutput::Replace(d),
         (None, Some(d)) => CampaignOutput::Create(d),
         (None, None) => CampaignOutput::Summary,
     };
@@ -222,13 +228,13 @@ fn merge(params: &waverider_model::VehicleParams, a: &MonteCarloArgs) -> anyhow:
         )
         .into());
     };
-    let (dir, results) = merge_campaigns(&a.merge, out)?;
+    let dir = merge_campaigns(&a.merge, out, a.force)?;
     let meta = dir.meta().clone();
     let scenario = Scenario::load(&meta.scenario, params)?;
-    if results.len() < meta.runs {
+    if dir.done_count() < meta.runs {
         eprintln!(
             "note: the shards hold {} of the campaign's {} runs",
-            results.len(),
+            dir.done_count(),
             meta.runs
         );
     }
@@ -247,13 +253,13 @@ fn merge(params: &waverider_model::VehicleParams, a: &MonteCarloArgs) -> anyhow:
         campaign: &meta.campaign,
         seed: meta.seed,
     };
-    let written = dir.write_results(&problem, &results)?;
+    let written = dir.write_results(&problem)?;
     let outcome = CampaignOutcome {
         meta: meta.clone(),
         shard: None,
-        results,
         traces: Vec::new(),
-        summary: written.summary,
+        summary: written.statistics.summary,
+        histograms: written.statistics.histograms,
         replay: written.replay,
         files: written.files,
         dir: Some(dir.path().to_path_buf()),

@@ -3,21 +3,29 @@
 //! finished run), and its results (the summary, the replay files of the worst runs).
 //!
 //! ```text
-//! CampaignDir::create(dir, meta)        a new campaign (montecarlo.json written)
-//! CampaignDir::resume(dir, &meta)       the same campaign continued: its finished runs kept
-//! dir.todo(&indices)                    the indices it does not have yet
+//! CampaignDir::create(dir, meta)        a new campaign (montecarlo.json written); refused
+//!                                       where one is (CampaignDir::replace starts it anew)
+//! CampaignDir::resume(dir, meta)        the same campaign continued: its finished runs kept
+//! dir.is_done(index)                    the directory has run `index` already
 //! dir.runs_sink()?  → sink.append(&run) runs.csv rewritten whole, then appended as runs finish
-//! dir.write_results(params, scenario, &runs)   runs.csv in index order, summary, replays
+//! dir.write_results(&problem)           runs.csv in index order, summary, replays
 //! merge_campaigns(&shards, out)         the shards' runs, checked to be one campaign
 //! ```
+//!
+//! Nothing here holds the runs in memory: a directory knows which runs it has by one bit
+//! per run of the campaign, and `runs.csv` is read and rewritten line by line
+//! ([`super::runs_file`]), so a campaign of 10⁶ runs resumes and summarises in the memory
+//! of one of 10³.
 
-use super::{read_runs_csv, runs_csv_header, runs_csv_line, summarise};
-use super::{Campaign, CampaignProblem, CampaignSummary, RunResult};
+use super::runs_file::{write_sorted, RunsCsv};
+use super::statistics::{campaign_statistics, CampaignStatistics, HISTOGRAM_BINS};
+use super::{runs_csv_header, runs_csv_line};
+use super::{Campaign, CampaignProblem, RunResult};
 use crate::error::AnalysisError;
 use crate::flight::LawDesign;
-use crate::output::{write_atomic, write_json};
+use crate::output::{write_atomic, write_atomic_with, write_json};
 use serde::{Deserialize, Serialize};
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -47,8 +55,38 @@ pub struct CampaignMeta {
 pub struct CampaignDir {
     path: PathBuf,
     meta: CampaignMeta,
-    done: Vec<RunResult>,
+    done: RunSet,
     _lock: CampaignLock,
+}
+
+/// A set of run indices below a campaign's runs: one bit per run.
+#[derive(Debug, Clone, Default)]
+struct RunSet {
+    bits: Vec<u64>,
+    count: usize,
+}
+
+impl RunSet {
+    fn new(runs: usize) -> Self {
+        RunSet {
+            bits: vec![0; runs.div_ceil(64)],
+            count: 0,
+        }
+    }
+    fn contains(&self, i: usize) -> bool {
+        self.bits
+            .get(i / 64)
+            .is_some_and(|w| w >> (i % 64) & 1 == 1)
+    }
+    /// Adds `i` (below the runs); `false` if it was there.
+    fn insert(&mut self, i: usize) -> bool {
+        let fresh = !self.contains(i);
+        if fresh {
+            self.bits[i / 64] |= 1 << (i % 64);
+            self.count += 1;
+        }
+        fresh
+    }
 }
 
 /// The name of a campaign directory's lock file.
@@ -136,8 +174,8 @@ impl Drop for CampaignLock {
 /// What [`CampaignDir::write_results`] wrote.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CampaignResults {
-    /// The summary of the runs.
-    pub summary: CampaignSummary,
+    /// The summary of the runs and the histograms of the figures.
+    pub statistics: CampaignStatistics,
     /// The `simulate` command that replays each worst run exactly.
     pub replay: Vec<String>,
     /// The files written (runs.csv, the replay files, summary.json).
@@ -152,23 +190,46 @@ fn io(path: &Path, source: std::io::Error) -> AnalysisError {
 }
 
 impl CampaignDir {
-    /// The campaign `meta` in a new (or reused) directory `path`: created, with
-    /// `montecarlo.json` written; no finished runs.
+    /// The campaign `meta` in a new directory `path` (created if missing): `montecarlo.json`
+    /// written, no finished runs. A directory that already holds a campaign
+    /// (`montecarlo.json`) is refused, untouched: continue it with [`CampaignDir::resume`],
+    /// or start it anew with [`CampaignDir::replace`].
     pub fn create(path: &Path, meta: CampaignMeta) -> Result<CampaignDir, AnalysisError> {
+        CampaignDir::start(path, meta, false)
+    }
+
+    /// The campaign `meta` in `path`, started anew: a campaign there is replaced (its
+    /// `runs.csv`, summary, replay files and figures removed).
+    pub fn replace(path: &Path, meta: CampaignMeta) -> Result<CampaignDir, AnalysisError> {
+        CampaignDir::start(path, meta, true)
+    }
+
+    fn start(path: &Path, meta: CampaignMeta, replace: bool) -> Result<CampaignDir, AnalysisError> {
         std::fs::create_dir_all(path).map_err(|e| io(path, e))?;
         let lock = CampaignLock::acquire(path)?;
+        if path.join("montecarlo.json").exists() {
+            if !replace {
+                return Err(AnalysisError::invalid_text(
+                    "--out",
+                    path.display().to_string(),
+                    "holds a campaign (montecarlo.json): continue it with --resume, or start it anew with --force",
+                ));
+            }
+            remove_results(path)?;
+        }
         write_json(&meta, &path.join("montecarlo.json"))?;
         Ok(CampaignDir {
             path: path.to_path_buf(),
+            done: RunSet::new(meta.runs),
             meta,
-            done: Vec::new(),
             _lock: lock,
         })
     }
 
     /// The campaign in `path` continued: its `montecarlo.json` must be `meta` (the same
-    /// scenario, runs, seed, campaign and gains), and its finished runs are kept (a last
-    /// line cut off by an interruption is dropped).
+    /// scenario, runs, seed, campaign and gains), and its finished runs are kept (a line
+    /// cut off by an interruption is dropped). `runs.csv` is read line by line, each run
+    /// checked to be one of this campaign's, once.
     pub fn resume(path: &Path, meta: CampaignMeta) -> Result<CampaignDir, AnalysisError> {
         let old = CampaignDir::read_meta(path)?;
         if old != meta {
@@ -182,9 +243,7 @@ impl CampaignDir {
             ));
         }
         let lock = CampaignLock::acquire(path)?;
-        let runs_csv = path.join("runs.csv");
-        let done = read_runs_csv(&runs_csv)?;
-        check_runs_of(&done, &meta, &runs_csv)?;
+        let done = runs_of(&RunsCsv::new(path.join("runs.csv")), &meta)?;
         write_json(&meta, &path.join("montecarlo.json"))?;
         Ok(CampaignDir {
             path: path.to_path_buf(),
@@ -197,13 +256,14 @@ impl CampaignDir {
     /// The `montecarlo.json` of the campaign directory `path`.
     pub fn read_meta(path: &Path) -> Result<CampaignMeta, AnalysisError> {
         let p = path.join("montecarlo.json");
-        let text = std::fs::read_to_string(&p).map_err(|_| {
-            AnalysisError::invalid_text(
-                "campaign directory",
-                path.display().to_string(),
-                "is not a campaign directory (no montecarlo.json)",
-            )
-        })?;
+        let text = waverider_model::input::read_text(&p, waverider_model::input::MAX_CONFIG_BYTES)
+            .map_err(|_| {
+                AnalysisError::invalid_text(
+                    "campaign directory",
+                    path.display().to_string(),
+                    "is not a campaign directory (no montecarlo.json)",
+                )
+            })?;
         let meta: CampaignMeta = serde_json::from_str(&text).map_err(|e| {
             AnalysisError::invalid_text(
                 "campaign file",
@@ -225,56 +285,47 @@ impl CampaignDir {
         &self.meta
     }
 
-    /// The runs finished before (empty for a new campaign).
-    pub fn done(&self) -> &[RunResult] {
-        &self.done
+    /// The number of runs finished before (0 for a new campaign).
+    pub fn done_count(&self) -> usize {
+        self.done.count
     }
 
-    /// The runs finished before, taken out (for the results).
-    pub fn take_done(&mut self) -> Vec<RunResult> {
-        std::mem::take(&mut self.done)
+    /// The directory holds run `index` already.
+    pub fn is_done(&self, index: usize) -> bool {
+        self.done.contains(index)
     }
 
-    /// The indices of `indices` that the directory does not have yet, in order.
-    pub fn todo(&self, indices: &[usize]) -> Vec<usize> {
-        let have: BTreeSet<usize> = self.done.iter().map(|r| r.index).collect();
-        indices
-            .iter()
-            .copied()
-            .filter(|i| !have.contains(i))
-            .collect()
-    }
-
-    /// `runs.csv` for streaming: rewritten whole with the finished runs (a resumed file may
-    /// end in a line cut off by the interruption), then opened for appending.
+    /// `runs.csv` for streaming: rewritten whole with the finished runs, line by line (a
+    /// resumed file may end in a line cut off by the interruption), then opened for
+    /// appending.
     pub fn runs_sink(&self) -> Result<RunsSink, AnalysisError> {
         let path = self.path.join("runs.csv");
-        let mut text = runs_csv_header();
-        for r in &self.done {
-            text.push_str(&runs_csv_line(r)?);
-        }
-        write_atomic(&path, text.as_bytes())?;
-        let f = std::fs::OpenOptions::new()
-            .append(true)
-            .open(&path)
-            .map_err(|e| io(&path, e))?;
-        Ok(RunsSink {
-            path,
-            file: Mutex::new(f),
-            error: Mutex::new(None),
+        let source = RunsCsv::new(&path);
+        let mut failure = None;
+        write_atomic_with(&path, |w| {
+            w.write_all(runs_csv_header().as_bytes())?;
+            let scanned = source.scan(&mut |_, r| {
+                let line = runs_csv_line(&r)?;
+                w.write_all(line.as_bytes()).map_err(|e| io(&path, e))
+            });
+            scanned
+                .map(|_| ())
+                .map_err(|e| std::io::Error::other(failure.insert(e).to_string()))
         })
+        .map_err(|e| failure.take().unwrap_or(e))?;
+        RunsSink::append_to(&path)
     }
 
-    /// Writes the results of `runs` (all of the campaign's runs so far, any order), flown
-    /// by `problem` (the campaign of this directory: same seed and draws):
+    /// Writes the results of the runs in `runs.csv` (all of the campaign's runs so far),
+    /// flown by `problem` (the campaign of this directory: same seed and draws):
     /// `runs.csv` whole in index order, a replay file per worst run (a scenario file with
     /// the run's perturbed start — as `problem`'s plant trims it — and its error factors as a
     /// case, replayed exactly by `waverider simulate --scenario FILE --case run-I`), and
-    /// `summary.json`.
+    /// `summary.json`. The statistics are computed from the file in a few passes, not from
+    /// the runs in memory.
     pub fn write_results<P: MassStatePlant, L: LawDesign>(
         &self,
         problem: &CampaignProblem<'_, P, L>,
-        runs: &[RunResult],
     ) -> Result<CampaignResults, AnalysisError> {
         let meta = &self.meta;
         if problem.seed != meta.seed || *problem.campaign != meta.campaign {
@@ -284,14 +335,12 @@ impl CampaignDir {
                 "results are written for the campaign the directory holds (same seed and draws)",
             ));
         }
-        let mut runs = runs.to_vec();
-        runs.sort_by_key(|r| r.index);
-        let summary = summarise(&runs);
-        let mut files = Vec::new();
+        let runs_csv = RunsCsv::new(self.path.join("runs.csv"));
+        write_sorted(std::slice::from_ref(&runs_csv), runs_csv.path())?;
+        crate::interrupt::check()?;
+        let statistics = campaign_statistics(&runs_csv, HISTOGRAM_BINS)?;
+        let mut files = vec![runs_csv.path().to_path_buf()];
         let mut replay = Vec::new();
-        let runs_csv = self.path.join("runs.csv");
-        super::write_runs_csv(&runs, &runs_csv)?;
-        files.push(runs_csv);
         let gains_flag = meta
             .gains
             .as_ref()
@@ -299,7 +348,7 @@ impl CampaignDir {
             + &meta
                 .law
                 .map_or(String::new(), |l| format!(" --law {}", l.name()));
-        for r in &summary.worst {
+        for r in &statistics.summary.worst {
             let (mut sc, case, _, _) = problem.run_setup(r.index)?;
             let name = format!("run-{}", r.index);
             sc.cases = BTreeMap::from([(name.clone(), case)]);
@@ -320,31 +369,46 @@ impl CampaignDir {
             files.push(path);
         }
         let s = self.path.join("summary.json");
-        write_json(&summary, &s)?;
+        write_json(&statistics.summary, &s)?;
         files.push(s);
         Ok(CampaignResults {
-            summary,
+            statistics,
             replay,
             files,
         })
     }
 }
 
-/// The runs a directory holds are runs of its campaign, each once: an index below the
-/// campaign's runs, the seed [`super::run_seed`] gives it, no index twice (a line repeated
-/// or edited by hand would be counted twice or as another run).
-fn check_runs_of(
-    done: &[RunResult],
-    meta: &CampaignMeta,
-    path: &Path,
-) -> Result<(), AnalysisError> {
-    let mut seen = BTreeSet::new();
-    for (k, r) in done.iter().enumerate() {
-        let line = k + 2;
+/// Removes what a campaign wrote in `dir` besides `montecarlo.json` (replaced next): its
+/// runs, summary, replay files and figures.
+fn remove_results(dir: &Path) -> Result<(), AnalysisError> {
+    let entries = std::fs::read_dir(dir).map_err(|e| io(dir, e))?;
+    for entry in entries {
+        let entry = entry.map_err(|e| io(dir, e))?;
+        let name = entry.file_name().to_string_lossy().into_owned();
+        let ours = name == "runs.csv"
+            || name == "summary.json"
+            || (name.starts_with("replay-") && name.ends_with(".toml"))
+            || (name.starts_with("montecarlo_")
+                && [".png", ".svg", ".csv"].iter().any(|x| name.ends_with(x)));
+        if ours && entry.path().is_file() {
+            std::fs::remove_file(entry.path()).map_err(|e| io(&entry.path(), e))?;
+        }
+    }
+    Ok(())
+}
+
+/// The runs `file` holds, checked to be runs of the campaign `meta`, each once: an index
+/// below the campaign's runs, the seed [`super::run_seed`] gives it, no index twice (a line
+/// repeated or edited by hand would be counted twice or as another run). Read line by line;
+/// an error names the line.
+fn runs_of(file: &RunsCsv, meta: &CampaignMeta) -> Result<RunSet, AnalysisError> {
+    let mut seen = RunSet::new(meta.runs);
+    file.scan(&mut |line, r| {
         let bad = |why: String| {
             AnalysisError::invalid_text(
                 "runs.csv",
-                path.display().to_string(),
+                file.path().display().to_string(),
                 format!("line {line}: {why}"),
             )
         };
@@ -364,8 +428,9 @@ fn check_runs_of(
         if !seen.insert(r.index) {
             return Err(bad(format!("run {} appears twice", r.index)));
         }
-    }
-    Ok(())
+        Ok(())
+    })?;
+    Ok(seen)
 }
 
 /// `runs.csv` open for appending: one line per finished run, flushed at once. Safe to share
@@ -378,6 +443,19 @@ pub struct RunsSink {
 }
 
 impl RunsSink {
+    /// The existing file `path`, opened for appending.
+    pub fn append_to(path: &Path) -> Result<RunsSink, AnalysisError> {
+        let file = std::fs::OpenOptions::new()
+            .append(true)
+            .open(path)
+            .map_err(|e| io(path, e))?;
+        Ok(RunsSink {
+            path: path.to_path_buf(),
+            file: Mutex::new(file),
+            error: Mutex::new(None),
+        })
+    }
+
     /// Appends the line of `r`.
     pub fn append(&self, r: &RunResult) {
         let line = match runs_csv_line(r) {
@@ -403,18 +481,21 @@ impl RunsSink {
     }
 }
 
-/// The runs of the shard directories `dirs`, checked to be one campaign (the same
-/// `montecarlo.json`), merged by index, with the campaign's identity; `out` is created with
-/// that `montecarlo.json`.
+/// The shard directories `dirs`, checked to be one campaign (the same `montecarlo.json`)
+/// and each to hold runs of it, merged by index (a run held twice is taken once) into the
+/// new campaign directory `out` (replacing a campaign there with `replace`): its
+/// `montecarlo.json` and its `runs.csv` in index order, written line by line. Results are
+/// written next with [`CampaignDir::write_results`].
 pub fn merge_campaigns(
     dirs: &[PathBuf],
     out: &Path,
-) -> Result<(CampaignDir, Vec<RunResult>), AnalysisError> {
+    replace: bool,
+) -> Result<CampaignDir, AnalysisError> {
     let first = dirs
         .first()
         .ok_or_else(|| AnalysisError::refused("--merge", "needs at least one directory"))?;
     let meta = CampaignDir::read_meta(first)?;
-    let mut by_index: BTreeMap<usize, RunResult> = BTreeMap::new();
+    let mut sources = Vec::new();
     for d in dirs {
         let m = CampaignDir::read_meta(d)?;
         if m != meta {
@@ -430,15 +511,26 @@ pub fn merge_campaigns(
                 ),
             ));
         }
-        let runs_csv = d.join("runs.csv");
-        let runs = read_runs_csv(&runs_csv)?;
-        check_runs_of(&runs, &meta, &runs_csv)?;
-        for r in runs {
-            by_index.insert(r.index, r);
-        }
+        let runs_csv = RunsCsv::new(d.join("runs.csv"));
+        runs_of(&runs_csv, &meta)?;
+        sources.push(runs_csv);
     }
-    let dir = CampaignDir::create(out, meta)?;
-    Ok((dir, by_index.into_values().collect()))
+    let same = |a: &Path, b: &Path| match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    };
+    if dirs.iter().any(|d| same(d, out)) {
+        return Err(AnalysisError::invalid_text(
+            "--out",
+            out.display().to_string(),
+            "is one of the shards merged: merge into another directory",
+        ));
+    }
+    let mut dir = CampaignDir::start(out, meta, replace)?;
+    let merged = RunsCsv::new(out.join("runs.csv"));
+    write_sorted(&sources, merged.path())?;
+    dir.done = runs_of(&merged, &dir.meta)?;
+    Ok(dir)
 }
 
 /// `I/N` of `--shard` (1 ≤ I ≤ N).
@@ -460,6 +552,7 @@ pub fn parse_shard(s: &str) -> Result<(usize, usize), AnalysisError> {
 
 #[cfg(test)]
 mod tests {
+    use super::super::read_runs_csv;
     use super::*;
     use crate::scenario::Scenario;
     use waverider_model::VehicleParams;
@@ -506,22 +599,50 @@ mod tests {
         let cut = text.len() - text.lines().last().unwrap().len() / 2 - 1;
         std::fs::write(&csv, &text[..cut]).unwrap();
         let resumed = CampaignDir::resume(tmp.path(), meta(4)).unwrap();
-        assert_eq!(resumed.done(), &flown[..2]);
-        assert_eq!(resumed.todo(&[0, 1, 2, 3]), vec![2, 3]);
+        assert_eq!(resumed.done_count(), 2);
+        assert!(resumed.is_done(0) && resumed.is_done(1));
+        assert!(!resumed.is_done(2) && !resumed.is_done(3));
         let e = CampaignDir::resume(tmp.path(), meta(5))
             .unwrap_err()
             .to_string();
         assert!(e.contains("differs") && e.contains("4 runs"), "{e}");
-        // The results: runs.csv in index order, whole, read back equal.
-        let written = resumed
-            .write_results(
-                &problem,
-                &[flown[2].clone(), flown[0].clone(), flown[1].clone()],
-            )
-            .unwrap();
-        assert_eq!(read_runs_csv(&csv).unwrap(), flown);
-        assert_eq!(written.summary.runs, 3);
+        // Run 2 flown again and appended after run 3 (out of order, as after a resume):
+        // the results put runs.csv in index order, whole, read back equal, and summarise
+        // the runs as the in-memory summary does.
+        let sink = resumed.runs_sink().unwrap();
+        let third = problem.run_one(3, 0).unwrap().0;
+        sink.append(&third);
+        sink.append(&flown[2]);
+        sink.finish().unwrap();
+        let written = resumed.write_results(&problem).unwrap();
+        let all = [flown.clone(), vec![third]].concat();
+        assert_eq!(read_runs_csv(&csv).unwrap(), all);
+        assert_eq!(written.statistics.summary, super::super::summarise(&all));
         assert!(written.files.iter().any(|f| f.ends_with("summary.json")));
+    }
+
+    #[test]
+    fn a_directory_that_holds_a_campaign_is_refused_unless_replaced() {
+        let tmp = tempfile::tempdir().unwrap();
+        drop(CampaignDir::create(tmp.path(), meta(4)).unwrap());
+        std::fs::write(tmp.path().join("runs.csv"), runs_csv_header()).unwrap();
+        std::fs::write(tmp.path().join("replay-3.toml"), "# old\n").unwrap();
+        std::fs::write(tmp.path().join("notes.txt"), "mine\n").unwrap();
+        let e = CampaignDir::create(tmp.path(), meta(6)).unwrap_err();
+        assert!(e.is_bad_input(), "{e}");
+        let e = e.to_string();
+        assert!(
+            e.contains("holds a campaign") && e.contains("--force"),
+            "{e}"
+        );
+        assert!(tmp.path().join("replay-3.toml").exists());
+        let dir = CampaignDir::replace(tmp.path(), meta(6)).unwrap();
+        assert_eq!(dir.meta().runs, 6);
+        assert_eq!(CampaignDir::read_meta(tmp.path()).unwrap().runs, 6);
+        assert!(!tmp.path().join("replay-3.toml").exists());
+        assert!(!tmp.path().join("runs.csv").exists());
+        // Not a file of the campaign's: kept.
+        assert!(tmp.path().join("notes.txt").exists());
     }
 
     #[test]

@@ -3,15 +3,16 @@
 //! campaign directory, or one to resume). One function flies it; the CLI and the Python
 //! package only parse, report progress and render.
 
+use super::runs_file::RunsSpool;
+use super::statistics::{campaign_statistics, CampaignHistograms, HISTOGRAM_BINS};
 use super::{
-    run_campaign, shard_indices, summarise, Campaign, CampaignDir, CampaignMeta, CampaignProblem,
-    CampaignSummary, RunResult, Trace,
+    fly_in_order, Campaign, CampaignDir, CampaignMeta, CampaignProblem, CampaignSummary, RunsSink,
+    Trace,
 };
 use crate::error::AnalysisError;
 use crate::flight::LawChoice;
 use crate::scenario::Scenario;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use waverider_design::LawKind;
 use waverider_model::{TruthVehicle, VehicleParams};
 
@@ -26,9 +27,11 @@ pub const BAND_POINTS: usize = 100;
 pub enum CampaignOutput<'a> {
     /// Nowhere: only the summary is returned.
     Summary,
-    /// A campaign directory, created if missing; a campaign it held is started anew (its
-    /// `runs.csv` replaced: `Resume` continues one).
+    /// A new campaign directory, created if missing; one that holds a campaign is refused
+    /// (`Resume` continues it, `Replace` starts it anew).
     Create(&'a Path),
+    /// A campaign directory started anew: a campaign it held is replaced.
+    Replace(&'a Path),
     /// An existing campaign directory: the runs it lacks are flown and appended.
     Resume(&'a Path),
 }
@@ -69,13 +72,14 @@ pub struct CampaignOutcome {
     pub meta: CampaignMeta,
     /// The shard flown.
     pub shard: Option<(usize, usize)>,
-    /// Every run of this invocation and those the directory already held, in index order.
-    pub results: Vec<RunResult>,
     /// The traces of this invocation's runs (empty unless a directory is written and the
     /// runs are at most [`TRACED_RUNS`]).
     pub traces: Vec<Trace>,
-    /// The summary over `results`.
+    /// The summary over every run of this invocation and those the directory already held
+    /// (`summary.runs` of them).
     pub summary: CampaignSummary,
+    /// The histograms of the campaign's figures, over the same runs.
+    pub histograms: CampaignHistograms,
     /// `waverider simulate` commands that replay the worst runs (with a directory).
     pub replay: Vec<String>,
     /// The files written: runs.csv, the replay scenarios, summary.json (with a directory).
@@ -86,9 +90,11 @@ pub struct CampaignOutcome {
 
 impl CampaignRequest<'_> {
     /// Flies the runs this invocation owes (all, a shard, or what a resumed directory lacks)
-    /// in parallel; `progress(done, total)` is called from the workers as runs finish. With
-    /// a directory, each run is appended to `runs.csv` as it finishes (an interrupted
-    /// campaign keeps them and resumes from them), and the results are written at the end.
+    /// in parallel; `progress(done, total)` is called as runs finish. Each run is appended to
+    /// `runs.csv` as it is delivered (in index order; an interrupted campaign keeps them and
+    /// resumes from them), or to a temporary file without a directory, and the statistics
+    /// are computed from that file: the memory does not grow with the number of runs (one
+    /// bit per run for a resumed directory, plus the traces of at most [`TRACED_RUNS`]).
     pub fn run(
         &self,
         progress: &(dyn Fn(usize, usize) + Sync),
@@ -110,31 +116,29 @@ impl CampaignRequest<'_> {
             gains: self.gains_source.clone(),
             law: self.law_flag,
         };
-        let mut dir = match self.output {
-            CampaignOutput::Resume(d) => Some(CampaignDir::resume(d, meta.clone())?),
-            CampaignOutput::Create(d) => Some(CampaignDir::create(d, meta.clone())?),
-            CampaignOutput::Summary => None,
-        };
-        let all = match self.shard {
-            Some((i, n)) => shard_indices(self.runs, i, n),
-            None => (0..self.runs).collect(),
-        };
-        let todo: Vec<usize> = match &dir {
-            Some(d) => d.todo(&all),
-            None => all,
-        };
-        // runs.csv, appended line by line as runs finish.
-        let sink = dir.as_ref().map(CampaignDir::runs_sink).transpose()?;
-        let done = AtomicUsize::new(0);
-        let total = todo.len();
-        progress(0, total);
-        let on_run = |r: &RunResult| {
-            if let Some(f) = &sink {
-                f.append(r);
+        // Where the runs go: runs.csv of a directory, or a temporary file.
+        let store = match self.output {
+            CampaignOutput::Resume(d) => {
+                Store::Dir(Box::new(CampaignDir::resume(d, meta.clone())?))
             }
-            progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+            CampaignOutput::Create(d) => {
+                Store::Dir(Box::new(CampaignDir::create(d, meta.clone())?))
+            }
+            CampaignOutput::Replace(d) => {
+                Store::Dir(Box::new(CampaignDir::replace(d, meta.clone())?))
+            }
+            CampaignOutput::Summary => Store::Spool(RunsSpool::new()?),
         };
-        let trace_points = if dir.is_some() && todo.len() <= TRACED_RUNS {
+        let (shard, count) = self.shard.unwrap_or((1, 1));
+        let owed =
+            |i: &usize| i % count == shard - 1 && !matches!(&store, Store::Dir(d) if d.is_done(*i));
+        let total = (0..self.runs).filter(owed).count();
+        // Appended line by line as runs are delivered.
+        let sink = match &store {
+            Store::Dir(d) => d.runs_sink()?,
+            Store::Spool(s) => RunsSink::append_to(s.path())?,
+        };
+        let trace_points = if matches!(store, Store::Dir(_)) && total <= TRACED_RUNS {
             BAND_POINTS
         } else {
             0
@@ -148,32 +152,56 @@ impl CampaignRequest<'_> {
             campaign: &meta.campaign,
             seed: self.seed,
         };
-        let flown = run_campaign(&problem, &todo, self.threads, trace_points, &on_run);
+        let mut traces = Vec::new();
+        let mut done = 0;
+        progress(0, total);
+        let flown = fly_in_order(
+            &problem,
+            &mut (0..self.runs).filter(owed),
+            self.threads,
+            trace_points,
+            &mut |run, trace| {
+                sink.append(&run);
+                if trace_points > 0 {
+                    traces.push(trace);
+                }
+                done += 1;
+                progress(done, total);
+            },
+        );
         // The lines of the runs that finished are kept even when others failed.
-        if let Some(s) = sink {
-            s.finish()?;
-        }
-        let (new, traces): (Vec<RunResult>, Vec<Trace>) = flown?.into_iter().unzip();
-        let held = dir.as_mut().map(CampaignDir::take_done).unwrap_or_default();
-        let mut results: Vec<RunResult> = held.into_iter().chain(new).collect();
-        results.sort_by_key(|r| r.index);
-        let (summary, replay, files) = match &dir {
-            Some(d) => {
-                crate::interrupt::check()?;
-                let written = d.write_results(&problem, &results)?;
-                (written.summary, written.replay, written.files)
+        sink.finish()?;
+        flown?;
+        crate::interrupt::check()?;
+        let (statistics, replay, files) = match &store {
+            Store::Dir(d) => {
+                let written = d.write_results(&problem)?;
+                (written.statistics, written.replay, written.files)
             }
-            None => (summarise(&results), Vec::new(), Vec::new()),
+            Store::Spool(s) => (
+                campaign_statistics(&s.runs(), HISTOGRAM_BINS)?,
+                Vec::new(),
+                Vec::new(),
+            ),
         };
         Ok(CampaignOutcome {
             meta,
             shard: self.shard,
-            results,
             traces,
-            summary,
+            summary: statistics.summary,
+            histograms: statistics.histograms,
             replay,
             files,
-            dir: dir.map(|d| d.path().to_path_buf()),
+            dir: match store {
+                Store::Dir(d) => Some(d.path().to_path_buf()),
+                Store::Spool(_) => None,
+            },
         })
     }
+}
+
+/// Where a campaign's runs are appended.
+enum Store {
+    Dir(Box<CampaignDir>),
+    Spool(RunsSpool),
 }

@@ -225,10 +225,12 @@ impl Targets {
 
     /// Reads and parses a targets file.
     pub fn from_file(path: &std::path::Path) -> Result<Targets, AnalysisError> {
-        let text = std::fs::read_to_string(path).map_err(|e| AnalysisError::Io {
-            path: path.display().to_string(),
-            source: e,
-        })?;
+        let text =
+            waverider_model::input::read_text(path, waverider_model::input::MAX_CONFIG_BYTES)
+                .map_err(|e| AnalysisError::Io {
+                    path: path.display().to_string(),
+                    source: e,
+                })?;
         Self::from_toml_str(&text, &path.display().to_string())
     }
 
@@ -296,6 +298,15 @@ pub fn variable_value(gains: &Gains, name: &str) -> f64 {
         }
     }
 }
+
+/// The largest |α| limit a tuning accepts, deg: an angle of attack.
+pub const MAX_ABS_ALPHA_LIMIT_DEG: f64 = 90.0;
+
+/// The largest pitch-rate limit a tuning accepts, deg/s (the default vehicle's is 10).
+pub const MAX_PITCH_RATE_LIMIT_DEG_S: f64 = 360.0;
+
+/// The longest recovery window a tuning accepts, s: an hour, longer than any tuning flight.
+pub const MAX_WINDOW_S: f64 = 3600.0;
 
 /// Settings of a tuning run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -375,6 +386,32 @@ impl TuneSettings {
                 return Err(bad(n, v, "must be finite".into()));
             }
         }
+        for (n, v) in [
+            ("alpha_min_deg", self.alpha_min_deg),
+            ("alpha_max_deg", self.alpha_max_deg),
+        ] {
+            if v.abs() > MAX_ABS_ALPHA_LIMIT_DEG {
+                return Err(bad(
+                    n,
+                    v,
+                    format!("must be within ±{MAX_ABS_ALPHA_LIMIT_DEG} deg (an angle of attack)"),
+                ));
+            }
+        }
+        if !(self.q_max_deg_s > 0.0 && self.q_max_deg_s <= MAX_PITCH_RATE_LIMIT_DEG_S) {
+            return Err(bad(
+                "q_max_deg_s",
+                self.q_max_deg_s,
+                format!("must be in (0, {MAX_PITCH_RATE_LIMIT_DEG_S}] deg/s"),
+            ));
+        }
+        if !(0.0..=MAX_WINDOW_S).contains(&self.window_s) {
+            return Err(bad(
+                "window_s",
+                self.window_s,
+                format!("must be in [0, {MAX_WINDOW_S}] s"),
+            ));
+        }
         if self.alpha_min_deg >= self.alpha_max_deg {
             return Err(bad(
                 "alpha_min_deg",
@@ -391,8 +428,8 @@ impl TuneSettings {
                 "margin_deg",
                 self.margin_deg,
                 format!(
-                    "must be ≥ 0 and leave room inside the limits (AoA range {range} deg, q_max {} deg/s)",
-                    self.q_max_deg_s
+                    "must be ≥ 0 and leave room inside the limits (alpha_min_deg = {} … alpha_max_deg = {} deg, q_max_deg_s = {})",
+                    self.alpha_min_deg, self.alpha_max_deg, self.q_max_deg_s
                 ),
             ));
         }

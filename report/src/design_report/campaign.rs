@@ -10,7 +10,8 @@ use crate::figures::paths;
 use std::path::{Path, PathBuf};
 use waverider_analysis::flight::{IntegralLawDesign, PaperLaw};
 use waverider_analysis::montecarlo::{
-    run_campaign, summarise, write_runs_csv, Campaign, CampaignProblem, CampaignSummary,
+    campaign_statistics, run_campaign, summarise, write_runs_csv, Campaign, CampaignProblem,
+    CampaignSummary, HISTOGRAM_BINS,
 };
 use waverider_analysis::output::write_json;
 use waverider_analysis::scenario::Scenario;
@@ -49,7 +50,8 @@ pub(crate) fn section(
         &|_| {},
     )?;
     let (runs, traces): (Vec<_>, Vec<_>) = flown.into_iter().unzip();
-    let summary = summarise(&runs);
+    let statistics = campaign_statistics(runs.as_slice(), HISTOGRAM_BINS)?;
+    let summary = statistics.summary.clone();
     let dir = subdir(out, "campaign")?;
     let csv = dir.join("runs.csv");
     write_runs_csv(&runs, &csv)?;
@@ -120,7 +122,13 @@ pub(crate) fn section(
         ]);
     }
     doc.table(t);
-    let written = write_campaign_figures(&runs, &traces, &scenario.name, &dir)?;
+    let written = write_campaign_figures(
+        &statistics.histograms,
+        runs.len(),
+        &traces,
+        &scenario.name,
+        &dir,
+    )?;
     for w in &written {
         let caption = match w.stem().as_str() {
             "montecarlo_bands" => "Percentile bands (5–95 %, median) of altitude, Mach and AoA over time across the runs.",

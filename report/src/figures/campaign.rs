@@ -2,20 +2,22 @@
 //! histograms of the largest pitch rate and of the final altitude error.
 //!
 //! The bands and the histograms are computed by [`waverider_analysis::montecarlo`]
-//! ([`trace_bands`], [`histogram`]); here they are only drawn.
+//! ([`trace_bands`], [`campaign_statistics`](waverider_analysis::montecarlo::campaign_statistics));
+//! here they are only drawn.
 
 use super::{write_figure, WrittenFigure};
 use crate::error::ReportError;
 use std::path::Path;
-use waverider_analysis::montecarlo::{histogram, trace_bands, RunResult, Trace};
+use waverider_analysis::montecarlo::{trace_bands, CampaignHistograms, Trace};
 use waverider_plot::{Figure, LineStyle, Panel, Series};
 
 /// The campaign's figures, written into the existing directory `dir`:
 /// `montecarlo_bands` (5–95 % bands and median of h, Mach and α over time, from `traces`;
 /// skipped without traces) and `montecarlo_histograms_q`, `montecarlo_histograms_altitude`
-/// (histograms of the largest |q| and of the final |h − h₀|, as steps).
+/// (histograms of the largest |q| and of the final |h − h₀| of the `runs` runs, as steps).
 pub fn write_campaign_figures(
-    runs: &[RunResult],
+    histograms: &CampaignHistograms,
+    runs: usize,
     traces: &[Trace],
     scenario: &str,
     dir: &Path,
@@ -60,33 +62,31 @@ pub fn write_campaign_figures(
         };
         paths.push(write_figure(&fig, &dir.join("montecarlo_bands"))?);
     }
-    for (stem, label, values) in [
+    for (stem, label, histogram) in [
         (
             "montecarlo_histogram_q",
             "largest |q| of a run [deg/s]",
-            runs.iter().map(|r| r.max_abs_q_deg_s).collect::<Vec<_>>(),
+            &histograms.max_abs_q_deg_s,
         ),
         (
             "montecarlo_histogram_altitude",
             "|final altitude error| [m]",
-            runs.iter()
-                .map(|r| r.final_altitude_error_m.abs())
-                .collect(),
+            &histograms.abs_final_altitude_error_m,
         ),
     ] {
-        let (c, n) = histogram(&values, 30);
+        let (c, n) = (&histogram.centres, &histogram.counts);
         if c.is_empty() {
             continue;
         }
         // Steps: each bin drawn flat across its width.
         let w = if c.len() > 1 { c[1] - c[0] } else { 1.0 };
         let (mut x, mut y) = (Vec::new(), Vec::new());
-        for (ci, ni) in c.iter().zip(&n) {
+        for (ci, ni) in c.iter().zip(n) {
             x.extend([ci - w / 2.0, ci + w / 2.0]);
             y.extend([*ni, *ni]);
         }
         let fig = Figure {
-            title: format!("{scenario}: {} runs", runs.len()),
+            title: format!("{scenario}: {runs} runs"),
             x_label: label.into(),
             panels: vec![Panel::new(
                 "runs per bin",

@@ -212,9 +212,11 @@ impl CertifyProblem {
 /// certificate is refused, quoted as given.
 pub fn read_certificate(path: &std::path::Path) -> Result<Certificate, AnalysisError> {
     let shown = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| {
-        AnalysisError::invalid_text("certificate", &shown, format!("cannot be read: {e}"))
-    })?;
+    let text =
+        waverider_model::input::read_text(path, waverider_model::input::MAX_CERTIFICATE_BYTES)
+            .map_err(|e| {
+                AnalysisError::invalid_text("certificate", &shown, format!("cannot be read: {e}"))
+            })?;
     serde_json::from_str(&text).map_err(|e| {
         AnalysisError::invalid_text("certificate", &shown, format!("is not a certificate: {e}"))
     })

@@ -104,24 +104,43 @@ impl CertifyProblem {
                     Some(w) => level.min(SWITCH_MARGIN * w),
                     None => level,
                 };
+                if !(c2.is_finite() && c2 > 0.0) {
+                    // W₂ + τC is not positive on the box's faces: τ too large for it.
+                    return Err(AnalysisError::invalid_input(
+                        "cross time (s)",
+                        self.cross_time_s,
+                        format!(
+                            "makes W = W2 + tau C non-positive on the box (its level set there is {}): take a smaller one",
+                            waverider_model::error::DisplayNumber(c2)
+                        ),
+                    ));
+                }
                 (c2, Some(level))
             }
         };
-        let c1 = c1.unwrap_or(C1_FRACTION * c2);
-        if !(c1.is_finite() && c1 >= 0.0) {
-            return Err(AnalysisError::invalid_input(
-                "c1",
-                c1,
-                "must be finite and at least 0",
-            ));
-        }
-        if c2 <= c1 {
-            return Err(AnalysisError::invalid_input(
-                "c2",
-                c2,
-                "must be finite and above c1",
-            ));
-        }
+        let c1 = match c1 {
+            Some(c1) => {
+                if !(c1.is_finite() && c1 >= 0.0) {
+                    return Err(AnalysisError::invalid_input(
+                        "c1",
+                        c1,
+                        "must be finite and at least 0",
+                    ));
+                }
+                if c1 >= c2 {
+                    return Err(AnalysisError::invalid_input(
+                        "c1",
+                        c1,
+                        format!(
+                            "must be below c2 = {} (the shell c1 <= W <= c2)",
+                            waverider_model::error::DisplayNumber(c2)
+                        ),
+                    ));
+                }
+                c1
+            }
+            None => C1_FRACTION * c2,
+        };
         Ok(Shell {
             c1,
             c2,
@@ -147,6 +166,18 @@ impl CertifyProblem {
         })?;
         // A stop asked for cut the branch and bound short: no certificate.
         crate::interrupt::check()?;
+        let [_, proven, failed, open] = result.counts;
+        if proven + failed + open == 0 {
+            // Every box outside the shell: a "certificate" of the empty set says nothing.
+            return Err(AnalysisError::invalid_input(
+                "c2",
+                bnb.c2,
+                format!(
+                    "with c1 = {}: the shell c1 <= W <= c2 does not meet the box (every box lies outside it), so there is nothing to certify: choose levels that W takes on the box",
+                    waverider_model::error::DisplayNumber(bnb.c1)
+                ),
+            ));
+        }
         let spec = &self.spec;
         Ok(Certificate {
             format: CERTIFICATE_FORMAT.into(),
