@@ -50,3 +50,14 @@ pub use linearize::{linearize, linearize_plant, Linearization, Output, ZeroSet};
 pub use modes::{Complex, LinearError, Mode, ModeKind};
 pub use operating_point::{reference_altitude_m, OperatingPoint};
 pub use trim_report::TrimReport;
+
+/// The text of a configuration file the analysis reads (campaign, tuning targets), bounded
+/// by [`waverider_model::input::MAX_CONFIG_BYTES`]; an error names the file.
+pub(crate) fn read_config(path: &std::path::Path) -> Result<String, AnalysisError> {
+    waverider_model::input::read_text(path, waverider_model::input::MAX_CONFIG_BYTES).map_err(|e| {
+        AnalysisError::Io {
+            path: path.display().to_string(),
+            source: e,
+        }
+    })
+}

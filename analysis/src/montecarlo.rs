@@ -146,12 +146,7 @@ impl Campaign {
 
     /// Reads and parses a campaign file (`--campaign FILE`).
     pub fn from_file(path: &std::path::Path) -> Result<Campaign, AnalysisError> {
-        let text =
-            waverider_model::input::read_text(path, waverider_model::input::MAX_CONFIG_BYTES)
-                .map_err(|e| AnalysisError::Io {
-                    path: path.display().to_string(),
-                    source: e,
-                })?;
+        let text = crate::read_config(path)?;
         Campaign::from_toml_str(&text, &path.display().to_string())
     }
 
@@ -300,23 +295,17 @@ pub fn runs_csv_line(r: &RunResult) -> Result<String, AnalysisError> {
 /// The runs of a `runs.csv`; a line that does not parse (a run cut off by an interruption)
 /// is dropped, so that the run is flown again on resume. A missing file has no runs.
 pub fn read_runs_csv(path: &std::path::Path) -> Result<Vec<RunResult>, AnalysisError> {
-    if !path.exists() {
-        return Ok(Vec::new());
-    }
-    let mut r = csv::Reader::from_path(path).map_err(|e| AnalysisError::Io {
-        path: path.display().to_string(),
-        source: std::io::Error::other(e.to_string()),
+    let mut runs = Vec::new();
+    RunsCsv::new(path).scan(&mut |_, r| {
+        runs.push(r);
+        Ok(())
     })?;
-    Ok(r.deserialize().filter_map(Result::ok).collect())
+    Ok(runs)
 }
 
 /// Writes the runs as `runs.csv`, whole (atomically).
 pub fn write_runs_csv(runs: &[RunResult], path: &std::path::Path) -> Result<(), AnalysisError> {
-    let mut text = runs_csv_header();
-    for r in runs {
-        text.push_str(&runs_csv_line(r)?);
-    }
-    crate::output::write_atomic(path, text.as_bytes())
+    runs_file::write_runs_with(path, |put| runs.iter().try_for_each(put)).map(|_| ())
 }
 
 /// A campaign: the truth plant, the law, the nominal scenario and what to draw, with the
@@ -524,10 +513,9 @@ pub fn check_runs(runs: i64) -> Result<usize, AnalysisError> {
     Ok(runs as usize)
 }
 
-/// The indices of shard `shard` (1-based) of `count` over `runs` runs: i with
-/// i mod count = shard − 1.
-pub fn shard_indices(runs: usize, shard: usize, count: usize) -> Vec<usize> {
-    (0..runs).filter(|i| i % count == shard - 1).collect()
+/// Run `index` belongs to shard `shard` (1-based) of `count`: index mod count = shard − 1.
+pub fn in_shard(index: usize, shard: usize, count: usize) -> bool {
+    index % count == shard - 1
 }
 
 /// Flies the runs `indices` of `problem` in parallel (`threads` workers, or all cores),
@@ -890,7 +878,9 @@ mod tests {
         assert_eq!(run_seed(7, 3), run_seed(7, 3));
         assert_ne!(run_seed(7, 3), run_seed(7, 4));
         assert_ne!(run_seed(7, 3), run_seed(8, 3));
-        let shards: Vec<usize> = (1..=3).flat_map(|s| shard_indices(10, s, 3)).collect();
+        let shards: Vec<usize> = (1..=3)
+            .flat_map(|s| (0..10).filter(move |&i| in_shard(i, s, 3)))
+            .collect();
         let mut all = shards.clone();
         all.sort();
         assert_eq!(all, (0..10).collect::<Vec<_>>());

@@ -193,12 +193,7 @@ impl GainsFile {
 
     /// Reads a gains file from disk.
     pub fn from_file(path: &std::path::Path) -> Result<GainsFile, DesignError> {
-        let text =
-            waverider_model::input::read_text(path, waverider_model::input::MAX_CONFIG_BYTES)
-                .map_err(|e| DesignError::Parse {
-                    source_name: path.display().to_string(),
-                    message: format!("cannot read the file: {e}"),
-                })?;
+        let text = read_gains_text(path)?;
         GainsFile::from_toml_str(&text, &path.display().to_string())
     }
 
@@ -234,12 +229,7 @@ impl Gains {
 
     /// Reads a gains file from disk.
     pub fn from_file(path: &std::path::Path) -> Result<Gains, DesignError> {
-        let text =
-            waverider_model::input::read_text(path, waverider_model::input::MAX_CONFIG_BYTES)
-                .map_err(|e| DesignError::Parse {
-                    source_name: path.display().to_string(),
-                    message: format!("cannot read the file: {e}"),
-                })?;
+        let text = read_gains_text(path)?;
         Gains::from_toml_str(&text, &path.display().to_string())
     }
 
@@ -273,6 +263,17 @@ impl Gains {
         }
         Ok(())
     }
+}
+
+/// The text of the gains file `path`, bounded by [`waverider_model::input::MAX_CONFIG_BYTES`];
+/// an error names the file.
+fn read_gains_text(path: &std::path::Path) -> Result<String, DesignError> {
+    waverider_model::input::read_text(path, waverider_model::input::MAX_CONFIG_BYTES).map_err(|e| {
+        DesignError::Parse {
+            source_name: path.display().to_string(),
+            message: format!("cannot read the file: {e}"),
+        }
+    })
 }
 
 #[cfg(test)]

@@ -17,13 +17,13 @@
 //! ([`super::runs_file`]), so a campaign of 10⁶ runs resumes and summarises in the memory
 //! of one of 10³.
 
-use super::runs_file::{write_sorted, RunsCsv};
+use super::runs_csv_line;
+use super::runs_file::{write_runs_with, write_sorted, RunsCsv};
 use super::statistics::{campaign_statistics, CampaignStatistics, HISTOGRAM_BINS};
-use super::{runs_csv_header, runs_csv_line};
 use super::{Campaign, CampaignProblem, RunResult};
 use crate::error::AnalysisError;
 use crate::flight::LawDesign;
-use crate::output::{write_atomic, write_atomic_with, write_json};
+use crate::output::{write_atomic, write_json};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::io::Write;
@@ -301,18 +301,7 @@ impl CampaignDir {
     pub fn runs_sink(&self) -> Result<RunsSink, AnalysisError> {
         let path = self.path.join("runs.csv");
         let source = RunsCsv::new(&path);
-        let mut failure = None;
-        write_atomic_with(&path, |w| {
-            w.write_all(runs_csv_header().as_bytes())?;
-            let scanned = source.scan(&mut |_, r| {
-                let line = runs_csv_line(&r)?;
-                w.write_all(line.as_bytes()).map_err(|e| io(&path, e))
-            });
-            scanned
-                .map(|_| ())
-                .map_err(|e| std::io::Error::other(failure.insert(e).to_string()))
-        })
-        .map_err(|e| failure.take().unwrap_or(e))?;
+        write_runs_with(&path, |put| source.scan(&mut |_, r| put(&r)).map(|_| ()))?;
         RunsSink::append_to(&path)
     }
 
@@ -552,7 +541,7 @@ pub fn parse_shard(s: &str) -> Result<(usize, usize), AnalysisError> {
 
 #[cfg(test)]
 mod tests {
-    use super::super::read_runs_csv;
+    use super::super::{read_runs_csv, runs_csv_header};
     use super::*;
     use crate::scenario::Scenario;
     use waverider_model::VehicleParams;

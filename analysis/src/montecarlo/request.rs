@@ -6,8 +6,8 @@
 use super::runs_file::RunsSpool;
 use super::statistics::{campaign_statistics, CampaignHistograms, HISTOGRAM_BINS};
 use super::{
-    fly_in_order, Campaign, CampaignDir, CampaignMeta, CampaignProblem, CampaignSummary, RunsSink,
-    Trace,
+    fly_in_order, in_shard, Campaign, CampaignDir, CampaignMeta, CampaignProblem, CampaignSummary,
+    RunsSink, Trace,
 };
 use crate::error::AnalysisError;
 use crate::flight::LawChoice;
@@ -130,8 +130,9 @@ impl CampaignRequest<'_> {
             CampaignOutput::Summary => Store::Spool(RunsSpool::new()?),
         };
         let (shard, count) = self.shard.unwrap_or((1, 1));
-        let owed =
-            |i: &usize| i % count == shard - 1 && !matches!(&store, Store::Dir(d) if d.is_done(*i));
+        let owed = |i: &usize| {
+            in_shard(*i, shard, count) && !matches!(&store, Store::Dir(d) if d.is_done(*i))
+        };
         let total = (0..self.runs).filter(owed).count();
         // Appended line by line as runs are delivered.
         let sink = match &store {

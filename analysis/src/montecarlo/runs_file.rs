@@ -99,30 +99,18 @@ pub fn write_sorted(sources: &[RunsCsv], dest: &Path) -> Result<usize, AnalysisE
             Ok(())
         })?;
     }
-    let mut written = 0usize;
-    let mut failure: Option<AnalysisError> = None;
-    crate::output::write_atomic_with(dest, |w| {
-        w.write_all(runs_csv_header().as_bytes())?;
-        let mut put = |w: &mut std::io::BufWriter<std::fs::File>, r: &RunResult| {
-            let line = runs_csv_line(r).map_err(std::io::Error::other)?;
-            written += 1;
-            w.write_all(line.as_bytes())
-        };
-        let mut pass = |each: &mut dyn FnMut(RunResult) -> std::io::Result<()>| {
-            for s in sources {
-                let scanned = s.scan(&mut |_, r| each(r).map_err(|e| io(s.path(), e)));
-                if let Err(e) = scanned {
-                    return Err(std::io::Error::other(failure.insert(e).to_string()));
-                }
-            }
-            Ok(())
-        };
+    // One pass over every source.
+    let pass = |each: &mut dyn FnMut(RunResult) -> Result<(), AnalysisError>| {
+        sources
+            .iter()
+            .try_for_each(|s| s.scan(&mut |_, r| each(r)).map(|_| ()))
+    };
+    write_runs_with(dest, |put| {
         if increasing {
-            return pass(&mut |r| put(w, &r));
+            return pass(&mut |r| put(&r));
         }
-        let blocks = largest / SORT_BLOCK + 1;
         let mut block: Vec<Option<RunResult>> = vec![None; SORT_BLOCK];
-        for b in 0..blocks {
+        for b in 0..largest / SORT_BLOCK + 1 {
             let start = b * SORT_BLOCK;
             pass(&mut |r| {
                 if let Some(slot) = r.index.checked_sub(start).and_then(|k| block.get_mut(k)) {
@@ -131,10 +119,33 @@ pub fn write_sorted(sources: &[RunsCsv], dest: &Path) -> Result<usize, AnalysisE
                 Ok(())
             })?;
             for r in block.iter_mut().filter_map(Option::take) {
-                put(w, &r)?;
+                put(&r)?;
             }
         }
         Ok(())
+    })
+}
+
+/// Writes `dest` whole (atomically) as a `runs.csv`: the header, then the line of each run
+/// that `produce` hands to `put`, in that order. The first error of `produce` or `put` is
+/// returned and `dest` is left as it was. Returns the number of runs written.
+pub fn write_runs_with(
+    dest: &Path,
+    produce: impl FnOnce(
+        &mut dyn FnMut(&RunResult) -> Result<(), AnalysisError>,
+    ) -> Result<(), AnalysisError>,
+) -> Result<usize, AnalysisError> {
+    let mut written = 0usize;
+    let mut failure: Option<AnalysisError> = None;
+    crate::output::write_atomic_with(dest, |w| {
+        w.write_all(runs_csv_header().as_bytes())?;
+        let mut put = |r: &RunResult| {
+            let line = runs_csv_line(r)?;
+            w.write_all(line.as_bytes()).map_err(|e| io(dest, e))?;
+            written += 1;
+            Ok(())
+        };
+        produce(&mut put).map_err(|e| std::io::Error::other(failure.insert(e).to_string()))
     })
     .map_err(|e| failure.take().unwrap_or(e))?;
     Ok(written)

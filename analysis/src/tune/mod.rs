@@ -225,12 +225,7 @@ impl Targets {
 
     /// Reads and parses a targets file.
     pub fn from_file(path: &std::path::Path) -> Result<Targets, AnalysisError> {
-        let text =
-            waverider_model::input::read_text(path, waverider_model::input::MAX_CONFIG_BYTES)
-                .map_err(|e| AnalysisError::Io {
-                    path: path.display().to_string(),
-                    source: e,
-                })?;
+        let text = crate::read_config(path)?;
         Self::from_toml_str(&text, &path.display().to_string())
     }
 
