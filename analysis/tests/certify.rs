@@ -794,6 +794,21 @@ fn the_strict_function_is_certified_on_the_altitude_speed_gamma_box() {
         .expect("a switch of theta_c inside the box");
     assert!(switch > 1.8, "first switch of theta_c at W = {switch}");
     assert_eq!(check_certificate(&params, &cert).unwrap().problem, None);
+    // The re-check's face check (W's own enclosure first, `enclose_face`) proves what the
+    // certification's did, and not a sublevel set that leaves the box: at the centre of the
+    // face h = h₀ + 2000 m, W takes a value below c₂ = twice that value.
+    let root = p.whole();
+    let half = p.spec().region.half_widths.si();
+    let again = check_faces(root, &half, &bnb, &|b| p.enclose_face(b, bnb.c1, bnb.c2));
+    assert!(again.proven, "{again:?}");
+    let (w_face, _) = p.sample(&[1.0, 0.0, 0.0, 0.0, 0.0]);
+    let far = BnbSettings {
+        c2: 2.0 * w_face,
+        max_depth: 8,
+        ..bnb
+    };
+    let beyond = check_faces(root, &half, &far, &|b| p.enclose_face(b, far.c1, far.c2));
+    assert!(!beyond.proven, "{beyond:?}");
     let as_w2 = Certificate {
         cross_time_s: 0.0,
         ..cert

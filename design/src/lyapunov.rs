@@ -248,6 +248,34 @@ impl ControlLaw {
         (w.re, w.eps)
     }
 
+    /// The value of [`Self::w2_along`] with `known` offsets, without its time derivative:
+    /// `W_τ = W₀(h, V, γ_D) + (c_θ/2) e_θ² + (c_q/2) e_q² + τ C(h, γ_D)` at the D-coordinate
+    /// altitude h (m), speed V (m/s) and flight-path angle γ_D (rad), with the errors
+    /// `e_θ = θ − θ_c` (rad) and `e_q = q − q_c` (rad/s) given. No input and no Lie derivative
+    /// enters it (the inputs only move θ_c and q_c, which the errors already measure from),
+    /// so it encloses W on a box of offsets far more cheaply than [`Self::w2_along`]: what
+    /// the certificate's re-check of the leaves outside the shell uses. Same operations as
+    /// [`Self::w2_along`]'s value, so the `f64` result is the same to the bit.
+    pub fn w_tau_at_errors<D: WithGains<f64>>(
+        &self,
+        d_coordinates: [D; 3],
+        e_theta_rad: D,
+        e_q_rad_s: D,
+        cross_time_s: f64,
+    ) -> D {
+        let [h, v, gamma_d] = d_coordinates;
+        let zero = D::zero();
+        let x = StateVector::from([h, v, gamma_d, zero, zero]);
+        let w2 = self.w0(&x)
+            + e_theta_rad * e_theta_rad * (0.5 * self.gains.c_theta)
+            + e_q_rad_s * e_q_rad_s * (0.5 * self.gains.c_q);
+        if cross_time_s == 0.0 {
+            w2
+        } else {
+            w2 + self.strict_cross_term(&x) * cross_time_s
+        }
+    }
+
     /// `[W_h, W₀, W₁, W₂]` at a dual D-coordinate state `x = x_D + ε ẋ_D`, inputs `u` held.
     fn lyapunov_duals<D: WithGains<f64>>(
         &self,

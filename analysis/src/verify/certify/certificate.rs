@@ -73,7 +73,9 @@ pub fn certify(
 }
 
 /// Re-checks a certificate from its problem alone: rebuilds the problem, the bisection
-/// tree from the leaves, and re-evaluates every leaf ([`check_leaves`]).
+/// tree from the leaves, re-evaluates every leaf ([`check_leaves`]) and, where the
+/// certificate claims `W > c₂` on every face, the face check ([`check_faces`], with W's own
+/// enclosure first, [`CertifyProblem::enclose_face`]).
 pub fn check_certificate(
     params: &VehicleParams,
     c: &Certificate,
@@ -91,9 +93,22 @@ pub fn check_certificate(
     c.result.settings.validate()?;
     let p = CertifyProblem::of_certificate(params, c)?;
     let s = &c.result.settings;
+    let outside = |b: &ScaledBox| p.w_outside_shell(b, s.c1, s.c2);
     let enclose = |b: &ScaledBox| p.enclose_in_shell(b, s.c1, s.c2);
+    let face = |b: &ScaledBox| p.enclose_face(b, s.c1, s.c2);
     crate::parallel::on_threads(c.region.threads, || {
-        check_leaves(p.whole(), &c.result.settings, &c.result.leaves, &enclose)
+        let mut check = check_leaves(p.whole(), s, &c.result.leaves, &outside, &enclose);
+        // The invariance of {W ≤ c₂} the certificate claims: W > c₂ on every face, shown
+        // again.
+        if check.problem.is_none() && c.faces.as_ref().is_some_and(|f| f.proven) {
+            let again = check_faces(p.whole(), &p.problem.half, s, &face);
+            if let Some((b, w)) = again.failed {
+                check.problem = Some(format!(
+                    "the certificate claims W > c2 on every face, but on the face box {b:?} W re-evaluates to {w:?}"
+                ));
+            }
+        }
+        check
     })
 }
 

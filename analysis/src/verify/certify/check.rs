@@ -78,13 +78,17 @@ pub fn tiling_problem(root: ScaledBox, max_depth: usize, leaves: &[Leaf]) -> Opt
 
 /// Re-checks `leaves` independently of the run that made them: they must be exactly the
 /// leaves of a bisection tree of `root` (rebuilt from the leaves alone, see
-/// [`tiling_problem`], so that they tile the box without overlap), and every outside or proven leaf must be outside or
-/// proven again when its enclosure is recomputed by `enclose`. A certificate (no failed or
-/// open leaf) is valid only if this finds no problem.
+/// [`tiling_problem`], so that they tile the box without overlap), and every outside or
+/// proven leaf must be outside or proven again when its enclosure is recomputed by
+/// `enclose`. A leaf claimed outside is first tried with `outside` (W's own enclosure,
+/// [`CertifyProblem::w_outside_shell`]): where that shows W outside the shell the claim
+/// holds whatever Ẇ does, and the whole enclosure is computed only where it does not. A
+/// certificate (no failed or open leaf) is valid only if this finds no problem.
 pub fn check_leaves(
     root: ScaledBox,
     s: &BnbSettings,
     leaves: &[Leaf],
+    outside: &(dyn Fn(&ScaledBox) -> bool + Sync),
     enclose: &(dyn Fn(&ScaledBox) -> BoxEnclosure + Sync),
 ) -> LeafCheck {
     if let Some(problem) = tiling_problem(root, s.max_depth, leaves) {
@@ -93,23 +97,32 @@ pub fn check_leaves(
             problem: Some(problem),
         };
     }
-    let problems: Vec<String> = leaves
+    let problem = leaves
         .par_iter()
-        .filter(|l| matches!(l.kind, LeafKind::Outside | LeafKind::Proven))
-        .filter_map(|l| {
+        .enumerate()
+        .filter(|(_, l)| matches!(l.kind, LeafKind::Outside | LeafKind::Proven))
+        .filter_map(|(k, l)| {
+            if l.kind == LeafKind::Outside && outside(&l.scaled) {
+                return None;
+            }
             let e = enclose(&l.scaled);
             let again = classify(&e, s);
             (again != Some(l.kind)).then(|| {
-                format!(
-                    "leaf {:?} claims {:?} but re-evaluates to W2 {:?}, W2dot {:?} (undecided {})",
-                    l.scaled, l.kind, e.w2, e.w2_dot, e.undecided
+                (
+                    k,
+                    format!(
+                        "leaf {:?} claims {:?} but re-evaluates to W2 {:?}, W2dot {:?} (undecided {})",
+                        l.scaled, l.kind, e.w2, e.w2_dot, e.undecided
+                    ),
                 )
             })
         })
-        .collect();
+        // The first problem in the leaves' order, whatever the threads' order.
+        .min_by_key(|(k, _)| *k)
+        .map(|(_, why)| why);
     LeafCheck {
         leaves: leaves.len(),
-        problem: problems.into_iter().next(),
+        problem,
     }
 }
 

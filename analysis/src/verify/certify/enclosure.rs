@@ -641,6 +641,162 @@ pub(super) fn taylor_parts_along_fixed_point(
     ])
 }
 
+/// The scalar of W's gradient enclosure on a box: the 5 scaled offsets (W takes no input).
+pub(super) type WGrad = DualVec<Interval, Const<5>>;
+
+/// The scalar of W's Hessian enclosure: gradients of gradients in the 5 scaled offsets.
+pub(super) type WHess = DualVec<WGrad, Const<5>>;
+
+/// `W_τ` at the scaled offsets `s`, generic over the scalar: with the offsets known W is a
+/// function of them alone, `W₀(h, V, γ_D) + (c_θ/2) o₃² + (c_q/2) o₄² + τ C`
+/// ([`waverider_design::ControlLaw::w_tau_at_errors`]), the value [`w2_and_rate`] gives
+/// (to the bit in `f64`) without the inputs and the Lie derivatives.
+pub(super) fn w_at_scaled<D: WithGains<f64>>(p: &Problem, tau: f64, s: &[D; 5]) -> D {
+    let o: [D; 5] = std::array::from_fn(|i| s[i] * p.half[i] + p.offset[i]);
+    p.law.w_tau_at_errors(
+        [o[0] + p.center[0], o[1] + p.center[1], o[2]],
+        o[3],
+        o[4],
+        tau,
+    )
+}
+
+/// An enclosure of W alone on the box `b`, with the width each scaled offset adds to it and
+/// W at the box's midpoint, or `None` where a point decision could not be taken soundly.
+///
+/// The natural extension, met with the mean-value form `W(m) + ∇W(S)·(S − m)` (W is C¹ in
+/// the offsets: its saturations, ψ and ψ_e, are C¹). Where `wanted` is not yet decided by
+/// that (`wanted(w)` false) and no branch is joined inside the box, also the second-order
+/// form `W(m) + ∇W(m)·(S − m) + ½ (S − m)ᵀ ∇²W(S) (S − m)` (Taylor with the integral
+/// remainder; the gradient at the point m, the Hessian over the box from one evaluation on
+/// [`WHess`]). Far cheaper than the box's whole enclosure ([`enclose_box`]), which also
+/// encloses the inputs' fixed point and Ẇ through nested Lie derivatives: what the
+/// re-check of the leaves outside the shell and of the faces uses.
+pub(super) fn enclose_w(
+    p: &Problem,
+    tau: f64,
+    b: &ScaledBox,
+    wanted: impl Fn(Interval) -> bool,
+) -> Option<WEnclosure> {
+    let (r, undecided) = track_decisions(|| {
+        let s = b.intervals();
+        let mid: [f64; 5] = std::array::from_fn(|i| s[i].mid());
+        let d_s: [Interval; 5] = std::array::from_fn(|i| s[i] - mid[i]);
+        let seeded: [WGrad; 5] = std::array::from_fn(|j| {
+            let mut e = SVector::<Interval, 5>::from_element(Interval::ZERO);
+            e[j] = Interval::ONE;
+            DualVec::new(s[j], Derivative::some(e))
+        });
+        let w = w_at_scaled::<WGrad>(p, tau, &seeded);
+        let g = w.eps.unwrap_generic(Const::<5>, Const::<1>);
+        let at_mid = w_at_scaled::<Interval>(p, tau, &mid.map(Interval::point));
+        let mut mv = at_mid;
+        for i in 0..5 {
+            mv += g[i] * d_s[i];
+        }
+        let mut by: [f64; 5] = std::array::from_fn(|i| g[i].mag() * s[i].width());
+        let mut enclosure = meet(mv, w.re).unwrap_or(w.re);
+        if !wanted(enclosure) {
+            if let Some((form, form_by)) = w_second_order(p, tau, &s, &mid, at_mid) {
+                if form.width() < enclosure.width() {
+                    by = form_by;
+                }
+                enclosure = meet(enclosure, form).unwrap_or(enclosure);
+            }
+        }
+        WEnclosure {
+            w: enclosure,
+            w_width_by_variable: by,
+            w_mid: at_mid.mid(),
+        }
+    });
+    (undecided == 0).then_some(r)
+}
+
+/// W's second-order form on the box `s` with midpoint `mid` (see [`enclose_w`]), with the
+/// width each offset adds; `None` where a branch of W is joined inside the box.
+fn w_second_order(
+    p: &Problem,
+    tau: f64,
+    s: &[Interval; 5],
+    mid: &[f64; 5],
+    at_mid: Interval,
+) -> Option<(Interval, [f64; 5])> {
+    let point_gradient = |z: &[Interval; 5]| -> [WGrad; 5] {
+        std::array::from_fn(|j| {
+            let mut e = SVector::<Interval, 5>::from_element(Interval::ZERO);
+            e[j] = Interval::ONE;
+            DualVec::new(z[j], Derivative::some(e))
+        })
+    };
+    let (wm, tally_m) =
+        track(|| w_at_scaled::<WGrad>(p, tau, &point_gradient(&mid.map(Interval::point))));
+    let inner = point_gradient(s);
+    let zh: [WHess; 5] = std::array::from_fn(|j| {
+        let mut outer =
+            SVector::<WGrad, 5>::from_element(DualVec::new(Interval::ZERO, Derivative::none()));
+        outer[j] = DualVec::new(Interval::ONE, Derivative::none());
+        DualVec::new(inner[j], Derivative::some(outer))
+    });
+    let (wh, tally) = track(|| w_at_scaled::<WHess>(p, tau, &zh));
+    if tally.straddles > 0 || tally_m.straddles > 0 {
+        return None;
+    }
+    let g = wm.eps.unwrap_generic(Const::<5>, Const::<1>);
+    let outer = wh.eps.unwrap_generic(Const::<5>, Const::<1>);
+    let h: [[Interval; 5]; 5] = std::array::from_fn(|j| {
+        let row = outer[j].eps.unwrap_generic(Const::<5>, Const::<1>);
+        std::array::from_fn(|k| row[k])
+    });
+    let d_s: [Interval; 5] = std::array::from_fn(|i| s[i] - mid[i]);
+    let mut acc = at_mid;
+    let mut by = [0.0; 5];
+    for i in 0..5 {
+        acc += g[i] * d_s[i];
+        by[i] += g[i].mag() * d_s[i].width();
+        acc += h[i][i] * d_s[i].sqr() * 0.5;
+        by[i] += 0.5 * h[i][i].mag() * d_s[i].sqr().width();
+        for j in (i + 1)..5 {
+            let hij = meet(h[i][j], h[j][i]).unwrap_or(h[i][j]);
+            let t = hij * (d_s[i] * d_s[j]);
+            acc += t;
+            by[i] += 0.5 * t.width();
+            by[j] += 0.5 * t.width();
+        }
+    }
+    Some((acc, by))
+}
+
+/// What [`enclose_w`] knows of W on a box.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct WEnclosure {
+    /// The enclosure of W.
+    pub(super) w: Interval,
+    /// `mag(∂W/∂s_i) · width(s_i)` (the second-order form's terms of direction i where it
+    /// is the narrower): what makes the enclosure wide, to choose a split.
+    pub(super) w_width_by_variable: [f64; 5],
+    /// W at the box's midpoint (the midpoint of its point enclosure).
+    pub(super) w_mid: f64,
+}
+
+impl WEnclosure {
+    /// As a [`BoxEnclosure`] that knows nothing of Ẇ (for the face check, which asks W only).
+    pub(super) fn as_box_enclosure(&self) -> BoxEnclosure {
+        let widths = state_widths(self.w_width_by_variable);
+        BoxEnclosure {
+            w2: [self.w.lo(), self.w.hi()],
+            w2_dot: [f64::NEG_INFINITY, f64::INFINITY],
+            inputs: [[f64::NEG_INFINITY, f64::INFINITY]; 2],
+            undecided: 0,
+            w2_dot_width_by_variable: widths,
+            w2_width_by_variable: widths,
+            w2_mid: self.w_mid,
+            natural_extension_only: true,
+            w2_may_jump: false,
+        }
+    }
+}
+
 /// `(J⁻¹, du*/ds = J⁻¹ C_s)` with `J = I − C_u`, from the control map's rows
 /// `[∂η/∂z, ∂δ/∂z]`; `None` when `J` may be singular.
 #[allow(clippy::type_complexity)]
@@ -684,6 +840,62 @@ mod tests {
             tau,
         )
         .unwrap()
+    }
+
+    /// W's own enclosure ([`enclose_w`]), which the re-check of the leaves outside the shell
+    /// uses, against W computed the long way: at every sample W in `f64` from the offsets
+    /// alone equals, to the bit, the W of the full evaluation with the inputs at their fixed
+    /// point ([`CertifyProblem::sample`]); every such sample of a box lies inside the box's
+    /// enclosure; and the enclosure is no wider than the whole enclosure's (it has the same
+    /// mean-value form, and the second-order form wherever that is asked for).
+    #[test]
+    fn w_alone_encloses_the_sampled_w_and_is_no_wider_than_the_whole_enclosure() {
+        let cp = problem(3.0);
+        let p = &cp.problem;
+        let mut rng = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = || {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            (rng >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut boxes = 0;
+        for &width in &[1.0, 0.25, 0.05, 0.01] {
+            for _ in 0..12 {
+                let lo: [f64; 5] = std::array::from_fn(|_| -1.0 + (2.0 - width) * uniform());
+                let b = ScaledBox {
+                    lo,
+                    hi: std::array::from_fn(|i| lo[i] + width),
+                };
+                let Some(e) = enclose_w(p, 3.0, &b, |_| false) else {
+                    continue;
+                };
+                boxes += 1;
+                for _ in 0..20 {
+                    let x: [f64; 5] =
+                        std::array::from_fn(|i| b.lo[i] + (b.hi[i] - b.lo[i]) * uniform());
+                    let long_way = cp.sample(&x).0;
+                    assert_eq!(w_at_scaled::<f64>(p, 3.0, &x).to_bits(), long_way.to_bits());
+                    assert!(
+                        e.w.contains(long_way),
+                        "W = {long_way} at {x:?} outside {:?} on {b:?}",
+                        e.w
+                    );
+                }
+                let whole = cp.enclose(&b);
+                if whole.undecided == 0 {
+                    // Rounding apart, the same forms: allow one part in 1e9 of W's size.
+                    let slack = 1e-9 * whole.w2[1].abs().max(1.0);
+                    assert!(
+                        e.w.width() <= (whole.w2[1] - whole.w2[0]) + slack,
+                        "W alone {:?} wider than the whole enclosure's {:?} on {b:?}",
+                        e.w,
+                        whole.w2
+                    );
+                }
+            }
+        }
+        assert!(boxes >= 40, "only {boxes} boxes decided");
     }
 
     /// The Taylor parts of the second-order form on a tiny box against finite differences

@@ -6,6 +6,7 @@ use crate::error::AnalysisError;
 use crate::verify::region::{build_problem, Problem, RegionFlow, RegionProblem};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use waverider_interval::Interval;
 use waverider_model::{StateVector, VehicleParams};
 
 /// The law, the model, the box and the function of a certificate, for enclosures of single
@@ -210,6 +211,27 @@ impl CertifyProblem {
             Some((c1, c2)),
             b,
         )
+    }
+
+    /// Whether `W > c₂` or `W < c₁` on all of `b`, shown by W's own enclosure (W depends on
+    /// the offsets alone: no input fixed point, no Lie derivative; see `enclose_w`). A
+    /// `false` says nothing: the box's whole enclosure may still show it. What the re-check
+    /// of a certificate tries first on a leaf claimed outside the shell.
+    pub fn w_outside_shell(&self, b: &ScaledBox, c1: f64, c2: f64) -> bool {
+        let outside = |w: Interval| w.lo() > c2 || w.hi() < c1;
+        enclose_w(&self.problem, self.cross_time_s, b, outside).is_some_and(|e| outside(e.w))
+    }
+
+    /// The enclosure of a face box for the re-check of the face check (`W > c₂`, which asks
+    /// W only): W's own enclosure where it shows `W > c₂`, otherwise the box's whole
+    /// enclosure ([`Self::enclose_in_shell`]), so that the re-check shows at least what the
+    /// certification did.
+    pub fn enclose_face(&self, b: &ScaledBox, c1: f64, c2: f64) -> BoxEnclosure {
+        let above = |w: Interval| w.lo() > c2;
+        match enclose_w(&self.problem, self.cross_time_s, b, above) {
+            Some(e) if above(e.w) => e.as_box_enclosure(),
+            _ => self.enclose_in_shell(b, c1, c2),
+        }
     }
 
     /// `(W_τ, Ẇ_τ)` at scaled offsets `s` in `f64`, inputs at the fixed point: for τ = 0
