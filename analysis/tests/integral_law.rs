@@ -9,12 +9,30 @@ use waverider_design::{FlightLaw, Gains, IntegralGains, IntegralLaw, LeverMode};
 use waverider_model::{DesignVehicle, MassStatePlant, TruthVehicle, VehicleParams};
 
 fn fly<P: MassStatePlant>(plant: &P, sc: &Scenario, case: &str, integral: bool) -> Summary {
+    fly_with(plant, sc, case, integral.then(IntegralGains::default))
+}
+
+/// The climb governor (I10) switched off: a band larger than any energy deficit.
+fn without_governor() -> IntegralGains {
+    IntegralGains {
+        energy_band_m: 1e9,
+        ..IntegralGains::default()
+    }
+}
+
+/// The paper's law (`None`) or the integral law with `integral` gains.
+fn fly_with<P: MassStatePlant>(
+    plant: &P,
+    sc: &Scenario,
+    case: &str,
+    integral: Option<IntegralGains>,
+) -> Summary {
     let p = VehicleParams::default_vehicle();
     let scaling = sc.case(case).unwrap();
     let law = build_control_law(&p, sc, &scaling, Gains::default(), LeverMode::Reference).unwrap();
     let settings = SimulationSettings::default();
-    if integral {
-        let law = IntegralLaw::new(law, IntegralGains::default()).unwrap();
+    if let Some(gains) = integral {
+        let law = IntegralLaw::new(law, gains).unwrap();
         simulate(plant, law, sc, case, &settings, |_| {})
             .unwrap()
             .summary
@@ -65,8 +83,13 @@ fn on_the_design_plant_with_constant_errors_the_steady_error_vanishes() {
 #[test]
 fn on_the_truth_plant_every_trimmable_cruise_segment_ends_on_its_reference() {
     // The bound: |h − h₀| ≤ 10 m, |M − M₀| ≤ 0.005 at the end of every segment the
-    // throttle can hold (η ≤ 1). The last segment (30 km, Mach 8) is thrust-limited: full
-    // throttle through the whole segment under both laws.
+    // throttle can hold (η ≤ 1). The last segment (30 km, Mach 8) can be held: without the
+    // climb governor (I10) the law climbs to 30 km first and then cannot gain the speed
+    // there (full throttle through the whole segment, Mach 7.4–7.6 at its end); with it
+    // the law gains the speed lower and ends on the reference, throttle below 1 for the
+    // last half of the segment. Except in the high-torque case, whose lightly damped
+    // altitude mode (b̂, r̂; docs/integral-law.md §8) is still swinging at the end:
+    // measured −35.8 m, −0.002 (bound 50 m here, the 10 m not met).
     let p = VehicleParams::default_vehicle();
     let plant = TruthVehicle::new(&p, p.mass.initial_kg).unwrap();
     let sc = Scenario::load("paper-cruise", &p).unwrap();
@@ -75,15 +98,24 @@ fn on_the_truth_plant_every_trimmable_cruise_segment_ends_on_its_reference() {
         assert!(s.completed, "{case}");
         let n = s.segments.len();
         for (i, g) in s.segments.iter().enumerate() {
-            if i + 1 == n {
-                assert!(g.full_throttle_fraction > 0.99, "{case}: {g:?}");
-                continue;
-            }
+            let h_bound = if i + 1 == n && case == "paper-high-torque" {
+                50.0
+            } else {
+                10.0
+            };
             assert!(
-                g.final_altitude_error_m.abs() <= 10.0 && g.final_mach_error.abs() <= 0.005,
+                g.final_altitude_error_m.abs() <= h_bound && g.final_mach_error.abs() <= 0.005,
                 "{case} segment {i}: {g:?}"
             );
         }
+        let last = &s.segments[n - 1];
+        assert!(last.full_throttle_fraction < 0.9, "{case}: {last:?}");
+        let ungoverned = fly_with(&plant, &sc, case, Some(without_governor()));
+        let g = &ungoverned.segments[n - 1];
+        assert!(
+            g.full_throttle_fraction > 0.99 && g.final_mach_error < -0.3,
+            "{case} without the governor: {g:?}"
+        );
         assert!(
             s.min_alpha_deg_after_1s >= -2.0 && s.max_alpha_deg_after_1s <= 8.0,
             "{case}: {s:?}"
@@ -93,21 +125,42 @@ fn on_the_truth_plant_every_trimmable_cruise_segment_ends_on_its_reference() {
 }
 
 #[test]
-fn the_altitude_step_keeps_the_aoa_bound_and_reaches_the_new_altitude() {
-    // The step climbs 2 km at the AoA bound (32c): the estimates freeze there (I7) and the
-    // attitude tracks the bounded command without crossing 8°. The climb ends within 10 m;
-    // the acceleration to Mach 6 is thrust-limited (full throttle through the segment).
+fn the_altitude_step_keeps_the_aoa_bound_and_reaches_the_new_reference() {
+    // The step asks for 2 km and one Mach number more at once. Without the climb governor
+    // (I10) the law climbs first (2 km at the AoA bound (32c), within 10 m) and then
+    // accelerates at 26 km, where full throttle gains energy at a third of the rate at
+    // 24 km: still at full throttle and 0.06–0.18 Mach short at the end. With it the
+    // energy is gained at 24 km and the climb follows: the 10 m and 0.005 Mach at
+    // the end in the nominal and low-torque cases (measured −0.0 m / +0.0000, −0.1 m /
+    // +0.0007); the high-torque case's altitude mode still swings (measured −16.0 m /
+    // +0.0020: bound 20 m here, the campaign's tolerance). α within [−2°, 8°] after 1 s.
     let p = VehicleParams::default_vehicle();
     let plant = TruthVehicle::new(&p, p.mass.initial_kg).unwrap();
     let sc = Scenario::load("altitude-step", &p).unwrap();
     for case in BUILTIN_CASES {
         let s = fly(&plant, &sc, case, true);
         let g = s.segments.last().unwrap();
-        assert!(g.final_altitude_error_m.abs() <= 10.0, "{case}: {g:?}");
-        assert!(g.full_throttle_fraction > 0.99, "{case}: {g:?}");
+        let h_bound = if case == "paper-high-torque" {
+            20.0
+        } else {
+            10.0
+        };
+        assert!(
+            g.final_altitude_error_m.abs() <= h_bound && g.final_mach_error.abs() <= 0.005,
+            "{case}: {g:?}"
+        );
+        assert!(g.full_throttle_fraction < 0.9, "{case}: {g:?}");
         assert!(
             s.min_alpha_deg_after_1s >= -2.0 && s.max_alpha_deg_after_1s <= 8.0,
             "{case}: {s:?}"
+        );
+        let ungoverned = fly_with(&plant, &sc, case, Some(without_governor()));
+        let u = ungoverned.segments.last().unwrap();
+        assert!(
+            u.final_altitude_error_m.abs() <= 10.0
+                && u.full_throttle_fraction > 0.99
+                && u.final_mach_error < -0.05,
+            "{case} without the governor: {u:?}"
         );
     }
 }
@@ -136,7 +189,9 @@ fn anti_windup_recovers_from_a_thrust_limited_segment_without_overshoot() {
     let text = "name = \"windup\"\nduration_s = 1300.0\n[start]\nkind = \"trimmed\"\naltitude_m = 28000.0\nmach = 7.0\nmass_kg = 4000.0\n[[references]]\nt_s = 0.0\naltitude_m = 30000.0\nmach = 8.0\n[[references]]\nt_s = 300.0\naltitude_m = 28000.0\nmach = 7.0\n";
     let sc = Scenario::from_toml_str(text, "windup", &p).unwrap();
     let plant = TruthVehicle::new(&p, 4000.0).unwrap();
-    let s = fly(&plant, &sc, "nominal", true);
+    // The governor (I10) off: this test is about the estimates under a thrust limit, which
+    // the governor would avoid by flying the first segment lower.
+    let s = fly_with(&plant, &sc, "nominal", Some(without_governor()));
     assert!(
         s.segments[0].full_throttle_fraction > 0.99,
         "{:?}",
@@ -150,7 +205,7 @@ fn anti_windup_recovers_from_a_thrust_limited_segment_without_overshoot() {
     // The estimate of the specific force stays bounded well inside d̄ during the limit.
     let scaling = sc.case("nominal").unwrap();
     let law = build_control_law(&p, &sc, &scaling, Gains::default(), LeverMode::Reference).unwrap();
-    let law = IntegralLaw::new(law, IntegralGains::default()).unwrap();
+    let law = IntegralLaw::new(law, without_governor()).unwrap();
     let d_bar = IntegralGains::default().specific_force_bound_mps2;
     let f = Flight::new(&plant, law, &sc, Default::default()).unwrap();
     let mut rec = Estimates(Vec::new(), Vec::new());

@@ -61,10 +61,17 @@ pub struct IntegralGains<G = f64> {
     pub c_pitch_s2: G,
     /// r̄: bound of the pitch-acceleration estimate |r̂| (I6), deg/s² (default 300).
     pub pitch_acceleration_bound_deg_s2: G,
+    /// Δ_E: the energy band of the climb governor (I10), m (default 200). A climb to the
+    /// reference altitude is deferred while the vehicle's energy is short of the
+    /// reference's by more than g·Δ_E: the altitude the law steers to is
+    /// `h_g = h₀ − max(0, (E₀ − E)/g − Δ_E)`, no lower than where the reference was set.
+    /// Within the band the governor does nothing (the law near its reference is the one of
+    /// (I3)–(I7)); a band larger than any energy deficit switches it off.
+    pub energy_band_m: G,
 }
 
 /// The names of the integral law's gains, in file order.
-pub const INTEGRAL_GAIN_NAMES: [&str; 7] = [
+pub const INTEGRAL_GAIN_NAMES: [&str; 8] = [
     "t_integral_s",
     "c_attitude",
     "c_specific_force_s",
@@ -72,6 +79,7 @@ pub const INTEGRAL_GAIN_NAMES: [&str; 7] = [
     "specific_force_bound_mps2",
     "c_pitch_s2",
     "pitch_acceleration_bound_deg_s2",
+    "energy_band_m",
 ];
 
 impl Default for IntegralGains {
@@ -84,6 +92,7 @@ impl Default for IntegralGains {
             specific_force_bound_mps2: 5.0,
             c_pitch_s2: 2000.0,
             pitch_acceleration_bound_deg_s2: 300.0,
+            energy_band_m: 200.0,
         }
     }
 }
@@ -106,6 +115,7 @@ impl<G: Copy> IntegralGains<G> {
                 "pitch_acceleration_bound_deg_s2",
                 self.pitch_acceleration_bound_deg_s2,
             ),
+            energy_band_m: f("energy_band_m", self.energy_band_m),
         }
     }
 }
@@ -126,7 +136,9 @@ impl IntegralGains {
         let _ = self.map(|name, v| fields.push((name, v)));
         for (name, v) in fields {
             if !(v.is_finite() && v > 0.0) {
-                let reason = if name.contains("bound") {
+                let reason = if name == "energy_band_m" {
+                    "the climb governor's energy band must be finite and positive (a band larger than any energy deficit switches the governor off)"
+                } else if name.contains("bound") {
                     "the estimate's bound must be finite and positive (a bound ≤ 0 excludes the nominal model, estimate 0)"
                 } else {
                     "adaptation times and weights must be finite and positive"
@@ -205,6 +217,13 @@ pub struct IntegralLaw<G: GainScalar = f64> {
     /// [b̂ rad, d̂ m/s², r̂ rad/s²].
     estimates: [G; 3],
     hold: EstimateHold,
+    /// The reference asked for, (h₀ m, V₀ m/s); the law underneath steers to the governed
+    /// altitude (I10) and this speed.
+    target: (f64, f64),
+    /// The lowest altitude the governor steers to since the reference was set: the lower of
+    /// h₀ and the altitude measured at the first control instant after it (`None` until
+    /// then).
+    floor_m: Option<f64>,
 }
 
 /// The names of the integral law's states ([`FlightLaw::state_names`]).
@@ -221,12 +240,53 @@ impl<G: GainScalar> IntegralLaw<G> {
             specific_force_mps2: zero,
             pitch_acceleration_rad_s2: zero,
         }));
+        let r = law.reference();
+        let target = (r.altitude_m, r.speed_mps);
         Ok(IntegralLaw {
             law,
             gains,
             estimates: [zero; 3],
             hold: EstimateHold::default(),
+            target,
+            floor_m: None,
         })
+    }
+
+    /// The reference asked for, (h₀ m, V₀ m/s). [`FlightLaw::reference`] is the one the
+    /// law steers to, at the governed altitude (I10).
+    pub fn target(&self) -> (f64, f64) {
+        self.target
+    }
+
+    /// The energy term ψ_e of (29) and the throttle law (32b) keep the target's energy
+    /// `E₀ = g h₀ + V₀²/2` while the altitude is governed (I10): the whole deficit is
+    /// asked of the throttle, only the climb waits.
+    fn keep_target_energy(&mut self) {
+        let (h0, v0) = self.target;
+        if self.law.reference().altitude_m != h0 {
+            let g = self.law.model().environment.gravity_mps2;
+            self.law.set_reference_energy(g * h0 + 0.5 * v0 * v0);
+        }
+    }
+
+    /// The climb governor (I10): the altitude the law steers to at the measured
+    /// centre-of-mass altitude `h_m` (m) and speed `v_mps` (m/s),
+    /// `h_g = min(h₀, max(floor, h₀ − max(0, (E₀ − E)/g − Δ_E)))` with `E = g h + V²/2`, and
+    /// the floor the lower of h₀ and the altitude where the reference was set (`floor_m`).
+    ///
+    /// Why: at full throttle the specific excess power `(T − D) V / m` of an airbreathing
+    /// vehicle falls steeply with altitude (the scramjet's thrust goes with ρ): on the
+    /// default vehicle at Mach 5.5, 2680 W/kg at 24 km, 1790 at 25 km, 930 at 26 km. Asked
+    /// for 2 km and one Mach number more at once, the law climbs first and then gains the
+    /// energy where it is gained slowest. Deferring the climb until the energy is nearly
+    /// there gains it low and fast; the energy itself is the altitude the law may climb to
+    /// at the reference speed.
+    pub fn governed_altitude_m(&self, h_m: f64, v_mps: f64, floor_m: f64) -> f64 {
+        let (h0, v0) = self.target;
+        let g = self.law.model().environment.gravity_mps2;
+        let deficit_m = (g * (h0 - h_m) + 0.5 * (v0 * v0 - v_mps * v_mps)) / g;
+        let band = self.gains.energy_band_m.re();
+        (h0 - (deficit_m - band).max(0.0)).max(floor_m).min(h0)
     }
 
     /// The paper's law underneath, with the current estimates compensated.
@@ -433,12 +493,19 @@ where
         self.law.control(x, u_held)
     }
 
+    /// Sets the target (h₀, V₀); the law steers to it until the first control instant's
+    /// [`FlightLaw::advance`] applies the climb governor (I10).
     fn set_reference(&mut self, altitude_m: f64, speed_mps: f64) -> Result<(), DesignError> {
-        self.law.set_reference(altitude_m, speed_mps)
+        self.law.set_reference(altitude_m, speed_mps)?;
+        self.target = (altitude_m, speed_mps);
+        self.floor_m = None;
+        Ok(())
     }
 
     fn set_mass(&mut self, mass_kg: f64) {
-        self.law.set_mass(mass_kg)
+        self.law.set_mass(mass_kg);
+        // The refresh recomputed E₀ from the governed altitude: the target's again.
+        self.keep_target_energy();
     }
 
     fn reference(&self) -> &Reference {
@@ -460,9 +527,20 @@ where
         [w0, w1, w2 + self.estimate_weights()]
     }
 
+    /// The estimates' step (I5)–(I7), then the climb governor (I10) for the next interval.
     fn advance(&mut self, x: &StateVector<G>, out: &ControlOutput<G>, dt_s: f64) {
         (self.estimates, self.hold) = self.next_estimates(x, out, dt_s);
         self.sync_correction();
+        let (h, v) = (x[H].re(), x[V].re());
+        let floor = *self.floor_m.get_or_insert(h.min(self.target.0));
+        let h_g = self.governed_altitude_m(h, v, floor);
+        // Outside the model's envelope (a floor measured beyond it) the target is kept.
+        if h_g != self.law.reference().altitude_m
+            && self.law.set_reference(h_g, self.target.1).is_err()
+        {
+            let _ = self.law.set_reference(self.target.0, self.target.1);
+        }
+        self.keep_target_energy();
     }
 
     fn state_names(&self) -> &'static [&'static str] {
@@ -634,6 +712,59 @@ mod tests {
         law.advance(&x, &out, 0.01);
         assert_eq!(law.estimates()[0], before[0]);
         assert!(law.hold().attitude_frozen);
+    }
+
+    /// The climb governor (I10) against its closed form `h_g = min(h₀, max(floor,
+    /// h₀ − max(0, (E₀ − E)/g − Δ_E)))`: asked for 26 km and 1800 m/s from the trim at
+    /// 24 km, 1500 m/s (a deficit of 2000 m + (1800² − 1500²)/(2g) ≈ 52.5 km of altitude)
+    /// the law steers to the floor, 24 km, with the target's energy; 700 m of deficit
+    /// beyond the band leaves it 700 m below the target; inside the band it steers to the
+    /// target itself. A descent (energy in surplus) is not governed.
+    #[test]
+    fn the_climb_governor_defers_the_climb_by_the_energy_deficit() {
+        let (paper, t) = paper_at_24km_mach5();
+        let mut law = IntegralLaw::new(paper, IntegralGains::default()).unwrap();
+        let g = law.paper_law().model().environment.gravity_mps2;
+        let band = IntegralGains::default().energy_band_m;
+        law.set_reference(26_000.0, 1800.0).unwrap();
+        let target_energy = g * 26_000.0 + 0.5 * 1800.0 * 1800.0;
+        let x = t.state();
+        let step = |law: &mut IntegralLaw, x: &StateVector<f64>| {
+            let out = FlightLaw::control(law, x, &t.input());
+            law.advance(x, &out, 0.01);
+            *law.reference()
+        };
+        let r = step(&mut law, &x);
+        assert_eq!(
+            r.altitude_m, 24_000.0,
+            "the floor: where the reference was set"
+        );
+        assert_eq!(r.speed_mps, 1800.0);
+        assert_eq!(r.energy0, target_energy);
+        assert_eq!(law.target(), (26_000.0, 1800.0));
+        // At 24.5 km with the speed that leaves band + 700 m of deficit.
+        let h = 24_500.0;
+        let deficit = band + 700.0;
+        let v = (1800.0f64.powi(2) + 2.0 * g * (26_000.0 - h) - 2.0 * g * deficit).sqrt();
+        let mut y = x;
+        y[0] = h;
+        y[1] = v;
+        let r = step(&mut law, &y);
+        assert!(
+            (r.altitude_m - (26_000.0 - 700.0)).abs() < 1e-6,
+            "{}",
+            r.altitude_m
+        );
+        assert_eq!(r.energy0, target_energy);
+        // Inside the band: the target, as without the governor.
+        y[1] = (1800.0f64.powi(2) + 2.0 * g * (26_000.0 - h) - 2.0 * g * 0.5 * band).sqrt();
+        let r = step(&mut law, &y);
+        assert_eq!((r.altitude_m, r.energy0), (26_000.0, target_energy));
+        // A new reference resets the floor: a descent with energy in surplus is not governed.
+        law.set_reference(22_000.0, 1500.0).unwrap();
+        let r = step(&mut law, &x);
+        assert_eq!(r.altitude_m, 22_000.0);
+        assert_eq!(r.energy0, g * 22_000.0 + 0.5 * 1500.0 * 1500.0);
     }
 
     #[test]

@@ -148,6 +148,13 @@ impl<G: GainScalar> ControlLaw<G> {
         r.trim_within_alpha_limits = r.theta0_rad >= lo && r.theta0_rad <= hi;
     }
 
+    /// Keeps the reference's altitude-derived terms (ρ₀, θ₀, Λ₀) and sets its energy E₀
+    /// (J/kg) to another value: the climb governor of the integral law (I10) steers to a
+    /// governed altitude with the energy of the target reference.
+    pub(crate) fn set_reference_energy(&mut self, energy0: f64) {
+        self.reference.energy0 = energy0;
+    }
+
     /// The fuel-gauge refresh: the controller's model takes the measured mass (kg).
     pub fn set_mass(&mut self, mass_kg: f64) {
         self.model.set_mass(mass_kg);
