@@ -504,28 +504,8 @@ pub(super) fn second_order_along_fixed_point(
     let t = taylor_parts_along_fixed_point(p, tau, s, u, um)?;
     let mid: [f64; 5] = std::array::from_fn(|i| s[i].mid());
     let d_s: [Interval; 5] = std::array::from_fn(|i| s[i] - mid[i]);
-    let form = |part: &TaylorParts| {
-        let mut acc = part.center;
-        let mut by: [f64; 5] = [0.0; 5];
-        for i in 0..5 {
-            acc += part.gradient[i] * d_s[i];
-            by[i] += part.gradient[i].mag() * d_s[i].width();
-            // ½ H_ii d_i² + Σ_{j>i} H_ij d_i d_j, H_ij enclosed by both H_ij and H_ji.
-            let h = &part.hessian;
-            acc += h[i][i] * d_s[i].sqr() * 0.5;
-            by[i] += 0.5 * h[i][i].mag() * d_s[i].sqr().width();
-            for j in (i + 1)..5 {
-                let hij = meet(h[i][j], h[j][i]).unwrap_or(h[i][j]);
-                let t = hij * (d_s[i] * d_s[j]);
-                acc += t;
-                by[i] += 0.5 * t.width();
-                by[j] += 0.5 * t.width();
-            }
-        }
-        (acc, by)
-    };
-    let (w2, w2_by) = form(&t[0]);
-    let (w2_dot, rate_by) = form(&t[1]);
+    let (w2, w2_by) = t[0].form(&d_s);
+    let (w2_dot, rate_by) = t[1].form(&d_s);
     Some(SecondOrder {
         w2,
         w2_dot,
@@ -540,6 +520,32 @@ pub(super) struct TaylorParts {
     center: Interval,
     gradient: [Interval; 5],
     hessian: [[Interval; 5]; 5],
+}
+
+impl TaylorParts {
+    /// `g(m) + g_s(m)·d + ½ dᵀ g_ss d` over the offsets `d = S − m`, with the width each
+    /// offset adds (the first- and second-order terms of direction i; a cross term's width
+    /// shared half and half).
+    fn form(&self, d_s: &[Interval; 5]) -> (Interval, [f64; 5]) {
+        let mut acc = self.center;
+        let mut by: [f64; 5] = [0.0; 5];
+        let h = &self.hessian;
+        for i in 0..5 {
+            acc += self.gradient[i] * d_s[i];
+            by[i] += self.gradient[i].mag() * d_s[i].width();
+            // ½ H_ii d_i² + Σ_{j>i} H_ij d_i d_j, H_ij enclosed by both H_ij and H_ji.
+            acc += h[i][i] * d_s[i].sqr() * 0.5;
+            by[i] += 0.5 * h[i][i].mag() * d_s[i].sqr().width();
+            for j in (i + 1)..5 {
+                let hij = meet(h[i][j], h[j][i]).unwrap_or(h[i][j]);
+                let t = hij * (d_s[i] * d_s[j]);
+                acc += t;
+                by[i] += 0.5 * t.width();
+                by[j] += 0.5 * t.width();
+            }
+        }
+        (acc, by)
+    }
 }
 
 /// [`TaylorParts`] of W and Ẇ along the fixed point (see
@@ -744,27 +750,16 @@ fn w_second_order(
     }
     let g = wm.eps.unwrap_generic(Const::<5>, Const::<1>);
     let outer = wh.eps.unwrap_generic(Const::<5>, Const::<1>);
-    let h: [[Interval; 5]; 5] = std::array::from_fn(|j| {
-        let row = outer[j].eps.unwrap_generic(Const::<5>, Const::<1>);
-        std::array::from_fn(|k| row[k])
-    });
+    let parts = TaylorParts {
+        center: at_mid,
+        gradient: std::array::from_fn(|i| g[i]),
+        hessian: std::array::from_fn(|j| {
+            let row = outer[j].eps.unwrap_generic(Const::<5>, Const::<1>);
+            std::array::from_fn(|k| row[k])
+        }),
+    };
     let d_s: [Interval; 5] = std::array::from_fn(|i| s[i] - mid[i]);
-    let mut acc = at_mid;
-    let mut by = [0.0; 5];
-    for i in 0..5 {
-        acc += g[i] * d_s[i];
-        by[i] += g[i].mag() * d_s[i].width();
-        acc += h[i][i] * d_s[i].sqr() * 0.5;
-        by[i] += 0.5 * h[i][i].mag() * d_s[i].sqr().width();
-        for j in (i + 1)..5 {
-            let hij = meet(h[i][j], h[j][i]).unwrap_or(h[i][j]);
-            let t = hij * (d_s[i] * d_s[j]);
-            acc += t;
-            by[i] += 0.5 * t.width();
-            by[j] += 0.5 * t.width();
-        }
-    }
-    Some((acc, by))
+    Some(parts.form(&d_s))
 }
 
 /// What [`enclose_w`] knows of W on a box.
