@@ -429,7 +429,7 @@ const GAINS_AND_SCENARIOS: &[Case] = &[
         ("k_q_per_s", Num(5.0)), ("law", Str("paper")),
         // docs/integral-law.md, §7.
         ("integral.t_integral_s", Num(30.0)), ("integral.c_attitude", Num(1e5)),
-        ("integral.c_specific_force_s", Num(50.0)), ("integral.c_pitch_s2", Num(2000.0)),
+        ("integral.c_specific_force_s", Num(50.0)), ("integral.c_pitch_s2", Num(1000.0)),
         ("integral.attitude_bound_deg", Num(6.0)), ("integral.specific_force_bound_mps2", Num(5.0)),
         ("integral.pitch_acceleration_bound_deg_s2", Num(300.0))]),
     text("gains", &["gains (valid)", "k_h", "law = \"paper\"", "[integral]"]),

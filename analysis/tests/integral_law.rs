@@ -85,11 +85,9 @@ fn on_the_truth_plant_every_trimmable_cruise_segment_ends_on_its_reference() {
     // The bound: |h − h₀| ≤ 10 m, |M − M₀| ≤ 0.005 at the end of every segment the
     // throttle can hold (η ≤ 1). The last segment (30 km, Mach 8) can be held: without the
     // climb governor (I10) the law climbs to 30 km first and then cannot gain the speed
-    // there (full throttle through the whole segment, Mach 7.4–7.6 at its end); with it
-    // the law gains the speed lower and ends on the reference, throttle below 1 for the
-    // last half of the segment. Except in the high-torque case, whose lightly damped
-    // altitude mode (b̂, r̂; docs/integral-law.md §8) is still swinging at the end:
-    // measured −35.8 m, −0.002 (bound 50 m here, the 10 m not met).
+    // there (full throttle through the whole segment, 0.36–0.57 Mach short at its end);
+    // with it the law gains the speed lower and ends on the reference (measured −0.1,
+    // −0.7, −0.8 m), throttle below 1 for the last half of the segment.
     let p = VehicleParams::default_vehicle();
     let plant = TruthVehicle::new(&p, p.mass.initial_kg).unwrap();
     let sc = Scenario::load("paper-cruise", &p).unwrap();
@@ -98,13 +96,8 @@ fn on_the_truth_plant_every_trimmable_cruise_segment_ends_on_its_reference() {
         assert!(s.completed, "{case}");
         let n = s.segments.len();
         for (i, g) in s.segments.iter().enumerate() {
-            let h_bound = if i + 1 == n && case == "paper-high-torque" {
-                50.0
-            } else {
-                10.0
-            };
             assert!(
-                g.final_altitude_error_m.abs() <= h_bound && g.final_mach_error.abs() <= 0.005,
+                g.final_altitude_error_m.abs() <= 10.0 && g.final_mach_error.abs() <= 0.005,
                 "{case} segment {i}: {g:?}"
             );
         }
@@ -131,22 +124,16 @@ fn the_altitude_step_keeps_the_aoa_bound_and_reaches_the_new_reference() {
     // accelerates at 26 km, where full throttle gains energy at a third of the rate at
     // 24 km: still at full throttle and 0.06–0.18 Mach short at the end. With it the
     // energy is gained at 24 km and the climb follows: the 10 m and 0.005 Mach at
-    // the end in the nominal and low-torque cases (measured −0.0 m / +0.0000, −0.1 m /
-    // +0.0007); the high-torque case's altitude mode still swings (measured −16.0 m /
-    // +0.0020: bound 20 m here, the campaign's tolerance). α within [−2°, 8°] after 1 s.
+    // the end (measured −0.2 m / 0.0000, −0.9 m / +0.0005, −4.0 m / −0.0001 for the
+    // nominal, low- and high-torque cases). α within [−2°, 8°] after 1 s.
     let p = VehicleParams::default_vehicle();
     let plant = TruthVehicle::new(&p, p.mass.initial_kg).unwrap();
     let sc = Scenario::load("altitude-step", &p).unwrap();
     for case in BUILTIN_CASES {
         let s = fly(&plant, &sc, case, true);
         let g = s.segments.last().unwrap();
-        let h_bound = if case == "paper-high-torque" {
-            20.0
-        } else {
-            10.0
-        };
         assert!(
-            g.final_altitude_error_m.abs() <= h_bound && g.final_mach_error.abs() <= 0.005,
+            g.final_altitude_error_m.abs() <= 10.0 && g.final_mach_error.abs() <= 0.005,
             "{case}: {g:?}"
         );
         assert!(g.full_throttle_fraction < 0.9, "{case}: {g:?}");

@@ -56,7 +56,7 @@ pub struct IntegralGains<G = f64> {
     pub attitude_bound_deg: G,
     /// d̄: bound of the specific-force estimate |d̂| (I6), m/s² (default 5).
     pub specific_force_bound_mps2: G,
-    /// c_r: weight of (r̂ − r)² in W_I (I4), s² times the units of c_q (default 2000):
+    /// c_r: weight of (r̂ − r)² in W_I (I4), s² times the units of c_q (default 1000):
     /// ṙ̂ = ∂W₂/∂q / c_r = c_q (q − q_c) / c_r (I5), q_c at the applied inputs.
     pub c_pitch_s2: G,
     /// r̄: bound of the pitch-acceleration estimate |r̂| (I6), deg/s² (default 300).
@@ -90,7 +90,7 @@ impl Default for IntegralGains {
             c_specific_force_s: 50.0,
             attitude_bound_deg: 6.0,
             specific_force_bound_mps2: 5.0,
-            c_pitch_s2: 2000.0,
+            c_pitch_s2: 1000.0,
             pitch_acceleration_bound_deg_s2: 300.0,
             energy_band_m: 200.0,
         }
@@ -456,7 +456,12 @@ impl<G: GainScalar> IntegralLaw<G> {
         let (altitude_saturated, energy_saturated) =
             law.guidance_saturations(x_cm[H].re(), x_cm[V].re());
         let s = &out.saturations;
-        let attitude = s.alpha || s.pitch || s.delta || altitude_saturated;
+        // While the climb governor (I10) moves h_g between its floor and the target, the
+        // altitude error is the lag behind it (about Δ_E), not a lift error: b̂ is held, like
+        // under the altitude saturation. (Held at the floor, h_g does not move: b̂ learns.)
+        let h_g = law.reference().altitude_m;
+        let climbing = h_g != self.target.0 && self.floor_m.is_some_and(|f| h_g > f);
+        let attitude = s.alpha || s.pitch || s.delta || altitude_saturated || climbing;
         // d̂ rising lowers η (I3): held at η_min while it rises, at η_max while it falls.
         let (elo, ehi) = law.limits().eta;
         let eta_c = out.eta_command.re();
