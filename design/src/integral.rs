@@ -221,9 +221,11 @@ pub struct IntegralLaw<G: GainScalar = f64> {
     /// altitude (I10) and this speed.
     target: (f64, f64),
     /// The lowest altitude the governor steers to since the reference was set: the lower of
-    /// h₀ and the altitude measured at the first control instant after it (`None` until
-    /// then).
+    /// h₀ and the altitude last measured when it was set (`None` until a control instant
+    /// has measured one).
     floor_m: Option<f64>,
+    /// The altitude (m) and speed (m/s) measured at the last control instant.
+    last_measured: Option<(f64, f64)>,
 }
 
 /// The names of the integral law's states ([`FlightLaw::state_names`]).
@@ -249,6 +251,7 @@ impl<G: GainScalar> IntegralLaw<G> {
             hold: EstimateHold::default(),
             target,
             floor_m: None,
+            last_measured: None,
         })
     }
 
@@ -269,10 +272,24 @@ impl<G: GainScalar> IntegralLaw<G> {
         }
     }
 
+    /// Steers the law to the governed altitude (I10) at the measured altitude `h` (m) and
+    /// speed `v` (m/s), with the target's speed and energy.
+    fn govern(&mut self, h: f64, v: f64) {
+        let floor = *self.floor_m.get_or_insert(h.min(self.target.0));
+        let h_g = self.governed_altitude_m(h, v, floor);
+        // Outside the model's envelope (a floor measured beyond it) the target is kept.
+        if h_g != self.law.reference().altitude_m
+            && self.law.set_reference(h_g, self.target.1).is_err()
+        {
+            let _ = self.law.set_reference(self.target.0, self.target.1);
+        }
+        self.keep_target_energy();
+    }
+
     /// The climb governor (I10): the altitude the law steers to at the measured
     /// centre-of-mass altitude `h_m` (m) and speed `v_mps` (m/s),
     /// `h_g = min(h₀, max(floor, h₀ − max(0, (E₀ − E)/g − Δ_E)))` with `E = g h + V²/2`, and
-    /// the floor the lower of h₀ and the altitude where the reference was set (`floor_m`).
+    /// the floor the lower of h₀ and the altitude last measured when the reference was set.
     ///
     /// Why: at full throttle the specific excess power `(T − D) V / m` of an airbreathing
     /// vehicle falls steeply with altitude (the scramjet's thrust goes with ρ): on the
@@ -498,12 +515,15 @@ where
         self.law.control(x, u_held)
     }
 
-    /// Sets the target (h₀, V₀); the law steers to it until the first control instant's
-    /// [`FlightLaw::advance`] applies the climb governor (I10).
+    /// Sets the target (h₀, V₀) and applies the climb governor (I10) from the state last
+    /// measured, whose altitude is the new floor (before any control instant: the target).
     fn set_reference(&mut self, altitude_m: f64, speed_mps: f64) -> Result<(), DesignError> {
         self.law.set_reference(altitude_m, speed_mps)?;
         self.target = (altitude_m, speed_mps);
-        self.floor_m = None;
+        self.floor_m = self.last_measured.map(|(h, _)| h.min(altitude_m));
+        if let Some((h, v)) = self.last_measured {
+            self.govern(h, v);
+        }
         Ok(())
     }
 
@@ -537,15 +557,8 @@ where
         (self.estimates, self.hold) = self.next_estimates(x, out, dt_s);
         self.sync_correction();
         let (h, v) = (x[H].re(), x[V].re());
-        let floor = *self.floor_m.get_or_insert(h.min(self.target.0));
-        let h_g = self.governed_altitude_m(h, v, floor);
-        // Outside the model's envelope (a floor measured beyond it) the target is kept.
-        if h_g != self.law.reference().altitude_m
-            && self.law.set_reference(h_g, self.target.1).is_err()
-        {
-            let _ = self.law.set_reference(self.target.0, self.target.1);
-        }
-        self.keep_target_energy();
+        self.last_measured = Some((h, v));
+        self.govern(h, v);
     }
 
     fn state_names(&self) -> &'static [&'static str] {

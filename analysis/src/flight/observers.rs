@@ -74,6 +74,7 @@ impl Observer for Recorder {
             b_hat_deg: estimates.map(|e| e[0].to_degrees()),
             d_hat_mps2: estimates.map(|e| e[1]),
             r_hat_deg_s2: estimates.map(|e| e[2].to_degrees()),
+            governed_altitude_m: estimates.map(|_| v.law.reference().altitude_m),
         });
     }
 }

@@ -58,6 +58,11 @@ pub struct Sample {
     /// The integral law's pitch-acceleration estimate r̂, deg/s² (absent without estimates).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub r_hat_deg_s2: Option<f64>,
+    /// The altitude the integral law steers to, m: its climb governor's h_g
+    /// (`docs/integral-law.md`, (I10)), equal to the reference altitude except while a
+    /// climb is deferred (absent without estimates).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub governed_altitude_m: Option<f64>,
 }
 
 impl Sample {
@@ -136,6 +141,10 @@ impl Trajectory {
                 "r_hat_deg_s2",
                 self.column(|s| s.r_hat_deg_s2.unwrap_or(nan)),
             ));
+            out.push((
+                "governed_altitude_m",
+                self.column(|s| s.governed_altitude_m.unwrap_or(nan)),
+            ));
         }
         out
     }
@@ -211,6 +220,7 @@ mod tests {
             b_hat_deg: None,
             d_hat_mps2: None,
             r_hat_deg_s2: None,
+            governed_altitude_m: None,
         }
     }
 
@@ -223,6 +233,7 @@ mod tests {
                 a.b_hat_deg = Some(1.25);
                 a.d_hat_mps2 = Some(-0.5);
                 a.r_hat_deg_s2 = Some(-30.0);
+                a.governed_altitude_m = Some(19_500.0);
             }
             let traj = Trajectory { samples: vec![a] };
             let mut buf = Vec::new();
@@ -251,6 +262,7 @@ mod tests {
         a.b_hat_deg = Some(1.25);
         a.d_hat_mps2 = Some(-0.5);
         a.r_hat_deg_s2 = Some(-30.0);
+        a.governed_altitude_m = Some(19_500.0);
         a.alpha_deg = 2.0;
         a.q_deg_s = 0.1;
         let traj = Trajectory { samples: vec![a] };
@@ -258,10 +270,9 @@ mod tests {
         traj.write_csv_to(&mut buf).unwrap();
         let text = String::from_utf8(buf.clone()).unwrap();
         assert!(
-            text.lines()
-                .next()
-                .unwrap()
-                .ends_with(",saturation_bits,b_hat_deg,d_hat_mps2,r_hat_deg_s2"),
+            text.lines().next().unwrap().ends_with(
+                ",saturation_bits,b_hat_deg,d_hat_mps2,r_hat_deg_s2,governed_altitude_m"
+            ),
             "{text}"
         );
         assert_eq!(Trajectory::read_csv(buf.as_slice()).unwrap(), traj);

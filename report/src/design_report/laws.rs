@@ -82,7 +82,7 @@ pub(crate) fn section(
         "Beyond the paper: the integral law beside the paper's",
     );
     doc.paragraph(
-        "The same scenarios and cases flown with the integral law (the paper's guidance and backstepping on a corrected model with estimates of the lift, thrust-minus-drag and pitching-moment errors, updated from the gradient of W₂ plus an integral of the altitude term of (32a), with projection and anti-windup: docs/integral-law.md, default [integral] gains). The paper's law keeps an asymptotic error under model error (its open problem (iii)); the integral law's rest point is the reference itself. A segment flown at full throttle throughout is thrust-limited: neither law can hold its Mach number there.",
+        "The same scenarios and cases flown with the integral law (the paper's guidance and backstepping on a corrected model with estimates of the lift, thrust-minus-drag and pitching-moment errors, updated from the gradient of W₂ plus an integral of the altitude term of (32a), with projection and anti-windup, and a climb governor (I10) that defers a climb while the energy is short of the reference's, since full throttle gains energy fastest low: docs/integral-law.md, default [integral] gains). The paper's law keeps an asymptotic error under model error (its open problem (iii)); the integral law's rest point is the reference itself. A segment flown at full throttle throughout is thrust-limited for that law.",
     );
     let mut t = DataTable::new(
         "Tracking at the end of every segment: the paper's law and the integral law",

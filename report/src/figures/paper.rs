@@ -206,18 +206,23 @@ impl<'a> Window<'a> {
         )
     }
 
+    /// h with its reference h₀ dashed, and, where the integral law's climb governor
+    /// deferred a climb (I10), the altitude it steered to, dashed too.
     fn altitude_panel(&self) -> Panel {
-        panel(
-            "h [m]",
-            vec![
-                solid("h", self.t(), self.col(|s| s.altitude_m)),
-                dashed(
-                    "h₀ (reference)",
-                    self.t(),
-                    self.col(|s| s.reference_altitude_m),
-                ),
-            ],
-        )
+        let mut lines = vec![
+            solid("h", self.t(), self.col(|s| s.altitude_m)),
+            dashed(
+                "h₀ (reference)",
+                self.t(),
+                self.col(|s| s.reference_altitude_m),
+            ),
+        ];
+        let governed = self.col(|s| s.governed_altitude_m.unwrap_or(s.reference_altitude_m));
+        let reference = self.col(|s| s.reference_altitude_m);
+        if governed.iter().zip(&reference).any(|(g, r)| g != r) {
+            lines.push(dashed("h_g (climb governor)", self.t(), governed));
+        }
+        panel("h [m]", lines)
     }
 
     fn mach_panel(&self) -> Panel {
@@ -505,6 +510,7 @@ mod tests {
                 b_hat_deg: None,
                 d_hat_mps2: None,
                 r_hat_deg_s2: None,
+                governed_altitude_m: None,
             });
         }
         let summary = Summary {
