@@ -30,6 +30,14 @@ pub fn from_py<T: DeserializeOwned>(what: &str, value: &Bound<'_, PyAny>) -> Res
     })
 }
 
+/// The region problem a dict describes (the `problem` of `region_problem` or of a
+/// certificate file), its box and settings checked.
+fn region_problem_of(problem: &Bound<'_, PyAny>) -> Result<RegionProblem, Failure> {
+    let p: RegionProblem = from_py("region problem", problem)?;
+    p.region.validate()?;
+    Ok(p)
+}
+
 /// The region problem at (`altitude_m`, `mach`) with `verify region`'s default box and
 /// settings, the built-in model-error `case` and the paper's gains of `gains` (default: the
 /// embedded gains), as a dict to adjust and pass to `verify_region` or `verify_certify`.
@@ -65,11 +73,7 @@ pub fn verify_region<'py>(
     progress: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<(Bound<'py, PyAny>, Vec<String>)> {
     let params = params_of(vehicle);
-    let problem: RegionProblem = guard(|| {
-        let p: RegionProblem = from_py("region problem", problem)?;
-        p.region.validate()?;
-        Ok(p)
-    })?;
+    let problem = guard(|| region_problem_of(problem))?;
     let (result, files) = detached(py, progress, out.as_deref(), |report, written| {
         report(0.0, 1.0);
         let (result, points) = problem.check(params)?;
@@ -111,8 +115,7 @@ pub fn verify_certify<'py>(
 ) -> PyResult<(Bound<'py, PyAny>, Vec<String>)> {
     let params = params_of(vehicle);
     let spec: RegionProblem = guard(|| {
-        let p: RegionProblem = from_py("region problem", problem)?;
-        p.region.validate()?;
+        let p = region_problem_of(problem)?;
         if max_boxes <= 0 {
             return Err(AnalysisError::invalid_input(
                 "max-boxes",

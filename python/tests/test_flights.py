@@ -42,9 +42,17 @@ def test_the_integral_law_records_its_estimates(cli, tmp_path):
     sim = wr.simulate("altitude-step", "paper-high-torque", law="integral", sample_s=1.0)
     assert assert_same(sim.to_dict(), want, ignore=("files",)) > 30
     csv = read_csv_columns(out / "trajectory.csv")
-    assert {"b_hat_deg", "d_hat_mps2", "r_hat_deg_s2"} <= set(sim.trajectory)
+    assert {"b_hat_deg", "d_hat_mps2", "r_hat_deg_s2", "governed_altitude_m"} <= set(sim.trajectory)
     for name, column in csv.items():
         np.testing.assert_allclose(sim.trajectory[name], column, rtol=1e-12, atol=0, err_msg=name)
+    # The climb governor (I10): after the step to 26 km at 10 s, the law steers to the
+    # altitude it was at (about 24 km) while it gains the energy, then to the reference.
+    t = np.asarray(sim.trajectory["t_s"])
+    h_g = np.asarray(sim.trajectory["governed_altitude_m"])
+    h_ref = np.asarray(sim.trajectory["reference_altitude_m"])
+    deferred = (t > 20) & (t < 150)
+    assert np.all(h_g[deferred] < 24_500) and np.all(h_ref[deferred] == 26_000)
+    assert h_g[-1] == h_ref[-1] == 26_000
     # The same law chosen through the gains file.
     again = wr.simulate("altitude-step", "paper-high-torque", gains=wr.Gains().with_law("integral"), sample_s=1.0)
     assert again.to_dict() == sim.to_dict()
