@@ -11,8 +11,14 @@ use waverider_design::{KnownOffsets, WithGains};
 use waverider_interval::{track, track_decisions, Interval, Piecewise};
 use waverider_model::{InputVector, Plant, StateVector};
 
+/// The scalar of gradient enclosures over `N` variables.
+pub(super) type GradOf<const N: usize> = DualVec<Interval, Const<N>>;
+
+/// The scalar of Hessian enclosures over `N` variables: gradients of gradients.
+pub(super) type HessOf<const N: usize> = DualVec<GradOf<N>, Const<N>>;
+
 /// The scalar of the gradient enclosures: 5 scaled offsets and 2 inputs.
-pub(super) type Grad = DualVec<Interval, Const<7>>;
+pub(super) type Grad = GradOf<7>;
 
 /// What is known of W₂ and Ẇ₂ on one box.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -433,38 +439,41 @@ pub(super) fn along_fixed_point(
     Some((total(g_w2), total(g_rate)))
 }
 
-/// `z` seeded for [`Grad`]: variable `j` is `(Z_j, e_j)`, so that a result's `eps[j]` is
-/// `∂/∂z_j` enclosed over the box.
-pub(super) fn seeded_gradient(z: &[Interval; 7]) -> [Grad; 7] {
+/// `z` seeded for gradients over its `N` variables ([`Grad`] for `(s, u)`, [`WGrad`] for
+/// `s` alone): variable `j` is `(Z_j, e_j)`, so that a result's `eps[j]` is `∂/∂z_j`
+/// enclosed over the box.
+pub(super) fn seeded_gradient<const N: usize>(z: &[Interval; N]) -> [GradOf<N>; N] {
     std::array::from_fn(|j| {
-        let mut e = SVector::<Interval, 7>::from_element(Interval::ZERO);
+        let mut e = SVector::<Interval, N>::from_element(Interval::ZERO);
         e[j] = Interval::ONE;
         DualVec::new(z[j], Derivative::some(e))
     })
 }
 
 /// The scalar of the Hessian enclosures: gradients of gradients in `z = (s, u)`.
-pub(super) type Hess = DualVec<Grad, Const<7>>;
+pub(super) type Hess = HessOf<7>;
 
-/// `z` seeded for [`Hess`]: the value part of variable `j` is `(Z_j, e_j)` and its outer
-/// derivative part `e_j`, so that a result's `eps[j].eps[k]` is `∂²/∂z_j∂z_k` enclosed over
-/// the box.
-pub(super) fn seeded_hessian(z: &[Interval; 7]) -> [Hess; 7] {
+/// `z` seeded for Hessians over its `N` variables ([`Hess`], [`WHess`]): the value part of
+/// variable `j` is `(Z_j, e_j)` and its outer derivative part `e_j`, so that a result's
+/// `eps[j].eps[k]` is `∂²/∂z_j∂z_k` enclosed over the box.
+pub(super) fn seeded_hessian<const N: usize>(z: &[Interval; N]) -> [HessOf<N>; N] {
     let inner = seeded_gradient(z);
     std::array::from_fn(|j| {
         let mut outer =
-            SVector::<Grad, 7>::from_element(DualVec::new(Interval::ZERO, Derivative::none()));
+            SVector::<GradOf<N>, N>::from_element(DualVec::new(Interval::ZERO, Derivative::none()));
         outer[j] = DualVec::new(Interval::ONE, Derivative::none());
         DualVec::new(inner[j], Derivative::some(outer))
     })
 }
 
-/// The gradient and Hessian parts of a [`Hess`] result (absent parts are zero).
-pub(super) fn hessian_parts(r: &Hess) -> (SVector<Interval, 7>, [[Interval; 7]; 7]) {
-    let g = r.re.eps.unwrap_generic(Const::<7>, Const::<1>);
-    let outer = r.eps.unwrap_generic(Const::<7>, Const::<1>);
+/// The gradient and Hessian parts of a [`Hess`] or [`WHess`] result (absent parts are zero).
+pub(super) fn hessian_parts<const N: usize>(
+    r: &HessOf<N>,
+) -> (SVector<Interval, N>, [[Interval; N]; N]) {
+    let g = r.re.eps.unwrap_generic(Const::<N>, Const::<1>);
+    let outer = r.eps.unwrap_generic(Const::<N>, Const::<1>);
     let h = std::array::from_fn(|j| {
-        let row = outer[j].eps.unwrap_generic(Const::<7>, Const::<1>);
+        let row = outer[j].eps.unwrap_generic(Const::<N>, Const::<1>);
         std::array::from_fn(|k| row[k])
     });
     (g, h)
@@ -648,10 +657,10 @@ pub(super) fn taylor_parts_along_fixed_point(
 }
 
 /// The scalar of W's gradient enclosure on a box: the 5 scaled offsets (W takes no input).
-pub(super) type WGrad = DualVec<Interval, Const<5>>;
+pub(super) type WGrad = GradOf<5>;
 
 /// The scalar of W's Hessian enclosure: gradients of gradients in the 5 scaled offsets.
-pub(super) type WHess = DualVec<WGrad, Const<5>>;
+pub(super) type WHess = HessOf<5>;
 
 /// `W_τ` at the scaled offsets `s`, generic over the scalar: with the offsets known W is a
 /// function of them alone, `W₀(h, V, γ_D) + (c_θ/2) o₃² + (c_q/2) o₄² + τ C`
@@ -688,12 +697,7 @@ pub(super) fn enclose_w(
         let s = b.intervals();
         let mid: [f64; 5] = std::array::from_fn(|i| s[i].mid());
         let d_s: [Interval; 5] = std::array::from_fn(|i| s[i] - mid[i]);
-        let seeded: [WGrad; 5] = std::array::from_fn(|j| {
-            let mut e = SVector::<Interval, 5>::from_element(Interval::ZERO);
-            e[j] = Interval::ONE;
-            DualVec::new(s[j], Derivative::some(e))
-        });
-        let w = w_at_scaled::<WGrad>(p, tau, &seeded);
+        let w = w_at_scaled::<WGrad>(p, tau, &seeded_gradient(&s));
         let g = w.eps.unwrap_generic(Const::<5>, Const::<1>);
         let at_mid = w_at_scaled::<Interval>(p, tau, &mid.map(Interval::point));
         let mut mv = at_mid;
@@ -728,35 +732,17 @@ fn w_second_order(
     mid: &[f64; 5],
     at_mid: Interval,
 ) -> Option<(Interval, [f64; 5])> {
-    let point_gradient = |z: &[Interval; 5]| -> [WGrad; 5] {
-        std::array::from_fn(|j| {
-            let mut e = SVector::<Interval, 5>::from_element(Interval::ZERO);
-            e[j] = Interval::ONE;
-            DualVec::new(z[j], Derivative::some(e))
-        })
-    };
     let (wm, tally_m) =
-        track(|| w_at_scaled::<WGrad>(p, tau, &point_gradient(&mid.map(Interval::point))));
-    let inner = point_gradient(s);
-    let zh: [WHess; 5] = std::array::from_fn(|j| {
-        let mut outer =
-            SVector::<WGrad, 5>::from_element(DualVec::new(Interval::ZERO, Derivative::none()));
-        outer[j] = DualVec::new(Interval::ONE, Derivative::none());
-        DualVec::new(inner[j], Derivative::some(outer))
-    });
-    let (wh, tally) = track(|| w_at_scaled::<WHess>(p, tau, &zh));
+        track(|| w_at_scaled::<WGrad>(p, tau, &seeded_gradient(&mid.map(Interval::point))));
+    let (wh, tally) = track(|| w_at_scaled::<WHess>(p, tau, &seeded_hessian(s)));
     if tally.straddles > 0 || tally_m.straddles > 0 {
         return None;
     }
     let g = wm.eps.unwrap_generic(Const::<5>, Const::<1>);
-    let outer = wh.eps.unwrap_generic(Const::<5>, Const::<1>);
     let parts = TaylorParts {
         center: at_mid,
         gradient: std::array::from_fn(|i| g[i]),
-        hessian: std::array::from_fn(|j| {
-            let row = outer[j].eps.unwrap_generic(Const::<5>, Const::<1>);
-            std::array::from_fn(|k| row[k])
-        }),
+        hessian: hessian_parts(&wh).1,
     };
     let d_s: [Interval; 5] = std::array::from_fn(|i| s[i] - mid[i]);
     Some(parts.form(&d_s))
