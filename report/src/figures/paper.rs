@@ -209,17 +209,14 @@ impl<'a> Window<'a> {
     /// h with its reference h₀ dashed, and, where the integral law's climb governor
     /// deferred a climb (I10), the altitude it steered to, dashed too.
     fn altitude_panel(&self) -> Panel {
+        let reference = self.col(|s| s.reference_altitude_m);
+        let governed = self.col(|s| s.governed_altitude_m.unwrap_or(s.reference_altitude_m));
+        let governor_acted = governed.iter().zip(&reference).any(|(g, r)| g != r);
         let mut lines = vec![
             solid("h", self.t(), self.col(|s| s.altitude_m)),
-            dashed(
-                "h₀ (reference)",
-                self.t(),
-                self.col(|s| s.reference_altitude_m),
-            ),
+            dashed("h₀ (reference)", self.t(), reference),
         ];
-        let governed = self.col(|s| s.governed_altitude_m.unwrap_or(s.reference_altitude_m));
-        let reference = self.col(|s| s.reference_altitude_m);
-        if governed.iter().zip(&reference).any(|(g, r)| g != r) {
+        if governor_acted {
             lines.push(dashed("h_g (climb governor)", self.t(), governed));
         }
         panel("h [m]", lines)
