@@ -43,6 +43,42 @@ const TIME_LIMIT: Duration = Duration::from_secs(20);
 /// an infeasible tuning), with its record written as for any such run.
 const ACCEPTED: &[(&str, &str, &str, &str)] = &[
     (
+        "verify region",
+        "--box-b-hat-deg",
+        "0",
+        "a zero half-width pins that estimate of the integral law at zero (the paper's law, the default, has no estimates)",
+    ),
+    (
+        "verify region",
+        "--box-d-hat-mps2",
+        "0",
+        "a zero half-width pins that estimate of the integral law at zero (the paper's law, the default, has no estimates)",
+    ),
+    (
+        "verify region",
+        "--box-r-hat-deg-s2",
+        "0",
+        "a zero half-width pins that estimate of the integral law at zero (the paper's law, the default, has no estimates)",
+    ),
+    (
+        "verify certify",
+        "--box-b-hat-deg",
+        "0",
+        "a zero half-width pins that estimate of the integral law at zero (the paper's law, the default, has no estimates); the paper's shell is not proven within the bounded budget (2 s, 2000 boxes): exit 1, the attempt's certificate written",
+    ),
+    (
+        "verify certify",
+        "--box-d-hat-mps2",
+        "0",
+        "a zero half-width pins that estimate of the integral law at zero (the paper's law, the default, has no estimates); the paper's shell is not proven within the bounded budget (2 s, 2000 boxes): exit 1, the attempt's certificate written",
+    ),
+    (
+        "verify certify",
+        "--box-r-hat-deg-s2",
+        "0",
+        "a zero half-width pins that estimate of the integral law at zero (the paper's law, the default, has no estimates); the paper's shell is not proven within the bounded budget (2 s, 2000 boxes): exit 1, the attempt's certificate written",
+    ),
+    (
         "manifold",
         "--alpha-deg",
         "-1",

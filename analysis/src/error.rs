@@ -109,6 +109,15 @@ pub enum AnalysisError {
         /// The cause.
         source: std::io::Error,
     },
+    /// A certificate that cannot exist for the law asked for, with the measurement that
+    /// shows it (a failed computation, exit code 1).
+    #[error("no certificate of strict decrease for the {law} law: {reason}")]
+    NotCertifiable {
+        /// The law.
+        law: String,
+        /// Why, with the figures measured.
+        reason: String,
+    },
     /// The computation was asked to stop ([`crate::interrupt::request`]: Ctrl-C, SIGTERM,
     /// Python's `KeyboardInterrupt`) before it finished: no result; every file already
     /// written is whole, none is half-written (a campaign keeps its finished runs).
@@ -173,6 +182,7 @@ impl AnalysisError {
             AnalysisError::Linear(_)
             | AnalysisError::Integrate(_)
             | AnalysisError::Io { .. }
+            | AnalysisError::NotCertifiable { .. }
             | AnalysisError::Interrupted => false,
         }
     }

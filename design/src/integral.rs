@@ -466,6 +466,27 @@ impl<G: GainScalar> IntegralLaw<G> {
         (estimates, hold)
     }
 
+    /// The continuous-time update (I5) with the anti-windup (I7) at the measured state `x_cm`
+    /// with the control `out` computed there: the rates' parts, the rates applied
+    /// `a = [ḃ̂, ḋ̂, ṙ̂]` (zero where an update is held) and which are held. No projection
+    /// (I6): the estimates are taken strictly inside their bounds (what `verify region`
+    /// analyses, the law the Lyapunov argument (I9) is about).
+    pub fn applied_rates(
+        &self,
+        x_cm: &StateVector<G>,
+        out: &ControlOutput<G>,
+    ) -> (UpdateParts<G>, [G; 3], [bool; 3])
+    where
+        Dual<G>: WithGains<G>,
+        Dual<Dual<G>>: WithGains<G>,
+    {
+        let parts = self.update_parts(x_cm, out);
+        let rates = parts.rates();
+        let frozen = self.windup(x_cm, out, rates[1]);
+        let applied = std::array::from_fn(|i| if frozen[i] { G::zero() } else { rates[i] });
+        (parts, applied, frozen)
+    }
+
     /// The anti-windup (I7) at a measured state `x_cm` with the control `out` computed
     /// there and the rate ḋ̂: which of the three updates is held.
     fn windup(&self, x_cm: &StateVector<G>, out: &ControlOutput<G>, d_rate: G) -> [bool; 3] {
@@ -485,6 +506,47 @@ impl<G: GainScalar> IntegralLaw<G> {
         let pushes_into_limit =
             (eta_c <= elo && d_rate.re() > 0.0) || (eta_c >= ehi && d_rate.re() < 0.0);
         [attitude, pushes_into_limit || energy_saturated, s.delta]
+    }
+}
+
+impl IntegralLaw {
+    /// The estimate-hold term of (I9), `J = (∂W₂/∂β̂) · a`: how fast W₂ at the fixed
+    /// centre-of-mass state `x_cm` with the inputs `u` held moves when the estimates move at
+    /// the rates `a` (W₂ depends on β̂ through θ_c (I3) and through q_c, whose θ̇_c is taken
+    /// along the corrected model (I1)). One evaluation of the same generic W₂ (38) with the
+    /// law's scalar lifted to a dual number whose estimates carry `a` as their derivative:
+    /// exact, no hand-derived ∂θ_c/∂β̂.
+    pub fn estimate_hold_rate(
+        &self,
+        x_cm: &StateVector<f64>,
+        u: &InputVector<f64>,
+        a: &[f64; 3],
+    ) -> f64 {
+        use num_dual::{Derivative, DualSVec64, DualVec};
+        type D1 = DualSVec64<1>;
+        let lift = |v: f64| -> D1 { D1::from_re(v) };
+        let moving = |v: f64, rate: f64| -> D1 {
+            DualVec::new(v, Derivative::some(nalgebra::SVector::from([rate])))
+        };
+        let law = &self.law;
+        let [b, d, r] = self.estimates;
+        let dual_law = ControlLaw::<D1> {
+            model: law.model.clone(),
+            gains: law.gains.map(|_, g| lift(g)),
+            limits: law.limits,
+            lever_mode: law.lever_mode,
+            reference: law.reference,
+            q_bar_rad_s: lift(law.q_bar_rad_s),
+            correction: Some(TrimCorrection {
+                attitude_rad: moving(b, a[0]),
+                specific_force_mps2: moving(d, a[1]),
+                pitch_acceleration_rad_s2: moving(r, a[2]),
+            }),
+        };
+        let x: StateVector<D1> = law.to_feedback_coordinates(x_cm).map(lift);
+        let w2 = dual_law.w2(&x, &u.map(lift));
+        w2.eps
+            .unwrap_generic(nalgebra::Const::<1>, nalgebra::Const::<1>)[0]
     }
 }
 
@@ -681,6 +743,38 @@ mod tests {
             (rates[2] - r_expected).abs() < 1e-6 * r_expected.abs(),
             "{rates:?} {r_expected}"
         );
+    }
+
+    #[test]
+    fn the_estimate_hold_rate_is_the_derivative_of_w2_along_the_estimates() {
+        // J = (∂W₂/∂β̂)·a from one dual evaluation, against a central difference of W₂ itself
+        // at the same state and inputs with the estimates moved by ±s a (O(s²) error).
+        let (paper, t) = paper_at_24km_mach5();
+        let mut law = IntegralLaw::new(paper, IntegralGains::default()).unwrap();
+        let beta = [0.01, -0.4, 0.05];
+        law.set_estimates(beta);
+        let mut x = t.state();
+        x[0] += 80.0;
+        x[2] += 0.003;
+        x[4] -= 0.002;
+        let u = t.input();
+        let a = [2e-4, 3e-3, -1e-3];
+        let j = law.estimate_hold_rate(&x, &u, &a);
+        let w2_at = |s: f64| {
+            let mut l = law.clone();
+            l.set_estimates(std::array::from_fn(|i| beta[i] + s * a[i]));
+            let p = l.paper_law();
+            p.w2(&p.to_feedback_coordinates(&x), &u)
+        };
+        let s = 1e-3;
+        let fd = (w2_at(s) - w2_at(-s)) / (2.0 * s);
+        assert!(
+            j.abs() > 1e-6,
+            "J = {j} should not vanish off the rest point"
+        );
+        assert!((j - fd).abs() < 1e-6 * j.abs(), "J = {j}, difference {fd}");
+        // At zero rates nothing moves.
+        assert_eq!(law.estimate_hold_rate(&x, &u, &[0.0; 3]), 0.0);
     }
 
     #[test]

@@ -22,9 +22,9 @@ pub use flight::{
     Outcome, PerFunction, StateAt, VerifyFlightSettings,
 };
 pub use region::{
-    region_slices, verify_region, write_samples_csv, AtmosphereModel, RegionBox, RegionCenter,
-    RegionFlow, RegionOutcome, RegionPoint, RegionProblem, RegionResult, RegionSettings,
-    RegionSlice,
+    region_slices, verify_region, write_samples_csv, AtmosphereModel, EstimateBox, ExtendedPoint,
+    RegionBox, RegionCenter, RegionFlow, RegionOutcome, RegionPoint, RegionProblem, RegionResult,
+    RegionSettings, RegionSlice, WorstEstimates,
 };
 
 use serde::{Deserialize, Serialize};

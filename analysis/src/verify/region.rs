@@ -30,6 +30,11 @@
 //! search that maximises Ẇ₂ inside the box (derivative-free: Ẇ₂ has kinks where a saturation
 //! switches); the refined worst state is reported with its dominant term.
 //!
+//! **The integral law** (`RegionProblem::with_integral_law`, `docs/integral-law.md` §9b): the
+//! box is extended by the three estimates (b̂, d̂, r̂) ([`EstimateBox`]), the function checked
+//! is W_I (I4) and its rate (I11), with the estimates moving at their continuous-time rates
+//! ([`ExtendedPoint`]); the violation, the refinement and the level set are of W_I.
+//!
 //! **Level set.** `level_set_c` is the largest c such that {W₂ < c} holds no violation found
 //! and lies inside the box as sampled: the smaller of the least W₂ of a violating point and
 //! the least W₂ on the box's surface (every sample projected radially onto it, in scaled
@@ -41,7 +46,8 @@ use num_dual::Dual;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use waverider_design::{
-    ControlLaw, Gains, LeverMode, LyapunovFunction, Saturations, Term, WithGains,
+    ControlLaw, Gains, IntegralGains, IntegralLaw, LeverMode, LyapunovFunction, Saturations, Term,
+    WithGains,
 };
 use waverider_model::plant::{GAMMA, H, Q, THETA, V};
 use waverider_model::{
@@ -160,6 +166,84 @@ impl RegionCenter {
     }
 }
 
+/// Half-widths of the box of the integral law's estimates `β̂ = (b̂, d̂, r̂)`
+/// (`docs/integral-law.md` (I4)), about the model's own error β = 0: in a region check the
+/// plant is the controller's model itself (scaled by the case), so β̂ is the estimates' error.
+/// A zero pins the estimate at zero. Defaults: the largest estimates of the nine flights of
+/// `docs/integral-law.md` §7 (3.2°, 3.3 m/s², 116 °/s²), rounded up, inside the projection
+/// bounds (I6) of the default gains (6°, 5 m/s², 300 °/s²).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EstimateBox {
+    /// b̂, deg (default 4).
+    pub attitude_deg: f64,
+    /// d̂, m/s² (default 4).
+    pub specific_force_mps2: f64,
+    /// r̂, deg/s² (default 120).
+    pub pitch_acceleration_deg_s2: f64,
+}
+
+impl Default for EstimateBox {
+    fn default() -> Self {
+        EstimateBox {
+            attitude_deg: 4.0,
+            specific_force_mps2: 4.0,
+            pitch_acceleration_deg_s2: 120.0,
+        }
+    }
+}
+
+impl EstimateBox {
+    /// The half-widths in SI (rad, m/s², rad/s²).
+    pub fn si(&self) -> [f64; 3] {
+        [
+            self.attitude_deg.to_radians(),
+            self.specific_force_mps2,
+            self.pitch_acceleration_deg_s2.to_radians(),
+        ]
+    }
+
+    fn is_default(&self) -> bool {
+        *self == EstimateBox::default()
+    }
+
+    /// Each half-width finite, ≥ 0 and strictly inside the law's projection bound (I6) of
+    /// `gains`, so that the projection never acts in the box.
+    pub fn validate(&self, gains: &IntegralGains) -> Result<(), AnalysisError> {
+        for (name, v, bound, key) in [
+            (
+                "estimate box half-width attitude_deg",
+                self.attitude_deg,
+                gains.attitude_bound_deg,
+                "attitude_bound_deg",
+            ),
+            (
+                "estimate box half-width specific_force_mps2",
+                self.specific_force_mps2,
+                gains.specific_force_bound_mps2,
+                "specific_force_bound_mps2",
+            ),
+            (
+                "estimate box half-width pitch_acceleration_deg_s2",
+                self.pitch_acceleration_deg_s2,
+                gains.pitch_acceleration_bound_deg_s2,
+                "pitch_acceleration_bound_deg_s2",
+            ),
+        ] {
+            if !(v.is_finite() && v >= 0.0 && v < bound) {
+                return Err(AnalysisError::InvalidInput {
+                    name: name.into(),
+                    value: v,
+                    reason: format!(
+                        "must lie in [0, {bound}) (below the projection bound integral.{key})"
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
 /// Settings of `verify region`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -182,6 +266,9 @@ pub struct RegionSettings {
     pub refine_evaluations: usize,
     /// Worker threads; `None`: rayon's default (all cores).
     pub threads: Option<usize>,
+    /// The box of the integral law's estimates (used only for the integral law).
+    #[serde(default, skip_serializing_if = "EstimateBox::is_default")]
+    pub estimates: EstimateBox,
 }
 
 impl Default for RegionSettings {
@@ -196,6 +283,7 @@ impl Default for RegionSettings {
             refine: 8,
             refine_evaluations: 400,
             threads: None,
+            estimates: EstimateBox::default(),
         }
     }
 }
@@ -207,6 +295,11 @@ pub const MAX_SAMPLES: usize = 1 << 24;
 /// γ deg, θ deg, q deg/s): the whole envelope's span (10–40 km, Mach 4–8), a quarter turn of
 /// the angles, a turn per second of the pitch rate.
 pub const OFFSET_LIMITS: [f64; 5] = [30_000.0, 3_000.0, 90.0, 90.0, 360.0];
+
+/// The largest half-width of an estimate of the integral law, whatever the law checked
+/// (b̂ deg, d̂ m/s², r̂ deg/s²): a quarter turn, ten g, ten turns per second squared. The
+/// integral law's projection bounds (I6) are tighter ([`EstimateBox::validate`]).
+pub const ESTIMATE_LIMITS: [f64; 3] = [90.0, 100.0, 3600.0];
 
 impl RegionSettings {
     /// Positive sample count (≤ [`MAX_SAMPLES`]), finite non-negative half-widths, positive
@@ -244,6 +337,29 @@ impl RegionSettings {
                     name: name.into(),
                     value: v,
                     reason: format!("must lie in [−{limit}, {limit}]"),
+                });
+            }
+        }
+        let e = &self.estimates;
+        for ((name, v), limit) in [
+            ("estimate box half-width attitude_deg", e.attitude_deg),
+            (
+                "estimate box half-width specific_force_mps2",
+                e.specific_force_mps2,
+            ),
+            (
+                "estimate box half-width pitch_acceleration_deg_s2",
+                e.pitch_acceleration_deg_s2,
+            ),
+        ]
+        .into_iter()
+        .zip(ESTIMATE_LIMITS)
+        {
+            if !(v.is_finite() && (0.0..=limit).contains(&v)) {
+                return Err(AnalysisError::InvalidInput {
+                    name: name.into(),
+                    value: v,
+                    reason: format!("must lie in [0, {limit}] (0 pins the estimate at zero)"),
                 });
             }
         }
@@ -292,6 +408,11 @@ pub struct RegionProblem {
     pub gains: Gains,
     /// The box and the model settings.
     pub region: RegionSettings,
+    /// The integral law's gains when the check is about the integral law
+    /// (`docs/integral-law.md`): W_I (I4) over the box extended by the estimates
+    /// ([`RegionSettings::estimates`]). `None`: the paper's law and its W₂.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub integral_law: Option<IntegralGains>,
 }
 
 impl RegionProblem {
@@ -306,6 +427,25 @@ impl RegionProblem {
             scaling: ModelScaling::default(),
             gains,
             region: RegionSettings::default(),
+            integral_law: None,
+        }
+    }
+
+    /// The same problem for the integral law with `integral` gains on top of the paper's:
+    /// W_I (I4) and its rate (I9) over the box extended by the estimates.
+    pub fn with_integral_law(self, integral: IntegralGains) -> RegionProblem {
+        RegionProblem {
+            integral_law: Some(integral),
+            ..self
+        }
+    }
+
+    /// The name of the law checked: `paper` or `integral`.
+    pub fn law_name(&self) -> &'static str {
+        if self.integral_law.is_some() {
+            "integral"
+        } else {
+            "paper"
         }
     }
 
@@ -390,19 +530,61 @@ pub struct RegionPoint {
     pub saturations: Saturations,
     /// The fixed-point iteration of the inputs converged.
     pub inputs_converged: bool,
+    /// The inputs at the fixed point `(η, δ rad)`.
+    pub inputs: [f64; 2],
+    /// The integral law: the estimates and W_I; `None` for the paper's law.
+    pub extended: Option<ExtendedPoint>,
+}
+
+/// The integral law's part of a sample: the estimates, `W_I = W₂ + Σ (c_i/2) β̂_i²` (I4)
+/// (the plant is the law's own model, β = 0) and its rate along the flow with the estimates
+/// moving at their continuous-time rates (I5), (I7), split as (I11) of
+/// `docs/integral-law.md` §9b:
+///
+/// ```text
+/// Ẇ_I = Ẇ₂(flow) + J + Σ c_i β̂_i a_i,     J = (∂W₂/∂β̂)·a
+///     = Ẇ₂(corrected model) + J + c_b b̂ a_h / T_I [b̂ moving] − Σ_held c_i β̂_i g_i
+/// ```
+///
+/// The gradient parts g_i of the updates cancel the model error along the directions of
+/// (I2) that the estimates' errors make, exactly where no update is held; what remains is
+/// the estimate hold J, the altitude integral and the anti-windup (the causes
+/// `estimate-hold`, `altitude-integral`, `anti-windup` in the sample's contributions).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ExtendedPoint {
+    /// The estimates `[b̂ rad, d̂ m/s², r̂ rad/s²]`.
+    pub estimates: [f64; 3],
+    /// The rates applied `a = [ḃ̂ rad/s, ḋ̂ m/s³, ṙ̂ rad/s³]` (zero where held).
+    pub rates: [f64; 3],
+    /// Which updates the anti-windup (I7) holds.
+    pub held: [bool; 3],
+    /// W_I.
+    pub w_i: f64,
+    /// Ẇ_I.
+    pub w_i_dot: f64,
 }
 
 impl RegionPoint {
-    /// Ẇ₂ beyond its round-off.
-    pub fn violates(&self) -> bool {
-        self.w2_dot > VIOLATION_ROUNDING * self.scale
+    /// The function checked: W₂ for the paper's law, W_I for the integral law.
+    pub fn value(&self) -> f64 {
+        self.extended.map_or(self.w2, |e| e.w_i)
     }
 
-    /// Ẇ₂/W₂ (1/s), the decay rate's opposite; −∞ where W₂ ≤ `w2_floor` (the round-off
-    /// neighbourhood of the equilibrium, excluded).
-    pub fn relative_rate(&self, w2_floor: f64) -> f64 {
-        if self.w2 > w2_floor {
-            self.w2_dot / self.w2
+    /// Its rate along the flow: Ẇ₂, or Ẇ_I.
+    pub fn rate(&self) -> f64 {
+        self.extended.map_or(self.w2_dot, |e| e.w_i_dot)
+    }
+
+    /// The checked function's rate beyond its round-off.
+    pub fn violates(&self) -> bool {
+        self.rate() > VIOLATION_ROUNDING * self.scale
+    }
+
+    /// Ẇ/W (1/s) of the checked function, the decay rate's opposite; −∞ where W ≤ `w_floor`
+    /// (the round-off neighbourhood of the equilibrium, excluded).
+    pub fn relative_rate(&self, w_floor: f64) -> f64 {
+        if self.value() > w_floor {
+            self.rate() / self.value()
         } else {
             f64::NEG_INFINITY
         }
@@ -448,6 +630,24 @@ pub struct WorstState {
     pub contributions: std::collections::BTreeMap<String, f64>,
     /// Saturations active.
     pub saturations: Saturations,
+    /// The integral law: the estimates there and W_I, Ẇ_I.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub extended: Option<WorstEstimates>,
+}
+
+/// The estimates and W_I of the worst state (the integral law).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct WorstEstimates {
+    /// b̂, deg.
+    pub b_hat_deg: f64,
+    /// d̂, m/s².
+    pub d_hat_mps2: f64,
+    /// r̂, deg/s².
+    pub r_hat_deg_s2: f64,
+    /// W_I.
+    pub w_i: f64,
+    /// Ẇ_I.
+    pub w_i_dot: f64,
 }
 
 impl WorstState {
@@ -472,6 +672,13 @@ impl WorstState {
                 .map(|(c, v)| (c.name().to_string(), v))
                 .collect(),
             saturations: p.saturations,
+            extended: p.extended.map(|e| WorstEstimates {
+                b_hat_deg: e.estimates[0].to_degrees(),
+                d_hat_mps2: e.estimates[1],
+                r_hat_deg_s2: e.estimates[2].to_degrees(),
+                w_i: e.w_i,
+                w_i_dot: e.w_i_dot,
+            }),
         }
     }
 }
@@ -541,6 +748,16 @@ pub struct RegionResult {
     pub outcome: RegionOutcome,
     /// Always `sampling`: what the outcome rests on.
     pub evidence: String,
+    /// The law checked (`integral`; left out for the paper's law).
+    #[serde(default, skip_serializing_if = "is_paper")]
+    pub law: String,
+    /// The estimates' box (the integral law only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub estimate_half_widths: Option<EstimateBox>,
+}
+
+fn is_paper(law: &str) -> bool {
+    law.is_empty() || law == "paper"
 }
 
 /// The problem: the law on the controller's model at the reference, and the box.
@@ -553,7 +770,13 @@ pub(crate) struct Problem {
     pub(crate) offset: [f64; 5],
     pub(crate) half: [f64; 5],
     pub(crate) u_trim: InputVector<f64>,
+    /// The integral law at the reference (estimates zero) and the half-widths of its
+    /// estimates (SI); `None` for the paper's law.
+    pub(crate) integral: Option<(IntegralLaw, [f64; 3])>,
 }
+
+/// Dimensions of a sample: the five offsets and the three estimates.
+const SAMPLE_DIMS: usize = 8;
 
 /// The centre-of-mass state at the D-coordinate offsets `o = (h − h₀, V − V₀, γ_D,
 /// θ − θ_c, q − q_c)` with the inputs `u` held (θ_c from (h, V, γ_D), q_c with `u`), generic
@@ -596,7 +819,15 @@ impl Problem {
         &self,
         o: &[f64; 5],
     ) -> (StateVector<f64>, InputVector<f64>, Saturations, bool) {
-        let law = &self.law;
+        self.fixed_point_of(&self.law, o)
+    }
+
+    /// [`Problem::fixed_point`] for `law` (the integral law's compensated law underneath).
+    fn fixed_point_of(
+        &self,
+        law: &ControlLaw,
+        o: &[f64; 5],
+    ) -> (StateVector<f64>, InputVector<f64>, Saturations, bool) {
         let mut u = self.u_trim;
         let mut x_cm = StateVector::zeros();
         let mut saturations = Saturations::default();
@@ -643,26 +874,137 @@ impl Problem {
             definite,
             saturations,
             inputs_converged: converged,
+            inputs: [u[0], u[1]],
+            extended: None,
         }
     }
 
-    /// Compass search maximising the relative rate Ẇ₂/W₂ from scaled offsets `s0` inside
-    /// [−1, 1]⁵ (pinned directions stay put): try ± step along each free direction, move to
+    /// A sample at scaled coordinates `s ∈ [−1, 1]⁸` (the five offsets, then the three
+    /// estimates): the paper's at the offsets, or the integral law's ([`ExtendedPoint`]).
+    fn at_sample(&self, s: &[f64; SAMPLE_DIMS]) -> RegionPoint {
+        let o: [f64; 5] = std::array::from_fn(|i| self.offset[i] + s[i] * self.half[i]);
+        match &self.integral {
+            None => self.at(o),
+            Some((law, half)) => {
+                self.at_estimates(law, o, std::array::from_fn(|i| s[5 + i] * half[i]))
+            }
+        }
+    }
+
+    /// The integral law's sample at the offsets `o` (in the coordinates of its compensated
+    /// law: θ − θ_c and q − q_c with the estimates' θ_c, q_c) and the estimates `beta`, the
+    /// inputs at that law's fixed point: W_I and Ẇ_I (I9) with their parts (see
+    /// [`ExtendedPoint`]).
+    fn at_estimates(&self, il: &IntegralLaw, o: [f64; 5], beta: [f64; 3]) -> RegionPoint {
+        let mut il = il.clone();
+        il.set_estimates(beta);
+        let law = il.paper_law();
+        let (x_cm, u, saturations, converged) = self.fixed_point_of(law, &o);
+        let out = law.control(&x_cm, &u);
+        // Along the corrected model (I1): the paper's terms (the decomposition is of the
+        // compensated law, along its corrected feedback form).
+        let d = law.decompose(&x_cm, &u, &u);
+        let f = LyapunovFunction::W2;
+        let (parts, applied, held) = il.applied_rates(&x_cm, &out);
+        let weights = il.weights();
+        // ∇W₂·B β̂ = Σ c_i g_i β̂_i: what the estimates' errors add along the directions of (I2).
+        let along: f64 = (0..3)
+            .map(|i| weights[i] * parts.gradient[i] * beta[i])
+            .sum();
+        // Ẇ₂ along the plant (the model itself, uncorrected) and the reduction (11) − (15) of
+        // the corrected model.
+        let (w2_dot, reduction, round_off) = match self.flow {
+            RegionFlow::FeedbackForm => (d.feedback_form.w2_dot - along, 0.0, 0.0),
+            RegionFlow::Full => {
+                let plant = law.lyapunov_along(&x_cm, &self.model.derivatives(&x_cm, &u), &u);
+                let corrected = law.lyapunov_along(&x_cm, &law.model_derivatives(&x_cm, &u), &u);
+                (
+                    plant.w2_dot,
+                    corrected.w2_dot - d.feedback_form.w2_dot,
+                    plant.w2_dot - corrected.w2_dot + along,
+                )
+            }
+        };
+        let (mut c, definite) = contributions(&d, f, reduction, 0.0);
+        let estimate_hold = il.estimate_hold_rate(&x_cm, &u, &applied);
+        let altitude_integral = if held[0] {
+            0.0
+        } else {
+            weights[0] * beta[0] * parts.altitude_integral_rad_s
+        };
+        let anti_windup: f64 = (0..3)
+            .filter(|&i| held[i])
+            .map(|i| -weights[i] * beta[i] * parts.gradient[i])
+            .sum();
+        c[super::Cause::EstimateHold as usize] = estimate_hold;
+        c[super::Cause::AltitudeIntegral as usize] = altitude_integral;
+        c[super::Cause::AntiWindup as usize] = anti_windup;
+        c[super::Cause::Unexplained as usize] += round_off;
+        let q_dot: f64 = (0..3).map(|i| weights[i] * beta[i] * applied[i]).sum();
+        let w_i_dot = w2_dot + estimate_hold + q_dot;
+        let w_i = d.feedback_form.w2 + il.estimate_weights();
+        let scale: f64 = Term::ALL
+            .iter()
+            .filter(|t| t.enters(f))
+            .map(|&t| d.terms.get(t).abs())
+            .sum::<f64>()
+            + reduction.abs()
+            + estimate_hold.abs()
+            + (0..3)
+                .map(|i| (weights[i] * beta[i] * parts.gradient[i]).abs())
+                .sum::<f64>()
+            + altitude_integral.abs();
+        RegionPoint {
+            offsets: o,
+            state: [x_cm[0], x_cm[1], x_cm[2], x_cm[3], x_cm[4]],
+            w2: d.feedback_form.w2,
+            w2_dot,
+            scale,
+            contributions: c,
+            definite,
+            saturations,
+            inputs_converged: converged,
+            inputs: [u[0], u[1]],
+            extended: Some(ExtendedPoint {
+                estimates: beta,
+                rates: applied,
+                held,
+                w_i,
+                w_i_dot,
+            }),
+        }
+    }
+
+    /// The half-widths of the eight sample coordinates (zero: pinned), SI.
+    fn half_widths(&self) -> [f64; SAMPLE_DIMS] {
+        let estimates = self.integral.as_ref().map_or([0.0; 3], |(_, h)| *h);
+        std::array::from_fn(|i| {
+            if i < 5 {
+                self.half[i]
+            } else {
+                estimates[i - 5]
+            }
+        })
+    }
+
+    /// Compass search maximising the relative rate Ẇ/W from scaled coordinates `s0` inside
+    /// [−1, 1]⁸ (pinned directions stay put): try ± step along each free direction, move to
     /// the best improvement, halve the step when none improves; stop below 1e-6 or after
-    /// `budget` evaluations. Points with W₂ below `w2_floor` do not count.
+    /// `budget` evaluations. Points with W below `w2_floor` do not count.
     fn refine(
         &self,
-        s0: [f64; 5],
+        s0: [f64; SAMPLE_DIMS],
         first: RegionPoint,
         budget: usize,
         w2_floor: f64,
     ) -> RegionPoint {
-        let free: Vec<usize> = (0..5).filter(|&i| self.half[i] > 0.0).collect();
+        let half = self.half_widths();
+        let free: Vec<usize> = (0..SAMPLE_DIMS).filter(|&i| half[i] > 0.0).collect();
         let (mut s, mut best) = (s0, first);
         let mut step = 0.25;
         let mut used = 0;
         while step >= 1e-6 && used < budget {
-            let mut improved: Option<([f64; 5], RegionPoint)> = None;
+            let mut improved: Option<([f64; SAMPLE_DIMS], RegionPoint)> = None;
             for &i in &free {
                 for sign in [1.0, -1.0] {
                     let mut t = s;
@@ -670,7 +1012,7 @@ impl Problem {
                     if t[i] == s[i] {
                         continue;
                     }
-                    let p = self.at_scaled(&t);
+                    let p = self.at_sample(&t);
                     used += 1;
                     let target = improved
                         .as_ref()
@@ -694,18 +1036,20 @@ impl Problem {
     }
 }
 
-/// Scaled offsets of sample `i` (Owen-scrambled Sobol in [−1, 1)⁵; scramble ⌊i/2¹⁶⌋).
-fn sobol_point(i: usize, seed: u32) -> [f64; 5] {
+/// Scaled coordinates of sample `i` (Owen-scrambled Sobol in [−1, 1)⁸; scramble ⌊i/2¹⁶⌋).
+/// Each dimension is drawn on its own: the first five are those of a 5-D sequence, so the
+/// paper's law (which ignores the last three) samples exactly the points it always did.
+fn sobol_point(i: usize, seed: u32) -> [f64; SAMPLE_DIMS] {
     let block = (i >> 16) as u32;
     let index = (i & 0xffff) as u32;
     let seed = seed ^ block.wrapping_mul(0x9e37_79b9);
     std::array::from_fn(|d| 2.0 * f64::from(sobol_burley::sample(index, d as u32, seed)) - 1.0)
 }
 
-/// The radial projection of scaled offsets onto the surface of the box (largest free
+/// The radial projection of scaled coordinates onto the surface of the box (largest free
 /// |s_i| = 1); `None` at the centre.
-fn to_surface(s: &[f64; 5], half: &[f64; 5]) -> Option<[f64; 5]> {
-    let m = (0..5)
+fn to_surface(s: &[f64; SAMPLE_DIMS], half: &[f64; SAMPLE_DIMS]) -> Option<[f64; SAMPLE_DIMS]> {
+    let m = (0..SAMPLE_DIMS)
         .filter(|&i| half[i] > 0.0)
         .map(|i| s[i].abs())
         .fold(0.0, f64::max);
@@ -761,10 +1105,10 @@ pub fn region_slices(
             let cells: Vec<RegionPoint> = (0..n * n)
                 .into_par_iter()
                 .map(|k| {
-                    let mut s = [0.0; 5];
+                    let mut s = [0.0; SAMPLE_DIMS];
                     s[a] = grid[k / n];
                     s[b] = grid[k % n];
-                    problem.at_scaled(&s)
+                    problem.at_sample(&s)
                 })
                 .collect();
             let to_user = |i: usize, g: f64| (problem.offset[i] + g * problem.half[i]) * axes[i].2;
@@ -779,7 +1123,7 @@ pub fn region_slices(
                 y_label: axes[b].1.into(),
                 x: grid.iter().map(|&g| to_user(a, g)).collect(),
                 y: grid.iter().map(|&g| to_user(b, g)).collect(),
-                w2: table(&|p| p.w2),
+                w2: table(&|p| p.value()),
                 relative_rate: table(&|p| p.relative_rate(0.0)),
                 violates: (0..n)
                     .map(|i| (0..n).map(|j| cells[i * n + j].violates()).collect())
@@ -855,6 +1199,16 @@ pub(crate) fn build_problem(
         speed,
     )?;
     let t = trim(&model, altitude_m, speed, &TrimSettings::default())?;
+    let integral = match &spec.integral_law {
+        None => None,
+        Some(gains) => {
+            settings.estimates.validate(gains)?;
+            Some((
+                IntegralLaw::new(law.clone(), *gains)?,
+                settings.estimates.si(),
+            ))
+        }
+    };
     Ok(Problem {
         law,
         model,
@@ -863,6 +1217,7 @@ pub(crate) fn build_problem(
         offset,
         half,
         u_trim: t.input(),
+        integral,
     })
 }
 
@@ -876,21 +1231,22 @@ pub fn verify_region(
     let (altitude_m, mach, mass_kg, case_name) =
         (spec.altitude_m, spec.mach, spec.mass_kg, spec.case.as_str());
     let problem = build_problem(params, spec)?;
-    let (half, offset, speed) = (problem.half, problem.offset, problem.center[1]);
+    let (half, offset, speed) = (problem.half_widths(), problem.offset, problem.center[1]);
     let run = || -> (Vec<RegionPoint>, Vec<RegionPoint>, f64, f64) {
         let n = settings.samples;
         let points: Vec<RegionPoint> = (0..n)
             .into_par_iter()
-            .map(|i| problem.at_scaled(&sobol_point(i, settings.seed)))
+            .map(|i| problem.at_sample(&sobol_point(i, settings.seed)))
             .collect();
-        // The least W₂ on the box's surface.
+        // The least W on the box's surface.
         let surface = (0..n)
             .into_par_iter()
             .filter_map(|i| to_surface(&sobol_point(i, settings.seed), &half))
-            .map(|s| problem.at_scaled(&s).w2)
+            .map(|s| problem.at_sample(&s).value())
             .reduce(|| f64::INFINITY, f64::min);
-        // Refine the samples with the largest Ẇ₂/W₂ (ties by index).
-        let floor = EQUILIBRIUM_NEIGHBOURHOOD * points.iter().map(|p| p.w2).fold(0.0, f64::max);
+        // Refine the samples with the largest Ẇ/W (ties by index).
+        let floor =
+            EQUILIBRIUM_NEIGHBOURHOOD * points.iter().map(|p| p.value()).fold(0.0, f64::max);
         let mut order: Vec<usize> = (0..n).collect();
         order.sort_by(|&a, &b| {
             points[b]
@@ -917,7 +1273,7 @@ pub fn verify_region(
         .iter()
         .chain(&refined)
         .filter(|p| p.violates())
-        .max_by(|a, b| a.w2_dot.total_cmp(&b.w2_dot))
+        .max_by(|a, b| a.rate().total_cmp(&b.rate()))
         .or_else(|| {
             points
                 .iter()
@@ -930,7 +1286,7 @@ pub fn verify_region(
         .iter()
         .chain(&refined)
         .filter(|p| p.violates())
-        .map(|p| p.w2)
+        .map(|p| p.value())
         .fold(f64::INFINITY, f64::min);
     let contains_reference = (0..5).all(|i| offset[i].abs() <= half[i]);
     let (level_set_c, bound) = if !contains_reference {
@@ -940,7 +1296,7 @@ pub fn verify_region(
     } else {
         (Some(surface_min), "box")
     };
-    let inside = level_set_c.map_or(0, |c| points.iter().filter(|p| p.w2 < c).count());
+    let inside = level_set_c.map_or(0, |c| points.iter().filter(|p| p.value() < c).count());
     let any_violation = violations > 0 || refined.iter().any(|p| p.violates());
     let r = problem.law.reference();
     let result = RegionResult {
@@ -972,6 +1328,8 @@ pub fn verify_region(
             RegionOutcome::NoViolationFound
         },
         evidence: "sampling".into(),
+        law: spec.law_name().into(),
+        estimate_half_widths: spec.integral_law.map(|_| settings.estimates),
     };
     Ok((result, points))
 }
@@ -982,9 +1340,13 @@ pub const SAMPLES_CSV_HEADER: &str =
 altitude_m,speed_mps,gamma_deg,theta_deg,q_deg_s,w2,w2_dot,relative_rate_per_s,violation,cause,\
 sat_eta,sat_alpha,sat_pitch,sat_delta,inputs_converged";
 
+/// The columns `samples.csv` adds for the integral law: the estimates, W_I and Ẇ_I (then
+/// `relative_rate_per_s`, `violation` and `cause` are those of W_I).
+pub const SAMPLES_CSV_EXTENDED_COLUMNS: &str = "b_hat_deg,d_hat_mps2,r_hat_deg_s2,w_i,w_i_dot";
+
 /// Writes the samples as `samples.csv` (header [`SAMPLES_CSV_HEADER`]; offsets from the
-/// reference, the centre-of-mass state, W₂, Ẇ₂, Ẇ₂/W₂, the violation flag and the dominant
-/// positive term), atomically.
+/// reference, the centre-of-mass state, W₂, Ẇ₂, Ẇ/W, the violation flag and the dominant
+/// positive term; for the integral law also [`SAMPLES_CSV_EXTENDED_COLUMNS`]), atomically.
 pub fn write_samples_csv(
     points: &[RegionPoint],
     path: &std::path::Path,
@@ -1003,8 +1365,13 @@ pub fn write_samples_csv(
         cause: &'static str,
         saturations: [u8; 4],
         inputs_converged: u8,
+        extended: Vec<Plain>,
     }
-    let header: Vec<&str> = SAMPLES_CSV_HEADER.split(',').collect();
+    let extended = points.first().is_some_and(|p| p.extended.is_some());
+    let mut header: Vec<&str> = SAMPLES_CSV_HEADER.split(',').collect();
+    if extended {
+        header.extend(SAMPLES_CSV_EXTENDED_COLUMNS.split(','));
+    }
     let rows = points.iter().enumerate().map(|(i, p)| {
         let o = &p.offsets;
         let x = &p.state;
@@ -1032,6 +1399,15 @@ pub fn write_samples_csv(
             cause: dominant_cause(&p.contributions).name(),
             saturations: [sat.eta, sat.alpha, sat.pitch, sat.delta].map(u8::from),
             inputs_converged: u8::from(p.inputs_converged),
+            extended: p.extended.map_or(Vec::new(), |e| {
+                vec![
+                    Plain(e.estimates[0].to_degrees()),
+                    Plain(e.estimates[1]),
+                    Plain(e.estimates[2].to_degrees()),
+                    Plain(e.w_i),
+                    Plain(e.w_i_dot),
+                ]
+            }),
         }
     });
     crate::output::write_csv(path, &header, rows)

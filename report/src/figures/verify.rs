@@ -382,6 +382,12 @@ fn contour_series(s: &RegionSlice, level: f64, label: &str) -> Option<Series> {
 /// One slice as a figure: the grid points coloured by the decay class of Ẇ₂/W₂, violations
 /// in red, the level set {W₂ = level_set_c} drawn (when the box has one).
 fn slice_figure(r: &RegionResult, s: &RegionSlice) -> Figure {
+    // The integral law's W_I (estimates at the box centre on the slice) or the paper's W₂.
+    let (w, law) = if r.estimate_half_widths.is_some() {
+        ("W_I", ", integral law")
+    } else {
+        ("W₂", "")
+    };
     let mut by_class: [(Vec<f64>, Vec<f64>); 4] = Default::default();
     for (i, &x) in s.x.iter().enumerate() {
         for (j, &y) in s.y.iter().enumerate() {
@@ -399,18 +405,22 @@ fn slice_figure(r: &RegionResult, s: &RegionSlice) -> Figure {
             (x, y)
         };
         series.push(Series {
-            label: CLASSES[k].into(),
+            label: CLASSES[k].replace("W₂", w),
             x,
             y,
             style: LineStyle::Markers,
         });
     }
     if let Some(c) = r.level_set_c {
-        series.extend(contour_series(s, c, &format!("W₂ = level_set_c = {c:.3e}")));
+        series.extend(contour_series(
+            s,
+            c,
+            &format!("{w} = level_set_c = {c:.3e}"),
+        ));
     }
     Figure {
         title: format!(
-            "dW₂/dt at {} m, Mach {}: {} flow, {} atmosphere",
+            "d{w}/dt at {} m, Mach {}{law}: {} flow, {} atmosphere",
             r.reference.altitude_m,
             r.reference.mach,
             serde_plain(&r.flow),

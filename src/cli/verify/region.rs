@@ -1,13 +1,14 @@
 //! `waverider verify region` and the problem options it shares with `verify certify`.
 
-use crate::cli::simulate::load_gains;
+use crate::cli::simulate::{load_law, LawArg};
 use crate::cli::table::{num, KeyValues};
 use crate::cli::{load_vehicle, to_json, Cli};
 use clap::Args;
 use serde::Serialize;
 use std::path::PathBuf;
+use waverider_analysis::flight::LawChoice;
 use waverider_analysis::verify::{
-    AtmosphereModel, RegionBox, RegionCenter, RegionFlow, RegionProblem, RegionResult,
+    AtmosphereModel, EstimateBox, RegionBox, RegionCenter, RegionFlow, RegionProblem, RegionResult,
     RegionSettings,
 };
 use waverider_analysis::AnalysisError;
@@ -32,9 +33,14 @@ pub struct RegionProblemArgs {
     /// paper-high-torque.
     #[arg(long, default_value = "nominal")]
     pub case: String,
-    /// Gains file (TOML).
+    /// Gains file (TOML; its `law` key picks the law unless --law is given).
     #[arg(long, value_name = "FILE")]
     pub gains: Option<PathBuf>,
+    /// The law checked: the paper's (W₂) or the integral law (W_I of docs/integral-law.md
+    /// (I4) over the box extended by the estimates b̂, d̂, r̂) [default: the gains file's
+    /// `law`, else paper].
+    #[arg(long, value_enum)]
+    pub law: Option<LawArg>,
     /// The flow Ẇ₂ is taken along.
     #[arg(long, value_enum, default_value_t = FlowArg::Full)]
     pub flow: FlowArg,
@@ -121,6 +127,31 @@ pub struct RegionProblemArgs {
         allow_hyphen_values = true
     )]
     pub center_q_deg_s: f64,
+    /// The integral law: half-width of the estimate b̂ (lift error as an attitude offset),
+    /// deg (0 pins it at zero; below integral.attitude_bound_deg).
+    #[arg(
+        long,
+        default_value_t = 4.0,
+        value_name = "DEG",
+        allow_hyphen_values = true
+    )]
+    pub box_b_hat_deg: f64,
+    /// The integral law: half-width of the estimate d̂ (specific-force error), m/s².
+    #[arg(
+        long,
+        default_value_t = 4.0,
+        value_name = "MPS2",
+        allow_hyphen_values = true
+    )]
+    pub box_d_hat_mps2: f64,
+    /// The integral law: half-width of the estimate r̂ (pitch-acceleration error), deg/s².
+    #[arg(
+        long,
+        default_value_t = 120.0,
+        value_name = "DEG_S2",
+        allow_hyphen_values = true
+    )]
+    pub box_r_hat_deg_s2: f64,
     /// Worker threads [default: all cores]. The result does not depend on it.
     #[arg(long, value_name = "T")]
     pub threads: Option<usize>,
@@ -154,6 +185,11 @@ impl RegionProblemArgs {
                 AtmosphereArg::Homogeneous => AtmosphereModel::Homogeneous,
             },
             threads: self.threads,
+            estimates: EstimateBox {
+                attitude_deg: self.box_b_hat_deg,
+                specific_force_mps2: self.box_d_hat_mps2,
+                pitch_acceleration_deg_s2: self.box_r_hat_deg_s2,
+            },
             ..RegionSettings::default()
         }
     }
@@ -165,9 +201,18 @@ impl RegionProblemArgs {
         settings: RegionSettings,
     ) -> anyhow::Result<RegionProblem> {
         let point = OperatingPoint::new(params, self.altitude, self.mach, self.mass);
-        Ok(RegionProblem::new(point, load_gains(&self.gains)?)
+        let law = load_law(
+            &self.gains,
+            self.law.map(Into::into),
+            waverider_design::LeverMode::Reference,
+        )?;
+        let problem = RegionProblem::new(point, *law.gains())
             .with_builtin_case(&self.case)?
-            .with_settings(settings))
+            .with_settings(settings);
+        Ok(match law {
+            LawChoice::Paper(_) => problem,
+            LawChoice::Integral(i) => problem.with_integral_law(i.integral),
+        })
     }
 }
 
@@ -179,7 +224,10 @@ impl RegionProblemArgs {
 /// proof's D coordinates; θ_c is taken at the sampled (h, V, γ_D), q_c at the resulting θ; a
 /// zero half-width pins that offset. The inputs are the law's fixed point u = control(x, u).
 /// The flow is the model's full dynamics (11) (--flow full) or the feedback form (15) the
-/// proof assumes (--flow feedback-form). Outcome: violated (exit 0; the worst state and its
+/// proof assumes (--flow feedback-form). With --law integral the box is extended by the
+/// estimates b̂, d̂, r̂ (--box-b-hat-deg, --box-d-hat-mps2, --box-r-hat-deg-s2) and the function
+/// checked is W_I = W₂ + Σ c_i/2 β̂_i² with its rate along the flow and the estimates' updates
+/// (docs/integral-law.md §9b). Outcome: violated (exit 0; the worst state and its
 /// cause are reported) or no-violation-found — sampling evidence, not a proof. With --out
 /// DIR: samples.csv, region.json and the slice figures region_slices_altitude_speed and
 /// region_slices_altitude_gamma (PNG and SVG).
@@ -295,6 +343,15 @@ fn render_region(r: &RegionResult, files: &[String]) -> String {
         "",
     )
     .row("case", &r.case, "")
+    .row(
+        "law",
+        if r.law.is_empty() { "paper" } else { &r.law },
+        if r.estimate_half_widths.is_some() {
+            "checked: W_I = W2 + sum c_i/2 beta_hat_i^2 (docs/integral-law.md (I4))"
+        } else {
+            "checked: W2"
+        },
+    )
     .row("flow", serde_plain(&r.flow), "")
     .row("atmosphere", serde_plain(&r.atmosphere), "")
     .row(
@@ -308,40 +365,72 @@ fn render_region(r: &RegionResult, files: &[String]) -> String {
             num(r.half_widths.q_deg_s)
         ),
         "(h, V, gamma_D, theta - theta_c, q - q_c)",
-    )
-    .row("samples", r.samples, &format!("seed {}", r.seed))
-    .row(
-        "violations",
-        format!("{} ({:.3} %)", r.violations, 100.0 * r.violation_fraction),
-        "dW2/dt > 0 beyond round-off",
-    )
-    .row("refined", r.refined, "")
-    .row(
-        "outcome",
-        serde_plain(&r.outcome),
-        &format!("evidence: {}", r.evidence),
-    )
-    .row(
-        "worst state",
-        format!(
-            "h {} m, V {} m/s, gamma_D {:.4} deg, theta {:.3} deg, q {:.3} deg/s",
-            num(w.altitude_m),
-            num(w.speed_mps),
-            w.gamma_d_deg,
-            w.theta_deg,
-            w.q_deg_s
-        ),
-        "",
-    )
-    .row(
-        "  W2, dW2/dt",
-        format!("{:.4e}, {:.4e}", w.w2, w.w2_dot),
-        &match w.cause {
-            Some(c) => format!("increasing; cause: {}", c.name()),
-            None => "decreasing (the weakest decrease relative to W2)".into(),
-        },
-    )
-    .row(
+    );
+    if let Some(e) = &r.estimate_half_widths {
+        kv.row(
+            "estimate half-widths",
+            format!(
+                "{} deg, {} m/s2, {} deg/s2",
+                num(e.attitude_deg),
+                num(e.specific_force_mps2),
+                num(e.pitch_acceleration_deg_s2)
+            ),
+            "(b_hat, d_hat, r_hat)",
+        );
+    }
+    let checked = if r.estimate_half_widths.is_some() {
+        "dW_I/dt"
+    } else {
+        "dW2/dt"
+    };
+    kv.row("samples", r.samples, &format!("seed {}", r.seed))
+        .row(
+            "violations",
+            format!("{} ({:.3} %)", r.violations, 100.0 * r.violation_fraction),
+            &format!("{checked} > 0 beyond round-off"),
+        )
+        .row("refined", r.refined, "")
+        .row(
+            "outcome",
+            serde_plain(&r.outcome),
+            &format!("evidence: {}", r.evidence),
+        )
+        .row(
+            "worst state",
+            format!(
+                "h {} m, V {} m/s, gamma_D {:.4} deg, theta {:.3} deg, q {:.3} deg/s",
+                num(w.altitude_m),
+                num(w.speed_mps),
+                w.gamma_d_deg,
+                w.theta_deg,
+                w.q_deg_s
+            ),
+            "",
+        )
+        .row(
+            "  W2, dW2/dt",
+            format!("{:.4e}, {:.4e}", w.w2, w.w2_dot),
+            &match w.cause {
+                Some(c) => format!("increasing; cause: {}", c.name()),
+                None => "decreasing (the weakest decrease relative to W2)".into(),
+            },
+        );
+    if let Some(e) = &w.extended {
+        kv.row(
+            "  estimates",
+            format!(
+                "b_hat {:.4} deg, d_hat {:.4} m/s2, r_hat {:.3} deg/s2",
+                e.b_hat_deg, e.d_hat_mps2, e.r_hat_deg_s2
+            ),
+            "",
+        )
+        .row(
+            "  W_I, dW_I/dt",
+            format!("{:.4e}, {:.4e}", e.w_i, e.w_i_dot),
+            "",
+        );
+    }
+    kv.row(
         "level set c",
         match r.level_set_c {
             Some(c) => format!("{c:.4e}"),

@@ -56,6 +56,7 @@ impl Certificate {
             scaling: self.scaling,
             gains: self.gains,
             region: self.region,
+            integral_law: None,
         }
     }
 }

@@ -62,6 +62,7 @@ mod boxes;
 mod certificate;
 mod check;
 mod enclosure;
+mod obstruction;
 mod problem;
 
 pub use bnb::*;
@@ -69,4 +70,5 @@ pub use boxes::*;
 pub use certificate::*;
 pub use check::*;
 pub use enclosure::*;
+pub use obstruction::*;
 pub use problem::*;

@@ -41,6 +41,24 @@ impl CertifyProblem {
                 "the certificate is along the full flow (11) only",
             ));
         }
+        if spec.integral_law.is_some() {
+            // The attempt: W_I's rate sampled in the box shrunk about the rest point.
+            let obstruction = super::integral_law_obstruction(params, spec)?;
+            return Err(AnalysisError::NotCertifiable {
+                law: "integral".into(),
+                reason: if obstruction.blocks_every_shell() {
+                    format!(
+                        "dW_I/dt is indefinite to second order at the rest point, so every shell around it holds increases ({}); the integral law converges by LaSalle's invariance principle, not by a strict Lyapunov certificate (docs/integral-law.md §10b)",
+                        obstruction.describe()
+                    )
+                } else {
+                    format!(
+                        "the certificate's interval enclosures are of the paper's W2 only, and no increase of W_I was sampled near the rest point ({})",
+                        obstruction.describe()
+                    )
+                },
+            });
+        }
         check_cross_time(cross_time_s)?;
         Ok(CertifyProblem {
             problem: build_problem(params, spec)?,
