@@ -11,6 +11,7 @@ use std::path::PathBuf;
 use waverider_analysis::verify::certify::{read_certificate, CertificateVerdict, CertifyProblem};
 use waverider_analysis::verify::RegionProblem;
 use waverider_analysis::{AnalysisError, OperatingPoint};
+use waverider_design::LawKind;
 use waverider_report::outputs::{certificate_files, create_out_dir, region_files};
 
 /// A Python value as the library's `T`, the path of a bad field named
@@ -39,8 +40,11 @@ fn region_problem_of(problem: &Bound<'_, PyAny>) -> Result<RegionProblem, Failur
 }
 
 /// The region problem at (`altitude_m`, `mach`) with `verify region`'s default box and
-/// settings, the built-in model-error `case` and the paper's gains of `gains` (default: the
-/// embedded gains), as a dict to adjust and pass to `verify_region` or `verify_certify`.
+/// settings, the built-in model-error `case` and the gains of `gains` (default: the embedded
+/// gains), for the law the gains select (`Gains.with_law`), as a dict to adjust and pass to
+/// `verify_region` or `verify_certify`. For the integral law the
+/// dict carries `integral_law` (its gains) and the check is of W_I over the box extended by
+/// the estimates (`region.estimates`).
 #[pyfunction]
 #[pyo3(signature = (altitude_m, mach, mass_kg = None, case = "nominal", gains = None, vehicle = None))]
 pub fn region_problem<'py>(
@@ -55,8 +59,12 @@ pub fn region_problem<'py>(
     guard(|| {
         let params = params_of(vehicle);
         let point = OperatingPoint::new(params, altitude_m, mach, mass_kg);
-        let gains = gains.map(|g| g.file.gains).unwrap_or_default();
-        let problem = RegionProblem::new(point, gains).with_builtin_case(case)?;
+        let file = gains.map(|g| g.file).unwrap_or_default();
+        let problem = RegionProblem::new(point, file.gains).with_builtin_case(case)?;
+        let problem = match file.law {
+            LawKind::Paper => problem,
+            LawKind::Integral => problem.with_integral_law(file.integral),
+        };
         Ok(pythonize::pythonize(py, &problem)?)
     })
 }

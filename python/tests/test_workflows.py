@@ -30,6 +30,26 @@ def test_verify_region_is_the_cli_region(cli, tmp_path):
     assert {"samples.csv", "region.json"} <= names and any(n.endswith(".png") for n in names)
 
 
+def test_the_integral_laws_region_is_the_clis_and_certify_says_why_not(cli):
+    # W_I over the box extended by the estimates (docs/integral-law.md §9b).
+    want = cli.json(["verify", "region", "--altitude", "24000", "--mach", "5", "--samples", "512",
+                     "--law", "integral", "--box-b-hat-deg", "2"])
+    got = wr.verify_region(24_000, 5.0, samples=512, law="integral", estimates={"attitude_deg": 2.0})
+    assert want["law"] == "integral" and want["estimate_half_widths"]["attitude_deg"] == 2.0
+    assert assert_same(got.to_dict(), want) > 20
+    assert "w_i_dot" in got.worst["extended"]
+    # The gains' own law is used when no law is given.
+    p = wr.region_problem(24_000, 5.0, gains=wr.Gains().with_law("integral"))
+    assert p["integral_law"]["t_integral_s"] == 30.0
+    # No certificate: the measured obstruction, exit 1 on the command line, raised here.
+    code, message = cli.error(["verify", "certify", "--altitude", "24000", "--mach", "5",
+                               "--law", "integral"])
+    assert code == 1 and "altitude-integral" in message
+    with pytest.raises(wr.WaveriderError) as e:
+        wr.verify_certify(24_000, 5.0, law="integral")
+    assert str(e.value) == message
+
+
 def test_a_bad_region_problem_is_refused_by_name(cli):
     code, message = cli.error(["verify", "region", "--altitude", "24000", "--mach", "5",
                                "--box-speed-mps", "-1"])

@@ -424,7 +424,9 @@ def region_problem(
     mass_kg: Optional[float] = None,
     case: str = "nominal",
     gains: Optional[Gains] = None,
+    law: Optional[str] = None,
     box: Optional[Dict[str, float]] = None,
+    estimates: Optional[Dict[str, float]] = None,
     center: Optional[Dict[str, float]] = None,
     flow: Optional[str] = None,
     atmosphere: Optional[str] = None,
@@ -440,10 +442,24 @@ def region_problem(
     library's (and a certificate file's) field names; ``box`` and ``center`` update
     ``region.half_widths`` and ``region.center`` (keys ``altitude_m``, ``speed_mps``,
     ``gamma_deg``, ``theta_deg``, ``q_deg_s``), ``flow`` is ``"full"`` or
-    ``"feedback-form"``, ``atmosphere`` ``"exponential"`` or ``"homogeneous"``. An unknown
-    key is refused by name when the problem is used."""
+    ``"feedback-form"``, ``atmosphere`` ``"exponential"`` or ``"homogeneous"``. ``law`` is
+    ``"paper"`` or ``"integral"`` (default: the gains' ``law``); for the integral law the
+    function checked is W_I over the box extended by the estimates, whose half-widths
+    ``estimates`` updates (keys ``attitude_deg``, ``specific_force_mps2``,
+    ``pitch_acceleration_deg_s2``; docs/integral-law.md §9b). An unknown key is refused by
+    name when the problem is used."""
+    if law is not None:
+        gains = (gains if gains is not None else Gains()).with_law(law)
     p = _native.region_problem(float(altitude_m), float(mach), mass_kg, case, gains, vehicle)
     r = p["region"]
+    if estimates:
+        r["estimates"] = {
+            "attitude_deg": 4.0,
+            "specific_force_mps2": 4.0,
+            "pitch_acceleration_deg_s2": 120.0,
+            **r.get("estimates", {}),
+            **estimates,
+        }
     if box:
         r["half_widths"].update(box)
     if center:

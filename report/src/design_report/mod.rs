@@ -201,6 +201,8 @@ pub struct Findings {
     pub regions_not_checked: usize,
     /// Violated ones.
     pub regions_violated: usize,
+    /// Points where the integral law's W_I was found increasing (of those checked for it).
+    pub regions_integral_violated: usize,
     /// Tuning status (`converged`, …).
     pub tune_status: String,
     /// Campaign success rate and its 95 % Wilson interval.
@@ -344,6 +346,14 @@ pub fn build_report(
             .iter()
             .filter(|r| {
                 r.result
+                    .as_ref()
+                    .is_ok_and(|r| r.outcome == waverider_analysis::verify::RegionOutcome::Violated)
+            })
+            .count(),
+        regions_integral_violated: regions
+            .iter()
+            .filter(|r| {
+                r.integral
                     .as_ref()
                     .is_ok_and(|r| r.outcome == waverider_analysis::verify::RegionOutcome::Violated)
             })

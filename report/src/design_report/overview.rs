@@ -52,8 +52,8 @@ pub(crate) fn section(
         &mut t,
         "Lyapunov decrease over regions (sampled, design model)",
         format!(
-            "Ẇ₂ > 0 found at {} of {} schedule points checked ({} without a feasible trim not checked)",
-            f.regions_violated, f.regions, f.regions_not_checked
+            "Ẇ₂ > 0 found at {} of {} schedule points checked ({} without a feasible trim not checked); the integral law's Ẇ_I > 0 at {} (indefinite by design: docs/integral-law.md §9b)",
+            f.regions_violated, f.regions, f.regions_not_checked, f.regions_integral_violated
         ),
     );
     row(&mut t, "gain tuning", f.tune_status.clone());
