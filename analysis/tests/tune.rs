@@ -114,3 +114,110 @@ fn an_aoa_limit_below_every_trim_is_infeasible_before_any_flight() {
     }
     assert_eq!(r.iterations, 0);
 }
+
+#[test]
+fn the_integral_law_is_tuned_with_its_own_gains_free_and_checked_by_simulation() {
+    // The integral law tuned on the launch × the three cases at full mass: its four gains
+    // among the free variables (fourteen dual directions), the same AoA and pitch-rate
+    // limits. Checked independently: each flight re-simulated with the tuned law built by
+    // hand reaches the largest α after the window that the tuner reports (its flights sample
+    // every 0.05 s, the summary every step: never lower, at most 0.05° higher); the simulated
+    // merit never rises from one iteration to the next (steps are accepted by simulation);
+    // the gains file written selects the integral law with the tuned [integral] gains.
+    use waverider_analysis::flight::{IntegralLawDesign, LawDesign};
+    use waverider_analysis::tune::{TuneVariable, TuningProblem};
+    use waverider_design::{GainsFile, IntegralGains, LawKind};
+    let p = VehicleParams::default_vehicle();
+    let settings = TuneSettings {
+        scenarios: vec!["unhealthy-launch".into()],
+        masses_kg: vec![p.mass.initial_kg],
+        max_iterations: 3,
+        ..TuneSettings::for_vehicle(&p)
+    };
+    let truth = TruthVehicle::new(&p, p.mass.initial_kg).unwrap();
+    let start = IntegralGains::default();
+    // The paper's problem refuses the integral law's gains as free variables, by name.
+    let e = TuningProblem::new(
+        &p,
+        &truth,
+        Gains::default(),
+        Targets::for_law(LawKind::Integral),
+        settings.clone(),
+    )
+    .err()
+    .unwrap()
+    .to_string();
+    assert!(
+        e.contains("t_integral_s") || e.contains("c_attitude"),
+        "{e}"
+    );
+    let problem = TuningProblem::new(
+        &p,
+        &truth,
+        Gains::default(),
+        Targets::default(),
+        settings.clone(),
+    )
+    .unwrap()
+    .with_integral_law(start, Targets::for_law(LawKind::Integral))
+    .unwrap();
+    let outcome = problem
+        .tune_and_validate(&["unhealthy-launch"], |_| {})
+        .unwrap();
+    let r = &outcome.result;
+    assert!(r.status.has_gains(), "{:?}", r.status);
+    let tuned = r.integral_gains.expect("the integral law's tuned gains");
+    assert_eq!(r.start_integral_gains, Some(start));
+    for v in [
+        TuneVariable::TIntegralS,
+        TuneVariable::CAttitude,
+        TuneVariable::CSpecificForceS,
+        TuneVariable::CPitchS2,
+    ] {
+        let (_, a, b) = r
+            .variables
+            .iter()
+            .find(|(n, _, _)| n == v.name())
+            .unwrap_or_else(|| panic!("{} not free", v.name()));
+        // exp(ln x) is x to the last bit or two.
+        let given = v.value_in(&Gains::default(), Some(&start));
+        assert!((a - given).abs() <= 1e-14 * given, "{a} {given}");
+        assert_eq!(*b, v.value_in(&r.gains, Some(&tuned)));
+    }
+    for w in r.history.windows(2) {
+        assert!(w[1].merit <= w[0].merit, "{:?}", r.history);
+    }
+    let law = IntegralLawDesign {
+        gains: r.gains,
+        integral: tuned,
+        lever_mode: LeverMode::Reference,
+    };
+    let sc = Scenario::load("unhealthy-launch", &p).unwrap();
+    for peaks in &r.predicted {
+        let case = sc.case(&peaks.case).unwrap();
+        let built = law.build(&p, &sc, &case).unwrap();
+        let sum = simulate(
+            &truth,
+            built,
+            &sc,
+            &peaks.case,
+            &SimulationSettings::default(),
+            |_| {},
+        )
+        .unwrap()
+        .summary;
+        let g = sum.max_alpha_deg_after_1s - (settings.alpha_max_deg - settings.margin_deg);
+        assert!(
+            g >= peaks.simulated_alpha_max - 1e-9 && g - peaks.simulated_alpha_max < 0.05,
+            "{}: {g} against the tuner's {}",
+            peaks.case,
+            peaks.simulated_alpha_max
+        );
+    }
+    let text = outcome.gains_file("test").unwrap();
+    let file = GainsFile::from_toml_str(&text, "tuned").unwrap();
+    assert_eq!(file.law, LawKind::Integral);
+    assert_eq!(file.integral, tuned);
+    assert_eq!(file.gains, r.gains);
+    assert!(outcome.validation.is_some());
+}

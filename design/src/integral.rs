@@ -530,19 +530,12 @@ impl IntegralLaw {
         };
         let law = &self.law;
         let [b, d, r] = self.estimates;
-        let dual_law = ControlLaw::<D1> {
-            model: law.model.clone(),
-            gains: law.gains.map(|_, g| lift(g)),
-            limits: law.limits,
-            lever_mode: law.lever_mode,
-            reference: law.reference,
-            q_bar_rad_s: lift(law.q_bar_rad_s),
-            correction: Some(TrimCorrection {
-                attitude_rad: moving(b, a[0]),
-                specific_force_mps2: moving(d, a[1]),
-                pitch_acceleration_rad_s2: moving(r, a[2]),
-            }),
-        };
+        let mut dual_law = law.lifted::<1>();
+        dual_law.set_correction(Some(TrimCorrection {
+            attitude_rad: moving(b, a[0]),
+            specific_force_mps2: moving(d, a[1]),
+            pitch_acceleration_rad_s2: moving(r, a[2]),
+        }));
         let x: StateVector<D1> = law.to_feedback_coordinates(x_cm).map(lift);
         let w2 = dual_law.w2(&x, &u.map(lift));
         w2.eps

@@ -225,6 +225,27 @@ impl<G: GainScalar> ControlLaw<G> {
 }
 
 impl ControlLaw {
+    /// The same law with its gains (and estimates, if any) lifted to dual numbers with zero
+    /// derivatives: the law generic code evaluates when derivatives with respect to
+    /// something other than the state are wanted (the estimates, seeded by the caller
+    /// through [`ControlLaw::set_correction`]; the closed loop's linearisation).
+    pub fn lifted<const N: usize>(&self) -> ControlLaw<num_dual::DualSVec64<N>> {
+        let lift = num_dual::DualSVec64::<N>::from_re;
+        ControlLaw {
+            model: self.model.clone(),
+            gains: self.gains.map(|_, g| lift(g)),
+            limits: self.limits,
+            lever_mode: self.lever_mode,
+            reference: self.reference,
+            q_bar_rad_s: lift(self.q_bar_rad_s),
+            correction: self.correction.map(|c| TrimCorrection {
+                attitude_rad: lift(c.attitude_rad),
+                specific_force_mps2: lift(c.specific_force_mps2),
+                pitch_acceleration_rad_s2: lift(c.pitch_acceleration_rad_s2),
+            }),
+        }
+    }
+
     /// The controller's full model (11) at the centre-of-mass state `x_cm`, inputs `u`,
     /// corrected by the estimates when the law has them, so that its image in D coordinates
     /// is the corrected feedback form (I1): `V̇ += d̂`, `q̇ += r̂` and

@@ -2,7 +2,7 @@
 //! limits.
 
 use super::error::FailedRun;
-use super::simulate::load_gains;
+use super::simulate::{load_law, LawArg};
 use super::table::{num, KeyValues, Table};
 use super::{load_vehicle, to_json, Cli};
 use anyhow::Context;
@@ -10,6 +10,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
+use waverider_analysis::flight::LawChoice;
 use waverider_analysis::tune::{
     Targets, TuneResult, TuneSettings, TuneStatus, TunedAndValidated, TuningProblem, Validation,
     ValidationRow, VALIDATION_SCENARIOS,
@@ -22,6 +23,11 @@ use waverider_report::outputs::TuneDocument;
 /// the truth model), with α within [α_min + margin, α_max − margin] and |q| ≤ q_max − margin
 /// from the end of the recovery window on, the pitch-rate peaks inside the window penalised,
 /// and every step accepted only when it improves a merit function evaluated by simulation.
+///
+/// With --law integral (or a gains file with law = "integral") the integral law is tuned
+/// (docs/integral-law.md): its gains t_integral_s, c_attitude, c_specific_force_s and
+/// c_pitch_s2 are free beside the paper's ten, on fourteen dual directions, under the same
+/// limits; --write then writes a gains file that selects the integral law.
 ///
 /// Prints the tuned gains, the active constraints with their multipliers, the predicted and
 /// simulated peaks, the iteration history and the default-against-tuned validation (three
@@ -63,12 +69,19 @@ pub struct TuneArgs {
     )]
     pub cases: Vec<String>,
     /// Targets file (TOML: [free.NAME] tables with min, max, preferred, weight) [default:
-    /// the ten variables free on their default ranges].
+    /// the law's variables free on their default ranges: the paper's ten, and for the
+    /// integral law also t_integral_s, c_attitude, c_specific_force_s, c_pitch_s2].
     #[arg(long, value_name = "FILE")]
     pub targets: Option<PathBuf>,
-    /// Starting gains file [default: the embedded gains].
+    /// Starting gains file [default: the embedded gains]; its `law` key picks the law tuned
+    /// unless --law is given.
     #[arg(long, value_name = "FILE")]
     pub gains: Option<PathBuf>,
+    /// The law tuned: the paper's, or the integral law (its gains then among the free
+    /// variables, under the same AoA and pitch-rate limits) [default: the gains file's
+    /// `law`, else paper].
+    #[arg(long, value_enum)]
+    pub law: Option<LawArg>,
     /// Iterations at most.
     #[arg(long, default_value_t = 12, value_name = "N")]
     pub max_iterations: usize,
@@ -100,11 +113,17 @@ pub fn run(cli: &Cli, a: &TuneArgs) -> anyhow::Result<String> {
     settings.max_iterations = a.max_iterations;
     settings.cases = a.cases.clone();
     settings.validate()?;
+    let law = load_law(
+        &a.gains,
+        a.law.map(Into::into),
+        waverider_design::LeverMode::Reference,
+    )?;
     let targets = match &a.targets {
         Some(path) => Targets::from_file(path)?,
-        None => Targets::default(),
+        None => Targets::for_law(law.kind()),
     };
-    let start = load_gains(&a.gains)?;
+    targets.validate_for(law.kind())?;
+    let start = *law.gains();
     if let Some(dir) = &a.out {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
@@ -119,7 +138,13 @@ pub fn run(cli: &Cli, a: &TuneArgs) -> anyhow::Result<String> {
         b
     });
     let plant = waverider_model::TruthVehicle::new(&params, params.mass.initial_kg)?;
-    let problem = TuningProblem::new(&params, &plant, start, targets, settings)?;
+    let problem = match law {
+        LawChoice::Paper(_) => TuningProblem::new(&params, &plant, start, targets, settings)?,
+        LawChoice::Integral(i) => {
+            TuningProblem::new(&params, &plant, start, Targets::default(), settings)?
+                .with_integral_law(i.integral, targets)?
+        }
+    };
     let outcome = problem.tune_and_validate(&VALIDATION_SCENARIOS, |it| {
         if let Some(b) = &bar {
             b.set_position(it.iteration as u64);
@@ -173,6 +198,15 @@ fn render(r: &TuneResult, v: &Option<Validation>, files: &[String]) -> String {
     let s = &r.settings;
     let mut kv = KeyValues::default();
     kv.row("status", r.status.name(), "")
+        .row(
+            "law",
+            if r.integral_gains.is_some() {
+                "integral"
+            } else {
+                "paper"
+            },
+            "",
+        )
         .row("iterations", r.iterations, "")
         .row(
             "limits after the window",

@@ -7,27 +7,33 @@ use crate::scenario::Scenario;
 use crate::tune::{Family, TuneSettings, TuneVariable, ROWS_PER_FAMILY, VARIABLES};
 use nalgebra::Const;
 use num_dual::{Derivative, Dual, DualSVec64};
-use waverider_design::{GainScalar, Gains, LeverMode, WithGains};
+use waverider_design::{
+    AnyLaw, GainScalar, Gains, IntegralGains, IntegralLaw, LeverMode, WithGains,
+};
 use waverider_model::{MassStatePlant, ModelScaling, VehicleParams};
 
-/// Number of dual directions (one per variable).
-pub(super) const N: usize = TuneVariable::ALL.len();
-/// The scalar of the sensitivity flights: one dual direction per variable.
-pub(super) type D = DualSVec64<N>;
+/// Dual directions when the paper's law is tuned: one per variable of
+/// [`TuneVariable::PAPER`].
+pub(super) const N_PAPER: usize = TuneVariable::PAPER.len();
+/// Dual directions when the integral law is tuned: one per variable of
+/// [`TuneVariable::ALL`] (the paper's ten, then the integral law's four). The paper's
+/// tuning keeps ten directions: its flights do not carry four zero derivatives.
+pub(super) const N_INTEGRAL: usize = TuneVariable::ALL.len();
 
-/// A value with its gradient with respect to the ten log-gains.
+/// A value with its gradient with respect to the log-gains (one direction per variable of
+/// [`TuneVariable::ALL`]; the integral law's stay zero when the paper's law is tuned).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(super) struct Lin {
+pub(super) struct Lin<const N: usize> {
     pub(super) value: f64,
     pub(super) grad: [f64; N],
 }
 
-pub(super) trait AsLin: GainScalar {
-    fn lin(self) -> Lin;
+pub(super) trait AsLin<const N: usize>: GainScalar {
+    fn lin(self) -> Lin<N>;
 }
 
-impl AsLin for f64 {
-    fn lin(self) -> Lin {
+impl<const N: usize> AsLin<N> for f64 {
+    fn lin(self) -> Lin<N> {
         Lin {
             value: self,
             grad: [0.0; N],
@@ -35,8 +41,8 @@ impl AsLin for f64 {
     }
 }
 
-impl AsLin for D {
-    fn lin(self) -> Lin {
+impl<const N: usize> AsLin<N> for DualSVec64<N> {
+    fn lin(self) -> Lin<N> {
         let e = self.eps.unwrap_generic(Const::<N>, Const::<1>);
         Lin {
             value: self.re,
@@ -79,30 +85,42 @@ impl<G: GainScalar> Observer<G> for Recorder<G> {
     }
 }
 
-/// The gains at log-values `x` (free variables) over `base`; with `D` the free variables are
-/// seeded so that derivatives are with respect to their logarithms.
-pub(super) fn gains_at<G: GainScalar>(
+/// The gains of the law a tuning flies: the paper's, and the integral law's when it is the
+/// integral law that is tuned.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct LawGains<G> {
+    pub(super) gains: Gains<G>,
+    pub(super) integral: Option<IntegralGains<G>>,
+}
+
+/// The gains at log-values `x` (free variables) over `base` (and the integral law's over
+/// `integral`); with `D` the free variables are seeded so that derivatives are with respect
+/// to their logarithms.
+pub(super) fn gains_at<G: GainScalar, const N: usize>(
     base: &Gains,
+    integral: Option<&IntegralGains>,
     x: &[f64; N],
     free: &[bool; N],
     seed: impl Fn(f64, usize) -> G,
-) -> Gains<G> {
+) -> LawGains<G> {
     let index = |name: &str| VARIABLES.iter().position(|v| *v == name);
-    let mut g = base.map(|name, v| match index(name) {
-        Some(i) if free[i] => seed(x[i].exp(), i),
+    let value = |name: &str, v: f64| match index(name) {
+        Some(i) if free.get(i) == Some(&true) => seed(x[i].exp(), i),
         _ => G::from(v),
-    });
+    };
+    let mut g = base.map(&value);
+    let integral = integral.map(|ig| ig.map(&value));
     let r = TuneVariable::CThetaOverCQ.index();
     if free[r] {
         // c_q = c_θ / ratio: d c_q / d ln ratio = −c_q.
         let ratio = seed(x[r].exp(), r);
         g.c_q = G::from(base.c_theta) / ratio;
     }
-    g
+    LawGains { gains: g, integral }
 }
 
-pub(super) fn seed_dual(value: f64, i: usize) -> D {
-    let mut d = D::from(value);
+pub(super) fn seed_dual<const N: usize>(value: f64, i: usize) -> DualSVec64<N> {
+    let mut d = DualSVec64::<N>::from(value);
     d.eps = Derivative::derivative_generic(Const::<N>, Const::<1>, i) * value;
     d
 }
@@ -111,7 +129,7 @@ pub(super) fn fly<G: GainScalar, P: MassStatePlant>(
     params: &VehicleParams,
     plant: &P,
     spec: &Spec,
-    gains: Gains<G>,
+    gains: LawGains<G>,
     settings: FlightSettings,
 ) -> Result<Recorder<G>, AnalysisError>
 where
@@ -119,13 +137,17 @@ where
     Dual<Dual<G>>: WithGains<G>,
 {
     let plant = plant.at_mass(spec.mass_kg)?;
-    let law = build_control_law(
+    let paper = build_control_law(
         params,
         &spec.scenario,
         &spec.case,
-        gains,
+        gains.gains,
         LeverMode::Reference,
     )?;
+    let law = match gains.integral {
+        None => AnyLaw::Paper(paper),
+        Some(ig) => AnyLaw::Integral(IntegralLaw::new(paper, ig)?),
+    };
     let flight = Flight::new(&plant, law, &spec.scenario, settings)?;
     let mut rec = Recorder {
         stride: STRIDE,
@@ -156,19 +178,19 @@ where
 
 /// A constraint value g ≤ 0 at one sample.
 #[derive(Debug, Clone, Copy)]
-pub(super) struct Row {
+pub(super) struct Row<const N: usize> {
     pub(super) family: Family,
     pub(super) t_s: f64,
     /// The quantity (deg or deg/s) and the limit it is held to.
     pub(super) value: f64,
     pub(super) limit: f64,
-    pub(super) g: Lin,
+    pub(super) g: Lin<N>,
 }
 
 /// Residuals and constraints of one flight.
-pub(super) struct Terms {
-    pub(super) residuals: Vec<Lin>,
-    pub(super) rows: Vec<Row>,
+pub(super) struct Terms<const N: usize> {
+    pub(super) residuals: Vec<Lin<N>>,
+    pub(super) rows: Vec<Row<N>>,
 }
 
 /// Weight of the pitch-rate excess inside the recovery window against the tracking errors.
@@ -177,9 +199,9 @@ pub(super) const WINDOW_WEIGHT: f64 = 10.0;
 /// Tracking residuals every this many recorded samples (1 s).
 pub(super) const RESIDUAL_EVERY: usize = 20;
 
-pub(super) fn terms<G: AsLin>(rec: &Recorder<G>, s: &TuneSettings) -> Terms {
+pub(super) fn terms<G: AsLin<N>, const N: usize>(rec: &Recorder<G>, s: &TuneSettings) -> Terms<N> {
     let deg = 180.0 / std::f64::consts::PI;
-    let scale = |l: Lin, k: f64| Lin {
+    let scale = |l: Lin<N>, k: f64| Lin {
         value: l.value * k,
         grad: l.grad.map(|v| v * k),
     };
@@ -212,7 +234,7 @@ pub(super) fn terms<G: AsLin>(rec: &Recorder<G>, s: &TuneSettings) -> Terms {
         let hi = s.alpha_max_deg - s.margin_deg;
         let lo = s.alpha_min_deg + s.margin_deg;
         let qmax = s.q_max_deg_s - s.margin_deg;
-        let shift = |l: Lin, c: f64, sign: f64| Lin {
+        let shift = |l: Lin<N>, c: f64, sign: f64| Lin {
             value: sign * l.value - c,
             grad: l.grad.map(|v| sign * v),
         };
@@ -243,7 +265,7 @@ pub(super) fn terms<G: AsLin>(rec: &Recorder<G>, s: &TuneSettings) -> Terms {
 }
 
 /// Per family the worst g of a flight.
-pub(super) fn worst(rows: &[Row], f: Family) -> f64 {
+pub(super) fn worst<const N: usize>(rows: &[Row<N>], f: Family) -> f64 {
     rows.iter()
         .filter(|r| r.family == f)
         .map(|r| r.g.value)
@@ -254,12 +276,12 @@ pub(super) const FAMILIES: [Family; 3] = [Family::AlphaMax, Family::AlphaMin, Fa
 
 /// The near-active rows of a flight: per family the local maxima over time of g with
 /// g > −1° (AoA) or −2°/s (q), the [`ROWS_PER_FAMILY`] largest.
-pub(super) fn near_active(rows: &[Row]) -> Vec<Row> {
+pub(super) fn near_active<const N: usize>(rows: &[Row<N>]) -> Vec<Row<N>> {
     let mut out = Vec::new();
     for f in FAMILIES {
-        let fam: Vec<&Row> = rows.iter().filter(|r| r.family == f).collect();
+        let fam: Vec<&Row<N>> = rows.iter().filter(|r| r.family == f).collect();
         let band = if f == Family::PitchRate { 2.0 } else { 1.0 };
-        let mut peaks: Vec<&Row> = (0..fam.len())
+        let mut peaks: Vec<&Row<N>> = (0..fam.len())
             .filter(|&k| {
                 let g = fam[k].g.value;
                 g > -band

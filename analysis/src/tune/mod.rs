@@ -51,17 +51,19 @@ mod validate;
 
 pub use run::{tune, TuningProblem};
 pub use validate::{
-    region_comparison, region_comparison_of, validate_gains, validate_gains_on, RegionComparison,
-    TunedAndValidated, Validation, ValidationRow, ValidationSet,
+    law_of, region_comparison, region_comparison_of, region_comparison_of_laws, validate_gains,
+    validate_gains_on, validate_law_on, RegionComparison, TunedAndValidated, Validation,
+    ValidationRow, ValidationSet,
 };
 
 use crate::error::AnalysisError;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use waverider_design::Gains;
+use waverider_design::{Gains, IntegralGains, LawKind};
 
-/// A tunable variable of the paper's law: a gain, or the ratio c_θ / c_q (c_θ held, so that
-/// the ratio moves c_q). The decision variable is its natural logarithm.
+/// A tunable variable: a gain of the paper's law, the ratio c_θ / c_q (c_θ held, so that the
+/// ratio moves c_q), or (tuning the integral law) one of the integral law's gains
+/// (`docs/integral-law.md` §7). The decision variable is its natural logarithm.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum TuneVariable {
@@ -89,11 +91,41 @@ pub enum TuneVariable {
     /// c_θ / c_q, the weights of W₁ (35) and W₂ (38).
     #[serde(rename = "c_theta_over_c_q")]
     CThetaOverCQ,
+    /// The integral law: T_I, the integral time of the altitude term in ḃ̂ (I5), s.
+    #[serde(rename = "t_integral_s")]
+    TIntegralS,
+    /// The integral law: c_b, the weight of b̃² in W_I (I4).
+    #[serde(rename = "c_attitude")]
+    CAttitude,
+    /// The integral law: c_d, the weight of d̃² in W_I, s.
+    #[serde(rename = "c_specific_force_s")]
+    CSpecificForceS,
+    /// The integral law: c_r, the weight of r̃² in W_I, s².
+    #[serde(rename = "c_pitch_s2")]
+    CPitchS2,
 }
 
 impl TuneVariable {
     /// Every variable, in the order of the dual-number directions.
-    pub const ALL: [TuneVariable; 10] = [
+    pub const ALL: [TuneVariable; 14] = [
+        TuneVariable::KH,
+        TuneVariable::HBar,
+        TuneVariable::KGamma,
+        TuneVariable::KEta,
+        TuneVariable::KE,
+        TuneVariable::EBar,
+        TuneVariable::KThetaPerS,
+        TuneVariable::QBarDegS,
+        TuneVariable::KQPerS,
+        TuneVariable::CThetaOverCQ,
+        TuneVariable::TIntegralS,
+        TuneVariable::CAttitude,
+        TuneVariable::CSpecificForceS,
+        TuneVariable::CPitchS2,
+    ];
+
+    /// The variables of the paper's law (the first ten of [`TuneVariable::ALL`]).
+    pub const PAPER: [TuneVariable; 10] = [
         TuneVariable::KH,
         TuneVariable::HBar,
         TuneVariable::KGamma,
@@ -105,6 +137,11 @@ impl TuneVariable {
         TuneVariable::KQPerS,
         TuneVariable::CThetaOverCQ,
     ];
+
+    /// A gain of the integral law (`[integral]` of a gains file), not of the paper's.
+    pub fn of_integral_law(self) -> bool {
+        self.index() >= TuneVariable::PAPER.len()
+    }
 
     /// The name in targets files and results (the gains file's key, or `c_theta_over_c_q`).
     pub fn name(self) -> &'static str {
@@ -124,15 +161,34 @@ impl TuneVariable {
             .map(|i| TuneVariable::ALL[i])
     }
 
-    /// Its value in `gains`.
+    /// Its value in `gains` (NaN for a gain of the integral law: see
+    /// [`TuneVariable::value_in`]).
     pub fn value(self, gains: &Gains) -> f64 {
         variable_value(gains, self.name())
+    }
+
+    /// Its value in the paper's `gains` and the integral law's `integral` (NaN for a gain of
+    /// the integral law when `integral` is `None`).
+    pub fn value_in(self, gains: &Gains, integral: Option<&IntegralGains>) -> f64 {
+        if self.of_integral_law() {
+            let mut out = f64::NAN;
+            if let Some(ig) = integral {
+                ig.map(|n, v| {
+                    if n == self.name() {
+                        out = v;
+                    }
+                });
+            }
+            out
+        } else {
+            self.value(gains)
+        }
     }
 }
 
 /// The names of the decision variables ([`TuneVariable::ALL`]), in the order of the
-/// dual-number directions.
-pub const VARIABLES: [&str; 10] = [
+/// dual-number directions: the paper's ten, then the integral law's four.
+pub const VARIABLES: [&str; 14] = [
     "k_h",
     "h_bar",
     "k_gamma",
@@ -143,6 +199,10 @@ pub const VARIABLES: [&str; 10] = [
     "q_bar_deg_s",
     "k_q_per_s",
     "c_theta_over_c_q",
+    "t_integral_s",
+    "c_attitude",
+    "c_specific_force_s",
+    "c_pitch_s2",
 ];
 
 /// Constraint rows kept per flight and family.
@@ -172,6 +232,8 @@ fn default_weight() -> f64 {
 }
 
 /// The documented default range of a variable: a decade or more around the default gain.
+/// The integral law's: T_I from 5 s (the Routh bound of its altitude loop is 3.7 s at
+/// 24 km, Mach 5, `docs/integral-law.md` §7) to 300 s, the weights a decade either way.
 pub fn default_range(name: &str) -> Option<GainRange> {
     let (min, max) = match name {
         "k_h" => (1e-5, 1e-3),
@@ -184,6 +246,10 @@ pub fn default_range(name: &str) -> Option<GainRange> {
         "q_bar_deg_s" => (1.0, 10.0),
         "k_q_per_s" => (1.0, 20.0),
         "c_theta_over_c_q" => (0.1, 10.0),
+        "t_integral_s" => (5.0, 300.0),
+        "c_attitude" => (1e4, 1e6),
+        "c_specific_force_s" => (5.0, 500.0),
+        "c_pitch_s2" => (100.0, 1e4),
         _ => return None,
     };
     Some(GainRange {
@@ -203,18 +269,50 @@ pub struct Targets {
 }
 
 impl Default for Targets {
-    /// Every variable free on its default range.
+    /// Every variable of the paper's law free on its default range.
     fn default() -> Self {
-        Targets {
-            free: VARIABLES
-                .iter()
-                .map(|n| (n.to_string(), default_range(n).expect("known")))
-                .collect(),
-        }
+        Targets::for_law(LawKind::Paper)
     }
 }
 
 impl Targets {
+    /// Every variable of the law `law` free on its default range: the paper's ten, and for
+    /// the integral law also its four gains.
+    pub fn for_law(law: LawKind) -> Targets {
+        Targets {
+            free: TuneVariable::ALL
+                .iter()
+                .filter(|v| law == LawKind::Integral || !v.of_integral_law())
+                .map(|v| {
+                    (
+                        v.name().to_string(),
+                        default_range(v.name()).expect("known"),
+                    )
+                })
+                .collect(),
+        }
+    }
+
+    /// [`Targets::validate`], and no gain of the integral law free unless the law tuned is
+    /// the integral law.
+    pub fn validate_for(&self, law: LawKind) -> Result<(), AnalysisError> {
+        self.validate()?;
+        if law == LawKind::Paper {
+            if let Some(name) = self
+                .free
+                .keys()
+                .find(|n| TuneVariable::from_name(n).is_some_and(TuneVariable::of_integral_law))
+            {
+                return Err(AnalysisError::invalid_text(
+                    "targets: free gain",
+                    name.as_str(),
+                    "a gain of the integral law: tune the integral law (tune --law integral, or law = \"integral\" in the gains file)",
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// Parses a targets file (unknown keys and names refused).
     pub fn from_toml_str(text: &str, source: &str) -> Result<Targets, AnalysisError> {
         let t: Targets = toml::from_str(text)
@@ -603,6 +701,12 @@ pub struct TuneResult {
     pub gains: Gains,
     /// The starting gains.
     pub start_gains: Gains,
+    /// Tuning the integral law: its tuned gains (`None`: the paper's law was tuned).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub integral_gains: Option<IntegralGains>,
+    /// Tuning the integral law: its starting gains.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_integral_gains: Option<IntegralGains>,
     /// The free variables with their start and tuned values.
     pub variables: Vec<(String, f64, f64)>,
     /// The active constraints of the last QP.
@@ -627,10 +731,22 @@ mod variable_tests {
             let name = v.name();
             assert_eq!(TuneVariable::from_name(name), Some(v));
             assert_eq!(serde_json::to_value(v).unwrap(), name);
-            if v != TuneVariable::CThetaOverCQ {
+            if v.of_integral_law() {
+                assert!(
+                    waverider_design::INTEGRAL_GAIN_NAMES.contains(&name),
+                    "{name}"
+                );
+            } else if v != TuneVariable::CThetaOverCQ {
                 assert!(waverider_design::GAIN_NAMES.contains(&name), "{name}");
             }
         }
+        assert_eq!(TuneVariable::PAPER, TuneVariable::ALL[..10]);
+        let ig = IntegralGains::default();
+        assert_eq!(
+            TuneVariable::TIntegralS.value_in(&Gains::default(), Some(&ig)),
+            ig.t_integral_s
+        );
+        assert!(TuneVariable::TIntegralS.value(&Gains::default()).is_nan());
         let g = Gains::default();
         assert_eq!(TuneVariable::CThetaOverCQ.value(&g), g.c_theta / g.c_q);
         assert_eq!(TuneVariable::KH.value(&g), g.k_h);

@@ -3,7 +3,8 @@
 use super::flights::*;
 use super::subproblem::*;
 use super::validate::{
-    region_comparison_of, validate_gains_on, TunedAndValidated, Validation, ValidationSet,
+    law_of, region_comparison_of_laws, validate_law_on, TunedAndValidated, Validation,
+    ValidationSet,
 };
 use crate::error::AnalysisError;
 use crate::scenario::Scenario;
@@ -12,7 +13,7 @@ use crate::tune::{
     ActiveConstraint, Family, Iteration, PredictedPeaks, Targets, TuneResult, TuneSettings,
     TuneStatus, VARIABLES,
 };
-use waverider_design::Gains;
+use waverider_design::{Gains, IntegralGains, LawKind};
 use waverider_model::{MassStatePlant, TrimSettings, TruthVehicle, VehicleParams};
 
 /// Tunes the gains starting from `start` on the tuning set of `settings`, flown against the
@@ -32,7 +33,8 @@ pub fn tune(
 /// against `plant` (any [`MassStatePlant`], evaluated at each tuning flight's mass) on the
 /// tuning set (`scenarios` × `settings.cases` × `settings.masses_kg`) and under the limits of
 /// `settings`, with the free variables and ranges of `targets`. The controller is the
-/// paper's law on `params`' design model scaled by each flight's case.
+/// paper's law on `params`' design model scaled by each flight's case, or the integral law
+/// on top of it ([`TuningProblem::with_integral_law`]), whose own gains may then be free.
 pub struct TuningProblem<'a, P: MassStatePlant> {
     /// The vehicle file: the controller's design model.
     pub params: &'a VehicleParams,
@@ -47,6 +49,9 @@ pub struct TuningProblem<'a, P: MassStatePlant> {
     pub settings: TuneSettings,
     /// The stress scenarios of the tuning set, as values.
     pub scenarios: Vec<Scenario>,
+    /// The integral law's starting gains when the integral law is tuned (`None`: the
+    /// paper's law).
+    pub integral_law: Option<IntegralGains>,
 }
 
 impl<'a, P: MassStatePlant> TuningProblem<'a, P> {
@@ -60,7 +65,7 @@ impl<'a, P: MassStatePlant> TuningProblem<'a, P> {
         settings: TuneSettings,
     ) -> Result<TuningProblem<'a, P>, AnalysisError> {
         settings.validate()?;
-        targets.validate()?;
+        targets.validate_for(LawKind::Paper)?;
         start.validate().map_err(AnalysisError::from)?;
         let scenarios = settings
             .scenarios
@@ -74,7 +79,34 @@ impl<'a, P: MassStatePlant> TuningProblem<'a, P> {
             targets,
             settings,
             scenarios,
+            integral_law: None,
         })
+    }
+
+    /// The same problem for the integral law with the starting gains `integral` on top of
+    /// the paper's, with `targets` (which may free the integral law's gains, e.g.
+    /// [`Targets::for_law`]).
+    pub fn with_integral_law(
+        self,
+        integral: IntegralGains,
+        targets: Targets,
+    ) -> Result<TuningProblem<'a, P>, AnalysisError> {
+        integral.validate().map_err(AnalysisError::from)?;
+        targets.validate_for(LawKind::Integral)?;
+        Ok(TuningProblem {
+            integral_law: Some(integral),
+            targets,
+            ..self
+        })
+    }
+
+    /// The law tuned.
+    pub fn law(&self) -> LawKind {
+        if self.integral_law.is_some() {
+            LawKind::Integral
+        } else {
+            LawKind::Paper
+        }
     }
 
     /// The same problem on other stress scenarios (validated against the vehicle file;
@@ -117,16 +149,13 @@ impl<'a, P: MassStatePlant> TuningProblem<'a, P> {
                 cases: &crate::tune::VALIDATION_CASES,
                 window_s: self.settings.window_s,
             };
-            let on = |g: &Gains| validate_gains_on(self.params, self.plant, g, &set);
+            let start = law_of(&result.start_gains, result.start_integral_gains.as_ref());
+            let tuned = law_of(&result.gains, result.integral_gains.as_ref());
+            let on = |law: &_| validate_law_on(self.params, self.plant, law, &set);
             Some(Validation {
-                default: on(&result.start_gains)?,
-                tuned: on(&result.gains)?,
-                region: region_comparison_of(
-                    self.params,
-                    &result.start_gains,
-                    &result.gains,
-                    &self.scenarios,
-                )?,
+                default: on(&start)?,
+                tuned: on(&tuned)?,
+                region: region_comparison_of_laws(self.params, &start, &tuned, &self.scenarios)?,
             })
         } else {
             None
@@ -203,7 +232,7 @@ fn infeasible_reference<P: MassStatePlant>(
 
 /// The decision variables at the start: log-gains `x` (free ones clamped into their
 /// ranges), which are free, their bounds, preferred values and weights.
-struct StartVariables {
+struct StartVariables<const N: usize> {
     x: [f64; N],
     free: [bool; N],
     lo: [f64; N],
@@ -212,12 +241,19 @@ struct StartVariables {
     weight: [f64; N],
 }
 
-fn start_variables(start: &Gains, targets: &Targets) -> StartVariables {
+fn start_variables<const N: usize>(
+    start: &Gains,
+    integral: Option<&IntegralGains>,
+    targets: &Targets,
+) -> StartVariables<N> {
     let mut free = [false; N];
     let (mut lo, mut hi, mut preferred, mut weight) = ([0.0; N], [0.0; N], [0.0; N], [0.0; N]);
     let mut x = [0.0; N];
-    for (i, name) in VARIABLES.iter().enumerate() {
-        x[i] = crate::tune::variable_value(start, name).ln();
+    for (i, name) in VARIABLES.iter().enumerate().take(N) {
+        // NaN for the integral law's gains when the paper's law is tuned (never free then).
+        x[i] = crate::tune::TuneVariable::ALL[i]
+            .value_in(start, integral)
+            .ln();
         if let Some(r) = targets.free.get(*name) {
             free[i] = true;
             lo[i] = r.min.ln();
@@ -240,20 +276,20 @@ fn start_variables(start: &Gains, targets: &Targets) -> StartVariables {
 /// The trust-region loop of one iteration: QP subproblems on shrinking radii until a step
 /// lowers the simulated merit (accepted, the radius then adapted to the ratio of actual to
 /// predicted reduction), the QP fails, or the radius falls below 1e-3.
-struct Attempt {
-    accepted: Option<Accepted>,
+struct Attempt<const N: usize> {
+    accepted: Option<Accepted<N>>,
     rejected: usize,
     qp_status: QpStatus,
     rows: usize,
 }
 
-fn trust_region_step<P: MassStatePlant>(
-    problem: &Problem<'_, P>,
+fn trust_region_step<P: MassStatePlant, const N: usize>(
+    problem: &Problem<'_, P, N>,
     x: &[f64; N],
-    lin: &Linearisation,
+    lin: &Linearisation<N>,
     current: &Evaluation,
     radius: &mut f64,
-) -> Result<Attempt, AnalysisError> {
+) -> Result<Attempt<N>, AnalysisError> {
     let free_idx: Vec<usize> = (0..N).filter(|&i| problem.free[i]).collect();
     let mut attempt = Attempt {
         accepted: None,
@@ -343,9 +379,9 @@ fn violation_of(e: &Evaluation) -> f64 {
 
 /// A run that ended still violated (beyond 0.05) is infeasible: the status names the flight
 /// and the family that is exceeded most.
-fn still_violated<P: MassStatePlant>(
+fn still_violated<P: MassStatePlant, const N: usize>(
     status: TuneStatus,
-    problem: &Problem<'_, P>,
+    problem: &Problem<'_, P, N>,
     current: &Evaluation,
 ) -> TuneStatus {
     if !(matches!(
@@ -375,9 +411,9 @@ fn still_violated<P: MassStatePlant>(
 
 /// Peaks predicted by the last linearisation (at `x_lin`) at the final log-gains `x`,
 /// against the starting gains' and the simulated ones.
-fn predicted_peaks<P: MassStatePlant>(
-    problem: &Problem<'_, P>,
-    (lin, x_lin): &(Linearisation, [f64; N]),
+fn predicted_peaks<P: MassStatePlant, const N: usize>(
+    problem: &Problem<'_, P, N>,
+    (lin, x_lin): &(Linearisation<N>, [f64; N]),
     x: &[f64; N],
     start_worst: &[[f64; 3]],
     current: &Evaluation,
@@ -419,6 +455,18 @@ fn predicted_peaks<P: MassStatePlant>(
 /// no step is found, a QP fails or the iteration limit is reached.
 fn tune_on<P: MassStatePlant>(
     tp: &TuningProblem<'_, P>,
+    progress: impl FnMut(&Iteration),
+) -> Result<TuneResult, AnalysisError> {
+    // The paper's law flies on ten dual directions, the integral law on fourteen.
+    match tp.law() {
+        LawKind::Paper => tune_with::<P, N_PAPER>(tp, progress),
+        LawKind::Integral => tune_with::<P, N_INTEGRAL>(tp, progress),
+    }
+}
+
+/// [`tune_on`] with `N` dual directions (the first `N` variables of `TuneVariable::ALL`).
+fn tune_with<P: MassStatePlant, const N: usize>(
+    tp: &TuningProblem<'_, P>,
     mut progress: impl FnMut(&Iteration),
 ) -> Result<TuneResult, AnalysisError> {
     let TuningProblem {
@@ -429,8 +477,9 @@ fn tune_on<P: MassStatePlant>(
         ..
     } = *tp;
     let start = &tp.start;
+    let integral = tp.integral_law.as_ref();
     settings.validate()?;
-    targets.validate()?;
+    targets.validate_for(tp.law())?;
     start.validate().map_err(AnalysisError::from)?;
     let specs = tuning_set(&tp.scenarios, settings)?;
     let blank = |status: TuneStatus| TuneResult {
@@ -438,6 +487,8 @@ fn tune_on<P: MassStatePlant>(
         iterations: 0,
         gains: *start,
         start_gains: *start,
+        integral_gains: integral.copied(),
+        start_integral_gains: integral.copied(),
         variables: Vec::new(),
         active_constraints: Vec::new(),
         predicted: Vec::new(),
@@ -454,7 +505,7 @@ fn tune_on<P: MassStatePlant>(
         hi,
         preferred,
         weight,
-    } = start_variables(start, targets);
+    } = start_variables(start, integral, targets);
     let mut problem = Problem {
         residual_scale: 1.0,
         params,
@@ -462,6 +513,7 @@ fn tune_on<P: MassStatePlant>(
         settings,
         specs,
         base: *start,
+        integral_base: integral.copied(),
         free,
         lo,
         hi,
@@ -481,7 +533,7 @@ fn tune_on<P: MassStatePlant>(
     let mut history = Vec::new();
     let mut status = TuneStatus::IterationLimit;
     let mut last_active: Vec<ActiveConstraint> = Vec::new();
-    let mut last_lin: Option<(Linearisation, [f64; N])> = None;
+    let mut last_lin: Option<(Linearisation<N>, [f64; N])> = None;
     let mut previous_active_set: Vec<(usize, Family)> = Vec::new();
     for it in 1..=settings.max_iterations {
         let lin = problem.linearise(&x)?;
@@ -559,7 +611,7 @@ fn tune_on<P: MassStatePlant>(
         }
     }
     let status = still_violated(status, &problem, &current);
-    let gains = gains_at(&problem.base, &x, &problem.free, |v, _| v);
+    let tuned = gains_at(&problem.base, integral, &x, &problem.free, |v, _| v);
     let predicted = last_lin
         .as_ref()
         .map(|l| predicted_peaks(&problem, l, &x, &start_worst, &current))
@@ -567,8 +619,10 @@ fn tune_on<P: MassStatePlant>(
     Ok(TuneResult {
         status,
         iterations: history.len(),
-        gains,
+        gains: tuned.gains,
         start_gains: *start,
+        integral_gains: tuned.integral,
+        start_integral_gains: integral.copied(),
         variables: free_idx
             .iter()
             .map(|&i| (VARIABLES[i].to_string(), x_start[i].exp(), x[i].exp()))
@@ -608,7 +662,7 @@ mod tests {
     fn fly_without_refresh<G: GainScalar>(
         p: &VehicleParams,
         spec: &Spec,
-        g: Gains<G>,
+        g: LawGains<G>,
     ) -> Recorder<G>
     where
         Dual<G>: WithGains<G>,
@@ -622,8 +676,89 @@ mod tests {
         fly(p, &truth, spec, g, st).unwrap()
     }
 
-    fn log_gains(g: &Gains) -> [f64; N] {
-        std::array::from_fn(|i| super::super::variable_value(g, VARIABLES[i]).ln())
+    /// The log-values of every variable at `g` and (for the integral law's) `integral`.
+    fn log_gains<const N: usize>(g: &Gains, integral: Option<&IntegralGains>) -> [f64; N] {
+        std::array::from_fn(|i| crate::tune::TuneVariable::ALL[i].value_in(g, integral).ln())
+    }
+
+    /// AD against central differences of whole flights, for the variables `which`
+    /// (indices), at samples `at` (see the test below).
+    fn check_sensitivities<const N: usize>(
+        base: &Gains,
+        integral: Option<&IntegralGains>,
+        spec: &Spec,
+        which: &[usize],
+        at: &[usize],
+        must_move: bool,
+    ) {
+        let p = params();
+        let x = log_gains(base, integral);
+        let all = [true; N];
+        let fly_f64 = |x: &[f64; N]| {
+            fly_without_refresh(&p, spec, gains_at(base, integral, x, &all, |v, _| v))
+        };
+        let dual =
+            fly_without_refresh(&p, spec, gains_at(base, integral, &x, &all, seed_dual::<N>));
+        let h = 1e-5;
+        for &i in which {
+            let name = VARIABLES[i];
+            let (mut xp, mut xm) = (x, x);
+            xp[i] += h;
+            xm[i] -= h;
+            let (fp, fm) = (fly_f64(&xp), fly_f64(&xm));
+            let mut largest = 0.0f64;
+            for (qty, d, p_, m_) in [
+                ("alpha", &dual.alpha, &fp.alpha, &fm.alpha),
+                ("q", &dual.q, &fp.q, &fm.q),
+                ("h - h0", &dual.h_err, &fp.h_err, &fm.h_err),
+            ] {
+                let size = d.iter().map(|v| v.re.abs()).fold(0.0, f64::max);
+                for &k in at {
+                    let ad = d[k].lin().grad[i];
+                    largest = largest.max(ad.abs() / size.max(1e-3));
+                    let fd = (p_[k] - m_[k]) / (2.0 * h);
+                    let tol = 1e-5 * size.max(1e-3);
+                    assert!(
+                        (ad - fd).abs() <= tol,
+                        "{name}: d{qty}/dln at t = {}: AD {ad:e} vs FD {fd:e}",
+                        dual.t[k]
+                    );
+                }
+            }
+            // The gain moves the flight: the check is not of zeros against zeros (h̄ of the
+            // paper's law does not move the launch: its saturation is not reached).
+            assert!(
+                !must_move || largest > 1e-6,
+                "{name}: no sensitivity ({largest:e})"
+            );
+        }
+    }
+
+    #[test]
+    fn the_integral_laws_dual_flight_sensitivities_equal_central_differences() {
+        // The same check flying the integral law: its four gains (the estimates carry their
+        // derivatives through the updates (I5), the projection and the compensation (I3))
+        // and two of the paper's underneath, at 0.5 s, 2 s and 30 s of the launch.
+        let ig = IntegralGains::default();
+        let which: Vec<usize> = [
+            crate::tune::TuneVariable::TIntegralS,
+            crate::tune::TuneVariable::CAttitude,
+            crate::tune::TuneVariable::CSpecificForceS,
+            crate::tune::TuneVariable::CPitchS2,
+            crate::tune::TuneVariable::KH,
+            crate::tune::TuneVariable::KQPerS,
+        ]
+        .iter()
+        .map(|v| v.index())
+        .collect();
+        check_sensitivities::<N_INTEGRAL>(
+            &Gains::default(),
+            Some(&ig),
+            &launch(5000.0),
+            &which,
+            &[10, 40, 600],
+            true,
+        );
     }
 
     #[test]
@@ -635,39 +770,15 @@ mod tests {
         // are far below). c_theta_over_c_q checks the seeding of c_q = c_θ / ratio. The
         // fuel-gauge refresh carries the mass's value only (see `Flight`): the test flies
         // without one before 30 s (the launch refreshes at 10 s, 20 s): it is set far away.
-        let p = params();
-        let base = Gains::default();
-        let x = log_gains(&base);
-        let all = [true; N];
-        let spec = launch(5000.0);
-        let fly_f64 =
-            |x: &[f64; N]| fly_without_refresh(&p, &spec, gains_at(&base, x, &all, |v, _| v));
-        let dual = fly_without_refresh(&p, &spec, gains_at(&base, &x, &all, seed_dual));
-        let at = [10usize, 40, 600]; // samples at 0.5 s, 2 s, 30 s
-        let h = 1e-5;
-        for (i, name) in VARIABLES.iter().enumerate() {
-            let (mut xp, mut xm) = (x, x);
-            xp[i] += h;
-            xm[i] -= h;
-            let (fp, fm) = (fly_f64(&xp), fly_f64(&xm));
-            for (qty, d, p_, m_) in [
-                ("alpha", &dual.alpha, &fp.alpha, &fm.alpha),
-                ("q", &dual.q, &fp.q, &fm.q),
-                ("h - h0", &dual.h_err, &fp.h_err, &fm.h_err),
-            ] {
-                let size = d.iter().map(|v| v.re.abs()).fold(0.0, f64::max);
-                for &k in &at {
-                    let ad = d[k].lin().grad[i];
-                    let fd = (p_[k] - m_[k]) / (2.0 * h);
-                    let tol = 1e-5 * size.max(1e-3);
-                    assert!(
-                        (ad - fd).abs() <= tol,
-                        "{name}: d{qty}/dln at t = {}: AD {ad:e} vs FD {fd:e}",
-                        dual.t[k]
-                    );
-                }
-            }
-        }
+        let which: Vec<usize> = (0..crate::tune::TuneVariable::PAPER.len()).collect();
+        check_sensitivities::<N_PAPER>(
+            &Gains::default(),
+            None,
+            &launch(5000.0),
+            &which,
+            &[10, 40, 600],
+            false,
+        );
     }
 
     #[test]
@@ -679,8 +790,10 @@ mod tests {
         let p = params();
         let settings = TuneSettings::for_vehicle(&p);
         let base = Gains::default();
-        let x = log_gains(&base);
+        const N: usize = N_PAPER;
+        let x: [f64; N] = log_gains(&base, None);
         let targets = Targets::default();
+        let paper = crate::tune::TuneVariable::PAPER.len();
         let truth = TruthVehicle::new(&p, p.mass.initial_kg).unwrap();
         let mut problem = Problem {
             residual_scale: 1.0,
@@ -689,9 +802,10 @@ mod tests {
             settings: &settings,
             specs: vec![launch(5000.0), launch(2750.0)],
             base,
-            free: [true; N],
-            lo: std::array::from_fn(|i| targets.free[VARIABLES[i]].min.ln()),
-            hi: std::array::from_fn(|i| targets.free[VARIABLES[i]].max.ln()),
+            integral_base: None,
+            free: std::array::from_fn(|i| i < paper),
+            lo: std::array::from_fn(|i| targets.free.get(VARIABLES[i]).map_or(0.0, |r| r.min.ln())),
+            hi: std::array::from_fn(|i| targets.free.get(VARIABLES[i]).map_or(0.0, |r| r.max.ln())),
             preferred: x,
             weight: [0.1; N],
         };

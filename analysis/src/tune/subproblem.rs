@@ -7,7 +7,7 @@ use crate::flight::FlightSettings;
 use crate::tune::qp::{Qp, QpStatus};
 use crate::tune::{ActiveConstraint, Family, TuneSettings, SLACK_COST};
 use rayon::prelude::*;
-use waverider_design::Gains;
+use waverider_design::{Gains, IntegralGains};
 use waverider_model::{MassStatePlant, VehicleParams};
 
 /// The simulated objective and merit at log-gains x.
@@ -19,7 +19,7 @@ pub(super) struct Evaluation {
     pub(super) worst_by_flight: Vec<[f64; 3]>,
 }
 
-pub(super) struct Problem<'a, P: MassStatePlant> {
+pub(super) struct Problem<'a, P: MassStatePlant, const N: usize> {
     /// Residuals are multiplied by this (1/√(2 J₀), J₀ the starting gains' objective), so
     /// that the starting gains' tracking objective is ½.
     pub(super) residual_scale: f64,
@@ -28,6 +28,8 @@ pub(super) struct Problem<'a, P: MassStatePlant> {
     pub(super) settings: &'a TuneSettings,
     pub(super) specs: Vec<Spec>,
     pub(super) base: Gains,
+    /// The integral law's starting gains when it is the integral law that is tuned.
+    pub(super) integral_base: Option<IntegralGains>,
     pub(super) free: [bool; N],
     pub(super) lo: [f64; N],
     pub(super) hi: [f64; N],
@@ -35,7 +37,7 @@ pub(super) struct Problem<'a, P: MassStatePlant> {
     pub(super) weight: [f64; N],
 }
 
-impl<P: MassStatePlant> Problem<'_, P> {
+impl<P: MassStatePlant, const N: usize> Problem<'_, P, N> {
     pub(super) fn regulariser(&self, x: &[f64; N]) -> f64 {
         (0..N)
             .filter(|&i| self.free[i])
@@ -48,9 +50,15 @@ impl<P: MassStatePlant> Problem<'_, P> {
             .specs
             .par_iter()
             .map(|spec| {
-                let g = gains_at(&self.base, x, &self.free, |v, _| v);
+                let g = gains_at(
+                    &self.base,
+                    self.integral_base.as_ref(),
+                    x,
+                    &self.free,
+                    |v, _| v,
+                );
                 let rec = fly(self.params, self.plant, spec, g, FlightSettings::default())?;
-                let t = terms(&rec, self.settings);
+                let t: Terms<N> = terms(&rec, self.settings);
                 let k = self.residual_scale;
                 let obj = 0.5
                     * t.residuals
@@ -74,11 +82,17 @@ impl<P: MassStatePlant> Problem<'_, P> {
     }
 
     /// The dual flights at x: residuals with their Jacobian, and the near-active rows.
-    pub(super) fn linearise(&self, x: &[f64; N]) -> Result<Linearisation, AnalysisError> {
+    pub(super) fn linearise(&self, x: &[f64; N]) -> Result<Linearisation<N>, AnalysisError> {
         self.specs
             .par_iter()
             .map(|spec| {
-                let g = gains_at(&self.base, x, &self.free, seed_dual);
+                let g = gains_at(
+                    &self.base,
+                    self.integral_base.as_ref(),
+                    x,
+                    &self.free,
+                    seed_dual,
+                );
                 let rec = fly(self.params, self.plant, spec, g, FlightSettings::default())?;
                 let mut t = terms(&rec, self.settings);
                 let k = self.residual_scale;
@@ -94,15 +108,15 @@ impl<P: MassStatePlant> Problem<'_, P> {
 }
 
 /// The QP at x with trust radius Δ; returns it and the row metadata (flight index, row).
-pub(super) fn subproblem(
-    p: &Problem<'_, impl MassStatePlant>,
+pub(super) fn subproblem<const N: usize>(
+    p: &Problem<'_, impl MassStatePlant, N>,
     x: &[f64; N],
-    lin: &[(Terms, Vec<Row>)],
+    lin: &[(Terms<N>, Vec<Row<N>>)],
     radius: f64,
-) -> (Qp, Vec<(usize, Row)>) {
+) -> (Qp, Vec<(usize, Row<N>)>) {
     let free: Vec<usize> = (0..N).filter(|&i| p.free[i]).collect();
     let nf = free.len();
-    let rows: Vec<(usize, Row)> = lin
+    let rows: Vec<(usize, Row<N>)> = lin
         .iter()
         .enumerate()
         .flat_map(|(f, (_, rows))| rows.iter().map(move |r| (f, *r)))
@@ -161,10 +175,10 @@ pub(super) fn subproblem(
 }
 
 /// The linear model's merit change at step d (over the selected rows).
-pub(super) fn predicted_merit_change(
+pub(super) fn predicted_merit_change<const N: usize>(
     qp: &Qp,
     sol: &[f64],
-    rows: &[(usize, Row)],
+    rows: &[(usize, Row<N>)],
     free: &[usize],
     flights: usize,
     current_violation: f64,
@@ -197,10 +211,10 @@ pub(super) fn predicted_merit_change(
 }
 
 /// The dual flights of one iteration: per flight its terms and near-active rows.
-pub(super) type Linearisation = Vec<(Terms, Vec<Row>)>;
+pub(super) type Linearisation<const N: usize> = Vec<(Terms<N>, Vec<Row<N>>)>;
 
 /// A step accepted by simulation.
-pub(super) struct Accepted {
+pub(super) struct Accepted<const N: usize> {
     pub(super) predicted: f64,
     pub(super) actual: f64,
     pub(super) trial: [f64; N],

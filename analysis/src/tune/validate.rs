@@ -3,13 +3,13 @@
 
 use crate::error::AnalysisError;
 use crate::flight::{
-    build_control_law, simulate, Flight, FlightSettings, Observer, SimulationSettings, StepView,
-    TrackingCriteria,
+    simulate, Flight, FlightSettings, IntegralLawDesign, LawChoice, LawDesign, Observer, PaperLaw,
+    SimulationSettings, StepView, TrackingCriteria,
 };
 use crate::scenario::{builtin_case, Scenario};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use waverider_design::{Gains, LeverMode};
+use waverider_design::{Gains, GainsFile, IntegralGains, LawKind, LeverMode};
 use waverider_model::{MassStatePlant, TruthVehicle, VehicleParams};
 
 /// One row of the validation table: a scenario and case flown with a set of gains.
@@ -88,7 +88,41 @@ pub fn region_comparison_of(
     tuned: &Gains,
     scenarios: &[Scenario],
 ) -> Result<Vec<RegionComparison>, AnalysisError> {
+    region_comparison_of_laws(
+        params,
+        &LawChoice::Paper(PaperLaw::new(*start)),
+        &LawChoice::Paper(PaperLaw::new(*tuned)),
+        scenarios,
+    )
+}
+
+/// The law of a tuning's gains: the paper's with `gains`, or the integral law with
+/// `integral` on top (the paper's lever l_e(V₀)).
+pub fn law_of(gains: &Gains, integral: Option<&IntegralGains>) -> LawChoice {
+    match integral {
+        None => LawChoice::Paper(PaperLaw::new(*gains)),
+        Some(ig) => LawChoice::Integral(IntegralLawDesign {
+            gains: *gains,
+            integral: *ig,
+            lever_mode: LeverMode::Reference,
+        }),
+    }
+}
+
+/// [`RegionComparison`] of two laws at every distinct reference of `scenarios`: the
+/// paper's W₂, or the integral law's W_I over the box extended by its estimates
+/// (`docs/integral-law.md` §9b).
+pub fn region_comparison_of_laws(
+    params: &VehicleParams,
+    start: &LawChoice,
+    tuned: &LawChoice,
+    scenarios: &[Scenario],
+) -> Result<Vec<RegionComparison>, AnalysisError> {
     use crate::verify::{verify_region, RegionProblem};
+    let problem = |point: crate::OperatingPoint, law: &LawChoice| match law {
+        LawChoice::Paper(p) => RegionProblem::new(point, p.gains),
+        LawChoice::Integral(i) => RegionProblem::new(point, i.gains).with_integral_law(i.integral),
+    };
     let mut refs: Vec<(f64, f64)> = Vec::new();
     for sc in scenarios {
         for r in &sc.references {
@@ -100,8 +134,8 @@ pub fn region_comparison_of(
     refs.iter()
         .map(|&(h, mach)| {
             let point = crate::OperatingPoint::new(params, h, mach, None);
-            let (d, _) = verify_region(params, &RegionProblem::new(point, *start))?;
-            let (t, _) = verify_region(params, &RegionProblem::new(point, *tuned))?;
+            let (d, _) = verify_region(params, &problem(point, start))?;
+            let (t, _) = verify_region(params, &problem(point, tuned))?;
             Ok(RegionComparison {
                 altitude_m: h,
                 mach,
@@ -188,6 +222,16 @@ pub fn validate_gains_on<P: MassStatePlant>(
     gains: &Gains,
     set: &ValidationSet<'_>,
 ) -> Result<Vec<ValidationRow>, AnalysisError> {
+    validate_law_on(params, plant, &LawChoice::Paper(PaperLaw::new(*gains)), set)
+}
+
+/// [`validate_gains_on`] for any law (the paper's, or the integral law with its gains).
+pub fn validate_law_on<P: MassStatePlant>(
+    params: &VehicleParams,
+    plant: &P,
+    law: &LawChoice,
+    set: &ValidationSet<'_>,
+) -> Result<Vec<ValidationRow>, AnalysisError> {
     let ValidationSet {
         scenarios,
         cases,
@@ -207,7 +251,7 @@ pub fn validate_gains_on<P: MassStatePlant>(
                 None => sc.case(case_name)?,
             };
             let plant = plant.at_mass(sc.start.mass_kg)?;
-            let law = build_control_law(params, &sc, &case, *gains, LeverMode::Reference)?;
+            let law = law.build(params, &sc, &case)?;
             let settings = SimulationSettings {
                 flight: FlightSettings::default(),
                 sample_s: None,
@@ -267,11 +311,20 @@ impl TunedAndValidated {
     pub fn gains_file(&self, tool: &str) -> Option<String> {
         let r = &self.result;
         r.status.has_gains().then(|| {
+            let text = match r.integral_gains {
+                None => r.gains.to_toml_string(),
+                // The integral law's: a gains file that selects it, with its tuned [integral].
+                Some(integral) => GainsFile {
+                    law: LawKind::Integral,
+                    gains: r.gains,
+                    integral,
+                }
+                .to_toml_string(),
+            };
             format!(
-                "# Gains tuned by `{tool}` ({} iterations, status {}).\n{}",
+                "# Gains tuned by `{tool}` ({} iterations, status {}).\n{text}",
                 r.iterations,
                 r.status.name(),
-                r.gains.to_toml_string()
             )
         })
     }
