@@ -15,7 +15,7 @@ use waverider_analysis::montecarlo::{
 use waverider_analysis::schedule::{schedule as schedule_points, ScheduleSettings};
 use waverider_analysis::tune::{Targets, TuneSettings, TuningProblem, VALIDATION_SCENARIOS};
 use waverider_analysis::AnalysisError;
-use waverider_design::LeverMode;
+use waverider_design::{LawKind, LeverMode};
 use waverider_report::outputs::{
     campaign_files, create_out_dir, schedule_files, tune_files, CampaignDocument, ScheduleDocument,
     TuneDocument,
@@ -91,8 +91,9 @@ pub fn tune_settings<'py>(
     })
 }
 
-/// Tunes the paper's gains by sequential convex programming under the AoA and pitch-rate
-/// limits, then validates them (`waverider tune`). Returns `(document, tuned_gains_toml,
+/// Tunes the gains of the law `gains` selects (the paper's, or the integral law with its own
+/// gains among the free variables) by sequential convex programming under the AoA and
+/// pitch-rate limits, then validates them (`waverider tune`). Returns `(document, tuned_gains_toml,
 /// files)`: `tune --json`'s document, the tuned gains file's text (`None` without gains),
 /// and the files written (`write`, then tune.json and the figures under `out`).
 #[pyfunction]
@@ -109,16 +110,19 @@ pub fn tune<'py>(
     progress: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<(Bound<'py, PyAny>, Option<String>, Vec<String>)> {
     let params = params_of(vehicle);
+    // The law the gains select: the paper's, or the integral law with its own gains free.
+    let file = gains.map(|g| g.file).unwrap_or_default();
     let (settings, targets): (TuneSettings, Targets) = guard(|| {
         let s: TuneSettings = from_py("tune settings", settings)?;
         s.validate()?;
         let t = match &targets {
             Some(path) => Targets::from_file(path)?,
-            None => Targets::default(),
+            None => Targets::for_law(file.law),
         };
+        t.validate_for(file.law)?;
         Ok((s, t))
     })?;
-    let start = gains.map(|g| g.file.gains).unwrap_or_default();
+    let start = file.gains;
     let out_dir = out.as_deref();
     let (outcome, files) = detached(py, progress, out_dir, |report, written| {
         if let Some(dir) = &out {
@@ -126,7 +130,13 @@ pub fn tune<'py>(
         }
         let plant = waverider_model::TruthVehicle::new(params, params.mass.initial_kg)?;
         let max = settings.max_iterations as f64;
-        let problem = TuningProblem::new(params, &plant, start, targets, settings)?;
+        let problem = match file.law {
+            LawKind::Paper => TuningProblem::new(params, &plant, start, targets, settings)?,
+            LawKind::Integral => {
+                TuningProblem::new(params, &plant, start, Targets::default(), settings)?
+                    .with_integral_law(file.integral, targets)?
+            }
+        };
         let outcome = problem
             .tune_and_validate(&VALIDATION_SCENARIOS, |it| report(it.iteration as f64, max))?;
         written.record(|paths| tune_files(params, &outcome, write.as_deref(), out_dir, paths))?;

@@ -96,6 +96,16 @@ def test_tune_on_two_iterations_is_the_cli_tune(cli, tmp_path):
     assert calls and all(t == 2.0 for _, t in calls)
 
 
+def test_the_integral_law_is_tuned_as_the_cli_tunes_it(cli, tmp_path):
+    want = cli.json(["tune", "--law", "integral", "--max-iterations", "1",
+                     "--write", str(tmp_path / "cli.toml")])
+    got = wr.tune(law="integral", max_iterations=1, write=tmp_path / "py.toml")
+    assert assert_same(got.to_dict(), want, ignore=("files",)) > 100
+    assert "t_integral_s" in {v[0] for v in want["variables"]}
+    assert got.tuned_gains.law == "integral"
+    assert got.tuned_gains.to_dict()["integral"]["c_pitch_s2"] == want["integral_gains"]["c_pitch_s2"]
+
+
 def test_a_campaign_of_20_runs_is_the_cli_campaign(cli, tmp_path):
     want = cli.json(["montecarlo", "--scenario", "altitude-step", "--runs", "20", "--seed", "7"])
     got = wr.montecarlo("altitude-step", 20, seed=7)

@@ -599,6 +599,7 @@ class Tuning(Record):
 def tune(
     *,
     gains: Optional[Gains] = None,
+    law: Optional[str] = None,
     targets: Optional[PathArg] = None,
     max_iterations: Optional[int] = None,
     cases: Optional[Sequence[str]] = None,
@@ -612,11 +613,15 @@ def tune(
     vehicle: Optional[Vehicle] = None,
     progress: Optional[Progress] = None,
 ) -> Tuning:
-    """Tunes the paper's gains (``waverider tune``) by sequential convex programming
-    (Clarabel QPs) with exact sensitivities from dual-number flights, under the AoA and
-    pitch-rate limits (minus ``margin_deg``, after ``window_s``) on the stress scenarios ×
-    ``cases`` × masses, then validates them by simulation. ``progress(iteration,
-    max_iterations)``. ``write``: a path for the tuned gains file."""
+    """Tunes the gains (``waverider tune``) by sequential convex programming (Clarabel
+    QPs) with exact sensitivities from dual-number flights, under the AoA and pitch-rate
+    limits (minus ``margin_deg``, after ``window_s``) on the stress scenarios × ``cases`` ×
+    masses, then validates them by simulation. The law is ``law`` (``"paper"`` or
+    ``"integral"``, default: the gains' ``law``); the integral law's own gains are then
+    among the free variables. ``progress(iteration, max_iterations)``. ``write``: a path for
+    the tuned gains file."""
+    if law is not None:
+        gains = (gains if gains is not None else Gains()).with_law(law)
     settings = _native.tune_settings(vehicle)
     for key, value in (("max_iterations", max_iterations), ("alpha_min_deg", alpha_min_deg),
                        ("alpha_max_deg", alpha_max_deg), ("q_max_deg_s", q_max_deg_s),
