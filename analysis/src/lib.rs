@@ -27,6 +27,7 @@
 
 pub mod atomic;
 pub mod builtin_vehicle;
+pub mod closed_loop;
 pub mod error;
 pub mod flight;
 pub mod integrate;

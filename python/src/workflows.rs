@@ -68,6 +68,7 @@ pub fn schedule<'py>(
         settings: &settings,
         points: &points,
         files: files.clone(),
+        closed_loop: None,
     };
     Ok((
         pythonize::pythonize(py, &doc).map_err(Failure::from)?,

@@ -251,6 +251,9 @@ pub struct ScheduleDocument<'a> {
     pub points: &'a [waverider_analysis::schedule::SchedulePoint],
     /// The files written (empty inside `schedule.json` itself).
     pub files: Vec<String>,
+    /// `schedule --closed-loop`: both laws' closed loops at the design-model points.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub closed_loop: Option<&'a [waverider_analysis::closed_loop::ClosedLoopPoint]>,
 }
 
 /// `schedule --out`: schedule.csv, schedule.json and the schedule figures.
@@ -272,6 +275,7 @@ pub fn schedule_files(
             settings,
             points,
             files: Vec::new(),
+            closed_loop: None,
         },
         &json,
     )?;

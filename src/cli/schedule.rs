@@ -4,6 +4,7 @@ use super::table::{num, Table};
 use super::{load_vehicle, to_json, Cli, ModelArg};
 use clap::Args;
 use std::path::PathBuf;
+use waverider_analysis::closed_loop::closed_loop_along;
 use waverider_analysis::modes::ModeKind;
 use waverider_analysis::schedule::{schedule, ScheduleSettings};
 use waverider_report::outputs::ScheduleDocument;
@@ -17,6 +18,12 @@ use waverider_report::outputs::ScheduleDocument;
 /// ζ), the height mode (time constant) and the right-half-plane zeros of δ → h and δ → h_D.
 /// With --out DIR: schedule.csv, schedule.json and the figures schedule_trim,
 /// schedule_eigenvalues, schedule_zeros (PNG and SVG).
+///
+/// With --closed-loop, also the closed loop of the paper's law and of the integral law
+/// (gains of --gains; its [integral] for the integral law, whose estimates are then states of
+/// the loop) linearised at its rest point at every design-model point with a feasible trim:
+/// continuous time, the inputs at the law's fixed point, exact Jacobian by dual numbers; the
+/// spectral abscissa and the slowest time constant of each law.
 #[derive(Debug, Args)]
 pub struct ScheduleArgs {
     /// Lowest Mach number.
@@ -54,6 +61,13 @@ pub struct ScheduleArgs {
     /// One model only [default: design and truth].
     #[arg(long, value_enum)]
     pub model: Option<ModelArg>,
+    /// Also the closed loops of both laws at their rest points (design model).
+    #[arg(long)]
+    pub closed_loop: bool,
+    /// Gains file of the closed loops (TOML; the paper's gains and [integral]) [default: the
+    /// embedded gains].
+    #[arg(long, value_name = "FILE")]
+    pub gains: Option<PathBuf>,
     /// Directory for schedule.csv, schedule.json and the figures (created if missing).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
@@ -83,7 +97,18 @@ pub fn run(cli: &Cli, a: &ScheduleArgs) -> anyhow::Result<String> {
         settings.models = vec![m.into()];
     }
     settings.validate(&params)?;
+    // A gains file given is read and checked even without --closed-loop: bad input is refused.
+    let file = match &a.gains {
+        Some(path) => waverider_design::GainsFile::from_file(path)
+            .map_err(waverider_analysis::AnalysisError::from)?,
+        None => waverider_design::GainsFile::default(),
+    };
     let points = schedule(&params, &settings)?;
+    let closed_loop = if a.closed_loop {
+        Some(closed_loop_along(&params, &points, &file)?)
+    } else {
+        None
+    };
     let mut files = Vec::new();
     if let Some(dir) = &a.out {
         waverider_report::outputs::create_out_dir(dir)?;
@@ -96,6 +121,7 @@ pub fn run(cli: &Cli, a: &ScheduleArgs) -> anyhow::Result<String> {
             settings: &settings,
             points: &points,
             files,
+            closed_loop: closed_loop.as_deref(),
         });
     }
     let mut t = Table::new(&[
@@ -150,6 +176,39 @@ pub fn run(cli: &Cli, a: &ScheduleArgs) -> anyhow::Result<String> {
         "trim and linearisation along the reference schedule (SP: short period, ph: phugoid; rhp: largest right-half-plane zero, 1/s)\n",
     );
     out.push_str(&t.render());
+    if let Some(rows) = &closed_loop {
+        out.push_str(
+            "\nclosed loop at the rest point (design model, continuous time; abscissa: largest real part of the eigenvalues, 1/s; tau: slowest time constant, s)\n",
+        );
+        let mut t = Table::new(&[
+            "mass_kg",
+            "Mach",
+            "h_m",
+            "paper_abscissa",
+            "paper_tau_s",
+            "integral_abscissa",
+            "integral_tau_s",
+            "stable",
+        ]);
+        for r in rows {
+            t.push(vec![
+                num(r.mass_kg),
+                format!("{:.2}", r.mach),
+                format!("{:.0}", r.altitude_m),
+                format!("{:.4e}", r.paper.spectral_abscissa_per_s),
+                format!("{:.1}", r.paper.slowest_time_constant_s()),
+                format!("{:.4e}", r.integral.spectral_abscissa_per_s),
+                format!("{:.1}", r.integral.slowest_time_constant_s()),
+                match (r.paper.stable, r.integral.stable) {
+                    (true, true) => "both".into(),
+                    (true, false) => "paper only".into(),
+                    (false, true) => "integral only".into(),
+                    (false, false) => "neither".into(),
+                },
+            ]);
+        }
+        out.push_str(&t.render());
+    }
     for f in files {
         out.push_str(&format!("wrote {f}\n"));
     }

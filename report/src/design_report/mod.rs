@@ -285,7 +285,14 @@ pub fn build_report(
         |name: &str, t0: Instant| timings.push((name.to_string(), t0.elapsed().as_secs_f64()));
 
     let t0 = Instant::now();
-    let points = schedule::section(&mut body, params, &schedule_settings, out, &mut files)?;
+    let points = schedule::section(
+        &mut body,
+        params,
+        &schedule_settings,
+        gains,
+        out,
+        &mut files,
+    )?;
     tracker.tick("schedule");
     time("schedule", t0);
 

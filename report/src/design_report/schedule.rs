@@ -17,6 +17,7 @@ pub(crate) fn section(
     doc: &mut Document,
     params: &VehicleParams,
     s: &ScheduleSettings,
+    gains: &waverider_design::Gains,
     out: &Path,
     files: &mut Vec<PathBuf>,
 ) -> Result<Vec<SchedulePoint>, ReportError> {
@@ -73,6 +74,7 @@ pub(crate) fn section(
     }
     t.csv = Some(PathBuf::from("schedule/schedule.csv"));
     doc.table(t);
+    closed_loop_table(doc, params, &points, gains, &dir, files)?;
     let written = write_schedule_figures(&points, params, &dir)?;
     let captions = [
         ("schedule_trim", "Trim α, δ and η against Mach per model and mass, with the limits dashed; infeasible points marked."),
@@ -90,4 +92,59 @@ pub(crate) fn section(
     files.extend(paths(&written));
     doc.files(out, &[csv]);
     Ok(points)
+}
+
+/// Both laws' closed loops at their rest points along the design-model schedule
+/// (`schedule --closed-loop`), as a table and `schedule/closed_loop.json`.
+fn closed_loop_table(
+    doc: &mut Document,
+    params: &VehicleParams,
+    points: &[SchedulePoint],
+    gains: &waverider_design::Gains,
+    dir: &Path,
+    files: &mut Vec<PathBuf>,
+) -> Result<(), ReportError> {
+    let file = waverider_design::GainsFile {
+        gains: *gains,
+        ..waverider_design::GainsFile::default()
+    };
+    let rows = waverider_analysis::closed_loop::closed_loop_along(params, points, &file)?;
+    let json = dir.join("closed_loop.json");
+    write_json(&rows, &json)?;
+    files.push(json);
+    doc.paragraph(
+        "The closed loop of each law linearised at its rest point (the design model's trim of the reference; for the integral law with default [integral] gains its estimates b̂, d̂, r̂ are states of the loop), in continuous time with the inputs at the law's fixed point: ż = J z with J = F_z + F_u (I − c_u)⁻¹ c_z from one dual-number evaluation of the same generic law and plant (analysis::closed_loop). The spectral abscissa is the largest real part of J's eigenvalues; the time constant is that of the slowest mode. The integral law's extra poles are the price of removing the asymptotic error; its attitude loop is the cubic of docs/integral-law.md §7.",
+    );
+    let mut t = DataTable::new(
+        "Closed loop at the rest point along the schedule (design model): both laws",
+        &[
+            "mass (kg)",
+            "Mach",
+            "h (m)",
+            "paper: abscissa (1/s)",
+            "paper: slowest τ (s)",
+            "integral: abscissa (1/s)",
+            "integral: slowest τ (s)",
+            "stable",
+        ],
+    );
+    for r in &rows {
+        t.push(vec![
+            Cell::num(r.mass_kg, 0),
+            Cell::num(r.mach, 2),
+            Cell::num(r.altitude_m, 0),
+            Cell::sci(r.paper.spectral_abscissa_per_s, 3),
+            Cell::num(r.paper.slowest_time_constant_s(), 1),
+            Cell::sci(r.integral.spectral_abscissa_per_s, 3),
+            Cell::num(r.integral.slowest_time_constant_s(), 1),
+            Cell::text(match (r.paper.stable, r.integral.stable) {
+                (true, true) => "both",
+                (true, false) => "paper only",
+                (false, true) => "integral only",
+                (false, false) => "neither",
+            }),
+        ]);
+    }
+    doc.table(t);
+    Ok(())
 }
