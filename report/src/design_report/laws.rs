@@ -1,7 +1,9 @@
 //! The paper's law beside the integral law (`docs/integral-law.md`): every report scenario
 //! and case flown again with the integral law on the same truth plant, its tracking at the
 //! end of every segment, its peaks, saturation and fuel next to the paper law's, and the
-//! two trajectories of the paper's cruise under the high-torque case in one figure.
+//! two trajectories of the paper's cruise under the high-torque case in one figure; the
+//! verification along every flight, the paper's W₂ beside the integral law's W_I
+//! (`docs/integral-law.md` §9).
 
 use super::flights::{truth_plant, FlightOutcome};
 use super::{subdir, REPORT_SCENARIOS};
@@ -16,6 +18,9 @@ use waverider_analysis::flight::{
     SimulationSettings, Summary, TrackingCriteria,
 };
 use waverider_analysis::scenario::{Scenario, BUILTIN_CASES};
+use waverider_analysis::verify::{
+    verify_flight, CheckedFunction, FlightVerification, IncreaseTolerance, VerifyFlightSettings,
+};
 use waverider_design::{Gains, IntegralGains, LeverMode};
 use waverider_model::VehicleParams;
 
@@ -67,14 +72,24 @@ pub(crate) fn section(
         .iter()
         .flat_map(|s| BUILTIN_CASES.iter().map(move |c| (*s, *c)))
         .collect();
-    let integral: Vec<Summary> = jobs
+    let flown: Vec<(Summary, FlightVerification)> = jobs
         .par_iter()
-        .map(|(s, c)| -> Result<Summary, ReportError> {
+        .map(|(s, c)| -> Result<_, ReportError> {
             let scenario = Scenario::load(s, params)?;
             let law = design.build(params, &scenario, &scenario.case(c)?)?;
-            Ok(fly(params, &scenario, c, law, None)?.summary)
+            let summary = fly(params, &scenario, c, law.clone(), None)?.summary;
+            // W₀, W₁, W₂ of the corrected model and W_I along the same flight.
+            let plant = truth_plant(params, scenario.start.mass_kg)?;
+            let vsettings = VerifyFlightSettings {
+                flight: FlightSettings::default(),
+                tolerance: IncreaseTolerance::default(),
+                record_every: 1_000_000,
+            };
+            let (verification, _) = verify_flight(&plant, law, &scenario, c, &vsettings, |_| {})?;
+            Ok((summary, verification))
         })
         .collect::<Result<_, _>>()?;
+    let integral: Vec<Summary> = flown.iter().map(|(s, _)| s.clone()).collect();
 
     doc.heading(
         2,
@@ -158,6 +173,7 @@ pub(crate) fn section(
         }
     }
     doc.table(t);
+    verification_table(doc, &jobs, flights, &flown);
 
     // The two trajectories of one flight, drawn together.
     let (s, c) = FIGURE_FLIGHT;
@@ -185,4 +201,88 @@ pub(crate) fn section(
         );
     }
     Ok(())
+}
+
+/// The cause of a function's increase intervals with the largest summed rise, with the
+/// number of intervals (`-` without any).
+fn main_cause(v: &FlightVerification, function: CheckedFunction) -> (usize, String) {
+    let mut by_cause: std::collections::BTreeMap<&'static str, f64> = Default::default();
+    let mut n = 0;
+    for i in v
+        .increase_intervals
+        .iter()
+        .filter(|i| i.function == function)
+    {
+        *by_cause.entry(i.cause.name()).or_default() += i.rise;
+        n += 1;
+    }
+    let main = by_cause
+        .iter()
+        .max_by(|a, b| a.1.total_cmp(b.1))
+        .map_or("-".to_string(), |(c, _)| c.to_string());
+    (n, main)
+}
+
+/// The verification along every flight: the paper's W₂ beside the integral law's W_I.
+fn verification_table(
+    doc: &mut Document,
+    jobs: &[(&str, &str)],
+    flights: &[FlightOutcome],
+    flown: &[(Summary, FlightVerification)],
+) {
+    doc.paragraph(
+        "Verification along the same flights (truth plant): the paper's W₂ as in the verification section, and the integral law's extended function W_I = W₂ + Σ c_i/2 (β̂_i − β_i)² (I4) with the plant's equivalent error β, its rate split into the paper's terms on the corrected model plus the estimate hold, the altitude integral, the anti-windup, the projection, the Euler step and the drift of β (docs/integral-law.md §9). 'W_I check' is the AD rate against the change of W_I over each hold interval; 'unexplained or model-error' counts the W_I increases that no part of the split explains.",
+    );
+    let mut t = DataTable::new(
+        "Lyapunov decrease along the flights: the paper's W₂ and the integral law's W_I",
+        &[
+            "scenario",
+            "case",
+            "paper: W₂ increasing (% time)",
+            "paper: W₂ intervals",
+            "paper: main cause",
+            "integral: W_I increasing (% time)",
+            "integral: W_I intervals",
+            "integral: main cause",
+            "integral: W_I check (rel)",
+            "integral: unexplained or model-error",
+        ],
+    );
+    for ((s, c), (_, vi)) in jobs.iter().zip(flown) {
+        let Some(f) = flights.iter().find(|f| f.scenario == *s && f.case == *c) else {
+            continue;
+        };
+        let vp = &f.verification;
+        let (np, cp) = main_cause(vp, CheckedFunction::W2);
+        let (ni, ci) = main_cause(vi, CheckedFunction::WI);
+        let wi = vi
+            .functions
+            .iter()
+            .find(|x| x.function == CheckedFunction::WI);
+        let bad = vi
+            .increase_intervals
+            .iter()
+            .filter(|i| {
+                i.function == CheckedFunction::WI
+                    && matches!(
+                        i.cause,
+                        waverider_analysis::verify::Cause::Unexplained
+                            | waverider_analysis::verify::Cause::ModelError
+                    )
+            })
+            .count();
+        t.push(vec![
+            Cell::text(*s),
+            Cell::text(*c),
+            Cell::num(100.0 * vp.fraction_of_time_increasing.w2, 1),
+            Cell::num(np as f64, 0),
+            Cell::text(cp),
+            Cell::opt(wi.map(|w| 100.0 * w.fraction_of_time_increasing), 1),
+            Cell::num(ni as f64, 0),
+            Cell::text(ci),
+            Cell::opt(wi.map(|w| w.max_ad_fd_rel_error), 6),
+            Cell::num(bad as f64, 0),
+        ]);
+    }
+    doc.table(t);
 }

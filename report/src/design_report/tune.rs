@@ -15,6 +15,7 @@ use waverider_analysis::tune::{
     ValidationRow,
 };
 use waverider_analysis::AnalysisError;
+use waverider_design::{IntegralGains, LawKind};
 use waverider_model::TruthVehicle;
 
 /// Tunes the gains, validates them against the given ones, writes `tune/tune.json`,
@@ -85,19 +86,7 @@ pub(crate) fn section(
         files.push(toml.clone());
         data.push(toml);
     }
-    let mut t = DataTable::new(
-        "The tuned variables: given and tuned values",
-        &["variable", "given", "tuned", "ratio"],
-    );
-    for (name, start, tuned) in &result.variables {
-        t.push(vec![
-            Cell::text(name),
-            Cell::sig(*start, 4),
-            Cell::sig(*tuned, 4),
-            Cell::num(tuned / start, 3),
-        ]);
-    }
-    doc.table(t);
+    variables_table(doc, result, "The tuned variables: given and tuned values");
     let mut t = DataTable::new(
         "Active constraints of the last QP (flight, time, value against its limit, multiplier)",
         &[
@@ -129,64 +118,7 @@ pub(crate) fn section(
         doc.table(t);
     }
     if let Some(v) = &validation {
-        let mut t = DataTable::new(
-            "Given versus tuned gains on the validation flights (truth model)",
-            &[
-                "scenario",
-                "case",
-                "gains",
-                "max |q| in window (deg/s)",
-                "max |q| after (deg/s)",
-                "α min after (deg)",
-                "α max after (deg)",
-                "α recovery (s)",
-                "alt err (m)",
-                "Mach err",
-                "fuel (kg)",
-            ],
-        );
-        let row = |t: &mut DataTable, which: &str, r: &ValidationRow| {
-            t.push(vec![
-                Cell::text(&r.scenario),
-                Cell::text(&r.case),
-                Cell::text(which),
-                Cell::num(r.max_abs_q_window_deg_s, 2),
-                Cell::num(r.max_abs_q_after_deg_s, 2),
-                Cell::num(r.alpha_range_after_deg.0, 2),
-                Cell::num(r.alpha_range_after_deg.1, 2),
-                Cell::num(r.alpha_recovery_s, 2),
-                Cell::num(r.final_errors.0, 1),
-                Cell::num(r.final_errors.1, 4),
-                Cell::num(r.fuel_kg, 1),
-            ])
-        };
-        for (d, tu) in v.default.iter().zip(&v.tuned) {
-            row(&mut t, "given", d);
-            row(&mut t, "tuned", tu);
-        }
-        doc.table(t);
-        let mut t = DataTable::new(
-            "Region check (sampled) with the given and the tuned gains",
-            &[
-                "h (m)",
-                "Mach",
-                "violations given (%)",
-                "violations tuned (%)",
-                "level c given",
-                "level c tuned",
-            ],
-        );
-        for r in &v.region {
-            t.push(vec![
-                Cell::num(r.altitude_m, 0),
-                Cell::num(r.mach, 2),
-                Cell::num(100.0 * r.default_violation_fraction, 2),
-                Cell::num(100.0 * r.tuned_violation_fraction, 2),
-                Cell::opt(r.default_level_set_c, 3),
-                Cell::opt(r.tuned_level_set_c, 3),
-            ]);
-        }
-        doc.table(t);
+        validation_tables(doc, v, "");
     }
     if feasible {
         let written = write_tune_figures(params, result, &dir)?;
@@ -202,5 +134,163 @@ pub(crate) fn section(
         files.extend(paths(&written));
     }
     doc.files(out, &data);
+    integral_subsection(doc, design, tune_settings, &scenarios, &dir, out, files)?;
     Ok(status.to_string())
+}
+
+/// The integral law tuned the same way (its four gains free beside the paper's ten, the same
+/// limits, tuning set and iterations), validated on the same flights:
+/// `tune/integral/tune.json`, `gains-tuned.toml`, and its tables.
+fn integral_subsection(
+    doc: &mut Document,
+    design: &Design<'_>,
+    tune_settings: &TuneSettings,
+    scenarios: &[&str],
+    tune_dir: &Path,
+    out: &Path,
+    files: &mut Vec<PathBuf>,
+) -> Result<(), ReportError> {
+    let plant = TruthVehicle::new(design.params, design.params.mass.initial_kg)
+        .map_err(AnalysisError::from)?;
+    let problem = TuningProblem::new(
+        design.params,
+        &plant,
+        *design.gains,
+        Targets::default(),
+        tune_settings.clone(),
+    )?
+    .with_integral_law(
+        IntegralGains::default(),
+        Targets::for_law(LawKind::Integral),
+    )?;
+    let outcome = problem.tune_and_validate(scenarios, |_| {})?;
+    let TunedAndValidated { result, validation } = &outcome;
+    let dir = tune_dir.join("integral");
+    std::fs::create_dir_all(&dir).map_err(|e| AnalysisError::Io {
+        path: dir.display().to_string(),
+        source: e,
+    })?;
+    let json = dir.join("tune.json");
+    #[derive(Serialize)]
+    struct TuneJson<'a> {
+        result: &'a TuneResult,
+        validation: &'a Option<Validation>,
+    }
+    write_json(&TuneJson { result, validation }, &json)?;
+    files.push(json.clone());
+    let mut data = vec![json];
+    doc.heading(3, "tuning-integral", "The integral law, tuned the same way");
+    doc.paragraph(format!(
+        "The integral law (docs/integral-law.md, default [integral] gains to start) tuned by the same SCP on the same tuning set, limits and iteration budget, its four gains t_integral_s, c_attitude, c_specific_force_s and c_pitch_s2 free beside the paper's ten (fourteen dual directions). Where the climb governor (I10) moves the governed altitude, its sensitivity to the gains is not carried (a reference value), so the linear model is weaker there; steps are accepted by simulation. Status: {} after {} iterations.",
+        result.status.name(),
+        result.iterations
+    ));
+    if let TuneStatus::Infeasible { family, condition } = &result.status {
+        doc.paragraph(format!(
+            "The {} constraint cannot be met: {condition}. No tuned gains.",
+            family.name()
+        ));
+        doc.files(out, &data);
+        return Ok(());
+    }
+    if let Some(text) = outcome.gains_file("waverider report") {
+        let toml = dir.join("gains-tuned.toml");
+        write_atomic(&toml, text.as_bytes())?;
+        files.push(toml.clone());
+        data.push(toml);
+    }
+    variables_table(
+        doc,
+        result,
+        "The integral law's tuned variables: given and tuned values",
+    );
+    if let Some(v) = validation {
+        validation_tables(doc, v, ": the integral law");
+    }
+    doc.files(out, &data);
+    Ok(())
+}
+
+/// The free variables of a tuning, given and tuned.
+fn variables_table(doc: &mut Document, result: &TuneResult, title: &str) {
+    let mut t = DataTable::new(title, &["variable", "given", "tuned", "ratio"]);
+    for (name, start, tuned) in &result.variables {
+        t.push(vec![
+            Cell::text(name),
+            Cell::sig(*start, 4),
+            Cell::sig(*tuned, 4),
+            Cell::num(tuned / start, 3),
+        ]);
+    }
+    doc.table(t);
+}
+
+/// The validation flights and the region comparison of a tuning; `law` is appended to the
+/// tables' titles.
+fn validation_tables(doc: &mut Document, v: &Validation, law: &str) {
+    let mut t = DataTable::new(
+        format!("Given versus tuned gains on the validation flights (truth model){law}"),
+        &[
+            "scenario",
+            "case",
+            "gains",
+            "max |q| in window (deg/s)",
+            "max |q| after (deg/s)",
+            "α min after (deg)",
+            "α max after (deg)",
+            "α recovery (s)",
+            "alt err (m)",
+            "Mach err",
+            "fuel (kg)",
+        ],
+    );
+    let row = |t: &mut DataTable, which: &str, r: &ValidationRow| {
+        t.push(vec![
+            Cell::text(&r.scenario),
+            Cell::text(&r.case),
+            Cell::text(which),
+            Cell::num(r.max_abs_q_window_deg_s, 2),
+            Cell::num(r.max_abs_q_after_deg_s, 2),
+            Cell::num(r.alpha_range_after_deg.0, 2),
+            Cell::num(r.alpha_range_after_deg.1, 2),
+            Cell::num(r.alpha_recovery_s, 2),
+            Cell::num(r.final_errors.0, 1),
+            Cell::num(r.final_errors.1, 4),
+            Cell::num(r.fuel_kg, 1),
+        ])
+    };
+    for (d, tu) in v.default.iter().zip(&v.tuned) {
+        row(&mut t, "given", d);
+        row(&mut t, "tuned", tu);
+    }
+    doc.table(t);
+    let mut t = DataTable::new(
+        format!(
+            "Region check (sampled) with the given and the tuned gains{law}{}",
+            if law.is_empty() {
+                ""
+            } else {
+                " (W_I over the box extended by the estimates)"
+            }
+        ),
+        &[
+            "h (m)",
+            "Mach",
+            "violations given (%)",
+            "violations tuned (%)",
+            "level c given",
+            "level c tuned",
+        ],
+    );
+    for r in &v.region {
+        t.push(vec![
+            Cell::num(r.altitude_m, 0),
+            Cell::num(r.mach, 2),
+            Cell::num(100.0 * r.default_violation_fraction, 2),
+            Cell::num(100.0 * r.tuned_violation_fraction, 2),
+            Cell::opt(r.default_level_set_c, 3),
+            Cell::opt(r.tuned_level_set_c, 3),
+        ]);
+    }
+    doc.table(t);
 }
