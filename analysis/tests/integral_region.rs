@@ -10,8 +10,8 @@
 //! increase is left near the rest point).
 
 use waverider_analysis::verify::{
-    certify::CertifyProblem, verify_region, Cause, EstimateBox, RegionBox, RegionPoint,
-    RegionProblem, RegionResult, RegionSettings,
+    certify::CertifyProblem, verify_region, Cause, EstimateBox, RegionPoint, RegionProblem,
+    RegionResult, RegionSettings,
 };
 use waverider_analysis::{AnalysisError, OperatingPoint};
 use waverider_design::{ControlLaw, Gains, IntegralGains, IntegralLaw, LeverMode};
@@ -27,24 +27,11 @@ const POINT: OperatingPoint = OperatingPoint {
 
 /// The default box (offsets and estimates) divided by `shrink`.
 fn settings(shrink: f64, samples: usize) -> RegionSettings {
-    let h = RegionBox::default();
-    let e = EstimateBox::default();
     RegionSettings {
         samples,
-        half_widths: RegionBox {
-            altitude_m: h.altitude_m / shrink,
-            speed_mps: h.speed_mps / shrink,
-            gamma_deg: h.gamma_deg / shrink,
-            theta_deg: h.theta_deg / shrink,
-            q_deg_s: h.q_deg_s / shrink,
-        },
-        estimates: EstimateBox {
-            attitude_deg: e.attitude_deg / shrink,
-            specific_force_mps2: e.specific_force_mps2 / shrink,
-            pitch_acceleration_deg_s2: e.pitch_acceleration_deg_s2 / shrink,
-        },
         ..RegionSettings::default()
     }
+    .shrunk(shrink)
 }
 
 fn check(integral: IntegralGains, settings: RegionSettings) -> (RegionResult, Vec<RegionPoint>) {

@@ -125,18 +125,15 @@ impl TuneVariable {
     ];
 
     /// The variables of the paper's law (the first ten of [`TuneVariable::ALL`]).
-    pub const PAPER: [TuneVariable; 10] = [
-        TuneVariable::KH,
-        TuneVariable::HBar,
-        TuneVariable::KGamma,
-        TuneVariable::KEta,
-        TuneVariable::KE,
-        TuneVariable::EBar,
-        TuneVariable::KThetaPerS,
-        TuneVariable::QBarDegS,
-        TuneVariable::KQPerS,
-        TuneVariable::CThetaOverCQ,
-    ];
+    pub const PAPER: [TuneVariable; 10] = {
+        let mut v = [TuneVariable::KH; 10];
+        let mut i = 0;
+        while i < v.len() {
+            v[i] = TuneVariable::ALL[i];
+            i += 1;
+        }
+        v
+    };
 
     /// A gain of the integral law (`[integral]` of a gains file), not of the paper's.
     pub fn of_integral_law(self) -> bool {

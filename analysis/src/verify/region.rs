@@ -302,6 +302,29 @@ pub const OFFSET_LIMITS: [f64; 5] = [30_000.0, 3_000.0, 90.0, 90.0, 360.0];
 pub const ESTIMATE_LIMITS: [f64; 3] = [90.0, 100.0, 3600.0];
 
 impl RegionSettings {
+    /// The same settings with the box (offsets and estimates) shrunk by `factor` about the
+    /// reference (the centre reset to it).
+    pub fn shrunk(&self, factor: f64) -> RegionSettings {
+        let h = &self.half_widths;
+        let e = &self.estimates;
+        RegionSettings {
+            half_widths: RegionBox {
+                altitude_m: h.altitude_m / factor,
+                speed_mps: h.speed_mps / factor,
+                gamma_deg: h.gamma_deg / factor,
+                theta_deg: h.theta_deg / factor,
+                q_deg_s: h.q_deg_s / factor,
+            },
+            estimates: EstimateBox {
+                attitude_deg: e.attitude_deg / factor,
+                specific_force_mps2: e.specific_force_mps2 / factor,
+                pitch_acceleration_deg_s2: e.pitch_acceleration_deg_s2 / factor,
+            },
+            center: RegionCenter::default(),
+            ..*self
+        }
+    }
+
     /// Positive sample count (≤ [`MAX_SAMPLES`]), finite non-negative half-widths, positive
     /// thread count.
     pub fn validate(&self) -> Result<(), AnalysisError> {
@@ -775,6 +798,17 @@ pub(crate) struct Problem {
     pub(crate) integral: Option<(IntegralLaw, [f64; 3])>,
 }
 
+/// The round-off scale of Ẇ₂ at a sample: Σ|terms of W₂| + |reduction|.
+fn round_off_scale(d: &waverider_design::LyapunovDecomposition, reduction: f64) -> f64 {
+    let f = LyapunovFunction::W2;
+    Term::ALL
+        .iter()
+        .filter(|t| t.enters(f))
+        .map(|&t| d.terms.get(t).abs())
+        .sum::<f64>()
+        + reduction.abs()
+}
+
 /// Dimensions of a sample: the five offsets and the three estimates.
 const SAMPLE_DIMS: usize = 8;
 
@@ -858,12 +892,7 @@ impl Problem {
             }
         };
         let (c, definite) = contributions(&d, f, reduction, 0.0);
-        let scale: f64 = Term::ALL
-            .iter()
-            .filter(|t| t.enters(f))
-            .map(|&t| d.terms.get(t).abs())
-            .sum::<f64>()
-            + reduction.abs();
+        let scale = round_off_scale(&d, reduction);
         RegionPoint {
             offsets: o,
             state: [x_cm[0], x_cm[1], x_cm[2], x_cm[3], x_cm[4]],
@@ -943,12 +972,7 @@ impl Problem {
         let q_dot: f64 = (0..3).map(|i| weights[i] * beta[i] * applied[i]).sum();
         let w_i_dot = w2_dot + estimate_hold + q_dot;
         let w_i = d.feedback_form.w2 + il.estimate_weights();
-        let scale: f64 = Term::ALL
-            .iter()
-            .filter(|t| t.enters(f))
-            .map(|&t| d.terms.get(t).abs())
-            .sum::<f64>()
-            + reduction.abs()
+        let scale: f64 = round_off_scale(&d, reduction)
             + estimate_hold.abs()
             + (0..3)
                 .map(|i| (weights[i] * beta[i] * parts.gradient[i]).abs())

@@ -65,12 +65,7 @@ pub(crate) fn section(
     ));
     let feasible = result.status.has_gains();
     let json = dir.join("tune.json");
-    #[derive(Serialize)]
-    struct TuneJson<'a> {
-        result: &'a TuneResult,
-        validation: &'a Option<Validation>,
-    }
-    write_json(&TuneJson { result, validation }, &json)?;
+    write_tune_json(result, validation, &json)?;
     files.push(json.clone());
     let mut data = vec![json];
     if let TuneStatus::Infeasible { family, condition } = &result.status {
@@ -171,12 +166,7 @@ fn integral_subsection(
         source: e,
     })?;
     let json = dir.join("tune.json");
-    #[derive(Serialize)]
-    struct TuneJson<'a> {
-        result: &'a TuneResult,
-        validation: &'a Option<Validation>,
-    }
-    write_json(&TuneJson { result, validation }, &json)?;
+    write_tune_json(result, validation, &json)?;
     files.push(json.clone());
     let mut data = vec![json];
     doc.heading(3, "tuning-integral", "The integral law, tuned the same way");
@@ -293,4 +283,19 @@ fn validation_tables(doc: &mut Document, v: &Validation, law: &str) {
         ]);
     }
     doc.table(t);
+}
+
+/// `tune.json`: the tuning and its validation.
+fn write_tune_json(
+    result: &TuneResult,
+    validation: &Option<Validation>,
+    path: &Path,
+) -> Result<(), ReportError> {
+    #[derive(Serialize)]
+    struct TuneJson<'a> {
+        result: &'a TuneResult,
+        validation: &'a Option<Validation>,
+    }
+    write_json(&TuneJson { result, validation }, path)?;
+    Ok(())
 }

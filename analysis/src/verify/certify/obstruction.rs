@@ -15,7 +15,7 @@
 //! Ẇ_I at a state: the witness that no certificate of strict decrease exists.
 
 use crate::error::AnalysisError;
-use crate::verify::region::{verify_region, EstimateBox, RegionBox, RegionProblem, RegionSettings};
+use crate::verify::region::{verify_region, RegionProblem};
 use crate::verify::Cause;
 use serde::{Deserialize, Serialize};
 use waverider_model::VehicleParams;
@@ -88,25 +88,7 @@ pub fn integral_law_obstruction(
     }
     let mut scales = Vec::new();
     for shrink in [10.0, 100.0] {
-        let r = &spec.region;
-        let h = &r.half_widths;
-        let e = &r.estimates;
-        let region = RegionSettings {
-            half_widths: RegionBox {
-                altitude_m: h.altitude_m / shrink,
-                speed_mps: h.speed_mps / shrink,
-                gamma_deg: h.gamma_deg / shrink,
-                theta_deg: h.theta_deg / shrink,
-                q_deg_s: h.q_deg_s / shrink,
-            },
-            estimates: EstimateBox {
-                attitude_deg: e.attitude_deg / shrink,
-                specific_force_mps2: e.specific_force_mps2 / shrink,
-                pitch_acceleration_deg_s2: e.pitch_acceleration_deg_s2 / shrink,
-            },
-            center: Default::default(),
-            ..*r
-        };
+        let region = spec.region.shrunk(shrink);
         let (result, _) = verify_region(params, &spec.clone().with_settings(region))?;
         let worst = &result.worst;
         let (w_i, w_i_dot) = worst
