@@ -133,26 +133,30 @@ fn check_stopped(code: i32, stderr: &str, stopped: Duration) {
     );
 }
 
-#[test]
-fn sigint_during_a_long_simulation_leaves_nothing_but_whole_files() {
+/// Runs `args --out DIR` (DIR fresh, in a temporary directory that the returned guard
+/// keeps), sends `signal` after `after_ms`, and checks that the command stopped as an
+/// interruption must ([`check_stopped`]); returns the guard and DIR.
+fn interrupted(args: &[&str], signal: &str, after_ms: u64) -> (tempfile::TempDir, PathBuf) {
     let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("sim");
-    let child = start(&[
-        "simulate",
-        "--scenario",
-        "paper-cruise",
-        "--dt",
-        "0.0005",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let out = dir.path().join("out");
+    let child = start(&[args, &["--out", out.to_str().unwrap()]].concat());
     let (code, stderr, stopped) = interrupt(
         child,
-        "INT",
-        Duration::from_millis(700),
+        signal,
+        Duration::from_millis(after_ms),
         Duration::from_secs(10),
     );
     check_stopped(code, &stderr, stopped);
+    (dir, out)
+}
+
+#[test]
+fn sigint_during_a_long_simulation_leaves_nothing_but_whole_files() {
+    let (_dir, out) = interrupted(
+        &["simulate", "--scenario", "paper-cruise", "--dt", "0.0005"],
+        "INT",
+        700,
+    );
     assert_eq!(
         assert_whole(&out),
         0,
@@ -162,24 +166,12 @@ fn sigint_during_a_long_simulation_leaves_nothing_but_whole_files() {
 
 #[test]
 fn sigterm_during_the_report_leaves_only_whole_files() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("report");
-    let child = start(&["report", "--out", out.to_str().unwrap()]);
-    let (code, stderr, stopped) = interrupt(
-        child,
-        "TERM",
-        Duration::from_millis(1500),
-        Duration::from_secs(10),
-    );
-    check_stopped(code, &stderr, stopped);
+    let (_dir, out) = interrupted(&["report"], "TERM", 1500);
     assert_whole(&out);
 }
 
 #[test]
 fn sigint_during_a_campaign_keeps_its_finished_runs_and_resumes_from_them() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("mc");
-    let o = out.to_str().unwrap();
     let args = [
         "montecarlo",
         "--scenario",
@@ -189,14 +181,8 @@ fn sigint_during_a_campaign_keeps_its_finished_runs_and_resumes_from_them() {
         "--seed",
         "3",
     ];
-    let child = start(&[&args[..], &["--out", o]].concat());
-    let (code, stderr, stopped) = interrupt(
-        child,
-        "INT",
-        Duration::from_millis(1500),
-        Duration::from_secs(10),
-    );
-    check_stopped(code, &stderr, stopped);
+    let (_dir, out) = interrupted(&args, "INT", 1500);
+    let o = out.to_str().unwrap();
     assert_whole(&out);
     let kept = std::fs::read_to_string(out.join("runs.csv"))
         .unwrap()
@@ -209,18 +195,7 @@ fn sigint_during_a_campaign_keeps_its_finished_runs_and_resumes_from_them() {
     );
     // A resumed campaign flies only the runs it lacks, and then holds all of them.
     let resumed = Command::new(env!("CARGO_BIN_EXE_waverider"))
-        .args([
-            "montecarlo",
-            "--scenario",
-            "paper-cruise",
-            "--runs",
-            "12",
-            "--seed",
-            "3",
-            "--resume",
-            o,
-            "--json",
-        ])
+        .args([&args[..], &["--resume", o, "--json"]].concat())
         .output()
         .unwrap();
     assert!(
@@ -242,16 +217,7 @@ fn sigint_during_tuning_and_certification_leaves_only_whole_files() {
             "TERM",
         ),
     ] {
-        let dir = tempfile::tempdir().unwrap();
-        let out = dir.path().join("out");
-        let child = start(&[&args[..], &["--out", out.to_str().unwrap()]].concat());
-        let (code, stderr, stopped) = interrupt(
-            child,
-            signal,
-            Duration::from_millis(1000),
-            Duration::from_secs(10),
-        );
-        check_stopped(code, &stderr, stopped);
+        let (_dir, out) = interrupted(&args, signal, 1000);
         assert_whole(&out);
     }
 }

@@ -99,6 +99,11 @@ pub fn load_vehicle(cli: &Cli) -> anyhow::Result<VehicleParams> {
     }
 }
 
+/// The paths a command wrote, as the `files` it prints and puts in its JSON.
+pub(crate) fn file_names(paths: &[std::path::PathBuf]) -> impl Iterator<Item = String> + '_ {
+    paths.iter().map(|p| p.display().to_string())
+}
+
 /// Pretty JSON with a trailing newline.
 pub fn to_json<T: serde::Serialize>(value: &T) -> anyhow::Result<String> {
     Ok(serde_json::to_string_pretty(value)? + "\n")

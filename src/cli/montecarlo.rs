@@ -139,7 +139,7 @@ pub fn run(cli: &Cli, a: &MonteCarloArgs) -> anyhow::Result<String> {
 fn finish(outcome: &CampaignOutcome, json: bool) -> anyhow::Result<String> {
     let mut written = Vec::new();
     waverider_report::outputs::campaign_files(outcome, &mut written)?;
-    let files: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
+    let files: Vec<String> = crate::cli::file_names(&written).collect();
     let CampaignOutcome {
         meta,
         shard,

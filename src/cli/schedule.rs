@@ -114,7 +114,7 @@ pub fn run(cli: &Cli, a: &ScheduleArgs) -> anyhow::Result<String> {
         waverider_report::outputs::create_out_dir(dir)?;
         let mut written = Vec::new();
         waverider_report::outputs::schedule_files(&params, &settings, &points, dir, &mut written)?;
-        files.extend(written.iter().map(|p| p.display().to_string()));
+        files.extend(crate::cli::file_names(&written));
     }
     if a.json {
         return to_json(&ScheduleDocument {

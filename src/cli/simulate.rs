@@ -324,7 +324,7 @@ pub fn run(cli: &Cli, a: &SimulateArgs) -> anyhow::Result<String> {
             dir,
             &mut written,
         )?;
-        files.extend(written.iter().map(|p| p.display().to_string()));
+        files.extend(crate::cli::file_names(&written));
     }
 
     let text = if a.json {

@@ -166,7 +166,7 @@ pub fn run(cli: &Cli, a: &TuneArgs) -> anyhow::Result<String> {
         a.out.as_deref(),
         &mut written,
     )?;
-    let files: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
+    let files: Vec<String> = crate::cli::file_names(&written).collect();
     let text = if a.json {
         to_json(&TuneDocument {
             result,

@@ -134,7 +134,7 @@ pub(super) fn run_certify(cli: &Cli, a: &CertifyArgs) -> anyhow::Result<String> 
         waverider_report::outputs::create_out_dir(dir)?;
         let mut written = Vec::new();
         waverider_report::outputs::certificate_files(&params, &problem, &cert, dir, &mut written)?;
-        files.extend(written.iter().map(|p| p.display().to_string()));
+        files.extend(crate::cli::file_names(&written));
     }
     let j = CertifyJson {
         summary: &summary,

@@ -110,7 +110,7 @@ pub(super) fn run_flight(cli: &Cli, a: &FlightArgs) -> anyhow::Result<String> {
     if let Some(dir) = &a.out {
         let mut written = Vec::new();
         waverider_report::outputs::verification_files(&result, &samples, dir, &mut written)?;
-        files.extend(written.iter().map(|p| p.display().to_string()));
+        files.extend(crate::cli::file_names(&written));
     }
     let text = if a.json {
         to_json(&VerifyJson {

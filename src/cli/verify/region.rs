@@ -315,7 +315,7 @@ pub(super) fn run_region(cli: &Cli, a: &RegionArgs) -> anyhow::Result<String> {
             dir,
             &mut written,
         )?;
-        files.extend(written.iter().map(|p| p.display().to_string()));
+        files.extend(crate::cli::file_names(&written));
     }
     Ok(if a.json {
         to_json(&RegionJson {
