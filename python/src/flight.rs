@@ -29,20 +29,57 @@ struct FlightRequest {
     lever: LeverMode,
 }
 
-#[allow(clippy::too_many_arguments)]
+/// The keyword options of `simulate` and `verify_flight` (the CLI's defaults): what flies,
+/// against what, how it is integrated and recorded; `integrator`, `tolerance` and `record`
+/// are `simulate`'s, `relative_rate_per_s` is `verify_flight`'s (the public wrappers pass
+/// each only its own).
+#[derive(Debug, Clone, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct FlightChoice {
+    plant: String,
+    truth_aero: String,
+    law: Option<String>,
+    lever: String,
+    dt_s: f64,
+    mass_refresh_s: f64,
+    sample_s: Option<f64>,
+    out: Option<PathBuf>,
+    integrator: String,
+    tolerance: f64,
+    record: bool,
+    relative_rate_per_s: Option<f64>,
+}
+
+impl Default for FlightChoice {
+    fn default() -> Self {
+        FlightChoice {
+            plant: "truth".into(),
+            truth_aero: "tables".into(),
+            law: None,
+            lever: "reference".into(),
+            dt_s: 0.01,
+            mass_refresh_s: 10.0,
+            sample_s: None,
+            out: None,
+            integrator: "rk4".into(),
+            tolerance: 1e-10,
+            record: true,
+            relative_rate_per_s: None,
+        }
+    }
+}
+
 fn flight_request(
     params: &VehicleParams,
     scenario: &str,
     case: &str,
-    plant: &str,
-    truth_aero: &str,
     gains: Option<&Gains>,
-    law: Option<&str>,
-    lever: &str,
+    c: &FlightChoice,
 ) -> Result<FlightRequest, Failure> {
+    let (plant, truth_aero, law) = (c.plant.as_str(), c.truth_aero.as_str(), c.law.as_deref());
     let lever = choice(
         "lever",
-        lever,
+        &c.lever,
         &[
             ("reference", LeverMode::Reference),
             ("speed", LeverMode::Speed),
@@ -99,36 +136,38 @@ fn columns_dict<'py>(
 /// with `trajectory.csv`'s columns (empty when `record` is false), and the files written
 /// under `out` (trajectory.csv, summary.json, the figures). A run that stops early is
 /// returned, not raised: `summary["completed"]` is false and the events say why.
+/// Keyword options (`**options`, the CLI's defaults): `plant = "truth"`, `truth_aero =
+/// "tables"`, `law` (the gains' law), `dt_s = 0.01`, `lever = "reference"`,
+/// `mass_refresh_s = 10.0`, `sample_s`, `integrator = "rk4"`, `tolerance = 1e-10`,
+/// `record = true`, `out`.
 #[pyfunction]
 #[pyo3(signature = (
-    scenario, case = "nominal", *, plant = "truth", truth_aero = "tables", gains = None,
-    law = None, dt_s = 0.01, lever = "reference", mass_refresh_s = 10.0, sample_s = None,
-    integrator = "rk4", tolerance = 1e-10, record = true, out = None, vehicle = None,
-    progress = None
+    scenario, case = "nominal", *, gains = None, vehicle = None, progress = None, **options
 ))]
-#[allow(clippy::too_many_arguments)]
 pub fn simulate<'py>(
     py: Python<'py>,
     scenario: &str,
     case: &str,
-    plant: &str,
-    truth_aero: &str,
     gains: Option<&Gains>,
-    law: Option<&str>,
-    dt_s: f64,
-    lever: &str,
-    mass_refresh_s: f64,
-    sample_s: Option<f64>,
-    integrator: &str,
-    tolerance: f64,
-    record: bool,
-    out: Option<PathBuf>,
     vehicle: Option<&Vehicle>,
     progress: Option<&Bound<'py, PyAny>>,
+    options: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>, Vec<String>)> {
     let params = params_of(vehicle);
+    let choice: FlightChoice = guard(|| crate::verify::options_of("simulate options", options))?;
+    let FlightChoice {
+        dt_s,
+        mass_refresh_s,
+        sample_s,
+        ref out,
+        ref integrator,
+        tolerance,
+        record,
+        ..
+    } = choice;
+    let choice = &choice;
     let (request, settings) = guard(|| {
-        let request = flight_request(params, scenario, case, plant, truth_aero, gains, law, lever)?;
+        let request = flight_request(params, scenario, case, gains, choice)?;
         let settings = SimulationSettings {
             flight: FlightSettings {
                 dt_s,
@@ -175,33 +214,34 @@ pub fn simulate<'py>(
 /// flight`). Returns `(verification, samples, files)`: the library's `FlightVerification`
 /// as a dict, the recorded instants as `{column: array}` with `lyapunov_terms.csv`'s
 /// columns, and the files written under `out`.
+/// Keyword options as [`simulate`]'s flight options, and `relative_rate_per_s`.
 #[pyfunction]
 #[pyo3(signature = (
-    scenario, case = "nominal", *, plant = "truth", truth_aero = "tables", gains = None,
-    law = None, dt_s = 0.01, lever = "reference", mass_refresh_s = 10.0,
-    relative_rate_per_s = None, sample_s = None, out = None, vehicle = None, progress = None
+    scenario, case = "nominal", *, gains = None, vehicle = None, progress = None, **options
 ))]
-#[allow(clippy::too_many_arguments)]
 pub fn verify_flight<'py>(
     py: Python<'py>,
     scenario: &str,
     case: &str,
-    plant: &str,
-    truth_aero: &str,
     gains: Option<&Gains>,
-    law: Option<&str>,
-    dt_s: f64,
-    lever: &str,
-    mass_refresh_s: f64,
-    relative_rate_per_s: Option<f64>,
-    sample_s: Option<f64>,
-    out: Option<PathBuf>,
     vehicle: Option<&Vehicle>,
     progress: Option<&Bound<'py, PyAny>>,
+    options: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>, Vec<String>)> {
     let params = params_of(vehicle);
+    let choice: FlightChoice =
+        guard(|| crate::verify::options_of("verify_flight options", options))?;
+    let FlightChoice {
+        dt_s,
+        mass_refresh_s,
+        sample_s,
+        relative_rate_per_s,
+        ref out,
+        ..
+    } = choice;
+    let choice = &choice;
     let (request, settings) = guard(|| {
-        let request = flight_request(params, scenario, case, plant, truth_aero, gains, law, lever)?;
+        let request = flight_request(params, scenario, case, gains, choice)?;
         // Refused before anything is flown or written (the decomposition is the paper's).
         request
             .law

@@ -31,6 +31,18 @@ pub fn from_py<T: DeserializeOwned>(what: &str, value: &Bound<'_, PyAny>) -> Res
     })
 }
 
+/// Keyword options `**options` as `T` (its defaults for the keys not given; an unknown or
+/// mistyped key refused by name, `what KEY: …`).
+pub fn options_of<T: DeserializeOwned + Default>(
+    what: &str,
+    options: Option<&Bound<'_, pyo3::types::PyDict>>,
+) -> Result<T, Failure> {
+    match options {
+        Some(d) => from_py(what, d.as_any()),
+        None => Ok(T::default()),
+    }
+}
+
 /// The region problem a dict describes (the `problem` of `region_problem` or of a
 /// certificate file), its box and settings checked.
 fn region_problem_of(problem: &Bound<'_, PyAny>) -> Result<RegionProblem, Failure> {
@@ -102,26 +114,28 @@ pub fn verify_region<'py>(
 /// `c1 ≤ W ≤ c2` (defaults: c₂ from the region's level set, capped below θ_c's first
 /// switch; c₁ = c₂/10). Returns `(summary, files)`; an outcome other than certified is
 /// returned, not raised (`summary["outcome"]`).
+///
+/// Keyword options (`**options`): `c1`, `c2`, `cross_time_s` (default
+/// `DEFAULT_CROSS_TIME_S`), `max_boxes = 1_000_000`, `max_depth = 60`, `max_seconds`, `out`.
 #[pyfunction]
-#[pyo3(signature = (
-    problem, c1 = None, c2 = None, cross_time_s = None, max_boxes = 1_000_000, max_depth = 60,
-    max_seconds = None, out = None, vehicle = None, progress = None
-))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (problem, *, vehicle = None, progress = None, **options))]
 pub fn verify_certify<'py>(
     py: Python<'py>,
     problem: &Bound<'py, PyAny>,
-    c1: Option<f64>,
-    c2: Option<f64>,
-    cross_time_s: Option<f64>,
-    max_boxes: i64,
-    max_depth: usize,
-    max_seconds: Option<f64>,
-    out: Option<PathBuf>,
     vehicle: Option<&Vehicle>,
     progress: Option<&Bound<'py, PyAny>>,
+    options: Option<&Bound<'py, pyo3::types::PyDict>>,
 ) -> PyResult<(Bound<'py, PyAny>, Vec<String>)> {
     let params = params_of(vehicle);
+    let CertifyOptions {
+        c1,
+        c2,
+        cross_time_s,
+        max_boxes,
+        max_depth,
+        max_seconds,
+        out,
+    } = guard(|| options_of("verify_certify options", options))?;
     let spec: RegionProblem = guard(|| {
         let p = region_problem_of(problem)?;
         if max_boxes <= 0 {
@@ -152,6 +166,33 @@ pub fn verify_certify<'py>(
         pythonize::pythonize(py, &summary).map_err(Failure::from)?,
         files,
     ))
+}
+
+/// The keyword options of `verify_certify` (the CLI's defaults).
+#[derive(Debug, Clone, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct CertifyOptions {
+    c1: Option<f64>,
+    c2: Option<f64>,
+    cross_time_s: Option<f64>,
+    max_boxes: i64,
+    max_depth: usize,
+    max_seconds: Option<f64>,
+    out: Option<PathBuf>,
+}
+
+impl Default for CertifyOptions {
+    fn default() -> Self {
+        CertifyOptions {
+            c1: None,
+            c2: None,
+            cross_time_s: None,
+            max_boxes: 1_000_000,
+            max_depth: 60,
+            max_seconds: None,
+            out: None,
+        }
+    }
 }
 
 /// Re-checks a certificate file (`verify check-certificate`): every leaf rebuilt from the

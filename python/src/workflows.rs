@@ -7,6 +7,7 @@ use crate::files::{law_kind, params_of, Gains, Vehicle};
 use crate::run::detached;
 use crate::verify::from_py;
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 use std::path::PathBuf;
 use waverider_analysis::flight::LawChoice;
 use waverider_analysis::montecarlo::{
@@ -97,20 +98,25 @@ pub fn tune_settings<'py>(
 /// pitch-rate limits, then validates them (`waverider tune`). Returns `(document, tuned_gains_toml,
 /// files)`: `tune --json`'s document, the tuned gains file's text (`None` without gains),
 /// and the files written (`write`, then tune.json and the figures under `out`).
+///
+/// Keyword options (`**options`): `targets` (a targets file), `write` (the tuned gains
+/// file), `out` (a directory).
 #[pyfunction]
-#[pyo3(signature = (settings, gains = None, targets = None, write = None, out = None, vehicle = None, progress = None))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (settings, *, gains = None, vehicle = None, progress = None, **options))]
 pub fn tune<'py>(
     py: Python<'py>,
     settings: &Bound<'py, PyAny>,
     gains: Option<&Gains>,
-    targets: Option<PathBuf>,
-    write: Option<PathBuf>,
-    out: Option<PathBuf>,
     vehicle: Option<&Vehicle>,
     progress: Option<&Bound<'py, PyAny>>,
+    options: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<(Bound<'py, PyAny>, Option<String>, Vec<String>)> {
     let params = params_of(vehicle);
+    let TuneOptions {
+        targets,
+        write,
+        out,
+    } = guard(|| crate::verify::options_of("tune options", options))?;
     // The law the gains select: the paper's, or the integral law with its own gains free.
     let file = gains.map(|g| g.file).unwrap_or_default();
     let (settings, targets): (TuneSettings, Targets) = guard(|| {
@@ -161,29 +167,32 @@ pub fn tune<'py>(
 /// appended run by run, so an interrupted campaign keeps its finished runs and resumes
 /// from them; an `out` that holds a campaign is refused unless `force` (started anew).
 /// Returns `(document, files)` with `montecarlo --json`'s document.
+///
+/// Keyword options (`**options`): `seed = 0`, `threads`, `law`, `campaign`, `out`, `resume`,
+/// `shard`, `force = false`.
 #[pyfunction]
-#[pyo3(signature = (
-    scenario, runs, seed = 0, threads = None, gains = None, law = None, campaign = None,
-    out = None, resume = None, shard = None, force = false, vehicle = None, progress = None
-))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (scenario, runs, *, gains = None, vehicle = None, progress = None, **options))]
 pub fn montecarlo<'py>(
     py: Python<'py>,
     scenario: &str,
     runs: i64,
-    seed: u64,
-    threads: Option<usize>,
     gains: Option<&Gains>,
-    law: Option<&str>,
-    campaign: Option<PathBuf>,
-    out: Option<PathBuf>,
-    resume: Option<PathBuf>,
-    shard: Option<&str>,
-    force: bool,
     vehicle: Option<&Vehicle>,
     progress: Option<&Bound<'py, PyAny>>,
+    options: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<(Bound<'py, PyAny>, Vec<String>)> {
     let params = params_of(vehicle);
+    let CampaignOptions {
+        seed,
+        threads,
+        law,
+        campaign,
+        out,
+        resume,
+        shard,
+        force,
+    } = guard(|| crate::verify::options_of("montecarlo options", options))?;
+    let (law, shard) = (law.as_deref(), shard.as_deref());
     let request = guard(|| {
         let runs = check_runs(runs)?;
         let loaded = waverider_analysis::scenario::Scenario::load(scenario, params)?;
@@ -236,20 +245,24 @@ pub fn montecarlo<'py>(
 /// The design report (`waverider report`): every section on the embedded default or
 /// `vehicle`, written under `out` (report.html, report.md, report.json, the data and the
 /// figures). Returns the report's index (`report.json`) as a dict.
+///
+/// Keyword options (`**options`): `quick = false`, `runs`, `threads`.
 #[pyfunction]
-#[pyo3(signature = (out, quick = false, gains = None, runs = None, threads = None, vehicle = None, progress = None))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (out, *, gains = None, vehicle = None, progress = None, **options))]
 pub fn report<'py>(
     py: Python<'py>,
     out: PathBuf,
-    quick: bool,
     gains: Option<&Gains>,
-    runs: Option<i64>,
-    threads: Option<i64>,
     vehicle: Option<&Vehicle>,
     progress: Option<&Bound<'py, PyAny>>,
+    options: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let params = params_of(vehicle);
+    let ReportOptions {
+        quick,
+        runs,
+        threads,
+    } = guard(|| crate::verify::options_of("report options", options))?;
     let settings = guard(|| {
         let mut settings = if quick {
             ReportSettings::quick(params)
@@ -292,4 +305,36 @@ pub fn report<'py>(
         )?)
     })?;
     Ok(pythonize::pythonize(py, &index).map_err(Failure::from)?)
+}
+
+/// `tune`'s keyword options.
+#[derive(Debug, Clone, Default, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct TuneOptions {
+    targets: Option<PathBuf>,
+    write: Option<PathBuf>,
+    out: Option<PathBuf>,
+}
+
+/// `montecarlo`'s keyword options (the CLI's defaults).
+#[derive(Debug, Clone, Default, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct CampaignOptions {
+    seed: u64,
+    threads: Option<usize>,
+    law: Option<String>,
+    campaign: Option<PathBuf>,
+    out: Option<PathBuf>,
+    resume: Option<PathBuf>,
+    shard: Option<String>,
+    force: bool,
+}
+
+/// `report`'s keyword options.
+#[derive(Debug, Clone, Default, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct ReportOptions {
+    quick: bool,
+    runs: Option<i64>,
+    threads: Option<i64>,
 }

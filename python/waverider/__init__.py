@@ -519,8 +519,9 @@ def verify_certify(
     :func:`check_certificate` re-checks."""
     p = _problem(altitude_m, mach, problem, vehicle, problem_options)
     summary, files = _native.verify_certify(
-        p, c1, c2, cross_time_s, max_boxes, max_depth, max_seconds,
-        None if out is None else str(out), vehicle, progress,
+        p, c1=c1, c2=c2, cross_time_s=cross_time_s, max_boxes=max_boxes, max_depth=max_depth,
+        max_seconds=max_seconds, out=None if out is None else str(out), vehicle=vehicle,
+        progress=progress,
     )
     summary["files"] = files
     return Record(summary)
@@ -631,8 +632,9 @@ def tune(
     if cases is not None:
         settings["cases"] = list(cases)
     doc, tuned, _ = _native.tune(
-        settings, gains, None if targets is None else str(targets),
-        None if write is None else str(write), None if out is None else str(out), vehicle, progress,
+        settings, gains=gains, targets=None if targets is None else str(targets),
+        write=None if write is None else str(write), out=None if out is None else str(out),
+        vehicle=vehicle, progress=progress,
     )
     return Tuning(doc, tuned)
 
@@ -664,9 +666,10 @@ def montecarlo(
     runs are streamed to runs.csv (or a temporary file) and summarised from it: memory does
     not grow with ``runs``."""
     doc, _ = _native.montecarlo(
-        str(scenario), int(runs), seed, threads, gains, law,
-        None if campaign is None else str(campaign), None if out is None else str(out),
-        None if resume is None else str(resume), shard, force, vehicle, progress,
+        str(scenario), int(runs), gains=gains, vehicle=vehicle, progress=progress, seed=seed,
+        threads=threads, law=law, campaign=None if campaign is None else str(campaign),
+        out=None if out is None else str(out), resume=None if resume is None else str(resume),
+        shard=shard, force=force,
     )
     return Record(doc)
 
@@ -685,4 +688,9 @@ def report(
     report.md, report.json and the data and figures of every section. Returns the index
     (``findings``, ``timings_s``, ``files``). ``quick``: the short version; ``runs``: the
     campaign's runs."""
-    return Record(_native.report(str(out), quick, gains, runs, threads, vehicle, progress))
+    return Record(
+        _native.report(
+            str(out), gains=gains, vehicle=vehicle, progress=progress, quick=quick, runs=runs,
+            threads=threads,
+        )
+    )

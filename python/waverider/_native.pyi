@@ -83,7 +83,7 @@ def verify_region(
     progress: _Progress = None,
 ) -> Tuple[Dict[str, Any], List[str]]: ...
 def verify_certify(
-    problem: Dict[str, Any], c1: Optional[float] = None, c2: Optional[float] = None,
+    problem: Dict[str, Any], *, c1: Optional[float] = None, c2: Optional[float] = None,
     cross_time_s: Optional[float] = None, max_boxes: int = 1_000_000, max_depth: int = 60,
     max_seconds: Optional[float] = None, out: Optional[str] = None,
     vehicle: Optional[Vehicle] = None, progress: _Progress = None,
@@ -98,17 +98,17 @@ def schedule(
 ) -> Tuple[Dict[str, Any], List[str]]: ...
 def tune_settings(vehicle: Optional[Vehicle] = None) -> Dict[str, Any]: ...
 def tune(
-    settings: Dict[str, Any], gains: Optional[Gains] = None, targets: Optional[str] = None,
+    settings: Dict[str, Any], *, gains: Optional[Gains] = None, targets: Optional[str] = None,
     write: Optional[str] = None, out: Optional[str] = None, vehicle: Optional[Vehicle] = None,
     progress: _Progress = None,
 ) -> Tuple[Dict[str, Any], Optional[str], List[str]]: ...
 def montecarlo(
-    scenario: str, runs: int, seed: int = 0, threads: Optional[int] = None,
+    scenario: str, runs: int, *, seed: int = 0, threads: Optional[int] = None,
     gains: Optional[Gains] = None, law: Optional[str] = None, campaign: Optional[str] = None,
     out: Optional[str] = None, resume: Optional[str] = None, shard: Optional[str] = None,
     force: bool = False, vehicle: Optional[Vehicle] = None, progress: _Progress = None,
 ) -> Tuple[Dict[str, Any], List[str]]: ...
 def report(
-    out: str, quick: bool = False, gains: Optional[Gains] = None, runs: Optional[int] = None,
+    out: str, *, quick: bool = False, gains: Optional[Gains] = None, runs: Optional[int] = None,
     threads: Optional[int] = None, vehicle: Optional[Vehicle] = None, progress: _Progress = None,
 ) -> Dict[str, Any]: ...
