@@ -8,10 +8,11 @@ use crate::run::detached;
 use pyo3::prelude::*;
 use serde::de::DeserializeOwned;
 use std::path::PathBuf;
+use waverider_analysis::flight::LawChoice;
 use waverider_analysis::verify::certify::{read_certificate, CertificateVerdict, CertifyProblem};
 use waverider_analysis::verify::RegionProblem;
 use waverider_analysis::{AnalysisError, OperatingPoint};
-use waverider_design::LawKind;
+use waverider_design::LeverMode;
 use waverider_report::outputs::{certificate_files, create_out_dir, region_files};
 
 /// A Python value as the library's `T`, the path of a bad field named
@@ -72,11 +73,8 @@ pub fn region_problem<'py>(
         let params = params_of(vehicle);
         let point = OperatingPoint::new(params, altitude_m, mach, mass_kg);
         let file = gains.map(|g| g.file).unwrap_or_default();
-        let problem = RegionProblem::new(point, file.gains).with_builtin_case(case)?;
-        let problem = match file.law {
-            LawKind::Paper => problem,
-            LawKind::Integral => problem.with_integral_law(file.integral),
-        };
+        let law = LawChoice::new(file.law, &file, LeverMode::Reference);
+        let problem = RegionProblem::for_law(point, &law).with_builtin_case(case)?;
         Ok(pythonize::pythonize(py, &problem)?)
     })
 }

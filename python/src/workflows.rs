@@ -16,7 +16,7 @@ use waverider_analysis::montecarlo::{
 use waverider_analysis::schedule::{schedule as schedule_points, ScheduleSettings};
 use waverider_analysis::tune::{Targets, TuneSettings, TuningProblem, VALIDATION_SCENARIOS};
 use waverider_analysis::AnalysisError;
-use waverider_design::{LawKind, LeverMode};
+use waverider_design::LeverMode;
 use waverider_report::outputs::{
     campaign_files, create_out_dir, schedule_files, tune_files, CampaignDocument, ScheduleDocument,
     TuneDocument,
@@ -129,7 +129,6 @@ pub fn tune<'py>(
         t.validate_for(file.law)?;
         Ok((s, t))
     })?;
-    let start = file.gains;
     let out_dir = out.as_deref();
     let (outcome, files) = detached(py, progress, out_dir, |report, written| {
         if let Some(dir) = &out {
@@ -137,13 +136,8 @@ pub fn tune<'py>(
         }
         let plant = waverider_model::TruthVehicle::new(params, params.mass.initial_kg)?;
         let max = settings.max_iterations as f64;
-        let problem = match file.law {
-            LawKind::Paper => TuningProblem::new(params, &plant, start, targets, settings)?,
-            LawKind::Integral => {
-                TuningProblem::new(params, &plant, start, Targets::default(), settings)?
-                    .with_integral_law(file.integral, targets)?
-            }
-        };
+        let law = LawChoice::new(file.law, &file, LeverMode::Reference);
+        let problem = TuningProblem::for_law(params, &plant, &law, targets, settings)?;
         let outcome = problem
             .tune_and_validate(&VALIDATION_SCENARIOS, |it| report(it.iteration as f64, max))?;
         written.record(|paths| tune_files(params, &outcome, write.as_deref(), out_dir, paths))?;

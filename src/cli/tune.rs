@@ -10,7 +10,6 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
-use waverider_analysis::flight::LawChoice;
 use waverider_analysis::tune::{
     Targets, TuneResult, TuneSettings, TuneStatus, TunedAndValidated, TuningProblem, Validation,
     ValidationRow, VALIDATION_SCENARIOS,
@@ -122,8 +121,8 @@ pub fn run(cli: &Cli, a: &TuneArgs) -> anyhow::Result<String> {
         Some(path) => Targets::from_file(path)?,
         None => Targets::for_law(law.kind()),
     };
+    // Checked before the output directory is made: bad targets write nothing.
     targets.validate_for(law.kind())?;
-    let start = *law.gains();
     if let Some(dir) = &a.out {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
@@ -138,13 +137,7 @@ pub fn run(cli: &Cli, a: &TuneArgs) -> anyhow::Result<String> {
         b
     });
     let plant = waverider_model::TruthVehicle::new(&params, params.mass.initial_kg)?;
-    let problem = match law {
-        LawChoice::Paper(_) => TuningProblem::new(&params, &plant, start, targets, settings)?,
-        LawChoice::Integral(i) => {
-            TuningProblem::new(&params, &plant, start, Targets::default(), settings)?
-                .with_integral_law(i.integral, targets)?
-        }
-    };
+    let problem = TuningProblem::for_law(&params, &plant, &law, targets, settings)?;
     let outcome = problem.tune_and_validate(&VALIDATION_SCENARIOS, |it| {
         if let Some(b) = &bar {
             b.set_position(it.iteration as u64);

@@ -20,8 +20,8 @@ pub(super) const N_PAPER: usize = TuneVariable::PAPER.len();
 /// tuning keeps ten directions: its flights do not carry four zero derivatives.
 pub(super) const N_INTEGRAL: usize = TuneVariable::ALL.len();
 
-/// A value with its gradient with respect to the log-gains (one direction per variable of
-/// [`TuneVariable::ALL`]; the integral law's stay zero when the paper's law is tuned).
+/// A value with its gradient with respect to the log-gains: one direction per variable,
+/// the first `N` of [`TuneVariable::ALL`] ([`N_PAPER`] or [`N_INTEGRAL`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct Lin<const N: usize> {
     pub(super) value: f64,

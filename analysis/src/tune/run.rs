@@ -7,6 +7,7 @@ use super::validate::{
     ValidationSet,
 };
 use crate::error::AnalysisError;
+use crate::flight::LawChoice;
 use crate::scenario::Scenario;
 use crate::tune::qp::QpStatus;
 use crate::tune::{
@@ -81,6 +82,26 @@ impl<'a, P: MassStatePlant> TuningProblem<'a, P> {
             scenarios,
             integral_law: None,
         })
+    }
+
+    /// The problem for `law` from its gains: the paper's, or the integral law with its own
+    /// gains on top ([`TuningProblem::with_integral_law`]); `targets` may free the law's
+    /// variables ([`Targets::for_law`]). The tuning flies the paper's lever l_e(V₀) whatever
+    /// `law`'s lever mode.
+    pub fn for_law(
+        params: &'a VehicleParams,
+        plant: &'a P,
+        law: &LawChoice,
+        targets: Targets,
+        settings: TuneSettings,
+    ) -> Result<TuningProblem<'a, P>, AnalysisError> {
+        match law {
+            LawChoice::Paper(p) => TuningProblem::new(params, plant, p.gains, targets, settings),
+            LawChoice::Integral(i) => {
+                TuningProblem::new(params, plant, i.gains, Targets::default(), settings)?
+                    .with_integral_law(i.integral, targets)
+            }
+        }
     }
 
     /// The same problem for the integral law with the starting gains `integral` on top of

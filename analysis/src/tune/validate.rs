@@ -119,10 +119,6 @@ pub fn region_comparison_of_laws(
     scenarios: &[Scenario],
 ) -> Result<Vec<RegionComparison>, AnalysisError> {
     use crate::verify::{verify_region, RegionProblem};
-    let problem = |point: crate::OperatingPoint, law: &LawChoice| match law {
-        LawChoice::Paper(p) => RegionProblem::new(point, p.gains),
-        LawChoice::Integral(i) => RegionProblem::new(point, i.gains).with_integral_law(i.integral),
-    };
     let mut refs: Vec<(f64, f64)> = Vec::new();
     for sc in scenarios {
         for r in &sc.references {
@@ -134,8 +130,8 @@ pub fn region_comparison_of_laws(
     refs.iter()
         .map(|&(h, mach)| {
             let point = crate::OperatingPoint::new(params, h, mach, None);
-            let (d, _) = verify_region(params, &problem(point, start))?;
-            let (t, _) = verify_region(params, &problem(point, tuned))?;
+            let (d, _) = verify_region(params, &RegionProblem::for_law(point, start))?;
+            let (t, _) = verify_region(params, &RegionProblem::for_law(point, tuned))?;
             Ok(RegionComparison {
                 altitude_m: h,
                 mach,

@@ -207,29 +207,32 @@ impl EstimateBox {
         *self == EstimateBox::default()
     }
 
-    /// Each half-width finite, ≥ 0 and strictly inside the law's projection bound (I6) of
-    /// `gains`, so that the projection never acts in the box.
-    pub fn validate(&self, gains: &IntegralGains) -> Result<(), AnalysisError> {
-        for (name, v, bound, key) in [
-            (
-                "estimate box half-width attitude_deg",
-                self.attitude_deg,
-                gains.attitude_bound_deg,
-                "attitude_bound_deg",
-            ),
+    fn named(&self) -> [(&'static str, f64); 3] {
+        [
+            ("estimate box half-width attitude_deg", self.attitude_deg),
             (
                 "estimate box half-width specific_force_mps2",
                 self.specific_force_mps2,
-                gains.specific_force_bound_mps2,
-                "specific_force_bound_mps2",
             ),
             (
                 "estimate box half-width pitch_acceleration_deg_s2",
                 self.pitch_acceleration_deg_s2,
+            ),
+        ]
+    }
+
+    /// Each half-width finite, ≥ 0 and strictly inside the law's projection bound (I6) of
+    /// `gains`, so that the projection never acts in the box.
+    pub fn validate(&self, gains: &IntegralGains) -> Result<(), AnalysisError> {
+        let bounds = [
+            (gains.attitude_bound_deg, "attitude_bound_deg"),
+            (gains.specific_force_bound_mps2, "specific_force_bound_mps2"),
+            (
                 gains.pitch_acceleration_bound_deg_s2,
                 "pitch_acceleration_bound_deg_s2",
             ),
-        ] {
+        ];
+        for ((name, v), (bound, key)) in self.named().into_iter().zip(bounds) {
             if !(v.is_finite() && v >= 0.0 && v < bound) {
                 return Err(AnalysisError::InvalidInput {
                     name: name.into(),
@@ -363,21 +366,7 @@ impl RegionSettings {
                 });
             }
         }
-        let e = &self.estimates;
-        for ((name, v), limit) in [
-            ("estimate box half-width attitude_deg", e.attitude_deg),
-            (
-                "estimate box half-width specific_force_mps2",
-                e.specific_force_mps2,
-            ),
-            (
-                "estimate box half-width pitch_acceleration_deg_s2",
-                e.pitch_acceleration_deg_s2,
-            ),
-        ]
-        .into_iter()
-        .zip(ESTIMATE_LIMITS)
-        {
+        for ((name, v), limit) in self.estimates.named().into_iter().zip(ESTIMATE_LIMITS) {
             if !(v.is_finite() && (0.0..=limit).contains(&v)) {
                 return Err(AnalysisError::InvalidInput {
                     name: name.into(),
@@ -451,6 +440,16 @@ impl RegionProblem {
             gains,
             region: RegionSettings::default(),
             integral_law: None,
+        }
+    }
+
+    /// The problem at `point` for `law`: the paper's with its gains, or the integral law with
+    /// its gains on top of the paper's ([`RegionProblem::with_integral_law`]).
+    pub fn for_law(point: crate::OperatingPoint, law: &crate::flight::LawChoice) -> RegionProblem {
+        let problem = RegionProblem::new(point, *law.gains());
+        match law {
+            crate::flight::LawChoice::Paper(_) => problem,
+            crate::flight::LawChoice::Integral(i) => problem.with_integral_law(i.integral),
         }
     }
 

@@ -9,13 +9,14 @@ use crate::figures::paths;
 use crate::figures::tune::write_tune_figures;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
+use waverider_analysis::flight::{IntegralLawDesign, LawChoice};
 use waverider_analysis::output::{write_atomic, write_json};
 use waverider_analysis::tune::{
     Targets, TuneResult, TuneSettings, TuneStatus, TunedAndValidated, TuningProblem, Validation,
     ValidationRow,
 };
 use waverider_analysis::AnalysisError;
-use waverider_design::{IntegralGains, LawKind};
+use waverider_design::{IntegralGains, LawKind, LeverMode};
 use waverider_model::TruthVehicle;
 
 /// Tunes the gains, validates them against the given ones, writes `tune/tune.json`,
@@ -147,16 +148,17 @@ fn integral_subsection(
 ) -> Result<(), ReportError> {
     let plant = TruthVehicle::new(design.params, design.params.mass.initial_kg)
         .map_err(AnalysisError::from)?;
-    let problem = TuningProblem::new(
+    let law = LawChoice::Integral(IntegralLawDesign {
+        gains: *design.gains,
+        integral: IntegralGains::default(),
+        lever_mode: LeverMode::Reference,
+    });
+    let problem = TuningProblem::for_law(
         design.params,
         &plant,
-        *design.gains,
-        Targets::default(),
-        tune_settings.clone(),
-    )?
-    .with_integral_law(
-        IntegralGains::default(),
+        &law,
         Targets::for_law(LawKind::Integral),
+        tune_settings.clone(),
     )?;
     let outcome = problem.tune_and_validate(scenarios, |_| {})?;
     let TunedAndValidated { result, validation } = &outcome;

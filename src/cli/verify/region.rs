@@ -6,7 +6,6 @@ use crate::cli::{load_vehicle, to_json, Cli};
 use clap::Args;
 use serde::Serialize;
 use std::path::PathBuf;
-use waverider_analysis::flight::LawChoice;
 use waverider_analysis::verify::{
     AtmosphereModel, EstimateBox, RegionBox, RegionCenter, RegionFlow, RegionProblem, RegionResult,
     RegionSettings,
@@ -206,13 +205,9 @@ impl RegionProblemArgs {
             self.law.map(Into::into),
             waverider_design::LeverMode::Reference,
         )?;
-        let problem = RegionProblem::new(point, *law.gains())
+        Ok(RegionProblem::for_law(point, &law)
             .with_builtin_case(&self.case)?
-            .with_settings(settings);
-        Ok(match law {
-            LawChoice::Paper(_) => problem,
-            LawChoice::Integral(i) => problem.with_integral_law(i.integral),
-        })
+            .with_settings(settings))
     }
 }
 
