@@ -58,6 +58,17 @@ pub(crate) fn up(x: f64) -> f64 {
     x.next_up()
 }
 
+/// One step away from zero's side given: `next_down(x)` when `down`, else `next_up(x)`, for a
+/// finite nonzero `x` (the caller checks), by one step of the bit pattern: towards larger
+/// magnitude on the outward side, smaller on the inward (`f64::MAX` steps up to infinity,
+/// the smallest subnormal down to zero, as `next_up`/`next_down` do).
+#[inline(always)]
+pub(crate) fn step_outward(x: f64, down: bool) -> f64 {
+    let b = x.to_bits();
+    // Moving down a positive or up a negative number shrinks its magnitude.
+    f64::from_bits(if (x > 0.0) == down { b - 1 } else { b + 1 })
+}
+
 /// `n` steps of `next_down`.
 #[inline]
 pub(crate) fn dn_n(mut x: f64, n: u32) -> f64 {
@@ -381,7 +392,7 @@ impl Interval {
     /// intervals: `0 * x = 0` for every real `x`) or the point ±1. A bound that is a zero
     /// product of a zero factor is exact (so `[0, 1] * [0, 1] = [0, 1+]`); a zero from
     /// underflow is moved outward only on the side its sign says the exact product is on.
-    #[inline]
+    #[inline(always)]
     pub fn mul_interval(self, o: Interval) -> Interval {
         if self.is_point_zero() || o.is_point_zero() {
             return Interval::ZERO;
@@ -413,10 +424,27 @@ impl Interval {
         let lo = a.min(b).min(c.min(d));
         let hi = a.max(b).max(c.max(d));
         if lo != 0.0 && hi != 0.0 {
-            // The common case: no zero bound, so no underflow to tell from an exact zero
-            // (NaN bounds, from all four products NaN, become infinite in `from_bounds`).
+            // The common case: no zero bound, so no underflow to tell from an exact zero.
+            if lo.is_finite() && hi.is_finite() {
+                // `next_down(lo)`, `next_up(hi)` of finite nonzero values, one step of the
+                // bit pattern (the same values, without `next_up`'s NaN, infinity and zero
+                // cases; `lo <= hi` already holds, so no reordering either).
+                return Interval {
+                    lo: step_outward(lo, true),
+                    hi: step_outward(hi, false),
+                };
+            }
+            // NaN bounds, from all four products NaN, become infinite in `from_bounds`.
             return Interval::from_bounds(dn(lo), up(hi));
         }
+        self.mul_with_a_zero_bound(o)
+    }
+
+    /// [`Self::mul_interval`] where the minimum or the maximum of the end-point products is
+    /// zero: an exact zero (a zero factor) or an underflow.
+    #[cold]
+    #[inline(never)]
+    fn mul_with_a_zero_bound(self, o: Interval) -> Interval {
         let p = |a: f64, b: f64| {
             let v = a * b;
             // Inexact zero: underflow of a product of two nonzero factors.
@@ -638,5 +666,51 @@ impl From<f64> for Interval {
     #[inline]
     fn from(x: f64) -> Interval {
         Interval::point(x)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The bit step of the product's fast path is `next_down`/`next_up` on every finite
+    /// nonzero value, including the ends of the range (the largest finite values step to
+    /// infinity, the smallest subnormals to zero).
+    #[test]
+    fn the_bit_step_is_next_down_and_next_up() {
+        let mut values = vec![
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            f64::MIN_POSITIVE / 8.0,
+            f64::from_bits(1),
+            1.0,
+            0.1,
+            3.0e300,
+            1.0e-310,
+        ];
+        let mut rng = 0x2545_f491_4f6c_dd1du64;
+        for _ in 0..10_000 {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            let x = f64::from_bits(rng);
+            if x.is_finite() && x != 0.0 {
+                values.push(x.abs());
+            }
+        }
+        for v in values {
+            for x in [v, -v] {
+                assert_eq!(
+                    step_outward(x, true).to_bits(),
+                    x.next_down().to_bits(),
+                    "{x:e}"
+                );
+                assert_eq!(
+                    step_outward(x, false).to_bits(),
+                    x.next_up().to_bits(),
+                    "{x:e}"
+                );
+            }
+        }
     }
 }

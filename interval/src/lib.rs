@@ -109,6 +109,7 @@
 mod decisions;
 mod dualnum;
 mod elementary;
+mod hessian;
 mod interval;
 mod piecewise;
 
@@ -117,5 +118,6 @@ pub use decisions::{
     undecided_tally, Tally,
 };
 pub use elementary::{CBRT_STEPS, LIBM_STEPS};
+pub use hessian::{IntervalHessian, IntervalHessian5, IntervalHessian7};
 pub use interval::{Interval, IntervalError};
 pub use piecewise::{clamp_sound, piecewise, Piecewise, Side};

@@ -8,14 +8,14 @@ use nalgebra::{Const, SVector};
 use num_dual::{Derivative, Dual, DualVec};
 use serde::{Deserialize, Serialize};
 use waverider_design::{KnownOffsets, WithGains};
-use waverider_interval::{track, track_decisions, Interval, Piecewise};
+use waverider_interval::{
+    track, track_decisions, Interval, IntervalHessian, IntervalHessian5, IntervalHessian7,
+    Piecewise,
+};
 use waverider_model::{InputVector, Plant, StateVector};
 
 /// The scalar of gradient enclosures over `N` variables.
 pub(super) type GradOf<const N: usize> = DualVec<Interval, Const<N>>;
-
-/// The scalar of Hessian enclosures over `N` variables: gradients of gradients.
-pub(super) type HessOf<const N: usize> = DualVec<GradOf<N>, Const<N>>;
 
 /// The scalar of the gradient enclosures: 5 scaled offsets and 2 inputs.
 pub(super) type Grad = GradOf<7>;
@@ -450,33 +450,24 @@ pub(super) fn seeded_gradient<const N: usize>(z: &[Interval; N]) -> [GradOf<N>; 
     })
 }
 
-/// The scalar of the Hessian enclosures: gradients of gradients in `z = (s, u)`.
-pub(super) type Hess = HessOf<7>;
+/// The scalar of the Hessian enclosures in `z = (s, u)`: value, gradient and the Hessian's
+/// upper triangle ([`IntervalHessian`], half the work of a nested dual number).
+pub(super) type Hess = IntervalHessian7;
 
-/// `z` seeded for Hessians over its `N` variables ([`Hess`], [`WHess`]): the value part of
-/// variable `j` is `(Z_j, e_j)` and its outer derivative part `e_j`, so that a result's
-/// `eps[j].eps[k]` is `∂²/∂z_j∂z_k` enclosed over the box.
-pub(super) fn seeded_hessian<const N: usize>(z: &[Interval; N]) -> [HessOf<N>; N] {
-    let inner = seeded_gradient(z);
-    std::array::from_fn(|j| {
-        let mut outer =
-            SVector::<GradOf<N>, N>::from_element(DualVec::new(Interval::ZERO, Derivative::none()));
-        outer[j] = DualVec::new(Interval::ONE, Derivative::none());
-        DualVec::new(inner[j], Derivative::some(outer))
-    })
+/// `z` seeded for Hessians over its `N` variables ([`Hess`], [`WHess`]): variable `j` is
+/// `Z_j` with gradient `e_j`, so that a result's `hessian(j, k)` is `∂²/∂z_j∂z_k` enclosed
+/// over the box.
+pub(super) fn seeded_hessian<const N: usize, const T: usize>(
+    z: &[Interval; N],
+) -> [IntervalHessian<N, T>; N] {
+    std::array::from_fn(|j| IntervalHessian::variable(z[j], j))
 }
 
-/// The gradient and Hessian parts of a [`Hess`] or [`WHess`] result (absent parts are zero).
-pub(super) fn hessian_parts<const N: usize>(
-    r: &HessOf<N>,
+/// The gradient and Hessian parts of a [`Hess`] or [`WHess`] result.
+pub(super) fn hessian_parts<const N: usize, const T: usize>(
+    r: &IntervalHessian<N, T>,
 ) -> (SVector<Interval, N>, [[Interval; N]; N]) {
-    let g = r.re.eps.unwrap_generic(Const::<N>, Const::<1>);
-    let outer = r.eps.unwrap_generic(Const::<N>, Const::<1>);
-    let h = std::array::from_fn(|j| {
-        let row = outer[j].eps.unwrap_generic(Const::<N>, Const::<1>);
-        std::array::from_fn(|k| row[k])
-    });
-    (g, h)
+    (SVector::from(r.gradient()), r.hessian_matrix())
 }
 
 /// The second-order forms of W and Ẇ along the fixed point, with what each scaled offset
@@ -659,8 +650,8 @@ pub(super) fn taylor_parts_along_fixed_point(
 /// The scalar of W's gradient enclosure on a box: the 5 scaled offsets (W takes no input).
 pub(super) type WGrad = GradOf<5>;
 
-/// The scalar of W's Hessian enclosure: gradients of gradients in the 5 scaled offsets.
-pub(super) type WHess = HessOf<5>;
+/// The scalar of W's Hessian enclosure in the 5 scaled offsets.
+pub(super) type WHess = IntervalHessian5;
 
 /// `W_τ` at the scaled offsets `s`, generic over the scalar: with the offsets known W is a
 /// function of them alone, `W₀(h, V, γ_D) + (c_θ/2) o₃² + (c_q/2) o₄² + τ C`

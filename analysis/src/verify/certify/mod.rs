@@ -39,7 +39,8 @@
 //!    the shell): `g(s) ∈ g(m) + g_s(m)·(s − m) + ½ (s − m)ᵀ g_ss(S) (s − m)` along `u*(s)`,
 //!    with the gradient at the midpoint alone and the Hessian (of W, Ẇ and the control map,
 //!    chained through the implicit function's second derivatives) enclosed over the box by
-//!    one evaluation on `DualVec<DualVec<Interval, 7>, 7>`. The first-order forms are wide
+//!    one evaluation on [`waverider_interval::IntervalHessian7`] (value, gradient and the
+//!    Hessian's upper triangle in the 7 variables). The first-order forms are wide
 //!    because interval dependency widens the gradient over a box (large terms such as
 //!    `c_q e_q (q̇ − q̇_c)`, with δ set to cancel q̇, cancel at a point but not over a box);
 //!    here that widening only enters times the squared half-widths. Valid where nothing of
