@@ -140,7 +140,17 @@ pub fn tune<'py>(
         let problem = TuningProblem::for_law(params, &plant, &law, targets, settings)?;
         let outcome = problem
             .tune_and_validate(&VALIDATION_SCENARIOS, |it| report(it.iteration as f64, max))?;
-        written.record(|paths| tune_files(params, &outcome, write.as_deref(), out_dir, paths))?;
+        written.record(|paths| {
+            tune_files(
+                params,
+                &outcome,
+                "waverider tune",
+                write.as_deref(),
+                out_dir,
+                paths,
+            )
+            .map(|_figures| ())
+        })?;
         Ok(outcome)
     })?;
     let doc = TuneDocument {

@@ -145,22 +145,25 @@ pub struct TuneDocument<'a> {
     pub files: Vec<String>,
 }
 
-/// `tune --write FILE --out DIR`: the tuned gains file at `gains_path` (when the tuning has
-/// gains), then tune.json and, with gains, the tuning figures under `dir`.
+/// `tune --write FILE --out DIR` (and the report's `tune/`): the tuned gains file at
+/// `gains_path` (when the tuning has gains; its header names `tool`), then tune.json and,
+/// with gains, the tuning figures under `dir`, which are returned for a caller that shows
+/// them.
 pub fn tune_files(
     params: &VehicleParams,
     outcome: &waverider_analysis::tune::TunedAndValidated,
+    tool: &str,
     gains_path: Option<&Path>,
     dir: Option<&Path>,
     written: &mut Vec<PathBuf>,
-) -> Result<(), ReportError> {
+) -> Result<Vec<crate::WrittenFigure>, ReportError> {
     interrupt::check()?;
-    if let (Some(path), Some(text)) = (gains_path, outcome.gains_file("waverider tune")) {
+    if let (Some(path), Some(text)) = (gains_path, outcome.gains_file(tool)) {
         waverider_analysis::output::write_atomic(path, text.as_bytes())?;
         written.push(path.to_path_buf());
     }
     let Some(dir) = dir else {
-        return Ok(());
+        return Ok(Vec::new());
     };
     interrupt::check()?;
     let json = dir.join("tune.json");
@@ -173,12 +176,13 @@ pub fn tune_files(
         &json,
     )?;
     written.push(json);
-    if outcome.result.status.has_gains() {
-        interrupt::check()?;
-        let figs = figures::tune::write_tune_figures(params, &outcome.result, dir)?;
-        push_figures(written, &figs);
+    if !outcome.result.status.has_gains() {
+        return Ok(Vec::new());
     }
-    Ok(())
+    interrupt::check()?;
+    let figs = figures::tune::write_tune_figures(params, &outcome.result, dir)?;
+    push_figures(written, &figs);
+    Ok(figs)
 }
 
 /// The document of a campaign (`montecarlo --json`): the scenario, the runs summarised, the

@@ -155,6 +155,7 @@ pub fn run(cli: &Cli, a: &TuneArgs) -> anyhow::Result<String> {
     waverider_report::outputs::tune_files(
         &params,
         &outcome,
+        "waverider tune",
         a.write.as_deref(),
         a.out.as_deref(),
         &mut written,

@@ -5,12 +5,10 @@
 use super::{subdir, Design, Tracker};
 use crate::document::{Cell, DataTable, Document};
 use crate::error::ReportError;
-use crate::figures::paths;
-use crate::figures::tune::write_tune_figures;
-use serde::Serialize;
+use crate::outputs::tune_files;
+use crate::WrittenFigure;
 use std::path::{Path, PathBuf};
 use waverider_analysis::flight::{IntegralLawDesign, LawChoice};
-use waverider_analysis::output::{write_atomic, write_json};
 use waverider_analysis::tune::{
     Targets, TuneResult, TuneSettings, TuneStatus, TunedAndValidated, TuningProblem, Validation,
     ValidationRow,
@@ -64,23 +62,13 @@ pub(crate) fn section(
         result.iterations,
         settings.tune_iterations
     ));
-    let feasible = result.status.has_gains();
-    let json = dir.join("tune.json");
-    write_tune_json(result, validation, &json)?;
-    files.push(json.clone());
-    let mut data = vec![json];
+    let (data, figs) = write_tuning(design, &outcome, &dir, files)?;
     if let TuneStatus::Infeasible { family, condition } = &result.status {
         doc.paragraph(format!(
             "The {} constraint cannot be met: {condition}. No tuned gains.",
             family.name()
         ));
         return Ok(status.to_string());
-    }
-    if let Some(text) = outcome.gains_file("waverider report") {
-        let toml = dir.join("gains-tuned.toml");
-        write_atomic(&toml, text.as_bytes())?;
-        files.push(toml.clone());
-        data.push(toml);
     }
     variables_table(doc, result, "The tuned variables: given and tuned values");
     let mut t = DataTable::new(
@@ -116,19 +104,7 @@ pub(crate) fn section(
     if let Some(v) = &validation {
         validation_tables(doc, v, "");
     }
-    if feasible {
-        let written = write_tune_figures(params, result, &dir)?;
-        for w in &written {
-            let caption = match w.stem().as_str() {
-                "tune_launch" => "The unhealthy launch with the given and the tuned gains: AoA and pitch rate with the limits.",
-                "tune_altitude_step" => "The altitude step with the given and the tuned gains.",
-                "tune_history" => "Tuning history: merit, worst constraint violation and trust radius per iteration.",
-                _ => "Tuning figure.",
-            };
-            doc.figure(out, w, caption);
-        }
-        files.extend(paths(&written));
-    }
+    tuning_figures(doc, out, &figs, "");
     doc.files(out, &data);
     integral_subsection(doc, design, tune_settings, &scenarios, &dir, out, files)?;
     Ok(status.to_string())
@@ -167,10 +143,7 @@ fn integral_subsection(
         path: dir.display().to_string(),
         source: e,
     })?;
-    let json = dir.join("tune.json");
-    write_tune_json(result, validation, &json)?;
-    files.push(json.clone());
-    let mut data = vec![json];
+    let (data, figs) = write_tuning(design, &outcome, &dir, files)?;
     doc.heading(3, "tuning-integral", "The integral law, tuned the same way");
     doc.paragraph(format!(
         "The integral law (docs/integral-law.md, default [integral] gains to start) tuned by the same SCP on the same tuning set, limits and iteration budget, its four gains t_integral_s, c_attitude, c_specific_force_s and c_pitch_s2 free beside the paper's ten (fourteen dual directions). Where the climb governor (I10) moves the governed altitude, its sensitivity to the gains is not carried (a reference value), so the linear model is weaker there; steps are accepted by simulation. Status: {} after {} iterations.",
@@ -185,12 +158,6 @@ fn integral_subsection(
         doc.files(out, &data);
         return Ok(());
     }
-    if let Some(text) = outcome.gains_file("waverider report") {
-        let toml = dir.join("gains-tuned.toml");
-        write_atomic(&toml, text.as_bytes())?;
-        files.push(toml.clone());
-        data.push(toml);
-    }
     variables_table(
         doc,
         result,
@@ -199,6 +166,7 @@ fn integral_subsection(
     if let Some(v) = validation {
         validation_tables(doc, v, ": the integral law");
     }
+    tuning_figures(doc, out, &figs, ", the integral law");
     doc.files(out, &data);
     Ok(())
 }
@@ -287,17 +255,44 @@ fn validation_tables(doc: &mut Document, v: &Validation, law: &str) {
     doc.table(t);
 }
 
-/// `tune.json`: the tuning and its validation.
-fn write_tune_json(
-    result: &TuneResult,
-    validation: &Option<Validation>,
-    path: &Path,
-) -> Result<(), ReportError> {
-    #[derive(Serialize)]
-    struct TuneJson<'a> {
-        result: &'a TuneResult,
-        validation: &'a Option<Validation>,
+/// A tuning's files under `dir`, written as `tune --write DIR/gains-tuned.toml --out DIR`
+/// writes them ([`tune_files`]): `tune.json` (the same document), the gains file and, with
+/// gains, the figures. Every path goes onto `files` (data first, as the report lists them);
+/// returns the data files and the figures.
+fn write_tuning(
+    design: &Design<'_>,
+    outcome: &TunedAndValidated,
+    dir: &Path,
+    files: &mut Vec<PathBuf>,
+) -> Result<(Vec<PathBuf>, Vec<WrittenFigure>), ReportError> {
+    let toml = dir.join("gains-tuned.toml");
+    let mut written = Vec::new();
+    let figs = tune_files(
+        design.params,
+        outcome,
+        "waverider report",
+        Some(&toml),
+        Some(dir),
+        &mut written,
+    );
+    let data: Vec<PathBuf> = [dir.join("tune.json"), toml]
+        .into_iter()
+        .filter(|p| written.contains(p))
+        .collect();
+    files.extend(data.iter().cloned());
+    files.extend(written.into_iter().filter(|p| !data.contains(p)));
+    Ok((data, figs?))
+}
+
+/// The tuning figures of `figs` with their captions; `law` is appended to them.
+fn tuning_figures(doc: &mut Document, out: &Path, figs: &[WrittenFigure], law: &str) {
+    for w in figs {
+        let caption = match w.stem().as_str() {
+            "tune_launch" => "The unhealthy launch with the given and the tuned gains: AoA and pitch rate with the limits",
+            "tune_altitude_step" => "The altitude step with the given and the tuned gains",
+            "tune_history" => "Tuning history: merit, worst constraint violation and trust radius per iteration",
+            _ => "Tuning figure",
+        };
+        doc.figure(out, w, format!("{caption}{law}."));
     }
-    write_json(&TuneJson { result, validation }, path)?;
-    Ok(())
 }
