@@ -136,10 +136,14 @@ impl<const N: usize, const T: usize> IntervalHessian<N, T> {
         let mut r = *self;
         r.re = self.re * f;
         if self.has_grad {
-            r.grad = self.grad.map(|g| g * f);
+            for g in r.grad.iter_mut() {
+                *g *= f;
+            }
         }
         if self.has_hess {
-            r.hess = self.hess.map(|h| h * f);
+            for h in r.hess.iter_mut() {
+                *h *= f;
+            }
         }
         r
     }
@@ -151,11 +155,12 @@ impl<const N: usize, const T: usize> IntervalHessian<N, T> {
         if !self.has_grad && !self.has_hess {
             return Self::constant(f0);
         }
-        let grad = if self.has_grad {
-            self.grad.map(|g| g * f1)
-        } else {
-            [Interval::ZERO; N]
-        };
+        let mut grad = self.grad;
+        if self.has_grad {
+            for g in grad.iter_mut() {
+                *g *= f1;
+            }
+        }
         let mut hess = [Interval::ZERO; T];
         if self.has_grad {
             let mut i = 0;
@@ -171,7 +176,10 @@ impl<const N: usize, const T: usize> IntervalHessian<N, T> {
                 }
             }
         } else {
-            hess = self.hess.map(|h| h * f1);
+            hess = self.hess;
+            for h in hess.iter_mut() {
+                *h *= f1;
+            }
         }
         Self::with_flags(f0, grad, hess, self.has_grad, true)
     }
@@ -206,11 +214,15 @@ impl<const N: usize, const T: usize> IntervalHessian<N, T> {
         let mut r = self;
         r.re = op(self.re, o.re);
         if o.has_grad {
-            r.grad = std::array::from_fn(|j| op(self.grad[j], o.grad[j]));
+            for j in 0..N {
+                r.grad[j] = op(self.grad[j], o.grad[j]);
+            }
             r.has_grad = true;
         }
         if o.has_hess {
-            r.hess = std::array::from_fn(|i| op(self.hess[i], o.hess[i]));
+            for i in 0..T {
+                r.hess[i] = op(self.hess[i], o.hess[i]);
+            }
             r.has_hess = true;
         }
         r
@@ -245,11 +257,12 @@ impl<const N: usize, const T: usize> Mul for IntervalHessian<N, T> {
             return o.scaled(self.re);
         }
         let has_grad = self.has_grad || o.has_grad;
-        let grad = if has_grad {
-            std::array::from_fn(|j| o.grad[j] * self.re + self.grad[j] * o.re)
-        } else {
-            [Interval::ZERO; N]
-        };
+        let mut grad = [Interval::ZERO; N];
+        if has_grad {
+            for (g, (a, b)) in grad.iter_mut().zip(self.grad.iter().zip(&o.grad)) {
+                *g = *b * self.re + *a * o.re;
+            }
+        }
         let both_grad = self.has_grad && o.has_grad;
         let has_hess = self.has_hess || o.has_hess || both_grad;
         let mut hess = [Interval::ZERO; T];
