@@ -397,7 +397,8 @@ impl Interval {
         if self.is_point_zero() || o.is_point_zero() {
             return Interval::ZERO;
         }
-        if o.lo == o.hi {
+        let (o_point, self_point) = (o.lo == o.hi, self.lo == self.hi);
+        if o_point {
             if o.lo == 1.0 {
                 return self;
             }
@@ -405,12 +406,20 @@ impl Interval {
                 return -self;
             }
         }
-        if self.lo == self.hi {
+        if self_point {
             if self.lo == 1.0 {
                 return o;
             }
             if self.lo == -1.0 {
                 return -o;
+            }
+            if let Some(r) = o.times_point(self.lo) {
+                return r;
+            }
+        }
+        if o_point {
+            if let Some(r) = self.times_point(o.lo) {
+                return r;
             }
         }
         // A product 0 * inf is NaN and ignored by min/max: the same bound is reached by the
@@ -438,6 +447,26 @@ impl Interval {
             return Interval::from_bounds(dn(lo), up(hi));
         }
         self.mul_with_a_zero_bound(o)
+    }
+
+    /// `self · [c, c]` by two end-point products where everything is finite and nonzero: the
+    /// four products of [`Self::mul_interval`] are then two pairs, and rounding being
+    /// monotone, `lo·c` and `hi·c` (in the order of c's sign) are their minimum and maximum,
+    /// so the result has the same bits. `None` (the general path) otherwise.
+    #[inline(always)]
+    fn times_point(self, c: f64) -> Option<Interval> {
+        if !(c.is_finite() && self.lo.is_finite() && self.hi.is_finite()) {
+            return None;
+        }
+        let (lo, hi) = if c > 0.0 {
+            (self.lo * c, self.hi * c)
+        } else {
+            (self.hi * c, self.lo * c)
+        };
+        (lo != 0.0 && hi != 0.0 && lo.is_finite() && hi.is_finite()).then(|| Interval {
+            lo: step_outward(lo, true),
+            hi: step_outward(hi, false),
+        })
     }
 
     /// [`Self::mul_interval`] where the minimum or the maximum of the end-point products is
@@ -712,5 +741,86 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// The product's definition, written out without its fast paths: the minimum and the
+    /// maximum of the four end-point products (NaN ignored), one step outward, zero bounds
+    /// and the points 0 and ±1 as documented on [`Interval::mul_interval`].
+    fn four_products(x: Interval, y: Interval) -> Interval {
+        if x.is_point_zero() || y.is_point_zero() {
+            return Interval::ZERO;
+        }
+        for (p, q) in [(y, x), (x, y)] {
+            if p.lo == p.hi && p.lo == 1.0 {
+                return q;
+            }
+            if p.lo == p.hi && p.lo == -1.0 {
+                return -q;
+            }
+        }
+        let (a, b, c, d) = (x.lo * y.lo, x.lo * y.hi, x.hi * y.lo, x.hi * y.hi);
+        let lo = a.min(b).min(c.min(d));
+        let hi = a.max(b).max(c.max(d));
+        if lo != 0.0 && hi != 0.0 {
+            return Interval::from_bounds(lo.next_down(), hi.next_up());
+        }
+        x.mul_with_a_zero_bound(y)
+    }
+
+    /// The fast paths (a point operand, finite nonzero bounds) give the same bits as the four
+    /// products, over points, sign-definite and straddling intervals, infinite and tiny ends.
+    #[test]
+    fn the_product_is_the_four_products_to_the_bit() {
+        let mut rng = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            rng
+        };
+        let special = [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            f64::from_bits(1),
+            1e-200,
+            -3.5,
+            2.0,
+        ];
+        let mut value = |r: u64, bits: u64| match r % 4 {
+            0 => special[(r >> 8) as usize % special.len()],
+            1 => f64::from_bits(bits).clamp(-1e300, 1e300),
+            _ => ((r >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 20.0,
+        };
+        let mut cases = 0;
+        for _ in 0..200_000 {
+            let v: [f64; 4] = std::array::from_fn(|_| value(next(), next()));
+            if v.iter().any(|x| x.is_nan()) {
+                continue;
+            }
+            let x = Interval::from_bounds(v[0].min(v[1]), v[0].max(v[1]));
+            // Half the second operands are points.
+            let y = if next() % 2 == 0 {
+                Interval::point(v[2])
+            } else {
+                Interval::from_bounds(v[2].min(v[3]), v[2].max(v[3]))
+            };
+            for (p, q) in [(x, y), (y, x)] {
+                let fast = p.mul_interval(q);
+                let slow = four_products(p, q);
+                assert!(
+                    fast.lo.to_bits() == slow.lo.to_bits()
+                        && fast.hi.to_bits() == slow.hi.to_bits(),
+                    "{p:?} * {q:?}: {fast:?} against {slow:?}"
+                );
+                cases += 1;
+            }
+        }
+        assert!(cases > 300_000, "{cases}");
     }
 }
