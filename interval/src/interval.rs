@@ -792,7 +792,7 @@ mod tests {
             -3.5,
             2.0,
         ];
-        let mut value = |r: u64, bits: u64| match r % 4 {
+        let value = |r: u64, bits: u64| match r % 4 {
             0 => special[(r >> 8) as usize % special.len()],
             1 => f64::from_bits(bits).clamp(-1e300, 1e300),
             _ => ((r >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 20.0,
