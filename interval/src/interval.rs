@@ -370,7 +370,22 @@ impl Interval {
         } else if self.is_point_zero() {
             o
         } else {
-            Interval::from_bounds(dn_sum(self.lo + o.lo), up_sum(self.hi + o.hi))
+            Interval::outward_sum(self.lo + o.lo, self.hi + o.hi)
+        }
+    }
+
+    /// The bounds of an exact sum or difference from its rounded ends: one step outward, a
+    /// zero end kept ([`dn_sum`], [`up_sum`]). Finite nonzero ends take the bit step (the same
+    /// bits; `lo <= hi` holds, rounding being monotone).
+    #[inline(always)]
+    fn outward_sum(lo: f64, hi: f64) -> Interval {
+        if lo.is_finite() && hi.is_finite() && lo != 0.0 && hi != 0.0 {
+            Interval {
+                lo: step_outward(lo, true),
+                hi: step_outward(hi, false),
+            }
+        } else {
+            Interval::from_bounds(dn_sum(lo), up_sum(hi))
         }
     }
 
@@ -383,7 +398,7 @@ impl Interval {
         } else if self.is_point_zero() {
             -o
         } else {
-            Interval::from_bounds(dn_sum(self.lo - o.hi), up_sum(self.hi - o.lo))
+            Interval::outward_sum(self.lo - o.hi, self.hi - o.lo)
         }
     }
 
@@ -767,6 +782,25 @@ mod tests {
         x.mul_with_a_zero_bound(y)
     }
 
+    /// The sum (or difference) by its definition: exact against the point 0, otherwise the
+    /// rounded ends one step outward unless zero.
+    fn end_sums(x: Interval, y: Interval, subtract: bool) -> Interval {
+        if y.is_point_zero() {
+            return x;
+        }
+        if x.is_point_zero() {
+            return if subtract { -y } else { y };
+        }
+        let (lo, hi) = if subtract {
+            (x.lo - y.hi, x.hi - y.lo)
+        } else {
+            (x.lo + y.lo, x.hi + y.hi)
+        };
+        let dn = |s: f64| if s == 0.0 { 0.0 } else { s.next_down() };
+        let up = |s: f64| if s == 0.0 { 0.0 } else { s.next_up() };
+        Interval::from_bounds(dn(lo), up(hi))
+    }
+
     /// The fast paths (a point operand, finite nonzero bounds) give the same bits as the four
     /// products, over points, sign-definite and straddling intervals, infinite and tiny ends.
     #[test]
@@ -811,13 +845,16 @@ mod tests {
                 Interval::from_bounds(v[2].min(v[3]), v[2].max(v[3]))
             };
             for (p, q) in [(x, y), (y, x)] {
-                let fast = p.mul_interval(q);
-                let slow = four_products(p, q);
-                assert!(
-                    fast.lo.to_bits() == slow.lo.to_bits()
-                        && fast.hi.to_bits() == slow.hi.to_bits(),
-                    "{p:?} * {q:?}: {fast:?} against {slow:?}"
-                );
+                let same = |a: Interval, b: Interval| {
+                    a.lo.to_bits() == b.lo.to_bits() && a.hi.to_bits() == b.hi.to_bits()
+                };
+                let (fast, slow) = (p.mul_interval(q), four_products(p, q));
+                assert!(same(fast, slow), "{p:?} * {q:?}: {fast:?} against {slow:?}");
+                // The sum and the difference against theirs: [dn_sum, up_sum] of the ends.
+                let (fast, slow) = (p.add_interval(q), end_sums(p, q, false));
+                assert!(same(fast, slow), "{p:?} + {q:?}: {fast:?} against {slow:?}");
+                let (fast, slow) = (p.sub_interval(q), end_sums(p, q, true));
+                assert!(same(fast, slow), "{p:?} - {q:?}: {fast:?} against {slow:?}");
                 cases += 1;
             }
         }
