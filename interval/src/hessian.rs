@@ -130,29 +130,36 @@ impl<const N: usize, const T: usize> IntervalHessian<N, T> {
         std::array::from_fn(|j| std::array::from_fn(|k| self.hessian(j, k)))
     }
 
-    /// Every part times `f`.
-    #[inline]
-    fn scaled(&self, f: Interval) -> Self {
+    /// `op` applied to the value and to every part that may be nonzero (a part known to be
+    /// zero stays zero: `op` must map the point 0 to itself, as `x·f`, `x/c` and `−x` do).
+    #[inline(always)]
+    fn map_parts(&self, op: impl Fn(Interval) -> Interval) -> Self {
         let mut r = *self;
-        r.re = self.re * f;
+        r.re = op(self.re);
         if self.has_grad {
             for g in r.grad.iter_mut() {
-                *g *= f;
+                *g = op(*g);
             }
         }
         if self.has_hess {
             for h in r.hess.iter_mut() {
-                *h *= f;
+                *h = op(*h);
             }
         }
         r
+    }
+
+    /// Every part times `f`.
+    #[inline]
+    fn scaled(&self, f: Interval) -> Self {
+        self.map_parts(|x| x * f)
     }
 
     /// `f(self)` from `f0 = f(x)`, `f1 = f'(x)`, `f2 = f''(x)` enclosed over the value part:
     /// gradient `f1 x'`, Hessian `f1 x'' + f2 x' x'ᵀ`.
     #[inline]
     fn chain(&self, f0: Interval, f1: Interval, f2: Interval) -> Self {
-        if !self.has_grad && !self.has_hess {
+        if self.is_constant() {
             return Self::constant(f0);
         }
         let mut grad = self.grad;
@@ -206,8 +213,8 @@ impl<const N: usize, const T: usize> Default for IntervalHessian<N, T> {
 /* arithmetic between two values */
 
 impl<const N: usize, const T: usize> IntervalHessian<N, T> {
-    /// `self ± o` part by part (`sign` −1 for the difference), skipping the parts both
-    /// lack.
+    /// `self + o`, or `self − o` when `subtract`, part by part, skipping the parts `o` lacks
+    /// (`self`'s stay as they are, the sum with the point 0 being exact).
     #[inline(always)]
     fn add_or_sub(self, o: Self, subtract: bool) -> Self {
         let op = |a: Interval, b: Interval| if subtract { a - b } else { a + b };
@@ -324,15 +331,7 @@ impl<const N: usize, const T: usize> Neg for IntervalHessian<N, T> {
     type Output = Self;
     #[inline]
     fn neg(self) -> Self {
-        let mut r = self;
-        r.re = -self.re;
-        if self.has_grad {
-            r.grad = self.grad.map(|g| -g);
-        }
-        if self.has_hess {
-            r.hess = self.hess.map(|h| -h);
-        }
-        r
+        self.map_parts(|x| -x)
     }
 }
 
@@ -430,15 +429,7 @@ impl<const N: usize, const T: usize> Div<f64> for IntervalHessian<N, T> {
     #[inline]
     fn div(self, c: f64) -> Self {
         let c = Interval::point(c);
-        let mut r = self;
-        r.re = self.re / c;
-        if self.has_grad {
-            r.grad = self.grad.map(|g| g / c);
-        }
-        if self.has_hess {
-            r.hess = self.hess.map(|h| h / c);
-        }
-        r
+        self.map_parts(|x| x / c)
     }
 }
 

@@ -370,15 +370,18 @@ impl Interval {
         } else if self.is_point_zero() {
             o
         } else {
-            Interval::outward_sum(self.lo + o.lo, self.hi + o.hi)
+            Interval::outward(self.lo + o.lo, self.hi + o.hi)
         }
     }
 
-    /// The bounds of an exact sum or difference from its rounded ends: one step outward, a
-    /// zero end kept ([`dn_sum`], [`up_sum`]). Finite nonzero ends take the bit step (the same
-    /// bits; `lo <= hi` holds, rounding being monotone).
+    /// The enclosure of an exact result from its rounded ends `lo <= hi`: each end one step
+    /// outward, a zero end kept ([`dn_sum`], [`up_sum`]: exact for a sum or difference; the
+    /// product, whose zero ends need more care, calls this with nonzero ends only), NaN ends
+    /// infinite. Finite nonzero ends take the bit step ([`step_outward`]: the bits of
+    /// `next_down`/`next_up`, without their NaN, infinity and zero cases and without
+    /// reordering, `lo <= hi` holding already, rounding being monotone).
     #[inline(always)]
-    fn outward_sum(lo: f64, hi: f64) -> Interval {
+    fn outward(lo: f64, hi: f64) -> Interval {
         if lo.is_finite() && hi.is_finite() && lo != 0.0 && hi != 0.0 {
             Interval {
                 lo: step_outward(lo, true),
@@ -398,7 +401,7 @@ impl Interval {
         } else if self.is_point_zero() {
             -o
         } else {
-            Interval::outward_sum(self.lo - o.hi, self.hi - o.lo)
+            Interval::outward(self.lo - o.hi, self.hi - o.lo)
         }
     }
 
@@ -448,26 +451,18 @@ impl Interval {
         let lo = a.min(b).min(c.min(d));
         let hi = a.max(b).max(c.max(d));
         if lo != 0.0 && hi != 0.0 {
-            // The common case: no zero bound, so no underflow to tell from an exact zero.
-            if lo.is_finite() && hi.is_finite() {
-                // `next_down(lo)`, `next_up(hi)` of finite nonzero values, one step of the
-                // bit pattern (the same values, without `next_up`'s NaN, infinity and zero
-                // cases; `lo <= hi` already holds, so no reordering either).
-                return Interval {
-                    lo: step_outward(lo, true),
-                    hi: step_outward(hi, false),
-                };
-            }
-            // NaN bounds, from all four products NaN, become infinite in `from_bounds`.
-            return Interval::from_bounds(dn(lo), up(hi));
+            // The common case: no zero bound, so no underflow to tell from an exact zero
+            // (NaN bounds, from all four products NaN, become infinite).
+            return Interval::outward(lo, hi);
         }
         self.mul_with_a_zero_bound(o)
     }
 
-    /// `self · [c, c]` by two end-point products where everything is finite and nonzero: the
-    /// four products of [`Self::mul_interval`] are then two pairs, and rounding being
-    /// monotone, `lo·c` and `hi·c` (in the order of c's sign) are their minimum and maximum,
-    /// so the result has the same bits. `None` (the general path) otherwise.
+    /// `self · [c, c]` by two end-point products where the operands are finite and the
+    /// products nonzero: the four products of [`Self::mul_interval`] are then two pairs, and
+    /// rounding being monotone, `lo·c` and `hi·c` (in the order of c's sign) are their
+    /// minimum and maximum, so the result has the same bits. `None` (the general path)
+    /// otherwise.
     #[inline(always)]
     fn times_point(self, c: f64) -> Option<Interval> {
         if !(c.is_finite() && self.lo.is_finite() && self.hi.is_finite()) {
@@ -478,10 +473,7 @@ impl Interval {
         } else {
             (self.hi * c, self.lo * c)
         };
-        (lo != 0.0 && hi != 0.0 && lo.is_finite() && hi.is_finite()).then(|| Interval {
-            lo: step_outward(lo, true),
-            hi: step_outward(hi, false),
-        })
+        (lo != 0.0 && hi != 0.0).then(|| Interval::outward(lo, hi))
     }
 
     /// [`Self::mul_interval`] where the minimum or the maximum of the end-point products is

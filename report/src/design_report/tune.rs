@@ -138,11 +138,7 @@ fn integral_subsection(
     )?;
     let outcome = problem.tune_and_validate(scenarios, |_| {})?;
     let TunedAndValidated { result, validation } = &outcome;
-    let dir = tune_dir.join("integral");
-    std::fs::create_dir_all(&dir).map_err(|e| AnalysisError::Io {
-        path: dir.display().to_string(),
-        source: e,
-    })?;
+    let dir = subdir(tune_dir, "integral")?;
     let (data, figs) = write_tuning(design, &outcome, &dir, files)?;
     doc.heading(3, "tuning-integral", "The integral law, tuned the same way");
     doc.paragraph(format!(
