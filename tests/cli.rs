@@ -10,7 +10,7 @@
 //! number. Values expected here are arguments and defaults echoed back (the README: default
 //! mass is the initial mass, the lever's default altitude follows the reference schedule
 //! h = 20000 + 2500 (M − 4) m clamped to [20 km, 30 km], dt = 0.01 s, …) or the numbers of
-//! `shared/design/default-vehicle.md` that a file echoes.
+//! `docs/model.md` §10 and `docs/control-law.md` §9 that a file echoes.
 
 use serde_json::Value;
 use std::path::{Path, PathBuf};
@@ -281,7 +281,7 @@ const TRIM: &[Case] = &[
     text("trim --altitude 24000 --mach 5 --model truth", &["trim (truth model, level flight)"]),
     // One ulp above Mach 4 is an ordinary request.
     json("trim --altitude 20000 --mach 4.000000000000001 --json", &[("mach", Num(4.000000000000001))]),
-    // default-vehicle.md: at 30 km, Mach 8, 5000 kg the drag needs η ≈ 1.66 > 1.
+    // docs/model.md §10.1: at 30 km, Mach 8, 5000 kg the drag needs η ≈ 1.66 > 1.
     refused("trim --altitude 30000 --mach 8 --mass 5000", 1, &["eta = 1.6", "exceeds its maximum 1"]),
     refused("trim --altitude 20000 --mach -1", 2, &["mach = -1", "[3, 9]"]),
     refused("trim --altitude 20000 --mach 0", 2, &["mach = 0", "[3, 9]"]),
@@ -400,7 +400,7 @@ const MANIFOLD: &[Case] = &[
 #[rustfmt::skip]
 const VEHICLE: &[Case] = &[
     ok("vehicle --print-default", Out::Exact(waverider_model::DEFAULT_VEHICLE_TOML)),
-    // The file echoed: every section, and default-vehicle.md's masses.
+    // The file echoed: every section, and the masses of docs/model.md §10.2.
     json("vehicle --json", &[
         ("name", Any), ("mass.initial_kg", Num(5000.0)), ("mass.dry_kg", Num(2500.0)),
         ("geometry", Any), ("environment", Any), ("aero", Any), ("propulsion", Any),
@@ -421,7 +421,7 @@ const VEHICLE: &[Case] = &[
 #[rustfmt::skip]
 const GAINS_AND_SCENARIOS: &[Case] = &[
     ok("gains --print-default", Out::Exact(waverider_design::DEFAULT_GAINS_TOML)),
-    // default-vehicle.md, "Default gains".
+    // docs/control-law.md §9, the gains table.
     json("gains --json", &[
         ("k_h", Num(8e-5)), ("h_bar", Num(0.04)), ("k_gamma", Num(2.0)), ("k_eta", Num(1.0)),
         ("k_e", Num(2e-8)), ("e_bar", Num(2e-3)), ("k_theta_per_s", Num(1.0)),
@@ -439,7 +439,7 @@ const GAINS_AND_SCENARIOS: &[Case] = &[
     refused("gains {dir}/gains-partial.toml", 2, &["h_bar"]),
     refused("gains /nonexistent/g.toml", 2, &["/nonexistent/g.toml", "cannot read"]),
     text("scenario", &["scenarios (valid)", "paper-cruise", "altitude-step", "unhealthy-launch"]),
-    // default-vehicle.md, "Scenarios".
+    // docs/model.md §11, the scenarios.
     json("scenario --json", &[
         ("", Len(3)), ("0.name", Str("paper-cruise")), ("0.duration_s", Num(5000.0)),
         ("0.references", Len(5)), ("1.name", Str("altitude-step")), ("1.duration_s", Num(400.0)),

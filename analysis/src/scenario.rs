@@ -88,7 +88,7 @@ pub struct Scenario {
     pub cases: BTreeMap<String, ModelScaling>,
 }
 
-/// The built-in model-error cases of `default-vehicle.md`.
+/// The built-in model-error cases (`docs/model.md` §9).
 pub fn builtin_case(name: &str) -> Option<ModelScaling> {
     match name {
         "nominal" => Some(ModelScaling::default()),

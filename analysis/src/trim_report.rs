@@ -82,7 +82,7 @@ mod builtin_air_data_tests {
 
     #[test]
     fn built_in_vehicles_report_their_mach_and_dynamic_pressure() {
-        // default-vehicle.md: a_s = 300 m/s, ρ(h) = exp(0.63 − 1.54e-4 h).
+        // docs/model.md §2, §10.2: a_s = 300 m/s, ρ(h) = exp(0.63 − 1.54e-4 h).
         let p = VehicleParams::default_vehicle();
         for kind in [ModelKind::Design, ModelKind::Truth] {
             let v = BuiltinVehicle::new(&p, kind, 5000.0).unwrap();

@@ -1,6 +1,6 @@
 //! Linearisation checks, each against an independent computation (central finite
 //! differences of the vector field, eigenvalues of the finite-difference A) or against the
-//! documented behaviour of the default vehicle (default-vehicle.md).
+//! documented behaviour of the default vehicle (docs/model.md §10.1).
 
 use nalgebra::DMatrix;
 use waverider_analysis::linearize::{jacobians, linearize, siso_zeros, Output};
@@ -187,7 +187,7 @@ fn c_and_d_of_the_outputs_are_exact() {
 
 #[test]
 fn short_period_and_phugoid_are_as_documented() {
-    // default-vehicle.md: short period lightly damped near 3 rad/s, phugoid very lightly
+    // docs/model.md §10.1: short period lightly damped near 3 rad/s, phugoid very lightly
     // damped with a period of a few minutes.
     for (h, mach, m) in POINTS {
         let (v, t) = design_trim(h, mach, m);

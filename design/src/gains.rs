@@ -282,7 +282,7 @@ mod tests {
 
     #[test]
     fn defaults_are_the_documented_table() {
-        // shared/design/default-vehicle.md, "Default gains".
+        // docs/control-law.md §9, the gains table.
         let g = Gains::default();
         assert_eq!((g.k_h, g.h_bar, g.k_gamma, g.k_eta), (8e-5, 0.04, 2.0, 1.0));
         assert_eq!(

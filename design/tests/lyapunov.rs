@@ -1,9 +1,9 @@
-//! The control law against the paper's closed forms (`shared/design/paper-model.md`): the
+//! The control law against the paper's closed forms (`docs/control-law.md`): the
 //! reference quantities, the integrals in the Lyapunov functions, their derivatives (19),
 //! (23), (31), the guidance (32a–c) and the pitch loop (37), (40), each evaluated separately
-//! here from the numbers of `shared/design/default-vehicle.md` (module [`doc`], which does not
-//! call the library); and every dual-number rate and Lie derivative against a central
-//! difference.
+//! here from the numbers of `docs/model.md` §10 and `docs/control-law.md` §9 (module
+//! [`doc`], which does not call the library); and every dual-number rate and Lie derivative
+//! against a central difference.
 
 use nalgebra::SVector;
 use num_dual::{first_derivative, gradient, Dual64, DualSVec64};
@@ -12,8 +12,9 @@ use waverider_design::{sat, saturated_integral, ControlLaw, Gains, LeverMode};
 use waverider_model::plant::{H, THETA, V};
 use waverider_model::{DesignVehicle, InputVector, Plant, StateVector, VehicleParams};
 
-/// The default vehicle and gains as `shared/design/default-vehicle.md` states them, and the
-/// closed forms of `paper-model.md` built on them, written out without the library. SI, rad.
+/// The default vehicle and gains as `docs/model.md` §10 and `docs/control-law.md` §9 state them,
+/// and the closed forms of `docs/control-law.md` built on them, written out without the
+/// library. SI, rad.
 mod doc {
     pub const G: f64 = 9.8;
     pub const M0: f64 = 5000.0;
@@ -381,7 +382,7 @@ proptest! {
             + e * d.x(h, v, gamma);
         prop_assert!((ad - eq31).abs() <= 1e-8 * eq31.abs().max(1e-8), "{ad} vs {eq31}");
         // With θ = θ_c (unsaturated) and e = −k_η X, (31) minus (23) is what the guidance
-        // leaves: −g ρ φ k_γ γ sin γ − k_η X² (paper-model.md, guidance law).
+        // leaves: −g ρ φ k_γ γ sin γ − k_η X² (docs/control-law.md §4.2).
         let theta_c = d.theta_c_raw(h, v, gamma);
         if theta_c - gamma <= doc::ALPHA_MIN || theta_c - gamma >= doc::ALPHA_MAX {
             return Ok(());

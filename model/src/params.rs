@@ -9,7 +9,7 @@ use crate::atmosphere::Environment;
 use crate::error::ModelError;
 use serde::{Deserialize, Serialize};
 
-/// The embedded default vehicle file (see `shared/design/default-vehicle.md`).
+/// The embedded default vehicle file (every key: `docs/model.md` §10).
 pub const DEFAULT_VEHICLE_TOML: &str = include_str!("../data/default-vehicle.toml");
 
 /// Mass properties (`[mass]`).
@@ -564,7 +564,7 @@ mod tests {
 
     #[test]
     fn default_vehicle_has_the_documented_numbers() {
-        // Every number of shared/design/default-vehicle.md, as the page writes it.
+        // Every number of docs/model.md §10.2, as the page writes it.
         let p = VehicleParams::default_vehicle();
         let m = p.mass;
         assert_eq!(

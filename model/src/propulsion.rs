@@ -62,9 +62,9 @@ mod tests {
 
     #[test]
     fn truth_inlet_slope_at_zero_matches_the_design_slope() {
-        // default-vehicle.md: Φ_t(α, M) = 3.9e5 (1 + 2.8205 α − 6 α²)(1 − 0.03 (M − 6)), so at
-        // M = 6: Φ_t(0) = 3.9e5 and Φ_t'(0) = 3.9e5 · 2.8205 exactly (closed form), which is
-        // the design slope Φ_α = 1.1e6 to the four decimals of a₁ = 1.1e6/3.9e5 = 2.820513…
+        // docs/model.md §4.2, §10.2: Φ_t(α, M) = 3.9e5 (1 + 2.8205 α − 6 α²)(1 − 0.03 (M − 6)),
+        // so at M = 6: Φ_t(0) = 3.9e5 and Φ_t'(0) = 3.9e5 · 2.8205 exactly (closed form), which
+        // is the design slope Φ_α = 1.1e6 to the four decimals of a₁ = 1.1e6/3.9e5 = 2.820513…
         // (half a unit of the last digit: 5e-5 · 3.9e5 = 19.5 N·m³/kg).
         let p = VehicleParams::default_vehicle();
         let (phi, dphi) = first_derivative(

@@ -1,5 +1,5 @@
 //! Reference checks of the model layer, each against an independent computation: the
-//! default vehicle's formulas written out again below from `shared/design/default-vehicle.md`
+//! default vehicle's formulas written out again below from `docs/model.md`
 //! (module [`doc`], which does not call the library), closed-form equilibria derived from them,
 //! an independent fixed-point solver for the truth model, and central finite differences.
 
@@ -20,7 +20,7 @@ fn params() -> VehicleParams {
     VehicleParams::default_vehicle()
 }
 
-/// The default vehicle as `shared/design/default-vehicle.md` states it, written out here
+/// The default vehicle as `docs/model.md` (§3, §4, §10) states it, written out here
 /// without calling the library, so that every expected value below has that page as its
 /// source. SI units, angles in rad.
 mod doc {
@@ -52,7 +52,7 @@ mod doc {
     pub fn s(v: f64) -> f64 {
         1.0 / (0.3 + 0.13 * v / 300.0)
     }
-    /// C_Lα,eff = C_Lα − C_Lδ C_mα/C_mδ (paper-model.md, reduction point).
+    /// C_Lα,eff = C_Lα − C_Lδ C_mα/C_mδ (docs/model.md §7, reduction point).
     pub fn cl_alpha_eff() -> f64 {
         CL_A - CL_D * CM_A / CM_D
     }
@@ -96,7 +96,7 @@ mod doc {
             f[3] / j,
         ]
     }
-    /// Design forces `[L, D, T, M_y]` (paper-model.md (2)–(9) with the page's coefficients).
+    /// Design forces `[L, D, T, M_y]` (docs/model.md §3–4, (2)–(9), with the coefficients of §10).
     pub fn design_forces(x: [f64; 5], u: [f64; 2]) -> [f64; 4] {
         let [h, v, gamma, theta, q] = x;
         let [eta, delta] = u;
@@ -245,7 +245,7 @@ fn design_trim_converges_and_matches_the_trim_relation() {
             (t.alpha_rad - v.trim_relation_alpha(h, speed)).abs() < TRIM_MATCH,
             "the library's trim relation"
         );
-        // default-vehicle.md: trim AoA between 1° and 7.5° on the reference schedule, trim
+        // docs/model.md §10.1: trim AoA between 1° and 7.5° on the reference schedule, trim
         // elevator of roughly 8–15° (checked on the closed form above, to its rounding).
         let a = t.alpha_rad.to_degrees();
         assert!(a > 1.0 && a < 7.5, "alpha {a}");
@@ -277,7 +277,7 @@ fn newton_from_a_generic_start_reaches_the_closed_form_equilibrium() {
 #[test]
 fn trim_lift_to_drag_is_the_closed_form_and_about_3_7_at_mach_8() {
     // L/D from the vehicle's forces at the trim equals C_L/C_D of the closed-form trim;
-    // default-vehicle.md: "lift-to-drag ratio about 3.7 … at Mach 8" (two digits: ±0.05).
+    // docs/model.md §10.1: "a lift-to-drag ratio of about 3.7 … at Mach 8" (two digits: ±0.05).
     let p = params();
     for (h, mach, m) in POINTS {
         let v = DesignVehicle::new(&p, m).unwrap();
@@ -302,7 +302,7 @@ fn trim_lift_to_drag_is_the_closed_form_and_about_3_7_at_mach_8() {
 #[test]
 fn truth_formulas_trim_matches_an_independent_solver() {
     // The truth model evaluated on its generating formulas (no table) against the fixed-point
-    // solution of the same balances written out from default-vehicle.md. Both converge to
+    // solution of the same balances written out from docs/model.md. Both converge to
     // rounding; the match is limited by the conditioning of the lift balance (×10 margin
     // over TRIM_MATCH).
     let p = params();
@@ -383,7 +383,7 @@ fn truth_trim_on_the_tables_is_the_formulas_trim_to_the_interpolation_error() {
 
 #[test]
 fn throttle_above_one_is_refused_with_the_limit_named() {
-    // default-vehicle.md: at 30 km, Mach 8, 5000 kg the drag needs η ≈ 1.66; the closed
+    // docs/model.md §10.1: at 30 km, Mach 8, 5000 kg the drag needs η ≈ 1.66; the closed
     // form gives the exact value.
     let p = params();
     let v = DesignVehicle::new(&p, 5000.0).unwrap();
@@ -416,7 +416,7 @@ fn throttle_above_one_is_refused_with_the_limit_named() {
 #[test]
 fn bad_requests_are_refused_before_any_iteration_naming_the_quantity() {
     // The envelope of the vehicle file: altitude [10 km, 40 km], Mach [3, 9]; mass
-    // [2500, 5000] kg (default-vehicle.md).
+    // [2500, 5000] kg (docs/model.md §10.2).
     let p = params();
     let v = DesignVehicle::new(&p, 5000.0).unwrap();
     let s = TrimSettings::default();
@@ -619,7 +619,7 @@ proptest! {
 
 #[test]
 fn thrust_and_fuel_flow_follow_the_page_and_stop_at_the_dry_mass() {
-    // default-vehicle.md: T = ρ Φ_t(α, M) η along the velocity, ṁ = −T/(g I_sp), thrust is
+    // docs/model.md §4.2, §5: T = ρ Φ_t(α, M) η along the velocity, ṁ = −T/(g I_sp), thrust is
     // zero once m reaches m_dry; J = J₀ m/m₀ in q̇.
     let p = params();
     let (h, v, alpha, q, eta, delta) = (24_000.0, 1500.0, 0.04, 0.01, 0.6, 0.15);
@@ -692,7 +692,7 @@ fn lever_cancels_the_elevator_in_gamma_d_and_matches_equation_14() {
             }
         }
     }
-    // default-vehicle.md: l_e ≈ 0.7 m at Mach 4 and 0.43 m at Mach 8 (to the page's digits),
+    // docs/model.md §10.1: l_e ≈ 0.7 m at Mach 4 and 0.43 m at Mach 8 (to the page's digits),
     // independent of mass; and the library's closed form is (14).
     assert!((doc::lever(1200.0) - 0.7).abs() < 0.01);
     assert!((doc::lever(2400.0) - 0.43).abs() < 0.005);
