@@ -141,15 +141,8 @@ pub fn tune<'py>(
         let outcome = problem
             .tune_and_validate(&VALIDATION_SCENARIOS, |it| report(it.iteration as f64, max))?;
         written.record(|paths| {
-            tune_files(
-                params,
-                &outcome,
-                "waverider tune",
-                write.as_deref(),
-                out_dir,
-                paths,
-            )
-            .map(|_figures| ())
+            tune_files(&outcome, "waverider tune", write.as_deref(), out_dir, paths)
+                .map(|_figures| ())
         })?;
         Ok(outcome)
     })?;

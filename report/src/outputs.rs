@@ -150,7 +150,6 @@ pub struct TuneDocument<'a> {
 /// with gains, the tuning figures under `dir`, which are returned for a caller that shows
 /// them.
 pub fn tune_files(
-    params: &VehicleParams,
     outcome: &waverider_analysis::tune::TunedAndValidated,
     tool: &str,
     gains_path: Option<&Path>,
@@ -180,7 +179,7 @@ pub fn tune_files(
         return Ok(Vec::new());
     }
     interrupt::check()?;
-    let figs = figures::tune::write_tune_figures(params, &outcome.result, dir)?;
+    let figs = figures::tune::write_tune_figures(&outcome.figure_flights, &outcome.result, dir)?;
     push_figures(written, &figs);
     Ok(figs)
 }

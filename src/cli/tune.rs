@@ -150,10 +150,11 @@ pub fn run(cli: &Cli, a: &TuneArgs) -> anyhow::Result<String> {
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    let TunedAndValidated { result, validation } = &outcome;
+    let TunedAndValidated {
+        result, validation, ..
+    } = &outcome;
     let mut written = Vec::new();
     waverider_report::outputs::tune_files(
-        &params,
         &outcome,
         "waverider tune",
         a.write.as_deref(),

@@ -51,9 +51,9 @@ mod validate;
 
 pub use run::{tune, TuningProblem};
 pub use validate::{
-    law_of, region_comparison, region_comparison_of, region_comparison_of_laws, validate_gains,
-    validate_gains_on, validate_law_on, RegionComparison, TunedAndValidated, Validation,
-    ValidationRow, ValidationSet,
+    figure_flights_on, law_of, region_comparison, region_comparison_of, region_comparison_of_laws,
+    validate_gains, validate_gains_on, validate_law_on, FigureFlight, RegionComparison,
+    TunedAndValidated, Validation, ValidationRow, ValidationSet, FIGURE_SCENARIOS,
 };
 
 use crate::error::AnalysisError;

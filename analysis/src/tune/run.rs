@@ -3,8 +3,8 @@
 use super::flights::*;
 use super::subproblem::*;
 use super::validate::{
-    law_of, region_comparison_of_laws, validate_law_on, TunedAndValidated, Validation,
-    ValidationSet,
+    figure_flights_on, law_of, region_comparison_of_laws, validate_law_on, TunedAndValidated,
+    Validation, ValidationSet,
 };
 use crate::error::AnalysisError;
 use crate::flight::LawChoice;
@@ -173,15 +173,22 @@ impl<'a, P: MassStatePlant> TuningProblem<'a, P> {
             let start = law_of(&result.start_gains, result.start_integral_gains.as_ref());
             let tuned = law_of(&result.gains, result.integral_gains.as_ref());
             let on = |law: &_| validate_law_on(self.params, self.plant, law, &set);
-            Some(Validation {
+            let validation = Validation {
                 default: on(&start)?,
                 tuned: on(&tuned)?,
                 region: region_comparison_of_laws(self.params, &start, &tuned, &self.scenarios)?,
-            })
+            };
+            let flights = figure_flights_on(self.params, self.plant, &start, &tuned)?;
+            (Some(validation), flights)
         } else {
-            None
+            (None, Vec::new())
         };
-        Ok(TunedAndValidated { result, validation })
+        let (validation, figure_flights) = validation;
+        Ok(TunedAndValidated {
+            result,
+            validation,
+            figure_flights,
+        })
     }
 }
 

@@ -4,7 +4,7 @@
 use crate::error::AnalysisError;
 use crate::flight::{
     simulate, Flight, FlightSettings, IntegralLawDesign, LawChoice, LawDesign, Observer, PaperLaw,
-    SimulationSettings, StepView, TrackingCriteria,
+    SimulationSettings, StepView, TrackingCriteria, Trajectory,
 };
 use crate::scenario::{builtin_case, Scenario};
 use rayon::prelude::*;
@@ -291,6 +291,59 @@ pub fn validate_law_on<P: MassStatePlant>(
         .collect()
 }
 
+/// The scenarios a tuning's figures show, with the time shown (s): the launch's recovery
+/// and the altitude step.
+pub const FIGURE_SCENARIOS: [(&str, f64); 2] =
+    [("unhealthy-launch", 10.0), ("altitude-step", 400.0)];
+
+/// One scenario of a tuning's figures, flown whole (nominal case, sampled every 0.05 s) with
+/// the starting and with the tuned law, on the plant of the tuning.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FigureFlight {
+    /// The scenario's name.
+    pub scenario: String,
+    /// The time a figure shows from the start, s.
+    pub shown_s: f64,
+    /// The flight with the starting law.
+    pub start: Trajectory,
+    /// The flight with the tuned law.
+    pub tuned: Trajectory,
+}
+
+/// The flights of a tuning's figures ([`FIGURE_SCENARIOS`]): `start` and `tuned` — the law
+/// that was tuned, with its starting and its tuned gains — flown against `plant` (at each
+/// scenario's start mass), the controller's model `params`' design model, nominal case.
+pub fn figure_flights_on<P: MassStatePlant, L: LawDesign>(
+    params: &VehicleParams,
+    plant: &P,
+    start: &L,
+    tuned: &L,
+) -> Result<Vec<FigureFlight>, AnalysisError> {
+    let settings = SimulationSettings {
+        sample_s: Some(0.05),
+        ..SimulationSettings::default()
+    };
+    let fly = |name: &str, law: &L| -> Result<Trajectory, AnalysisError> {
+        let sc = Scenario::load(name, params)?;
+        let case = sc.case("nominal")?;
+        let plant = plant.at_mass(sc.start.mass_kg)?;
+        let law = law.build(params, &sc, &case)?;
+        Ok(simulate(&plant, law, &sc, "nominal", &settings, |_| {})?.trajectory)
+    };
+    FIGURE_SCENARIOS
+        .par_iter()
+        .map(|&(name, shown_s)| {
+            let (start, tuned) = rayon::join(|| fly(name, start), || fly(name, tuned));
+            Ok(FigureFlight {
+                scenario: name.to_string(),
+                shown_s,
+                start: start?,
+                tuned: tuned?,
+            })
+        })
+        .collect()
+}
+
 /// A tuning and its validation ([`crate::tune::TuningProblem::tune_and_validate`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TunedAndValidated {
@@ -299,6 +352,10 @@ pub struct TunedAndValidated {
     /// The validation flights and the region comparison, when the tuning has gains
     /// ([`crate::tune::TuneStatus::has_gains`]).
     pub validation: Option<Validation>,
+    /// The flights of the tuning's figures ([`figure_flights_on`]), when the tuning has
+    /// gains: the law tuned, on the plant tuned against (not in `tune.json`).
+    #[serde(skip)]
+    pub figure_flights: Vec<FigureFlight>,
 }
 
 impl TunedAndValidated {
@@ -323,5 +380,54 @@ impl TunedAndValidated {
                 r.status.name(),
             )
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use waverider_model::DesignVehicle;
+
+    fn integral(k_h: f64) -> LawChoice {
+        let mut gains = Gains::default();
+        gains.k_h = k_h;
+        law_of(&gains, Some(&IntegralGains::default()))
+    }
+
+    /// The figures of an integral-law tuning fly the integral law (its estimates recorded,
+    /// its flight differs from the paper's law with the same gains) on the tuning's plant
+    /// (the truth plant's flights differ from the design model's). The figure code flew
+    /// the paper's law on a truth plant of its own before, whatever had been tuned.
+    #[test]
+    fn figure_flights_fly_the_law_tuned_on_the_plant_tuned_against() {
+        let params = VehicleParams::default_vehicle();
+        let truth = TruthVehicle::new(&params, params.mass.initial_kg).unwrap();
+        let k_h = Gains::default().k_h;
+        let (start, tuned) = (integral(k_h), integral(1.5 * k_h));
+        let flights = figure_flights_on(&params, &truth, &start, &tuned).unwrap();
+        assert_eq!(flights.len(), FIGURE_SCENARIOS.len());
+        let paper = law_of(tuned.gains(), None);
+        let paper_flights = figure_flights_on(&params, &truth, &paper, &paper).unwrap();
+        let design = DesignVehicle::new(&params, params.mass.initial_kg).unwrap();
+        let on_design = figure_flights_on(&params, &design, &start, &tuned).unwrap();
+        for ((f, p), d) in flights.iter().zip(&paper_flights).zip(&on_design) {
+            assert!(
+                f.tuned.samples.iter().all(|s| s.has_estimates()),
+                "{}",
+                f.scenario
+            );
+            assert!(!p.tuned.samples.iter().any(|s| s.has_estimates()));
+            assert_ne!(f.tuned, p.tuned, "{}: the paper's law flew", f.scenario);
+            assert_ne!(
+                f.tuned, f.start,
+                "{}: the tuned gains were not used",
+                f.scenario
+            );
+            assert_ne!(f.tuned, d.tuned, "{}: the plant was not used", f.scenario);
+            // Sampled every 0.05 s over the whole scenario.
+            let sc = Scenario::load(&f.scenario, &params).unwrap();
+            let last = f.tuned.samples.last().unwrap().t_s;
+            assert!((last - sc.duration_s).abs() < 0.051, "{last}");
+        }
     }
 }

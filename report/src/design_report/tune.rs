@@ -49,7 +49,9 @@ pub(crate) fn section(
     let outcome = problem.tune_and_validate(&scenarios, |_| {})?;
     tracker.tick("tuning");
     tracker.tick("validation");
-    let TunedAndValidated { result, validation } = &outcome;
+    let TunedAndValidated {
+        result, validation, ..
+    } = &outcome;
     let dir = subdir(out, "tune")?;
     let status = result.status.name();
     doc.heading(2, "tuning", "Tuned gains");
@@ -62,7 +64,7 @@ pub(crate) fn section(
         result.iterations,
         settings.tune_iterations
     ));
-    let (data, figs) = write_tuning(design, &outcome, &dir, files)?;
+    let (data, figs) = write_tuning(&outcome, &dir, files)?;
     if let TuneStatus::Infeasible { family, condition } = &result.status {
         doc.paragraph(format!(
             "The {} constraint cannot be met: {condition}. No tuned gains.",
@@ -137,9 +139,11 @@ fn integral_subsection(
         tune_settings.clone(),
     )?;
     let outcome = problem.tune_and_validate(scenarios, |_| {})?;
-    let TunedAndValidated { result, validation } = &outcome;
+    let TunedAndValidated {
+        result, validation, ..
+    } = &outcome;
     let dir = subdir(tune_dir, "integral")?;
-    let (data, figs) = write_tuning(design, &outcome, &dir, files)?;
+    let (data, figs) = write_tuning(&outcome, &dir, files)?;
     doc.heading(3, "tuning-integral", "The integral law, tuned the same way");
     doc.paragraph(format!(
         "The integral law (docs/integral-law.md, default [integral] gains to start) tuned by the same SCP on the same tuning set, limits and iteration budget, its four gains t_integral_s, c_attitude, c_specific_force_s and c_pitch_s2 free beside the paper's ten (fourteen dual directions). Where the climb governor (I10) moves the governed altitude, its sensitivity to the gains is not carried (a reference value), so the linear model is weaker there; steps are accepted by simulation. Status: {} after {} iterations.",
@@ -256,7 +260,6 @@ fn validation_tables(doc: &mut Document, v: &Validation, law: &str) {
 /// gains, the figures. Every path goes onto `files` (data first, as the report lists them);
 /// returns the data files and the figures.
 fn write_tuning(
-    design: &Design<'_>,
     outcome: &TunedAndValidated,
     dir: &Path,
     files: &mut Vec<PathBuf>,
@@ -264,7 +267,6 @@ fn write_tuning(
     let toml = dir.join("gains-tuned.toml");
     let mut written = Vec::new();
     let figs = tune_files(
-        design.params,
         outcome,
         "waverider report",
         Some(&toml),

@@ -4,29 +4,9 @@
 use super::{write_figure, WrittenFigure};
 use crate::error::ReportError;
 use std::path::Path;
-use waverider_analysis::flight::{
-    build_control_law, simulate, FlightSettings, SimulationSettings, TrackingCriteria, Trajectory,
-};
-use waverider_analysis::scenario::Scenario;
-use waverider_analysis::tune::{Iteration, TuneResult};
-use waverider_analysis::AnalysisError;
-use waverider_design::{Gains, LeverMode};
-use waverider_model::{TruthVehicle, VehicleParams};
+use waverider_analysis::flight::Trajectory;
+use waverider_analysis::tune::{FigureFlight, Iteration, TuneResult};
 use waverider_plot::{Figure, LineStyle, Panel, Series};
-
-fn flown(params: &VehicleParams, name: &str, gains: &Gains) -> Result<Trajectory, AnalysisError> {
-    let sc = Scenario::load(name, params)?;
-    let case = sc.case("nominal")?;
-    let plant = TruthVehicle::new(params, sc.start.mass_kg)?;
-    let law = build_control_law(params, &sc, &case, *gains, LeverMode::Reference)?;
-    let settings = SimulationSettings {
-        flight: FlightSettings::default(),
-        sample_s: Some(0.05),
-        record: true,
-        criteria: TrackingCriteria::default(),
-    };
-    Ok(simulate(&plant, law, &sc, "nominal", &settings, |_| {})?.trajectory)
-}
 
 fn line(label: &str, x: Vec<f64>, y: Vec<f64>, style: LineStyle) -> Series {
     Series {
@@ -75,23 +55,25 @@ fn limits(label: &str, x: &[f64], lo: f64, hi: f64) -> Series {
 }
 
 /// Writes `tune_launch`, `tune_altitude_step` and `tune_history` (PNG and SVG) into the
-/// existing directory `dir`.
+/// existing directory `dir`: the figure flights of the tuning (`flights`, the law that was
+/// tuned flown on the tuning's plant) against the limits of `r`, and its iterations.
 pub fn write_tune_figures(
-    params: &VehicleParams,
+    flights: &[FigureFlight],
     r: &TuneResult,
     dir: &Path,
 ) -> Result<Vec<WrittenFigure>, ReportError> {
     let s = &r.settings;
     let mut paths = Vec::new();
-    for (name, stem, t_max) in [
-        ("unhealthy-launch", "tune_launch", 10.0),
-        ("altitude-step", "tune_altitude_step", 400.0),
-    ] {
-        let d = flown(params, name, &r.start_gains)?;
-        let t = flown(params, name, &r.gains)?;
-        let (mut alpha, x) = overlay(&d, &t, |s| s.alpha_deg, t_max);
+    for f in flights {
+        // `tune_launch`, `tune_altitude_step`: the names the report and `tune --out` show.
+        let stem = match f.scenario.as_str() {
+            "unhealthy-launch" => "tune_launch".to_string(),
+            other => format!("tune_{}", other.replace('-', "_")),
+        };
+        let (name, d, t, t_max) = (&f.scenario, &f.start, &f.tuned, f.shown_s);
+        let (mut alpha, x) = overlay(d, t, |s| s.alpha_deg, t_max);
         alpha.push(limits("AoA limits", &x, s.alpha_min_deg, s.alpha_max_deg));
-        let (mut q, _) = overlay(&d, &t, |s| s.q_deg_s, t_max);
+        let (mut q, _) = overlay(d, t, |s| s.q_deg_s, t_max);
         q.push(limits(
             "pitch-rate limits",
             &x,
@@ -104,10 +86,17 @@ pub fn write_tune_figures(
             vec![-s.q_max_deg_s * 2.5, s.q_max_deg_s * 2.5],
             LineStyle::Dashed,
         ));
-        let (h, _) = overlay(&d, &t, |s| s.altitude_m, t_max);
-        let (m, _) = overlay(&d, &t, |s| s.mach, t_max);
+        let (h, _) = overlay(d, t, |s| s.altitude_m, t_max);
+        let (m, _) = overlay(d, t, |s| s.mach, t_max);
+        let law = if r.integral_gains.is_some() {
+            "integral law"
+        } else {
+            "paper's law"
+        };
         let fig = Figure {
-            title: format!("{name}, nominal case, truth model: default and tuned gains"),
+            title: format!(
+                "{name}, nominal case, {law} on the tuning plant: default and tuned gains"
+            ),
             x_label: "t [s]".into(),
             panels: vec![
                 Panel::new("α [deg]", alpha),
@@ -118,7 +107,7 @@ pub fn write_tune_figures(
             width_px: 1200,
             height_px: 120 + 4 * 200,
         };
-        paths.push(write_figure(&fig, &dir.join(stem))?);
+        paths.push(write_figure(&fig, &dir.join(&stem))?);
     }
     if r.history.is_empty() {
         return Ok(paths);
