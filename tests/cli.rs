@@ -192,7 +192,16 @@ fn fixtures() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
     let vehicle = waverider_model::DEFAULT_VEHICLE_TOML;
     let gains = waverider_design::DEFAULT_GAINS_TOML;
-    let files: [(&str, String); 17] = [
+    let files: [(&str, String); 19] = [
+        // The LQR's file: its weights only (the paper's gains, unused, default).
+        (
+            "gains-lqr.toml",
+            "law = \"lqr\"\n[lqr]\naltitude_m = 5.0\n".into(),
+        ),
+        (
+            "gains-lqr-unknown.toml",
+            "law = \"lqr\"\n[lqr]\nspeed = 1.0\n".into(),
+        ),
         ("light.toml", light_vehicle()),
         (
             "warp.toml",
@@ -562,7 +571,14 @@ const SIMULATE: &[Case] = &[
     },
     refused("simulate --scenario altitude-step --gains {dir}/gains-integral-negative.toml", 2, &["integral.c_specific_force_s = -1"]),
     refused("simulate --scenario altitude-step --gains {dir}/gains-integral-no-bound.toml", 2, &["integral.attitude_bound_deg = 0", "excludes the nominal model"]),
-    refused("simulate --scenario altitude-step --gains {dir}/gains-law-unknown.toml", 2, &["law = \"pid\"", "\"integral\""]),
+    refused("simulate --scenario altitude-step --gains {dir}/gains-law-unknown.toml", 2, &["law = \"pid\"", "\"integral\"", "\"lqr\""]),
+    // The LQR (waverider-lqr): its flight, its weights from a file, its states reported;
+    // a mistyped weight refused by name.
+    json("simulate --scenario unhealthy-launch --law lqr --json", &[
+        ("law", Str("lqr")), ("completed", Bool(true)), ("final_law_states", Len(2)),
+        ("lyapunov_labels", Strs(&["", "", "W = eᵀPe [s]"]))]),
+    json("simulate --scenario {dir}/short.toml --gains {dir}/gains-lqr.toml --json", &[("law", Str("lqr")), ("steps", Num(2000.0))]),
+    refused("simulate --scenario {dir}/short.toml --gains {dir}/gains-lqr-unknown.toml", 2, &["[lqr]", "speed", "gains-lqr-unknown.toml"]),
     clap("simulate --scenario altitude-step --law pid", &["pid", "paper", "integral"]),
     clap("simulate --scenario altitude-step --plant wind-tunnel", &["wind-tunnel", "truth", "design"]),
     clap("simulate --scenario altitude-step --lever nose", &["nose", "reference", "speed"]),
@@ -646,6 +662,9 @@ const VERIFY: &[Case] = &[
     refused("verify flight --scenario unhealthy-launch --sample 0.001", 2, &["--sample", "0.001"]),
     refused("verify flight --scenario unhealthy-launch --relative-rate -1", 2, &["relative_rate_per_s = -1"]),
     refused("verify flight --scenario altitude-step --case windy", 2, &["windy"]),
+    // A law without the capability a workflow needs is refused by name, before any file.
+    refused("verify flight --scenario unhealthy-launch --law lqr", 2, &["verify flight", "\"lqr\"", "decomposition"]),
+    refused("verify region --altitude 24000 --mach 5 --law lqr", 2, &["verify region", "\"lqr\"", "interval"]),
     json("verify region --altitude 24000 --mach 5 --box-theta-deg 0 --box-q-deg-s 0 --json", &[
         ("reference.altitude_m", Num(24000.0)), ("reference.mach", Num(5.0)),
         ("reference.mass_kg", Num(5000.0)), ("case", Str("nominal")), ("flow", Str("full")),
@@ -835,6 +854,8 @@ const MONTECARLO: &[Case] = &[
         ("summary.abs_final_altitude_error_m.p95", Number), ("summary.worst", Len(5)),
         ("summary.worst.0.index", Number), ("summary.worst.0.seed", Number), ("files", Len(0))]),
     text("montecarlo --scenario unhealthy-launch --runs 10", &["Monte Carlo campaign", "Wilson", "worst runs"]),
+    json("montecarlo --scenario unhealthy-launch --runs 8 --law lqr --json", &[
+        ("runs", Num(8.0)), ("summary.runs", Num(8.0)), ("summary.successes", Number)]),
     text("montecarlo --print-default", &["[factors.lift]", "min = 0.68", "[success]"]),
     Case {
         files: &[
@@ -873,6 +894,7 @@ const TUNE: &[Case] = &[
         ..refused("tune --alpha-max-deg 1 --write {dir}/never.toml", 1, &[])
     },
     refused("tune --alpha-min-deg 9", 2, &["alpha_min_deg = 9", "alpha_max_deg = 8"]),
+    refused("tune --law lqr", 2, &["tune", "\"lqr\"", "dual numbers"]),
     refused("tune --margin-deg nan", 2, &["margin_deg = NaN"]),
     refused("tune --margin-deg 6", 2, &["margin_deg = 6"]),
     refused("tune --q-max-deg-s -1", 2, &["q_max_deg_s = -1"]),

@@ -298,7 +298,7 @@ fn campaign_dir() -> (&'static Path, &'static CampaignMeta) {
             runs: 4,
             seed: 11,
             campaign: Campaign::default(),
-            law: LawChoice::new(LawKind::Paper, &Default::default(), LeverMode::Reference),
+            law: LawChoice::new(LawKind::Paper, &Default::default(), LeverMode::Reference).unwrap(),
             gains_source: None,
             law_flag: None,
             shard: None,

@@ -262,7 +262,7 @@ fn reference_definition(line: &str) -> Option<&str> {
     let target = rest.next()?;
     match rest.next() {
         None => Some(target),
-        Some(title) if title.starts_with(|c: char| matches!(c, '"' | '\'' | '(')) => Some(target),
+        Some(title) if title.starts_with(['"', '\'', '(']) => Some(target),
         Some(_) => None,
     }
 }

@@ -219,8 +219,8 @@ pub fn closed_loop_along(
     points: &[crate::schedule::SchedulePoint],
     file: &GainsFile,
 ) -> Result<Vec<ClosedLoopPoint>, AnalysisError> {
-    let paper = LawChoice::new(LawKind::Paper, file, LeverMode::Reference);
-    let integral = LawChoice::new(LawKind::Integral, file, LeverMode::Reference);
+    let paper = LawChoice::new(LawKind::Paper, file, LeverMode::Reference)?;
+    let integral = LawChoice::new(LawKind::Integral, file, LeverMode::Reference)?;
     let case = ModelScaling::default();
     points
         .par_iter()

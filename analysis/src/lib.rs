@@ -18,6 +18,7 @@
 //! * [`tune`]: gain tuning by sequential convex programming (Clarabel QPs) under the AoA
 //!   and pitch-rate limits, with exact sensitivities from dual-number flights;
 //! * [`integrate`]: RK4 and Dormand–Prince 5(4);
+//! * [`riccati`]: the continuous algebraic Riccati equation and the LQR gain;
 //! * [`interrupt`]: the process-wide request to stop (Ctrl-C, SIGTERM, Python);
 //! * [`manifold`]: the trim-manifold curves as CSV;
 //! * [`atomic`]: the one writer of files, whole or not at all (`tempfile` + persist);
@@ -39,6 +40,7 @@ pub mod montecarlo;
 pub mod operating_point;
 pub mod output;
 pub mod parallel;
+pub mod riccati;
 pub mod scenario;
 pub mod schedule;
 pub mod trim_report;

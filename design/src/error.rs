@@ -25,7 +25,7 @@ pub enum DesignError {
     },
     /// An analysis needs a capability the law does not have (see
     /// [`crate::FlightLaw::paper_structure`]).
-    #[error("law {law:?} has no {capability}, which {workflow} needs")]
+    #[error("{workflow} needs a capability that law {law:?} does not have: {capability}")]
     MissingCapability {
         /// The law's name.
         law: &'static str,
@@ -33,6 +33,16 @@ pub enum DesignError {
         capability: &'static str,
         /// The workflow that asked.
         workflow: &'static str,
+    },
+    /// A law of its own (a user's, or one written only through the public traits such as
+    /// the LQR) could not do what was asked: `message` says what, with the quantity and its
+    /// value.
+    #[error("law {law:?}: {message}")]
+    Law {
+        /// The law's name.
+        law: &'static str,
+        /// What failed.
+        message: String,
     },
     /// The model layer refused something (reference outside the envelope, …).
     #[error(transparent)]

@@ -27,6 +27,9 @@ use crate::scalar::{GainScalar, WithGains};
 use num_dual::Dual;
 use waverider_model::{InputLimits, InputVector, StateVector};
 
+/// The labels of the paper's Lyapunov functions W₀, W₁, W₂ ([`FlightLaw::lyapunov_labels`]).
+pub const PAPER_LYAPUNOV_LABELS: [&str; 3] = ["W₀ [m²/s³]", "W₁ [m²/s³]", "W₂ [m²/s³]"];
+
 /// A control law the flight core can fly.
 ///
 /// The trait is object safe: observers see the law as `&dyn FlightLaw<Gain = G>`, while
@@ -72,6 +75,14 @@ pub trait FlightLaw: Send + Sync {
         x: &StateVector<Self::Gain>,
         out: &ControlOutput<Self::Gain>,
     ) -> [Self::Gain; 3];
+
+    /// The labels (with units) of the three values of [`FlightLaw::lyapunov_values`], as
+    /// figures show them; an empty label marks a value that is not a function of its own (a
+    /// law with one function fills the three values with it and labels the last). The
+    /// default: the paper's W₀ (29), W₁ (35), W₂ (38).
+    fn lyapunov_labels(&self) -> [&'static str; 3] {
+        PAPER_LYAPUNOV_LABELS
+    }
 
     /// The end of a control instant: a law with states of its own (integrators,
     /// estimates) advances them over the hold interval `dt_s` that follows, from the
@@ -230,6 +241,10 @@ where
 
     fn lyapunov_values(&self, x: &StateVector<G>, out: &ControlOutput<G>) -> [G; 3] {
         each_law!(self, l => FlightLaw::lyapunov_values(l, x, out))
+    }
+
+    fn lyapunov_labels(&self) -> [&'static str; 3] {
+        each_law!(self, l => l.lyapunov_labels())
     }
 
     #[inline]

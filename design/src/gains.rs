@@ -99,15 +99,19 @@ pub enum LawKind {
     /// The paper's law with model-error estimates and integral action
     /// ([`crate::IntegralLaw`], `docs/integral-law.md`).
     Integral,
+    /// The gain-scheduled LQR with integral action of the `waverider-lqr` crate, a law
+    /// written only through the public traits (its weights are the gains file's `[lqr]`
+    /// table, read by that crate).
+    Lqr,
 }
 
 impl LawKind {
     /// Every law, in the order of [`LawKind::NAMES`].
-    pub const ALL: [LawKind; 2] = [LawKind::Paper, LawKind::Integral];
+    pub const ALL: [LawKind; 3] = [LawKind::Paper, LawKind::Integral, LawKind::Lqr];
     /// The names as written in files and on the command line.
-    pub const NAMES: [&'static str; 2] = ["paper", "integral"];
+    pub const NAMES: [&'static str; 3] = ["paper", "integral", "lqr"];
 
-    /// `"paper"` or `"integral"`.
+    /// `"paper"`, `"integral"` or `"lqr"`.
     pub fn name(self) -> &'static str {
         Self::NAMES[self as usize]
     }
@@ -122,7 +126,7 @@ impl LawKind {
 /// (`[integral]`, defaults for the keys it leaves out).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GainsFile {
-    /// The law (`law = "paper" | "integral"`, default `"paper"`).
+    /// The law (`law = "paper" | "integral" | "lqr"`, default `"paper"`).
     pub law: LawKind,
     /// The paper's gains (every law uses them).
     pub gains: Gains,
@@ -179,6 +183,15 @@ impl GainsFile {
                 )))
             }
         };
+        // The LQR's weights are its own crate's to read (waverider_lqr::LqrWeights); the
+        // paper's gains are not used by the LQR, so its file may leave them out.
+        table.remove("lqr");
+        if law == LawKind::Lqr {
+            let mut merged =
+                toml::Table::try_from(Gains::default()).expect("the default gains serialise");
+            merged.extend(table);
+            table = merged;
+        }
         let gains: Gains = toml::Value::Table(table)
             .try_into()
             .map_err(|e: toml::de::Error| parse_error(e.message().into()))?;

@@ -36,7 +36,7 @@ pub mod scalar;
 pub use backstepping::{ControlOutput, Saturations, VirtualControls};
 pub use decomposition::{LyapunovDecomposition, LyapunovFunction, LyapunovTerms, Term, N_TERMS};
 pub use error::DesignError;
-pub use flight_law::{AnyLaw, FlightLaw};
+pub use flight_law::{AnyLaw, FlightLaw, PAPER_LYAPUNOV_LABELS};
 pub use gains::{Gains, GainsFile, LawKind, DEFAULT_GAINS_TOML, GAIN_NAMES};
 pub use integral::{
     EstimateHold, IntegralGains, IntegralLaw, UpdateParts, INTEGRAL_GAIN_NAMES,

@@ -78,6 +78,8 @@ impl Vehicle {
 #[derive(Clone)]
 pub struct Gains {
     pub file: GainsFile,
+    /// The LQR's weights (the file's `[lqr]` table; defaults for the keys it leaves out).
+    pub lqr: waverider_lqr::LqrWeights,
     /// The file it was read from (named in a campaign's replay commands and the report).
     pub source: Option<String>,
 }
@@ -89,6 +91,7 @@ impl Gains {
     fn new() -> Gains {
         Gains {
             file: GainsFile::default(),
+            lqr: waverider_lqr::LqrWeights::default(),
             source: None,
         }
     }
@@ -97,9 +100,17 @@ impl Gains {
     #[staticmethod]
     fn from_file(path: PathBuf) -> PyResult<Gains> {
         guard(|| {
+            let file = GainsFile::from_file(&path)?;
+            // Read again for the [lqr] table (GainsFile::from_file bounded its size).
+            let text = std::fs::read_to_string(&path).map_err(|e| AnalysisError::Io {
+                path: path.display().to_string(),
+                source: e,
+            })?;
+            let source = path.display().to_string();
             Ok(Gains {
-                file: GainsFile::from_file(&path)?,
-                source: Some(path.display().to_string()),
+                file,
+                lqr: waverider_lqr::LqrWeights::from_gains_toml(&text, &source)?,
+                source: Some(source),
             })
         })
     }
@@ -111,6 +122,7 @@ impl Gains {
         guard(|| {
             Ok(Gains {
                 file: GainsFile::from_toml_str(text, source_name)?,
+                lqr: waverider_lqr::LqrWeights::from_gains_toml(text, source_name)?,
                 source: None,
             })
         })
@@ -122,20 +134,24 @@ impl Gains {
         DEFAULT_GAINS_TOML
     }
 
-    /// The law the file selects: `"paper"` or `"integral"`.
+    /// The law the file selects: `"paper"`, `"integral"` or `"lqr"`.
     #[getter]
     fn law(&self) -> &'static str {
         self.file.law.name()
     }
 
-    /// The same gains with the law `law` (`"paper"` or `"integral"`).
+    /// The same gains with the law `law` (`"paper"`, `"integral"` or `"lqr"`).
     fn with_law(&self, law: &str) -> PyResult<Gains> {
         guard(|| {
             let mut file = self.file;
             file.law = law_kind(law)?;
             // The file no longer says which law flies: it is not named as the source.
             let source = self.source.clone().filter(|_| file.law == self.file.law);
-            Ok(Gains { file, source })
+            Ok(Gains {
+                file,
+                lqr: self.lqr,
+                source,
+            })
         })
     }
 

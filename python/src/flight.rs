@@ -8,14 +8,14 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
 use waverider_analysis::flight::{
-    simulate as fly, FlightSettings, Integrator, LawChoice, LawDesign, SimulationSettings,
-    TrackingCriteria,
+    simulate as fly, FlightSettings, Integrator, LawChoice, LawDesign, Progress,
+    SimulationSettings, TrackingCriteria,
 };
 use waverider_analysis::scenario::Scenario;
 use waverider_analysis::verify::flight::{lyapunov_terms_by_column, verify_flight as verify};
 use waverider_analysis::verify::{IncreaseTolerance, VerifyFlightSettings};
 use waverider_analysis::{AnalysisError, BuiltinVehicle};
-use waverider_design::{FlightLaw, LeverMode};
+use waverider_design::{FlightLaw, LawKind, LeverMode};
 use waverider_model::{ModelKind, TruthAeroSource, VehicleParams};
 use waverider_report::outputs::{create_out_dir, simulation_files, verification_files};
 
@@ -25,8 +25,16 @@ struct FlightRequest {
     scenario: Scenario,
     case: String,
     plant: BuiltinVehicle,
-    law: <LawChoice as LawDesign>::Law,
+    law: FlownLaw,
     lever: LeverMode,
+}
+
+/// The law of a flight: a built-in law of the analysis crate, or the LQR of `waverider-lqr`
+/// (the one place of the module where the laws are a closed set).
+#[allow(clippy::large_enum_variant)] // one per flight request, built once: size is moot
+enum FlownLaw {
+    Builtin(<LawChoice as LawDesign>::Law),
+    Lqr(waverider_lqr::LqrLaw),
 }
 
 /// The keyword options of `simulate` and `verify_flight` (the CLI's defaults): what flies,
@@ -109,7 +117,17 @@ fn flight_request(
         Some(name) => law_kind(name)?,
         None => file.law,
     };
-    let law = LawChoice::new(law_kind, &file, lever).build(params, &scenario, &scaling)?;
+    let law = match law_kind {
+        LawKind::Lqr => FlownLaw::Lqr(
+            waverider_lqr::LqrDesign {
+                weights: gains.map(|g| g.lqr).unwrap_or_default(),
+            }
+            .build(params, &scenario, &scaling)?,
+        ),
+        kind => FlownLaw::Builtin(
+            LawChoice::new(kind, &file, lever)?.build(params, &scenario, &scaling)?,
+        ),
+    };
     Ok(FlightRequest {
         scenario,
         case: case.to_string(),
@@ -193,9 +211,11 @@ pub fn simulate<'py>(
         if let Some(dir) = &out {
             create_out_dir(dir)?;
         }
-        let result = fly(plant, law.clone(), scenario, case, &settings, |p| {
-            report(p.t_s, p.duration_s)
-        })?;
+        let progress = |p: Progress| report(p.t_s, p.duration_s);
+        let result = match law {
+            FlownLaw::Builtin(l) => fly(plant, l.clone(), scenario, case, &settings, progress),
+            FlownLaw::Lqr(l) => fly(plant, l.clone(), scenario, case, &settings, progress),
+        }?;
         if let Some(dir) = &out {
             written.record(|paths| simulation_files(&result, scenario, params, dir, paths))?;
         }
@@ -243,10 +263,11 @@ pub fn verify_flight<'py>(
     let (request, settings) = guard(|| {
         let request = flight_request(params, scenario, case, gains, choice)?;
         // Refused before anything is flown or written (the decomposition is the paper's).
-        request
-            .law
-            .require_paper_structure("verify flight")
-            .map_err(AnalysisError::from)?;
+        match &request.law {
+            FlownLaw::Builtin(l) => l.require_paper_structure("verify flight"),
+            FlownLaw::Lqr(l) => l.require_paper_structure("verify flight"),
+        }
+        .map_err(AnalysisError::from)?;
         let flight = FlightSettings {
             dt_s,
             integrator: Integrator::Rk4,
@@ -281,6 +302,20 @@ pub fn verify_flight<'py>(
         if let Some(dir) = &out {
             create_out_dir(dir)?;
         }
+        let law = match law {
+            FlownLaw::Builtin(l) => l,
+            // Refused above, before the flight; said again rather than assumed.
+            FlownLaw::Lqr(l) => {
+                return Err(
+                    AnalysisError::from(waverider_design::DesignError::MissingCapability {
+                        law: l.name(),
+                        capability: "the paper's structure (decomposition of dW2/dt)",
+                        workflow: "verify flight",
+                    })
+                    .into(),
+                )
+            }
+        };
         let (result, samples) = verify(plant, law.clone(), scenario, case, &settings, |p| {
             report(p.t_s, p.duration_s)
         })?;

@@ -38,6 +38,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(point::trim, m)?)?;
     m.add_function(wrap_pyfunction!(point::lever, m)?)?;
     m.add_function(wrap_pyfunction!(point::linearize, m)?)?;
+    m.add_function(wrap_pyfunction!(point::lqr_design, m)?)?;
     m.add_function(wrap_pyfunction!(point::manifold, m)?)?;
     m.add_function(wrap_pyfunction!(point::reference_altitude_m, m)?)?;
     m.add_function(wrap_pyfunction!(flight::simulate, m)?)?;

@@ -168,3 +168,72 @@ pub fn manifold<'py>(
 pub fn reference_altitude_m(mach: f64, vehicle: Option<&Vehicle>) -> PyResult<f64> {
     guard(|| Ok(altitude_or_reference(params_of(vehicle), None, mach)?.0))
 }
+
+/// The LQR's design at a reference (`waverider-lqr`): the controller's design model trimmed
+/// at (h₀ m, Mach) and `mass_kg` (default: the initial mass), linearised there, augmented
+/// with the altitude and speed integrators, and the Riccati equation solved with the
+/// weights of `gains` (its `[lqr]` table, or the defaults). Returns a dict: `a` (7×7), `b`
+/// (7×2), `q` (7×7), `r` (2×2), `k` (2×7, u = u₀ − K e), `p` (7×7, W = eᵀPe), row-major
+/// lists; `state_names`, `trim`, `trim_within_limits`, `closed_loop_eigenvalues`
+/// ([re, im] pairs) and `relative_residual`.
+#[pyfunction]
+#[pyo3(signature = (altitude_m, mach, mass_kg = None, gains = None, vehicle = None))]
+pub fn lqr_design<'py>(
+    py: Python<'py>,
+    altitude_m: f64,
+    mach: f64,
+    mass_kg: Option<f64>,
+    gains: Option<&crate::files::Gains>,
+    vehicle: Option<&Vehicle>,
+) -> PyResult<Bound<'py, PyAny>> {
+    #[derive(serde::Serialize)]
+    struct LqrOut {
+        state_names: [&'static str; waverider_lqr::N_E],
+        trim: waverider_model::TrimPoint,
+        trim_within_limits: bool,
+        a: Vec<Vec<f64>>,
+        b: Vec<Vec<f64>>,
+        q: Vec<Vec<f64>>,
+        r: Vec<Vec<f64>>,
+        k: Vec<Vec<f64>>,
+        p: Vec<Vec<f64>>,
+        closed_loop_eigenvalues: Vec<[f64; 2]>,
+        relative_residual: f64,
+    }
+    fn rows<const R: usize, const C: usize>(m: &nalgebra::SMatrix<f64, R, C>) -> Vec<Vec<f64>> {
+        (0..R)
+            .map(|i| (0..C).map(|j| m[(i, j)]).collect())
+            .collect()
+    }
+    guard(|| {
+        let params = params_of(vehicle);
+        let mass = mass_kg.unwrap_or(params.mass.initial_kg);
+        let model = DesignVehicle::new(params, mass).map_err(AnalysisError::from)?;
+        let weights = gains.map(|g| g.lqr).unwrap_or_default();
+        let speed = mach * params.environment.speed_of_sound_mps;
+        let d = waverider_lqr::LqrDesignPoint::design(&model, &weights, altitude_m, speed)
+            .map_err(AnalysisError::from)?;
+        let q = nalgebra::SMatrix::<f64, 7, 7>::from_diagonal(&weights.state_weight());
+        let r = nalgebra::SMatrix::<f64, 2, 2>::from_diagonal(&weights.input_weight());
+        Ok(pythonize::pythonize(
+            py,
+            &LqrOut {
+                state_names: waverider_lqr::STATE_NAMES,
+                trim: d.trim,
+                trim_within_limits: d.trim_within_limits,
+                a: rows(&d.a),
+                b: rows(&d.b),
+                q: rows(&q),
+                r: rows(&r),
+                k: rows(&d.k),
+                p: rows(&d.p),
+                closed_loop_eigenvalues: d
+                    .closed_loop_eigenvalues
+                    .iter()
+                    .map(|e| [e.re, e.im])
+                    .collect(),
+                relative_residual: d.relative_residual,
+            },
+        )?)
+    })
+}

@@ -73,7 +73,7 @@ pub fn region_problem<'py>(
         let params = params_of(vehicle);
         let point = OperatingPoint::new(params, altitude_m, mach, mass_kg);
         let file = gains.map(|g| g.file).unwrap_or_default();
-        let law = LawChoice::new(file.law, &file, LeverMode::Reference);
+        let law = LawChoice::new(file.law, &file, LeverMode::Reference)?;
         let problem = RegionProblem::for_law(point, &law).with_builtin_case(case)?;
         Ok(pythonize::pythonize(py, &problem)?)
     })

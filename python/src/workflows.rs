@@ -136,7 +136,7 @@ pub fn tune<'py>(
         }
         let plant = waverider_model::TruthVehicle::new(params, params.mass.initial_kg)?;
         let max = settings.max_iterations as f64;
-        let law = LawChoice::new(file.law, &file, LeverMode::Reference);
+        let law = LawChoice::new(file.law, &file, LeverMode::Reference)?;
         let problem = TuningProblem::for_law(params, &plant, &law, targets, settings)?;
         let outcome = problem
             .tune_and_validate(&VALIDATION_SCENARIOS, |it| report(it.iteration as f64, max))?;
@@ -213,7 +213,7 @@ pub fn montecarlo<'py>(
             runs,
             seed,
             campaign,
-            law: LawChoice::new(law_flag.unwrap_or(file.law), &file, LeverMode::Reference),
+            law: LawChoice::new(law_flag.unwrap_or(file.law), &file, LeverMode::Reference)?,
             gains_source: gains.and_then(|g| g.source.clone()),
             law_flag,
             shard,

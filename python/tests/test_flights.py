@@ -58,6 +58,34 @@ def test_the_integral_law_records_its_estimates(cli, tmp_path):
     assert again.to_dict() == sim.to_dict()
 
 
+def test_the_lqr_is_the_clis_and_its_gain_is_python_controls(cli, tmp_path):
+    """The third law (waverider-lqr) from Python: its flight is the CLI's to 1e-12, its
+    weights come from a gains file's [lqr] table, and its gain and Riccati solution are
+    python-control's ``lqr`` of the same augmented linearisation and weights (an
+    independent Riccati solver)."""
+    control = pytest.importorskip("control")
+    gains_file = tmp_path / "lqr.toml"
+    gains_file.write_text('law = "lqr"\n[lqr]\naltitude_m = 8.0\n')
+    want = cli.json(["simulate", "--scenario", "unhealthy-launch", "--gains", str(gains_file)])
+    gains = wr.Gains.from_file(str(gains_file))
+    assert gains.law == "lqr"
+    sim = wr.simulate("unhealthy-launch", gains=gains, record=False)
+    assert sim.completed and sim.summary.law == "lqr"
+    assert assert_same(sim.to_dict(), want, ignore=("files",)) > 30
+    for mach, altitude_m in [(4.0, 22_000.0), (5.0, 24_000.0), (7.0, 28_000.0)]:
+        d = wr.lqr_design(altitude_m, mach, gains=gains)
+        k, s, e = control.lqr(d["a"], d["b"], d["q"], d["r"])
+        np.testing.assert_allclose(d["k"], k, rtol=1e-7, atol=1e-12 * np.abs(k).max())
+        np.testing.assert_allclose(d["p"], s, rtol=1e-7, atol=1e-12 * np.abs(s).max())
+        np.testing.assert_allclose(
+            np.sort_complex(d["closed_loop_eigenvalues"]), np.sort_complex(e), rtol=1e-7
+        )
+        assert d["relative_residual"] < 1e-12
+    # A mistyped weight is refused by name.
+    with pytest.raises(ValueError, match="altitud_m"):
+        wr.Gains.from_toml('law = "lqr"\n[lqr]\naltitud_m = 1.0\n')
+
+
 def test_files_written_under_out_are_the_clis(cli, tmp_path):
     sim = wr.simulate("altitude-step", out=tmp_path / "py")
     names = sorted(p.split("/")[-1] for p in sim.files)

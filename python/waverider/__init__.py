@@ -46,6 +46,7 @@ __all__ = [
     "trim",
     "lever",
     "linearize",
+    "lqr_design",
     "manifold",
     "reference_altitude_m",
     "scenario",
@@ -252,6 +253,27 @@ def linearize(
     )
 
 
+def lqr_design(
+    altitude_m: float,
+    mach: float,
+    *,
+    mass_kg: Optional[float] = None,
+    gains: Optional[Gains] = None,
+    vehicle: Optional[Vehicle] = None,
+) -> Dict[str, Any]:
+    """The LQR law's design at a reference (``law = "lqr"``): the augmented linearisation
+    ``a`` (7x7), ``b`` (7x2), the weights ``q``, ``r``, the gain ``k`` (u = u0 - K e) and
+    the Riccati solution ``p`` (W = e'Pe) as NumPy arrays, with the trim, the closed-loop
+    eigenvalues (complex) and the Riccati residual."""
+    d = dict(_native.lqr_design(float(altitude_m), float(mach), mass_kg, gains, vehicle))
+    for key in ("a", "b", "q", "r", "k", "p"):
+        d[key] = np.array(d[key], dtype=float)
+    d["closed_loop_eigenvalues"] = np.array(
+        [complex(re, im) for re, im in d["closed_loop_eigenvalues"]]
+    )
+    return d
+
+
 def manifold(
     alpha_deg: Union[float, Sequence[float]],
     *,
@@ -323,7 +345,7 @@ def simulate(
     vehicle: Optional[Vehicle] = None,
     progress: Optional[Progress] = None,
 ) -> Simulation:
-    """Flies the paper's controller (or ``law="integral"``) in closed loop against the
+    """Flies the paper's controller (or ``law="integral"``, ``law="lqr"``) in closed loop against the
     simulated vehicle (``waverider simulate``).
 
     ``scenario``: an embedded name or a TOML file; ``case``: the model-error case of the

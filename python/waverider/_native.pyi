@@ -55,6 +55,10 @@ def linearize(
     altitude_m: float, mach: float, mass_kg: Optional[float] = None, model: str = "design",
     vehicle: Optional[Vehicle] = None,
 ) -> Dict[str, Any]: ...
+def lqr_design(
+    altitude_m: float, mach: float, mass_kg: Optional[float] = None,
+    gains: Optional[Gains] = None, vehicle: Optional[Vehicle] = None,
+) -> Dict[str, Any]: ...
 def manifold(
     alpha_deg: List[float], mach_min: float = 4.0, mach_max: float = 8.0, points: int = 17,
     mass_kg: Optional[float] = None, vehicle: Optional[Vehicle] = None,

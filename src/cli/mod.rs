@@ -2,6 +2,7 @@
 
 pub mod error;
 mod files;
+pub(crate) mod law;
 mod lever;
 mod linearize;
 mod manifold;

@@ -1,6 +1,6 @@
 //! `waverider montecarlo`: robustness campaigns.
 
-use super::simulate::{load_law, LawArg};
+use super::law::{load_law, FlownLaw, LawArg};
 use super::table::{num, KeyValues, Table};
 use super::{load_vehicle, to_json, Cli};
 use clap::Args;
@@ -98,20 +98,6 @@ pub fn run(cli: &Cli, a: &MonteCarloArgs) -> anyhow::Result<String> {
         (None, Some(d)) => CampaignOutput::Create(d),
         (None, None) => CampaignOutput::Summary,
     };
-    let request = CampaignRequest {
-        params: &params,
-        scenario_name,
-        scenario,
-        runs,
-        seed: a.seed,
-        campaign,
-        law,
-        gains_source: a.gains.as_ref().map(|p| p.display().to_string()),
-        law_flag: a.law.map(LawKind::from),
-        shard,
-        threads: a.threads,
-        output,
-    };
     let bar = (!a.json || std::io::stderr().is_terminal()).then(|| {
         let b = ProgressBar::new(0);
         b.set_style(
@@ -123,12 +109,36 @@ pub fn run(cli: &Cli, a: &MonteCarloArgs) -> anyhow::Result<String> {
         );
         b
     });
-    let outcome = request.run(&|done, total| {
+    let progress = |done: usize, total: usize| {
         if let Some(b) = &bar {
             b.set_length(total as u64);
             b.set_position(done as u64);
         }
-    })?;
+    };
+    // The request for the law chosen (one campaign loop per law, monomorphised).
+    macro_rules! request {
+        ($law:expr) => {
+            CampaignRequest {
+                params: &params,
+                scenario_name,
+                scenario,
+                runs,
+                seed: a.seed,
+                campaign,
+                law: $law,
+                gains_source: a.gains.as_ref().map(|p| p.display().to_string()),
+                law_flag: a.law.map(LawKind::from),
+                shard,
+                threads: a.threads,
+                output,
+            }
+            .run(&progress)?
+        };
+    }
+    let outcome = match law {
+        FlownLaw::Builtin(c) => request!(c),
+        FlownLaw::Lqr(l) => request!(l),
+    };
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
@@ -245,15 +255,22 @@ fn merge(params: &waverider_model::VehicleParams, a: &MonteCarloArgs) -> anyhow:
         meta.law,
         LeverMode::Reference,
     )?;
-    let problem = CampaignProblem {
-        params,
-        plant: &plant,
-        law: &law,
-        scenario: &scenario,
-        campaign: &meta.campaign,
-        seed: meta.seed,
+    macro_rules! write_results {
+        ($law:expr) => {
+            dir.write_results(&CampaignProblem {
+                params,
+                plant: &plant,
+                law: $law,
+                scenario: &scenario,
+                campaign: &meta.campaign,
+                seed: meta.seed,
+            })?
+        };
+    }
+    let written = match &law {
+        FlownLaw::Builtin(c) => write_results!(c),
+        FlownLaw::Lqr(l) => write_results!(l),
     };
-    let written = dir.write_results(&problem)?;
     let outcome = CampaignOutcome {
         meta: meta.clone(),
         shard: None,

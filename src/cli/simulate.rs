@@ -1,6 +1,8 @@
 //! `waverider simulate`.
 
 use super::error::FailedRun;
+use super::law::FlownLaw;
+use super::law::{load_law, LawArg};
 use super::table::{num, KeyValues, Table};
 use super::{load_vehicle, to_json, Cli};
 use anyhow::Context;
@@ -11,12 +13,12 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::time::Instant;
 use waverider_analysis::flight::{
-    simulate, EventKind, FlightSettings, Integrator, LawChoice, LawDesign, Progress,
-    SimulationResult, SimulationSettings, Summary, TrackingCriteria,
+    simulate, EventKind, FlightSettings, Integrator, LawDesign, Progress, SimulationSettings,
+    Summary, TrackingCriteria,
 };
 use waverider_analysis::scenario::Scenario;
 use waverider_analysis::{AnalysisError, BuiltinVehicle};
-use waverider_design::{Gains, GainsFile, LawKind, LeverMode};
+use waverider_design::{Gains, LawKind, LeverMode};
 use waverider_model::{ModelKind, TruthAeroSource};
 
 /// Fly the paper's controller in closed loop against a simulated vehicle.
@@ -158,39 +160,6 @@ impl From<LeverArg> for LeverMode {
     }
 }
 
-/// The control law.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum LawArg {
-    /// The paper's guidance and backstepping.
-    Paper,
-    /// The paper's law with model-error estimates and integral action.
-    Integral,
-}
-
-impl From<LawArg> for LawKind {
-    fn from(l: LawArg) -> LawKind {
-        match l {
-            LawArg::Paper => LawKind::Paper,
-            LawArg::Integral => LawKind::Integral,
-        }
-    }
-}
-
-/// The law of `--law` (or the gains file's `law`) with the gains of `--gains FILE` (or the
-/// default file).
-pub(super) fn load_law(
-    path: &Option<PathBuf>,
-    law: Option<LawKind>,
-    lever_mode: LeverMode,
-) -> anyhow::Result<LawChoice> {
-    let file = match path {
-        Some(path) => GainsFile::from_file(path).map_err(AnalysisError::from)?,
-        None => GainsFile::default(),
-    };
-    let kind = law.unwrap_or(file.law);
-    Ok(LawChoice::new(kind, &file, lever_mode))
-}
-
 /// The gains of `--gains FILE`, or the default.
 pub(super) fn load_gains(path: &Option<PathBuf>) -> anyhow::Result<Gains> {
     Ok(match path {
@@ -294,8 +263,7 @@ pub fn run(cli: &Cli, a: &SimulateArgs) -> anyhow::Result<String> {
         &a.flight.gains,
         a.flight.law.map(LawKind::from),
         settings.flight.lever_mode,
-    )?
-    .build(&params, &scenario, &case)?;
+    )?;
     if let Some(dir) = &a.out {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
@@ -308,10 +276,23 @@ pub fn run(cli: &Cli, a: &SimulateArgs) -> anyhow::Result<String> {
         a.flight.truth_aero,
         scenario.start.mass_kg,
     )?;
-    let result: SimulationResult =
-        simulate(&plant, law, &scenario, &a.flight.case, &settings, |p| {
-            progress.update(p)
-        })?;
+    // One flight loop per law (monomorphised), the law chosen once here.
+    macro_rules! fly {
+        ($law:expr) => {
+            simulate(
+                &plant,
+                $law.build(&params, &scenario, &case)?,
+                &scenario,
+                &a.flight.case,
+                &settings,
+                |p| progress.update(p),
+            )
+        };
+    }
+    let result = match &law {
+        FlownLaw::Builtin(c) => fly!(c),
+        FlownLaw::Lqr(l) => fly!(l),
+    }?;
     progress.finish();
 
     let mut files = Vec::new();

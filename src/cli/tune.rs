@@ -2,7 +2,7 @@
 //! limits.
 
 use super::error::FailedRun;
-use super::simulate::{load_law, LawArg};
+use super::law::{load_law, LawArg};
 use super::table::{num, KeyValues, Table};
 use super::{load_vehicle, to_json, Cli};
 use anyhow::Context;
@@ -116,6 +116,10 @@ pub fn run(cli: &Cli, a: &TuneArgs) -> anyhow::Result<String> {
         &a.gains,
         a.law.map(Into::into),
         waverider_design::LeverMode::Reference,
+    )?
+    .builtin(
+        "tune",
+        "gains that lift to dual numbers (the LQR's weights enter through a Riccati solution)",
     )?;
     let targets = match &a.targets {
         Some(path) => Targets::from_file(path)?,

@@ -98,9 +98,15 @@ pub enum LawChoice {
 }
 
 impl LawChoice {
-    /// The law `kind` with the gains of `file` and the lever `lever_mode`.
-    pub fn new(kind: LawKind, file: &GainsFile, lever_mode: LeverMode) -> LawChoice {
-        match kind {
+    /// The law `kind` with the gains of `file` and the lever `lever_mode`. The LQR is not
+    /// one of this crate's laws (the `waverider-lqr` crate builds it through the public
+    /// traits): asked for here, it is refused by name.
+    pub fn new(
+        kind: LawKind,
+        file: &GainsFile,
+        lever_mode: LeverMode,
+    ) -> Result<LawChoice, AnalysisError> {
+        Ok(match kind {
             LawKind::Paper => LawChoice::Paper(PaperLaw {
                 gains: file.gains,
                 lever_mode,
@@ -110,7 +116,16 @@ impl LawChoice {
                 integral: file.integral,
                 lever_mode,
             }),
-        }
+            LawKind::Lqr => {
+                return Err(waverider_design::DesignError::Law {
+                    law: "lqr",
+                    message: "not one of the analysis crate's built-in laws: the front end \
+                              builds it with waverider_lqr::LqrDesign"
+                        .into(),
+                }
+                .into())
+            }
+        })
     }
 
     /// Which law.

@@ -86,6 +86,21 @@ pub struct Summary {
     /// integral law's estimates), empty for the paper's law.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub final_law_states: Vec<(String, f64)>,
+    /// The labels of the recorded columns w0, w1, w2 ([`FlightLaw::lyapunov_labels`]; left
+    /// out of the JSON when they are the paper's).
+    #[serde(
+        default = "paper_lyapunov_labels",
+        skip_serializing_if = "is_paper_lyapunov_labels"
+    )]
+    pub lyapunov_labels: [String; 3],
+}
+
+fn paper_lyapunov_labels() -> [String; 3] {
+    waverider_design::PAPER_LYAPUNOV_LABELS.map(String::from)
+}
+
+fn is_paper_lyapunov_labels(labels: &[String; 3]) -> bool {
+    *labels == paper_lyapunov_labels()
 }
 
 /// The default of a result's `law` field (serde): the paper's law.
@@ -156,6 +171,7 @@ pub fn simulate<P: MassStatePlant, L: FlightLaw<Gain = f64> + Clone>(
     let mut progress = ProgressObserver::new(scenario.duration_s, progress);
     let mut law_states = LawStates::default();
     let law_name = flight.law().name().to_string();
+    let lyapunov_labels = flight.law().lyapunov_labels().map(String::from);
     let (end, trajectory) = if settings.record {
         let mut recorder = Recorder::new(settings.sample_s, dt, flight.n_steps());
         let end =
@@ -199,6 +215,7 @@ pub fn simulate<P: MassStatePlant, L: FlightLaw<Gain = f64> + Clone>(
         events: end.events,
         law: law_name,
         final_law_states: law_states.named(),
+        lyapunov_labels,
     };
     Ok(SimulationResult {
         summary,

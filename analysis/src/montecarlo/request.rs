@@ -10,7 +10,7 @@ use super::{
     RunsSink, Trace,
 };
 use crate::error::AnalysisError;
-use crate::flight::LawChoice;
+use crate::flight::{LawChoice, LawDesign};
 use crate::scenario::Scenario;
 use std::path::{Path, PathBuf};
 use waverider_design::LawKind;
@@ -36,9 +36,10 @@ pub enum CampaignOutput<'a> {
     Resume(&'a Path),
 }
 
-/// A campaign request.
+/// A campaign request, for any law ([`LawDesign`]; the built-in laws' [`LawChoice`] by
+/// default).
 #[derive(Debug, Clone)]
-pub struct CampaignRequest<'a> {
+pub struct CampaignRequest<'a, L: LawDesign = LawChoice> {
     /// The vehicle (truth plant and controller's model).
     pub params: &'a VehicleParams,
     /// The scenario as the user named it (embedded name or file), for the directory's meta.
@@ -52,7 +53,7 @@ pub struct CampaignRequest<'a> {
     /// The draws and the success criteria.
     pub campaign: Campaign,
     /// The law that flies, with its gains.
-    pub law: LawChoice,
+    pub law: L,
     /// The gains file's name for the replay commands (`None`: the default gains).
     pub gains_source: Option<String>,
     /// The law as typed (`--law`), for the replay commands.
@@ -88,7 +89,7 @@ pub struct CampaignOutcome {
     pub dir: Option<PathBuf>,
 }
 
-impl CampaignRequest<'_> {
+impl<L: LawDesign> CampaignRequest<'_, L> {
     /// Flies the runs this invocation owes (all, a shard, or what a resumed directory lacks)
     /// in parallel; `progress(done, total)` is called as runs finish. Each run is appended to
     /// `runs.csv` as it is delivered (in index order; an interrupted campaign keeps them and

@@ -489,6 +489,12 @@ fn tune_on<P: MassStatePlant>(
     match tp.law() {
         LawKind::Paper => tune_with::<P, N_PAPER>(tp, progress),
         LawKind::Integral => tune_with::<P, N_INTEGRAL>(tp, progress),
+        LawKind::Lqr => Err(waverider_design::DesignError::MissingCapability {
+            law: "lqr",
+            capability: "gains that lift to dual numbers",
+            workflow: "tune",
+        }
+        .into()),
     }
 }
 

@@ -389,8 +389,10 @@ mod tests {
     use waverider_model::DesignVehicle;
 
     fn integral(k_h: f64) -> LawChoice {
-        let mut gains = Gains::default();
-        gains.k_h = k_h;
+        let gains = Gains {
+            k_h,
+            ..Gains::default()
+        };
         law_of(&gains, Some(&IntegralGains::default()))
     }
 

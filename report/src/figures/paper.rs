@@ -364,14 +364,23 @@ pub fn lyapunov_figure(result: &SimulationResult) -> Option<Figure> {
         }
         p
     };
+    // One panel per function the law labels (the paper's three; one for a law with one).
+    let columns: [fn(&Sample) -> f64; 3] = [|s| s.w0, |s| s.w1, |s| s.w2];
+    let panels = result
+        .summary
+        .lyapunov_labels
+        .iter()
+        .zip(columns)
+        .filter(|(label, _)| !label.is_empty())
+        .map(|(label, col)| {
+            let name = label.split(" [").next().unwrap_or(label);
+            log(w.single(label, name, col))
+        })
+        .collect();
     Some(figure(
         format!("Lyapunov functions — {}", run_label(result)),
         "t [s]",
-        vec![
-            log(w.single("W₀ [m²/s³]", "W₀", |s| s.w0)),
-            log(w.single("W₁ [m²/s³]", "W₁", |s| s.w1)),
-            log(w.single("W₂ [m²/s³]", "W₂", |s| s.w2)),
-        ],
+        panels,
     ))
 }
 
@@ -542,6 +551,7 @@ mod tests {
             events: vec![],
             law: "paper".into(),
             final_law_states: vec![],
+            lyapunov_labels: waverider_design::PAPER_LYAPUNOV_LABELS.map(String::from),
         };
         SimulationResult {
             summary,

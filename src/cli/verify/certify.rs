@@ -118,7 +118,11 @@ pub(super) fn run_certify(cli: &Cli, a: &CertifyArgs) -> anyhow::Result<String> 
         }
         .into());
     }
-    let problem = CertifyProblem::new(&params, &pr.problem(&params, region)?, a.cross_time_s)?;
+    let problem = CertifyProblem::new(
+        &params,
+        &pr.problem(&params, region, "verify certify")?,
+        a.cross_time_s,
+    )?;
     if a.cross_time_s == 0.0 && !a.json {
         eprintln!(
             "note: --cross-time-s 0 asks for the paper's W2, whose rate vanishes on a curve that \

@@ -1,7 +1,8 @@
 //! `waverider verify flight`.
 
 use crate::cli::error::FailedRun;
-use crate::cli::simulate::{build_plant, load_law, FlightOptions, ProgressReporter};
+use crate::cli::law::load_law;
+use crate::cli::simulate::{build_plant, FlightOptions, ProgressReporter};
 use crate::cli::table::{num, KeyValues, Table};
 use crate::cli::{load_vehicle, to_json, Cli};
 use anyhow::Context;
@@ -84,6 +85,10 @@ pub(super) fn run_flight(cli: &Cli, a: &FlightArgs) -> anyhow::Result<String> {
         &a.flight.gains,
         a.flight.law.map(Into::into),
         flight.lever_mode,
+    )?
+    .builtin(
+        "verify flight",
+        "the paper's structure (decomposition of dW2/dt)",
     )?
     .build(&params, &scenario, &case)?;
     // Refused before anything is written (the decomposition is the paper's).

@@ -1,6 +1,6 @@
 //! `waverider verify region` and the problem options it shares with `verify certify`.
 
-use crate::cli::simulate::{load_law, LawArg};
+use crate::cli::law::{load_law, LawArg};
 use crate::cli::table::{num, KeyValues};
 use crate::cli::{load_vehicle, to_json, Cli};
 use clap::Args;
@@ -198,12 +198,17 @@ impl RegionProblemArgs {
         &self,
         params: &waverider_model::VehicleParams,
         settings: RegionSettings,
+        workflow: &'static str,
     ) -> anyhow::Result<RegionProblem> {
         let point = OperatingPoint::new(params, self.altitude, self.mach, self.mass);
         let law = load_law(
             &self.gains,
             self.law.map(Into::into),
             waverider_design::LeverMode::Reference,
+        )?
+        .builtin(
+            workflow,
+            "a control map and a Lyapunov function on the interval scalars",
         )?;
         Ok(RegionProblem::for_law(point, &law)
             .with_builtin_case(&self.case)?
@@ -295,7 +300,7 @@ pub(super) fn run_region(cli: &Cli, a: &RegionArgs) -> anyhow::Result<String> {
         ..pr.settings()
     };
     settings.validate()?;
-    let problem = pr.problem(&params, settings)?;
+    let problem = pr.problem(&params, settings, "verify region")?;
     // Everything is checked before the output directory is made: bad input writes nothing.
     let (result, points) = problem.check(&params)?;
     let mut files = Vec::new();

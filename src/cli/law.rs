@@ -1,0 +1,91 @@
+//! The law a command flies, as the user names it (`--law`, a gains file's `law = "…"`): the
+//! one place of the CLI where the laws are a closed set. The workflows themselves take any
+//! law through [`LawDesign`]; a command that reaches a workflow the LQR has no capability
+//! for yet refuses it by name ([`FlownLaw::builtin`]).
+
+use clap::ValueEnum;
+use std::path::PathBuf;
+use waverider_analysis::flight::LawChoice;
+use waverider_analysis::AnalysisError;
+use waverider_design::{DesignError, GainsFile, LawKind, LeverMode};
+use waverider_lqr::{LqrDesign, LqrWeights};
+
+/// The control law.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum LawArg {
+    /// The paper's guidance and backstepping.
+    Paper,
+    /// The paper's law with model-error estimates and integral action.
+    Integral,
+    /// A gain-scheduled LQR with integral action on altitude and speed (weights: the gains
+    /// file's [lqr] table).
+    Lqr,
+}
+
+impl From<LawArg> for LawKind {
+    fn from(l: LawArg) -> LawKind {
+        match l {
+            LawArg::Paper => LawKind::Paper,
+            LawArg::Integral => LawKind::Integral,
+            LawArg::Lqr => LawKind::Lqr,
+        }
+    }
+}
+
+/// A law a command flies: one of the analysis crate's built-in laws, or the LQR of the
+/// `waverider-lqr` crate.
+#[derive(Debug, Clone, PartialEq)]
+pub enum FlownLaw {
+    /// The paper's or the integral law.
+    Builtin(LawChoice),
+    /// The LQR.
+    Lqr(LqrDesign),
+}
+
+impl FlownLaw {
+    /// The built-in law, or a typed error naming what `workflow` needs of a law and the LQR
+    /// does not provide (yet).
+    pub fn builtin(
+        self,
+        workflow: &'static str,
+        capability: &'static str,
+    ) -> Result<LawChoice, AnalysisError> {
+        match self {
+            FlownLaw::Builtin(c) => Ok(c),
+            FlownLaw::Lqr(_) => Err(DesignError::MissingCapability {
+                law: waverider_lqr::NAME,
+                capability,
+                workflow,
+            }
+            .into()),
+        }
+    }
+}
+
+/// The law of `--law` (or the gains file's `law`) with the gains of `--gains FILE` (or the
+/// default file). The file's `[lqr]` table is checked whichever law flies, so that a
+/// mistyped weight is refused by name and never silently ignored.
+pub fn load_law(
+    path: &Option<PathBuf>,
+    law: Option<LawKind>,
+    lever_mode: LeverMode,
+) -> anyhow::Result<FlownLaw> {
+    let (file, weights) = match path {
+        Some(path) => {
+            let file = GainsFile::from_file(path).map_err(AnalysisError::from)?;
+            // Read again for the [lqr] table (GainsFile::from_file bounded its size).
+            let text = std::fs::read_to_string(path).map_err(|e| AnalysisError::Io {
+                path: path.display().to_string(),
+                source: e,
+            })?;
+            let weights = LqrWeights::from_gains_toml(&text, &path.display().to_string())
+                .map_err(AnalysisError::from)?;
+            (file, weights)
+        }
+        None => (GainsFile::default(), LqrWeights::default()),
+    };
+    Ok(match law.unwrap_or(file.law) {
+        LawKind::Lqr => FlownLaw::Lqr(LqrDesign { weights }),
+        kind => FlownLaw::Builtin(LawChoice::new(kind, &file, lever_mode)?),
+    })
+}
