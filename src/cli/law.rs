@@ -5,7 +5,7 @@
 
 use clap::ValueEnum;
 use std::path::PathBuf;
-use waverider_analysis::flight::LawChoice;
+use waverider_analysis::flight::{IntegralLawDesign, LawChoice, PaperLaw};
 use waverider_analysis::AnalysisError;
 use waverider_design::{DesignError, GainsFile, LawKind, LeverMode};
 use waverider_lqr::{LqrDesign, LqrWeights};
@@ -32,12 +32,15 @@ impl From<LawArg> for LawKind {
     }
 }
 
-/// A law a command flies: one of the analysis crate's built-in laws, or the LQR of the
-/// `waverider-lqr` crate.
+/// A law a command flies: the paper's, the integral law, or the LQR of the `waverider-lqr`
+/// crate. A command matches on it once and flies each law's own type (monomorphised: no
+/// dispatch per control instant).
 #[derive(Debug, Clone, PartialEq)]
 pub enum FlownLaw {
-    /// The paper's or the integral law.
-    Builtin(LawChoice),
+    /// The paper's law.
+    Paper(PaperLaw),
+    /// The integral law.
+    Integral(IntegralLawDesign),
     /// The LQR.
     Lqr(LqrDesign),
 }
@@ -51,7 +54,8 @@ impl FlownLaw {
         capability: &'static str,
     ) -> Result<LawChoice, AnalysisError> {
         match self {
-            FlownLaw::Builtin(c) => Ok(c),
+            FlownLaw::Paper(p) => Ok(LawChoice::Paper(p)),
+            FlownLaw::Integral(i) => Ok(LawChoice::Integral(i)),
             FlownLaw::Lqr(_) => Err(DesignError::MissingCapability {
                 law: waverider_lqr::NAME,
                 capability,
@@ -86,6 +90,9 @@ pub fn load_law(
     };
     Ok(match law.unwrap_or(file.law) {
         LawKind::Lqr => FlownLaw::Lqr(LqrDesign { weights }),
-        kind => FlownLaw::Builtin(LawChoice::new(kind, &file, lever_mode)?),
+        kind => match LawChoice::new(kind, &file, lever_mode)? {
+            LawChoice::Paper(p) => FlownLaw::Paper(p),
+            LawChoice::Integral(i) => FlownLaw::Integral(i),
+        },
     })
 }

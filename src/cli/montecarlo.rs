@@ -136,7 +136,8 @@ pub fn run(cli: &Cli, a: &MonteCarloArgs) -> anyhow::Result<String> {
         };
     }
     let outcome = match law {
-        FlownLaw::Builtin(c) => request!(c),
+        FlownLaw::Paper(p) => request!(p),
+        FlownLaw::Integral(i) => request!(i),
         FlownLaw::Lqr(l) => request!(l),
     };
     if let Some(b) = &bar {
@@ -268,7 +269,8 @@ fn merge(params: &waverider_model::VehicleParams, a: &MonteCarloArgs) -> anyhow:
         };
     }
     let written = match &law {
-        FlownLaw::Builtin(c) => write_results!(c),
+        FlownLaw::Paper(p) => write_results!(p),
+        FlownLaw::Integral(i) => write_results!(i),
         FlownLaw::Lqr(l) => write_results!(l),
     };
     let outcome = CampaignOutcome {

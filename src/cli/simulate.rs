@@ -290,7 +290,8 @@ pub fn run(cli: &Cli, a: &SimulateArgs) -> anyhow::Result<String> {
         };
     }
     let result = match &law {
-        FlownLaw::Builtin(c) => fly!(c),
+        FlownLaw::Paper(p) => fly!(p),
+        FlownLaw::Integral(i) => fly!(i),
         FlownLaw::Lqr(l) => fly!(l),
     }?;
     progress.finish();
