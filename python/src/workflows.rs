@@ -9,14 +9,14 @@ use crate::verify::from_py;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
-use waverider_analysis::flight::LawChoice;
+use waverider_analysis::flight::{LawChoice, LawDesign};
 use waverider_analysis::montecarlo::{
-    check_runs, parse_shard, Campaign, CampaignOutput, CampaignRequest,
+    check_runs, parse_shard, Campaign, CampaignOutcome, CampaignOutput, CampaignRequest,
 };
 use waverider_analysis::schedule::{schedule as schedule_points, ScheduleSettings};
 use waverider_analysis::tune::{Targets, TuneSettings, TuningProblem, VALIDATION_SCENARIOS};
 use waverider_analysis::AnalysisError;
-use waverider_design::LeverMode;
+use waverider_design::{LawKind, LeverMode};
 use waverider_report::outputs::{
     campaign_files, create_out_dir, schedule_files, tune_files, CampaignDocument, ScheduleDocument,
     TuneDocument,
@@ -190,53 +190,80 @@ pub fn montecarlo<'py>(
         force,
     } = guard(|| crate::verify::options_of("montecarlo options", options))?;
     let (law, shard) = (law.as_deref(), shard.as_deref());
-    let request = guard(|| {
-        let runs = check_runs(runs)?;
-        let loaded = waverider_analysis::scenario::Scenario::load(scenario, params)?;
-        let campaign = match &campaign {
-            Some(p) => Campaign::from_file(p)?,
-            None => Campaign::default(),
+    let file = gains.map(|g| g.file).unwrap_or_default();
+    let law_flag = guard(|| law.map(law_kind).transpose())?;
+    // The request for the law chosen: one campaign loop per law (monomorphised).
+    macro_rules! request {
+        ($law:expr) => {
+            guard(|| {
+                let runs = check_runs(runs)?;
+                let loaded = waverider_analysis::scenario::Scenario::load(scenario, params)?;
+                let campaign = match &campaign {
+                    Some(p) => Campaign::from_file(p)?,
+                    None => Campaign::default(),
+                };
+                let shard = shard.map(parse_shard).transpose()?;
+                if out.is_some() && resume.is_some() {
+                    return Err(Failure::from(AnalysisError::refused(
+                        "resume",
+                        "give out (a new campaign) or resume (an existing one), not both",
+                    )));
+                }
+                Ok(CampaignRequest {
+                    params,
+                    scenario_name: scenario.to_string(),
+                    scenario: loaded,
+                    runs,
+                    seed,
+                    campaign,
+                    law: $law,
+                    gains_source: gains.and_then(|g| g.source.clone()),
+                    law_flag,
+                    shard,
+                    threads,
+                    output: match (&resume, &out) {
+                        (Some(d), _) => CampaignOutput::Resume(d),
+                        (None, Some(d)) if force => CampaignOutput::Replace(d),
+                        (None, Some(d)) => CampaignOutput::Create(d),
+                        (None, None) => CampaignOutput::Summary,
+                    },
+                })
+            })?
         };
-        let file = gains.map(|g| g.file).unwrap_or_default();
-        let law_flag = law.map(law_kind).transpose()?;
-        let shard = shard.map(parse_shard).transpose()?;
-        if out.is_some() && resume.is_some() {
-            return Err(Failure::from(AnalysisError::refused(
-                "resume",
-                "give out (a new campaign) or resume (an existing one), not both",
-            )));
+    }
+    let (outcome, files) = match law_flag.unwrap_or(file.law) {
+        LawKind::Lqr => {
+            let weights = gains.map(|g| g.lqr).unwrap_or_default();
+            fly_campaign(
+                py,
+                progress,
+                &request!(waverider_lqr::LqrDesign { weights }),
+            )?
         }
-        Ok(CampaignRequest {
-            params,
-            scenario_name: scenario.to_string(),
-            scenario: loaded,
-            runs,
-            seed,
-            campaign,
-            law: LawChoice::new(law_flag.unwrap_or(file.law), &file, LeverMode::Reference)?,
-            gains_source: gains.and_then(|g| g.source.clone()),
-            law_flag,
-            shard,
-            threads,
-            output: match (&resume, &out) {
-                (Some(d), _) => CampaignOutput::Resume(d),
-                (None, Some(d)) if force => CampaignOutput::Replace(d),
-                (None, Some(d)) => CampaignOutput::Create(d),
-                (None, None) => CampaignOutput::Summary,
-            },
-        })
-    })?;
-    // No cleanup directory: an interrupted campaign keeps its finished runs (resumable).
-    let (outcome, files) = detached(py, progress, None, |report, written| {
-        let outcome = request.run(&|done, total| report(done as f64, total as f64))?;
-        written.record(|paths| campaign_files(&outcome, paths))?;
-        Ok(outcome)
-    })?;
+        kind => {
+            let law = guard(|| Ok(LawChoice::new(kind, &file, LeverMode::Reference)?))?;
+            fly_campaign(py, progress, &request!(law))?
+        }
+    };
     let doc = CampaignDocument::of(&outcome, files.clone());
     Ok((
         pythonize::pythonize(py, &doc).map_err(Failure::from)?,
         files,
     ))
+}
+
+/// Flies a campaign request off the GIL, its files written (no cleanup directory: an
+/// interrupted campaign keeps its finished runs, resumable).
+fn fly_campaign<L: LawDesign>(
+    py: Python<'_>,
+    progress: Option<&Bound<'_, PyAny>>,
+    request: &CampaignRequest<'_, L>,
+) -> PyResult<(CampaignOutcome, Vec<String>)> {
+    detached(py, progress, None, |report, written| {
+        let outcome = request.run(&|done, total| report(done as f64, total as f64))?;
+        written.record(|paths| campaign_files(&outcome, paths))?;
+        Ok(outcome)
+    })
 }
 
 /// The design report (`waverider report`): every section on the embedded default or

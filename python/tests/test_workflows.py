@@ -106,6 +106,14 @@ def test_the_integral_law_is_tuned_as_the_cli_tunes_it(cli, tmp_path):
     assert got.tuned_gains.to_dict()["integral"]["c_pitch_s2"] == want["integral_gains"]["c_pitch_s2"]
 
 
+def test_a_campaign_of_the_lqr_is_the_clis(cli):
+    """The third law (``law="lqr"``) in a campaign: the same runs as the CLI's, to 1e-12."""
+    want = cli.json(["montecarlo", "--scenario", "unhealthy-launch", "--runs", "12", "--seed", "5", "--law", "lqr"])
+    got = wr.montecarlo("unhealthy-launch", 12, seed=5, law="lqr")
+    assert assert_same(got.to_dict(), want) > 30
+    assert got.summary.runs == 12
+
+
 def test_a_campaign_of_20_runs_is_the_cli_campaign(cli, tmp_path):
     want = cli.json(["montecarlo", "--scenario", "altitude-step", "--runs", "20", "--seed", "7"])
     got = wr.montecarlo("altitude-step", 20, seed=7)
