@@ -665,6 +665,7 @@ const VERIFY: &[Case] = &[
     // A law without the capability a workflow needs is refused by name, before any file.
     refused("verify flight --scenario unhealthy-launch --law lqr", 2, &["verify flight", "\"lqr\"", "decomposition"]),
     refused("verify region --altitude 24000 --mach 5 --law lqr", 2, &["verify region", "\"lqr\"", "interval"]),
+    refused("verify certify --altitude 24000 --mach 5 --law lqr --out {dir}/never-cert", 2, &["verify certify", "\"lqr\"", "interval"]),
     json("verify region --altitude 24000 --mach 5 --box-theta-deg 0 --box-q-deg-s 0 --json", &[
         ("reference.altitude_m", Num(24000.0)), ("reference.mach", Num(5.0)),
         ("reference.mass_kg", Num(5000.0)), ("case", Str("nominal")), ("flow", Str("full")),
