@@ -6,7 +6,7 @@
 //! same validation again (what was accepted is usable).
 //!
 //! CI runs [`DEFAULT_CASES`] cases per parser; `FUZZ_CASES=100000 cargo test --release --test
-//! fuzz` runs the long campaign.
+//! it fuzz::` runs the long campaign.
 
 use proptest::prelude::*;
 use std::path::{Path, PathBuf};

@@ -8,7 +8,7 @@
 
 use waverider_interval::{Interval, CBRT_STEPS, LIBM_STEPS};
 
-const TABLE: &str = include_str!("data/reference.tsv");
+const TABLE: &str = include_str!("../data/reference.tsv");
 
 struct Row {
     name: String,

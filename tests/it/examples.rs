@@ -2,7 +2,7 @@
 //! run through the same public API (trim, linearisation, modes, zeros).
 
 #[allow(dead_code)]
-#[path = "../examples/custom_vehicle.rs"]
+#[path = "../../examples/custom_vehicle.rs"]
 mod custom_vehicle;
 
 use waverider_analysis::ModeKind;
@@ -39,7 +39,7 @@ fn custom_vehicle_trims_and_linearises() {
 /// this test: trim, report, modes and zeros through the public traits only (issue 6,
 /// item 7).
 #[allow(dead_code)]
-#[path = "../examples/unstable_vehicle.rs"]
+#[path = "../../examples/unstable_vehicle.rs"]
 mod unstable_vehicle;
 
 mod winged_cone {
@@ -328,7 +328,7 @@ fn winged_cone_altitude_root_is_neutral() {
 /// The whole workbench from Rust on a user's truth plant (`examples/whole_workbench.rs`),
 /// compiled into this test (issue 17, item 6).
 #[allow(dead_code)]
-#[path = "../examples/whole_workbench.rs"]
+#[path = "../../examples/whole_workbench.rs"]
 mod whole_workbench;
 
 mod workbench {

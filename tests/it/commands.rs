@@ -6,7 +6,7 @@
 //! Each command has a table of cases: arguments → exit code, what stdout holds (JSON paths
 //! with the value expected there, needles of a table, or an exact text), needles of stderr,
 //! and the files written. The physics behind the numbers is tested in the crates
-//! (`model/tests`, `design/tests`, `analysis/tests`); `tests/golden.rs` pins every printed
+//! (`model/tests`, `design/tests`, `analysis/tests`); `tests/it/golden.rs` pins every printed
 //! number. Values expected here are arguments and defaults echoed back (the README: default
 //! mass is the initial mass, the lever's default altitude follows the reference schedule
 //! h = 20000 + 2500 (M − 4) m clamped to [20 km, 30 km], dt = 0.01 s, …) or the numbers of

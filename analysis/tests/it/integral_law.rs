@@ -242,7 +242,7 @@ fn anti_windup_recovers_from_a_thrust_limited_segment_without_overshoot() {
 }
 
 /// The comparison table of the note and `docs/integral-law.md`:
-/// `cargo test --release -p waverider-analysis --test integral_law -- --ignored --nocapture`.
+/// `cargo test --release -p waverider-analysis --test it integral_law:: -- --ignored --nocapture`.
 #[test]
 #[ignore]
 fn print_the_comparison_table() {

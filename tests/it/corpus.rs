@@ -10,10 +10,7 @@
 //!
 //! The test prints the number of cases per command.
 
-#[allow(dead_code, unused_imports)]
-#[path = "../src/cli/mod.rs"]
-mod cli;
-
+use crate::cli;
 use clap::CommandFactory;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
