@@ -5,8 +5,8 @@
 //! short) and parsed. A parser must never panic, and a mutation it accepts must pass the
 //! same validation again (what was accepted is usable).
 //!
-//! CI runs [`DEFAULT_CASES`] cases per parser; `FUZZ_CASES=100000 cargo test --release --test
-//! it fuzz::` runs the long campaign.
+//! CI runs [`DEFAULT_CASES`] cases per parser; `FUZZ_CASES=100000 cargo test --release -p
+//! waverider --test it fuzz::` runs the long campaign.
 
 use proptest::prelude::*;
 use std::path::{Path, PathBuf};
