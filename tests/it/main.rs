@@ -19,3 +19,4 @@ mod fuzz;
 mod golden;
 mod interrupt;
 mod report;
+mod repository;

@@ -143,7 +143,7 @@ fn the_needles_are_found_where_they_are_and_not_in_this_file() {
         forbidden_in("docs/model.md §10, model/data/default-vehicle.toml"),
         None
     );
-    let this = std::fs::read_to_string(root().join("tests/repository.rs")).unwrap();
+    let this = std::fs::read_to_string(root().join("tests/it/repository.rs")).unwrap();
     assert!(this.lines().all(|l| forbidden_in(l).is_none()));
 }
 
