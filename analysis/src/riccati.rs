@@ -439,22 +439,16 @@ mod tests {
         let w = &q + s.k.transpose() * &r * &s.k;
         let x0 = nalgebra::DVector::from_vec(vec![10.0, 1.0, 0.01, 0.0]);
         // The cost integral as a fifth state: ċ = xᵀ W x, integrated with x by RK4.
-        let f = |z: &nalgebra::DVector<f64>| {
-            let x = z.rows(0, 4).into_owned();
-            let mut dz = nalgebra::DVector::zeros(5);
-            dz.rows_mut(0, 4).copy_from(&(&acl * &x));
-            dz[4] = (x.transpose() * &w * &x)[(0, 0)];
-            dz
+        let acl = nalgebra::SMatrix::<f64, 4, 4>::from_column_slice(acl.as_slice());
+        let w = nalgebra::SMatrix::<f64, 4, 4>::from_column_slice(w.as_slice());
+        let mut f = |_: f64, z: &nalgebra::SVector<f64, 5>| {
+            let x = z.fixed_rows::<4>(0).into_owned();
+            let dx = acl * x;
+            nalgebra::SVector::<f64, 5>::from([dx[0], dx[1], dx[2], dx[3], x.dot(&(w * x))])
         };
-        let mut z = nalgebra::DVector::zeros(5);
-        z.rows_mut(0, 4).copy_from(&x0);
-        let h = 1e-3;
+        let mut z = nalgebra::SVector::<f64, 5>::from([x0[0], x0[1], x0[2], x0[3], 0.0]);
         for _ in 0..200_000 {
-            let k1 = f(&z);
-            let k2 = f(&(&z + &k1 * (h / 2.0)));
-            let k3 = f(&(&z + &k2 * (h / 2.0)));
-            let k4 = f(&(&z + &k3 * h));
-            z += (&k1 + &k2 * 2.0 + &k3 * 2.0 + &k4) * (h / 6.0);
+            z = crate::integrate::rk4_step(&mut f, 0.0, &z, 1e-3);
         }
         let cost = z[4];
         let expected = (x0.transpose() * &s.p * &x0)[(0, 0)];

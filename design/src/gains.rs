@@ -206,8 +206,20 @@ impl GainsFile {
 
     /// Reads a gains file from disk.
     pub fn from_file(path: &std::path::Path) -> Result<GainsFile, DesignError> {
-        let text = read_gains_text(path)?;
+        let text = GainsFile::read_text(path)?;
         GainsFile::from_toml_str(&text, &path.display().to_string())
+    }
+
+    /// The text of the gains file `path`, bounded by
+    /// [`waverider_model::input::MAX_CONFIG_BYTES`]; an error names the file. For a reader of
+    /// a table of its own (a law's weights) beside [`GainsFile::from_toml_str`].
+    pub fn read_text(path: &std::path::Path) -> Result<String, DesignError> {
+        waverider_model::input::read_text(path, waverider_model::input::MAX_CONFIG_BYTES).map_err(
+            |e| DesignError::Parse {
+                source_name: path.display().to_string(),
+                message: format!("cannot read the file: {e}"),
+            },
+        )
     }
 
     /// The file as TOML (the law, the paper's gains, then `[integral]`).
@@ -242,7 +254,7 @@ impl Gains {
 
     /// Reads a gains file from disk.
     pub fn from_file(path: &std::path::Path) -> Result<Gains, DesignError> {
-        let text = read_gains_text(path)?;
+        let text = GainsFile::read_text(path)?;
         Gains::from_toml_str(&text, &path.display().to_string())
     }
 
@@ -276,17 +288,6 @@ impl Gains {
         }
         Ok(())
     }
-}
-
-/// The text of the gains file `path`, bounded by [`waverider_model::input::MAX_CONFIG_BYTES`];
-/// an error names the file.
-fn read_gains_text(path: &std::path::Path) -> Result<String, DesignError> {
-    waverider_model::input::read_text(path, waverider_model::input::MAX_CONFIG_BYTES).map_err(|e| {
-        DesignError::Parse {
-            source_name: path.display().to_string(),
-            message: format!("cannot read the file: {e}"),
-        }
-    })
 }
 
 #[cfg(test)]

@@ -54,12 +54,13 @@
 
 use nalgebra::{DMatrix, SMatrix, SVector};
 use serde::{Deserialize, Serialize};
+use std::path::Path;
 use waverider_analysis::flight::LawDesign;
 use waverider_analysis::linearize::jacobians;
 use waverider_analysis::riccati::{solve_care, CareSolution};
 use waverider_analysis::scenario::Scenario;
 use waverider_analysis::{AnalysisError, Complex};
-use waverider_design::{ControlOutput, DesignError, FlightLaw, Reference, Saturations};
+use waverider_design::{ControlOutput, DesignError, FlightLaw, GainsFile, Reference, Saturations};
 use waverider_model::{
     lever_at, trim, DesignVehicle, InputLimits, InputVector, ModelScaling, Plant, StateVector,
     TrimError, TrimPoint, TrimSettings, VehicleParams,
@@ -201,6 +202,17 @@ impl LqrWeights {
         };
         weights.validate()?;
         Ok(weights)
+    }
+
+    /// A gains file read once: its [`GainsFile`] and its `[lqr]` weights (defaults when the
+    /// table is absent), each validated, errors naming the file.
+    pub fn read_gains_file(path: &Path) -> Result<(GainsFile, LqrWeights), DesignError> {
+        let text = GainsFile::read_text(path)?;
+        let source = path.display().to_string();
+        Ok((
+            GainsFile::from_toml_str(&text, &source)?,
+            LqrWeights::from_gains_toml(&text, &source)?,
+        ))
     }
 
     /// `Q = diag(1/e_max²)` (angles in rad) of the regulated state [`STATE_NAMES`].
@@ -534,6 +546,7 @@ impl LawDesign for LqrDesign {
 mod tests {
     use super::*;
     use waverider_analysis::flight::{simulate, SimulationSettings};
+    use waverider_analysis::integrate::rk4_step;
     use waverider_model::TruthVehicle;
 
     fn at_24km_mach5() -> (DesignVehicle, LqrLaw) {
@@ -638,12 +651,12 @@ mod tests {
             w_prev = w;
             e_prev = e;
             law.advance(&x, &out, dt);
-            let f = |x: &StateVector<f64>| model.derivatives(x, &u);
-            let k1 = f(&x);
-            let k2 = f(&(x + k1 * (dt / 2.0)));
-            let k3 = f(&(x + k2 * (dt / 2.0)));
-            let k4 = f(&(x + k3 * dt));
-            x += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0);
+            x = rk4_step(
+                &mut |_, x: &StateVector<f64>| model.derivatives(x, &u),
+                0.0,
+                &x,
+                dt,
+            );
         }
         assert!(compared >= 19);
     }

@@ -100,17 +100,11 @@ impl Gains {
     #[staticmethod]
     fn from_file(path: PathBuf) -> PyResult<Gains> {
         guard(|| {
-            let file = GainsFile::from_file(&path)?;
-            // Read again for the [lqr] table (GainsFile::from_file bounded its size).
-            let text = std::fs::read_to_string(&path).map_err(|e| AnalysisError::Io {
-                path: path.display().to_string(),
-                source: e,
-            })?;
-            let source = path.display().to_string();
+            let (file, lqr) = waverider_lqr::LqrWeights::read_gains_file(&path)?;
             Ok(Gains {
                 file,
-                lqr: waverider_lqr::LqrWeights::from_gains_toml(&text, &source)?,
-                source: Some(source),
+                lqr,
+                source: Some(path.display().to_string()),
             })
         })
     }

@@ -75,17 +75,7 @@ pub fn load_law(
     lever_mode: LeverMode,
 ) -> anyhow::Result<FlownLaw> {
     let (file, weights) = match path {
-        Some(path) => {
-            let file = GainsFile::from_file(path).map_err(AnalysisError::from)?;
-            // Read again for the [lqr] table (GainsFile::from_file bounded its size).
-            let text = std::fs::read_to_string(path).map_err(|e| AnalysisError::Io {
-                path: path.display().to_string(),
-                source: e,
-            })?;
-            let weights = LqrWeights::from_gains_toml(&text, &path.display().to_string())
-                .map_err(AnalysisError::from)?;
-            (file, weights)
-        }
+        Some(path) => LqrWeights::read_gains_file(path).map_err(AnalysisError::from)?,
         None => (GainsFile::default(), LqrWeights::default()),
     };
     Ok(match law.unwrap_or(file.law) {
