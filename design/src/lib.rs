@@ -44,7 +44,7 @@ pub use integral::{
 };
 pub use law::{ControlLaw, LeverMode, Reference, TrimCorrection};
 pub use lyapunov::{sat, saturated_integral, KnownOffsets, LyapunovRates};
-pub use scalar::{sat_gain, GainScalar, WithGains};
+pub use scalar::{sat_gain, GainScalar, LawScalar, WithGains};
 
 /// Fixtures shared by the crate's unit tests.
 #[cfg(test)]

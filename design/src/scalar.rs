@@ -19,6 +19,17 @@ pub trait GainScalar: DualNum<Primitive = f64> + Copy + Send + Sync + WithGains<
 impl GainScalar for f64 {}
 impl<const N: usize> GainScalar for DualSVec64<N> {}
 
+/// A scalar a law's generic code evaluates on: `f64`, dual numbers over it (exact
+/// derivatives), [`waverider_interval::Interval`] and the interval dual numbers
+/// (`DualVec<Interval, N>`, [`waverider_interval::IntervalHessian`]: enclosures of values and
+/// derivatives over a box). A law that writes its control map or its Lyapunov function once
+/// over `D: LawScalar` — branching through [`Piecewise`] (`waverider_interval::piecewise`,
+/// `clamp_sound`) — gets its flights, its exact derivatives and its interval proofs from the
+/// same code.
+pub trait LawScalar: DualNum<Primitive = f64> + Copy + Piecewise {}
+
+impl<D: DualNum<Primitive = f64> + Copy + Piecewise> LawScalar for D {}
+
 /// An evaluation scalar in which gains of type `G` can appear. [`Piecewise`] lets the
 /// law's saturations decide their branch on the innermost real part without asking for it
 /// (`f64`, dual numbers), and take the hull of the branches on an interval box that

@@ -52,6 +52,8 @@
 
 #![warn(missing_docs)]
 
+pub mod certificate;
+
 use nalgebra::{DMatrix, SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 use std::path::Path;

@@ -665,7 +665,10 @@ const VERIFY: &[Case] = &[
     // A law without the capability a workflow needs is refused by name, before any file.
     refused("verify flight --scenario unhealthy-launch --law lqr", 2, &["verify flight", "\"lqr\"", "decomposition"]),
     refused("verify region --altitude 24000 --mach 5 --law lqr", 2, &["verify region", "\"lqr\"", "interval"]),
-    refused("verify certify --altitude 24000 --mach 5 --law lqr --out {dir}/never-cert", 2, &["verify certify", "\"lqr\"", "interval"]),
+    // The LQR's certificate: a shell beyond where the law is linear, or a bad level, is
+    // refused with the limit named, before anything is written.
+    Case { files: &[("{dir}/never-cert", F::Absent)], ..refused("verify certify --altitude 24000 --mach 5 --law lqr --c2 100 --out {dir}/never-cert", 2, &["c2 = 100", "largest level", "AoA limit"]) },
+    Case { files: &[("{dir}/never-cert", F::Absent)], ..refused("verify certify --altitude 24000 --mach 5 --law lqr --c2 -1 --out {dir}/never-cert", 2, &["c2 = -1", "positive"]) },
     json("verify region --altitude 24000 --mach 5 --box-theta-deg 0 --box-q-deg-s 0 --json", &[
         ("reference.altitude_m", Num(24000.0)), ("reference.mach", Num(5.0)),
         ("reference.mass_kg", Num(5000.0)), ("case", Str("nominal")), ("flow", Str("full")),
@@ -726,6 +729,79 @@ const VERIFY: &[Case] = &[
 /// A box around (h₀ + 600 m, V₀ − 30 m/s, γ_D 0.8°, θ − θ_c 0.2°, q − q_c −0.5°/s) at
 /// (24 km, Mach 5) where Ẇ₂ ≈ −6: certified.
 const CERTIFY_SMALL_BOX: &str = "verify certify --altitude 24000 --mach 5 --center-altitude-m 600 --center-speed-mps -30 --center-gamma-deg 0.8 --center-theta-deg 0.2 --center-q-deg-s -0.5 --box-altitude-m 12 --box-speed-mps 0.9 --box-gamma-deg 0.012 --box-theta-deg 0.012 --box-q-deg-s 0.03 --c1 0 --c2 1e9 --json";
+
+/// The LQR's certificate at 24 km, Mach 5 (issue 30): the default shell, c₂ half the
+/// largest level where the law is linear, c₁ = c₂/10, proven and re-checked from its file;
+/// the file altered is refused.
+#[test]
+fn the_lqr_certificate_at_24km_mach5_is_proven_and_rechecked_from_its_file() {
+    let dir = fixtures();
+    let out = dir.path().join("lqr-cert");
+    let args: Vec<String> = format!(
+        "verify certify --law lqr --altitude 24000 --mach 5 --json --out {}",
+        out.display()
+    )
+    .split(' ')
+    .map(String::from)
+    .collect();
+    let o = run(&args);
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(j["outcome"], "certified");
+    assert_eq!(j["law"], "lqr");
+    assert!(j["level_ratio"].as_f64().unwrap() >= 10.0);
+    assert_eq!(j["faces_proven"], true);
+    assert_eq!(j["leaves_failed"], 0);
+    assert_eq!(j["level_limit"]["limited_by"], "the upper AoA limit");
+    // c₂ is half the largest level (the default fraction).
+    let c2 = j["c2"].as_f64().unwrap();
+    let level = j["level_limit"]["level"].as_f64().unwrap();
+    assert!((c2 / level - 0.5).abs() < 1e-12, "{c2} {level}");
+    assert_eq!(j["extent"].as_array().unwrap().len(), 7);
+    let file = out.join("certificate.json");
+    let check = |path: &Path| {
+        run(&[
+            "verify".into(),
+            "check-certificate".into(),
+            path.display().to_string(),
+        ])
+    };
+    let ok = check(&file);
+    assert_eq!(
+        ok.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
+    assert!(String::from_utf8_lossy(&ok.stdout).contains("valid certificate"));
+    let mut cert: Value = serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    assert_eq!(cert["format"], "waverider-lqr-certificate-1");
+    // A proven leaf claimed outside the shell: it is inside, so the claim fails (exit 1).
+    let leaves = cert["certificate"]["leaves"].as_array().unwrap().clone();
+    let k = leaves.iter().position(|l| l["kind"] == "proven").unwrap();
+    let mut lie = cert.clone();
+    lie["certificate"]["leaves"][k]["kind"] = "outside".into();
+    let altered = dir.path().join("lqr-altered.json");
+    std::fs::write(&altered, serde_json::to_string(&lie).unwrap()).unwrap();
+    let o = check(&altered);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("does not hold again"));
+    // One leaf dropped: the leaves no longer tile the box.
+    cert["certificate"]["leaves"]
+        .as_array_mut()
+        .unwrap()
+        .remove(k);
+    let cut = dir.path().join("lqr-cut.json");
+    std::fs::write(&cut, serde_json::to_string(&cert).unwrap()).unwrap();
+    let o = check(&cut);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("cover"));
+}
 
 #[test]
 fn check_certificate_accepts_a_certificate_and_rejects_it_altered() {

@@ -1,15 +1,18 @@
 //! `waverider verify certify` and `waverider verify check-certificate`.
 
 use crate::cli::error::FailedRun;
+use crate::cli::law::{load_law, FlownLaw};
 use crate::cli::table::{KeyValues, Table};
 use crate::cli::{load_vehicle, to_json, Cli};
 use clap::Args;
 use serde::Serialize;
 use std::path::PathBuf;
+use waverider_analysis::verify::certify::shell::ShellSettings;
 use waverider_analysis::verify::certify::{
     read_certificate, CertificateVerdict, CertifyProblem, CertifySummary, DEFAULT_CROSS_TIME_S,
 };
 use waverider_analysis::AnalysisError;
+use waverider_lqr::certificate::{LqrCertificate, LqrCertifyProblem};
 
 use super::*;
 
@@ -117,6 +120,13 @@ pub(super) fn run_certify(cli: &Cli, a: &CertifyArgs) -> anyhow::Result<String> 
             reason: "must be at least 1".into(),
         }
         .into());
+    }
+    if let FlownLaw::Lqr(design) = load_law(
+        &pr.gains,
+        pr.law.map(Into::into),
+        waverider_design::LeverMode::Reference,
+    )? {
+        return run_certify_lqr(&params, a, design.weights);
     }
     let problem = CertifyProblem::new(
         &params,
@@ -242,8 +252,222 @@ fn render_certify(doc: &CertifyJson) -> String {
     out
 }
 
+/// `verify certify --law lqr`: the LQR's shell in its modal coordinates
+/// (`waverider_lqr::certificate`), by the library's certificate for any law with the
+/// capability.
+fn run_certify_lqr(
+    params: &waverider_model::VehicleParams,
+    a: &CertifyArgs,
+    weights: waverider_lqr::LqrWeights,
+) -> anyhow::Result<String> {
+    let pr = &a.problem;
+    let point = waverider_analysis::OperatingPoint::new(params, pr.altitude, pr.mach, pr.mass);
+    point.validate(params)?;
+    let scaling = waverider_analysis::scenario::builtin_case(&pr.case).ok_or_else(|| {
+        AnalysisError::UnknownCase {
+            name: pr.case.clone(),
+            known: waverider_analysis::scenario::BUILTIN_CASES
+                .iter()
+                .map(|s| s.to_string())
+                .collect(),
+        }
+    })?;
+    let problem = LqrCertifyProblem {
+        altitude_m: point.altitude_m,
+        mach: point.mach,
+        mass_kg: point.mass_kg,
+        case: pr.case.clone(),
+        scaling,
+        weights,
+    };
+    let budget = ShellSettings {
+        c1: 1.0,
+        c2: 2.0,
+        max_boxes: a.max_boxes as usize,
+        max_depth: a.max_depth,
+        threads: pr.threads,
+    };
+    let cert = problem.certify(params, a.c1, a.c2, budget)?;
+    let mut files = Vec::new();
+    if let Some(dir) = &a.out {
+        waverider_report::outputs::create_out_dir(dir)?;
+        let path = dir.join("certificate.json");
+        waverider_analysis::output::write_json_compact(&cert, &path)?;
+        files.extend(crate::cli::file_names(std::slice::from_ref(&path)));
+    }
+    let j = LqrCertifyJson {
+        law: waverider_lqr::NAME,
+        function: "W = e'Pe",
+        problem: &cert.problem,
+        rates_per_s: &cert.rates_per_s,
+        extent: &cert.extent,
+        summary: LqrSummary::of(&cert.certificate),
+        files,
+    };
+    let text = if a.json {
+        to_json(&j)?
+    } else {
+        render_certify_lqr(&j)
+    };
+    match cert.certificate.failure() {
+        None => Ok(text),
+        Some(message) => Err(FailedRun {
+            output: text,
+            message,
+        }
+        .into()),
+    }
+}
+
+/// The LQR certificate without its leaves (the table's and `--json`'s content).
+#[derive(Debug, Serialize)]
+struct LqrSummary<'a> {
+    outcome: waverider_analysis::verify::certify::CertifyOutcome,
+    c1: f64,
+    c2: f64,
+    level_ratio: f64,
+    level_limit: &'a Option<waverider_analysis::verify::certify::shell::LevelLimit>,
+    faces_proven: bool,
+    boxes: usize,
+    depth: usize,
+    leaves_outside: usize,
+    leaves_proven: usize,
+    leaves_failed: usize,
+    leaves_open: usize,
+    undecided_boxes: usize,
+    seconds: f64,
+    failed: &'a [waverider_analysis::verify::certify::shell::ShellFailure],
+}
+
+impl<'a> LqrSummary<'a> {
+    fn of(c: &'a waverider_analysis::verify::certify::shell::ShellCertificate) -> Self {
+        LqrSummary {
+            outcome: c.outcome,
+            c1: c.settings.c1,
+            c2: c.settings.c2,
+            level_ratio: c.level_ratio(),
+            level_limit: &c.level_limit,
+            faces_proven: c.faces_proven,
+            boxes: c.boxes,
+            depth: c.depth,
+            leaves_outside: c.leaves_outside,
+            leaves_proven: c.leaves_proven,
+            leaves_failed: c.leaves_failed,
+            leaves_open: c.leaves_open,
+            undecided_boxes: c.undecided_boxes,
+            seconds: c.seconds,
+            failed: &c.failed,
+        }
+    }
+}
+
+#[derive(Debug, Serialize)]
+struct LqrCertifyJson<'a> {
+    law: &'static str,
+    function: &'static str,
+    problem: &'a LqrCertifyProblem,
+    rates_per_s: &'a [f64],
+    extent: &'a [waverider_lqr::certificate::StateExtent],
+    #[serde(flatten)]
+    summary: LqrSummary<'a>,
+    files: Vec<String>,
+}
+
+fn render_certify_lqr(doc: &LqrCertifyJson) -> String {
+    let j = &doc.summary;
+    let mut kv = KeyValues::default();
+    kv.row("outcome", serde_plain(&j.outcome), "")
+        .row("law", doc.law, "")
+        .row("function W", "e'Pe (the Riccati solution, s)", "")
+        .row(
+            "shell",
+            format!(
+                "{:.5} <= W <= {:.5} (c2/c1 = {:.1})",
+                j.c1, j.c2, j.level_ratio
+            ),
+            "",
+        );
+    if let Some(l) = j.level_limit {
+        kv.row(
+            "largest level where the law is linear",
+            format!("W = {:.5}, bounded by {}", l.level, l.limited_by),
+            "",
+        );
+    }
+    let deg = |name: &str, v: f64| match name {
+        "gamma_rad" | "theta_err_rad" | "q_rad_s" => v.to_degrees(),
+        _ => v,
+    };
+    let unit = |name: &str| match name {
+        "gamma_rad" | "theta_err_rad" => "deg",
+        "q_rad_s" => "deg/s",
+        "h_err_m" => "m",
+        "v_err_mps" => "m/s",
+        "h_int_m_s" => "m s",
+        _ => "m",
+    };
+    for e in doc.extent {
+        kv.row(
+            &format!("largest {} in W <= c2", e.name),
+            format!("{:.4}", deg(&e.name, e.largest_offset)),
+            unit(&e.name),
+        );
+    }
+    kv.row(
+        "decay rates of the modal coordinates",
+        doc.rates_per_s
+            .iter()
+            .map(|r| format!("{r:.3}"))
+            .collect::<Vec<_>>()
+            .join(", "),
+        "1/s",
+    )
+    .row("boxes evaluated", j.boxes, "")
+    .row("deepest bisection", j.depth, "")
+    .row(
+        "leaves outside / proven / failed / open",
+        format!(
+            "{} / {} / {} / {}",
+            j.leaves_outside, j.leaves_proven, j.leaves_failed, j.leaves_open
+        ),
+        "",
+    )
+    .row("boxes with an undecided branch", j.undecided_boxes, "")
+    .row(
+        "W > c2 on every face",
+        if j.faces_proven {
+            "proven"
+        } else {
+            "not proven"
+        },
+        "",
+    )
+    .row("time", format!("{:.2} s", j.seconds), "");
+    let mut out = kv.render("interval certificate of Lyapunov decrease (LQR)");
+    if !j.failed.is_empty() {
+        out.push_str("\nfailed boxes (largest Wdot at the centre first)\n");
+        let mut t = Table::new(&["W_centre", "Wdot_centre", "reading", "Wdot_hi"]);
+        for f in j.failed.iter().take(TABLE_INTERVALS) {
+            t.push(vec![
+                format!("{:.4e}", f.center_w),
+                format!("{:.4e}", f.center_w_dot),
+                f.obstruction.reading().to_string(),
+                format!("{:.3e}", f.w_dot_hi),
+            ]);
+        }
+        out.push_str(&t.render());
+    }
+    for f in &doc.files {
+        out.push_str(&format!("wrote {f}\n"));
+    }
+    out
+}
+
 pub(super) fn run_check_certificate(cli: &Cli, a: &CheckCertificateArgs) -> anyhow::Result<String> {
     let params = load_vehicle(cli)?;
+    if let Some(lqr) = read_lqr_certificate(&a.file)? {
+        return check_lqr_certificate(&params, a, &lqr);
+    }
     let cert = read_certificate(&a.file)?;
     let verdict = CertificateVerdict::of(&params, &cert)?;
     let out = if a.json {
@@ -251,6 +475,65 @@ pub(super) fn run_check_certificate(cli: &Cli, a: &CheckCertificateArgs) -> anyh
     } else {
         format!(
             "{}: {} leaves re-checked; {}\n",
+            a.file.display(),
+            verdict.leaves,
+            match &verdict.problem {
+                Some(p) => format!("INVALID: {p}"),
+                None if verdict.valid => "valid certificate".to_string(),
+                None => "the leaves hold, but the run certified nothing".to_string(),
+            }
+        )
+    };
+    match verdict.failure() {
+        None => Ok(out),
+        Some(message) => Err(FailedRun {
+            output: out,
+            message,
+        }
+        .into()),
+    }
+}
+
+/// The file as an LQR certificate when its format says it is one (`None` otherwise: the
+/// paper's certificate reader then reads it, or names what is wrong with it).
+fn read_lqr_certificate(path: &std::path::Path) -> anyhow::Result<Option<LqrCertificate>> {
+    let shown = path.display().to_string();
+    let text =
+        waverider_model::input::read_text(path, waverider_model::input::MAX_CERTIFICATE_BYTES)
+            .map_err(|e| {
+                AnalysisError::invalid_text("certificate", &shown, format!("cannot be read: {e}"))
+            })?;
+    #[derive(serde::Deserialize)]
+    struct Format {
+        format: Option<String>,
+    }
+    let format = serde_json::from_str::<Format>(&text)
+        .ok()
+        .and_then(|f| f.format);
+    if format.as_deref() != Some(waverider_lqr::certificate::LQR_CERTIFICATE_FORMAT) {
+        return Ok(None);
+    }
+    let cert = serde_json::from_str(&text).map_err(|e| {
+        AnalysisError::invalid_text(
+            "certificate",
+            &shown,
+            format!("is not an LQR certificate: {e}"),
+        )
+    })?;
+    Ok(Some(cert))
+}
+
+fn check_lqr_certificate(
+    params: &waverider_model::VehicleParams,
+    a: &CheckCertificateArgs,
+    cert: &LqrCertificate,
+) -> anyhow::Result<String> {
+    let verdict = cert.check(params)?;
+    let out = if a.json {
+        to_json(&verdict)?
+    } else {
+        format!(
+            "{}: {} leaves of the LQR certificate re-checked; {}\n",
             a.file.display(),
             verdict.leaves,
             match &verdict.problem {

@@ -65,6 +65,7 @@ mod check;
 mod enclosure;
 mod obstruction;
 mod problem;
+pub mod shell;
 
 pub use bnb::*;
 pub use boxes::*;
