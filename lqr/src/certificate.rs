@@ -32,8 +32,8 @@ use crate::{LqrLaw, LqrWeights, NAME, N_E, STATE_NAMES};
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 use waverider_analysis::verify::certify::shell::{
-    certify_law_shell, recheck_law_shell, CertifiableLaw, LevelLimit, ShellCertificate,
-    ShellCoordinate, ShellSettings, ShellVerdict,
+    certify_law_shell, recheck_law_shell, sample_law_region, CertifiableLaw, LawRegionResult,
+    LawRegionSettings, LevelLimit, ShellCertificate, ShellCoordinate, ShellSettings, ShellVerdict,
 };
 use waverider_analysis::AnalysisError;
 use waverider_design::{DesignError, FlightLaw, LawScalar};
@@ -413,6 +413,60 @@ impl LqrCertifyProblem {
                 })
                 .collect(),
             certificate,
+        })
+    }
+}
+
+/// How far beyond the largest level where the law is linear `verify region --law lqr`
+/// samples: the box of `{W ≤ REGION_LEVEL_FACTOR × level}`, so that the sampling shows
+/// where the saturated loop stops decreasing W, beyond what the certificate can reach.
+pub const REGION_LEVEL_FACTOR: f64 = 4.0;
+
+/// `verify region --law lqr`: the samples of W and Ẇ over the box, read in the regulated
+/// states.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LqrRegion {
+    /// The problem.
+    pub problem: LqrCertifyProblem,
+    /// The sampling, in the modal coordinates.
+    pub result: LawRegionResult,
+    /// The lowest violation's regulated state `e = V s`, in the units of [`STATE_NAMES`].
+    pub lowest_violation_state: Option<Vec<StateExtent>>,
+    /// The largest offset of each regulated state within `{W ≤ level_set_c}`.
+    pub level_set_extent: Vec<StateExtent>,
+}
+
+impl LqrCertifyProblem {
+    /// Samples W and Ẇ of the LQR's closed loop on its model over the box of
+    /// `{W ≤ `[`REGION_LEVEL_FACTOR`]` × the largest linear level}`.
+    pub fn sample_region(
+        &self,
+        params: &VehicleParams,
+        settings: &LawRegionSettings,
+    ) -> Result<LqrRegion, AnalysisError> {
+        let (probe, _) = self.shell(params, None)?;
+        let level = REGION_LEVEL_FACTOR * probe.level_limit().level;
+        let (shell, _) = self.shell(params, Some(level))?;
+        let result = sample_law_region::<_, N_E>(&shell, settings)?;
+        let named = |values: &[f64]| -> Vec<StateExtent> {
+            values
+                .iter()
+                .zip(STATE_NAMES)
+                .map(|(&largest_offset, name)| StateExtent {
+                    name: name.to_string(),
+                    largest_offset,
+                })
+                .collect()
+        };
+        let lowest_violation_state = result.lowest_violation.as_ref().map(|p| {
+            let e = shell.regulated_state(&SVector::from_column_slice(&p.offsets));
+            named(e.as_slice())
+        });
+        Ok(LqrRegion {
+            problem: self.clone(),
+            level_set_extent: named(&shell.extent(result.level_set_c)),
+            lowest_violation_state,
+            result,
         })
     }
 }

@@ -664,7 +664,15 @@ const VERIFY: &[Case] = &[
     refused("verify flight --scenario altitude-step --case windy", 2, &["windy"]),
     // A law without the capability a workflow needs is refused by name, before any file.
     refused("verify flight --scenario unhealthy-launch --law lqr", 2, &["verify flight", "\"lqr\"", "decomposition"]),
-    refused("verify region --altitude 24000 --mach 5 --law lqr", 2, &["verify region", "\"lqr\"", "interval"]),
+    // The LQR's region: W = e'Pe sampled over the box of {W <= 4 x its largest linear level}.
+    Case {
+        files: &[("{dir}/lqr-region/region.json", F::Json(&[("law", Str("lqr")), ("result.violations", Number)]))],
+        ..json("verify region --altitude 24000 --mach 5 --law lqr --samples 1024 --out {dir}/lqr-region --json", &[
+            ("law", Str("lqr")), ("evidence", Str("sampling")), ("result.settings.samples", Num(1024.0)),
+            ("result.level_set_c", Number), ("result.level_limit.limited_by", Str("the upper AoA limit")),
+            ("level_set_extent", Len(7)), ("problem.mach", Num(5.0)), ("files", Len(1))])
+    },
+    Case { files: &[("{dir}/bad", F::Absent)], ..refused("verify region --altitude 24000 --mach 5 --law lqr --samples 0 --out {dir}/bad", 2, &["samples = 0"]) },
     // The LQR's certificate: a shell beyond where the law is linear, or a bad level, is
     // refused with the limit named, before anything is written.
     Case { files: &[("{dir}/never-cert", F::Absent)], ..refused("verify certify --altitude 24000 --mach 5 --law lqr --c2 100 --out {dir}/never-cert", 2, &["c2 = 100", "largest level", "AoA limit"]) },
@@ -762,6 +770,26 @@ fn the_lqr_certificate_at_24km_mach5_is_proven_and_rechecked_from_its_file() {
     let c2 = j["c2"].as_f64().unwrap();
     let level = j["level_limit"]["level"].as_f64().unwrap();
     assert!((c2 / level - 0.5).abs() < 1e-12, "{c2} {level}");
+    // Two independent methods agree: the sampled region (65,536 points of the box of
+    // {W <= 4 x the largest linear level}) finds no violation inside the certified shell.
+    let o = run(
+        &"verify region --law lqr --altitude 24000 --mach 5 --samples 65536 --json"
+            .split(' ')
+            .map(String::from)
+            .collect::<Vec<_>>(),
+    );
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let region: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let sampled_c = region["result"]["level_set_c"].as_f64().unwrap();
+    assert!(
+        sampled_c > c2,
+        "sampled safe level {sampled_c} below the certified {c2}"
+    );
     assert_eq!(j["extent"].as_array().unwrap().len(), 7);
     let file = out.join("certificate.json");
     let check = |path: &Path| {

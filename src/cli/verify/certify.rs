@@ -38,6 +38,12 @@ use super::*;
 /// on the box, c₁ = c₂/10. When the shell is certified and the box contains the reference,
 /// W₂ > c₂ is also proven on every face of the box, so {W₂ ≤ c₂} is invariant.
 ///
+/// With --law lqr the certified function is the LQR's W = e'Pe along its closed loop on its
+/// model, in its modal coordinates (W = |s|²); the default c₂ is half the largest level
+/// where the law is linear (the first saturation, clip or AoA limit, in closed form), and a
+/// c₂ beyond that level is refused (no box across a switch is ever proven). The paper's box
+/// options and --cross-time-s do not apply (docs/own-law.md).
+///
 /// Outcome: certified (exit 0), not-certified (boxes at the depth limit failed; each listed
 /// with the sign of Ẇ₂ at its centre: a true violation or overestimation; exit 1), or
 /// budget-exhausted (exit 1). With --out DIR: certificate.json, every leaf with its
@@ -252,15 +258,27 @@ fn render_certify(doc: &CertifyJson) -> String {
     out
 }
 
-/// `verify certify --law lqr`: the LQR's shell in its modal coordinates
-/// (`waverider_lqr::certificate`), by the library's certificate for any law with the
-/// capability.
-fn run_certify_lqr(
+/// A regulated state of the LQR as tables show it: angles in degrees.
+pub(super) fn regulated_state_shown(name: &str, value: f64) -> (String, &'static str) {
+    let (v, unit) = match name {
+        "h_err_m" => (value, "m"),
+        "v_err_mps" => (value, "m/s"),
+        "gamma_rad" | "theta_err_rad" => (value.to_degrees(), "deg"),
+        "q_rad_s" => (value.to_degrees(), "deg/s"),
+        "h_int_m_s" => (value, "m s"),
+        "v_int_m" => (value, "m"),
+        _ => (value, ""),
+    };
+    (format!("{v:.4}"), unit)
+}
+
+/// The LQR's certificate problem from the options `verify region` and `verify certify`
+/// share (the reference, the mass, the case; the weights of the gains file).
+pub(super) fn lqr_problem(
     params: &waverider_model::VehicleParams,
-    a: &CertifyArgs,
+    pr: &RegionProblemArgs,
     weights: waverider_lqr::LqrWeights,
-) -> anyhow::Result<String> {
-    let pr = &a.problem;
+) -> anyhow::Result<LqrCertifyProblem> {
     let point = waverider_analysis::OperatingPoint::new(params, pr.altitude, pr.mach, pr.mass);
     point.validate(params)?;
     let scaling = waverider_analysis::scenario::builtin_case(&pr.case).ok_or_else(|| {
@@ -272,14 +290,26 @@ fn run_certify_lqr(
                 .collect(),
         }
     })?;
-    let problem = LqrCertifyProblem {
+    Ok(LqrCertifyProblem {
         altitude_m: point.altitude_m,
         mach: point.mach,
         mass_kg: point.mass_kg,
         case: pr.case.clone(),
         scaling,
         weights,
-    };
+    })
+}
+
+/// `verify certify --law lqr`: the LQR's shell in its modal coordinates
+/// (`waverider_lqr::certificate`), by the library's certificate for any law with the
+/// capability.
+fn run_certify_lqr(
+    params: &waverider_model::VehicleParams,
+    a: &CertifyArgs,
+    weights: waverider_lqr::LqrWeights,
+) -> anyhow::Result<String> {
+    let problem = lqr_problem(params, &a.problem, weights)?;
+    let pr = &a.problem;
     let budget = ShellSettings {
         c1: 1.0,
         c2: 2.0,
@@ -394,24 +424,9 @@ fn render_certify_lqr(doc: &LqrCertifyJson) -> String {
             "",
         );
     }
-    let deg = |name: &str, v: f64| match name {
-        "gamma_rad" | "theta_err_rad" | "q_rad_s" => v.to_degrees(),
-        _ => v,
-    };
-    let unit = |name: &str| match name {
-        "gamma_rad" | "theta_err_rad" => "deg",
-        "q_rad_s" => "deg/s",
-        "h_err_m" => "m",
-        "v_err_mps" => "m/s",
-        "h_int_m_s" => "m s",
-        _ => "m",
-    };
     for e in doc.extent {
-        kv.row(
-            &format!("largest {} in W <= c2", e.name),
-            format!("{:.4}", deg(&e.name, e.largest_offset)),
-            unit(&e.name),
-        );
+        let (value, unit) = regulated_state_shown(&e.name, e.largest_offset);
+        kv.row(&format!("largest {} in W <= c2", e.name), value, unit);
     }
     kv.row(
         "decay rates of the modal coordinates",

@@ -1,6 +1,6 @@
 //! `waverider verify region` and the problem options it shares with `verify certify`.
 
-use crate::cli::law::{load_law, LawArg};
+use crate::cli::law::{load_law, FlownLaw, LawArg};
 use crate::cli::table::{num, KeyValues};
 use crate::cli::{load_vehicle, to_json, Cli};
 use clap::Args;
@@ -227,7 +227,10 @@ impl RegionProblemArgs {
 /// proof assumes (--flow feedback-form). With --law integral the box is extended by the
 /// estimates b̂, d̂, r̂ (--box-b-hat-deg, --box-d-hat-mps2, --box-r-hat-deg-s2) and the function
 /// checked is W_I = W₂ + Σ c_i/2 β̂_i² with its rate along the flow and the estimates' updates
-/// (docs/integral-law.md §9b). Outcome: violated (exit 0; the worst state and its
+/// (docs/integral-law.md §9b). With --law lqr the function is the LQR's W = e'Pe along its
+/// closed loop on its model, sampled in its modal coordinates over the box of {W ≤ 4 × the
+/// largest level where the law is linear} (the paper's box options do not apply; see
+/// docs/own-law.md). Outcome: violated (exit 0; the worst state and its
 /// cause are reported) or no-violation-found — sampling evidence, not a proof. With --out
 /// DIR: samples.csv, region.json and the slice figures region_slices_altitude_speed and
 /// region_slices_altitude_gamma (PNG and SVG).
@@ -300,6 +303,13 @@ pub(super) fn run_region(cli: &Cli, a: &RegionArgs) -> anyhow::Result<String> {
         ..pr.settings()
     };
     settings.validate()?;
+    if let FlownLaw::Lqr(design) = load_law(
+        &pr.gains,
+        pr.law.map(Into::into),
+        waverider_design::LeverMode::Reference,
+    )? {
+        return run_region_lqr(&params, a, design.weights);
+    }
     let problem = pr.problem(&params, settings, "verify region")?;
     // Everything is checked before the output directory is made: bad input writes nothing.
     let (result, points) = problem.check(&params)?;
@@ -448,4 +458,106 @@ fn render_region(r: &RegionResult, files: &[String]) -> String {
         out.push_str(&format!("wrote {f}\n"));
     }
     out
+}
+
+#[derive(Debug, Serialize)]
+struct LqrRegionJson<'a> {
+    law: &'static str,
+    function: &'static str,
+    evidence: &'static str,
+    outcome: &'static str,
+    #[serde(flatten)]
+    region: &'a waverider_lqr::certificate::LqrRegion,
+    files: Vec<String>,
+}
+
+/// `verify region --law lqr`: W = e'Pe and its rate along the LQR's closed loop on its
+/// model, sampled over the box of {W ≤ 4 × the largest level where the law is linear}
+/// (modal coordinates, `waverider_lqr::certificate`).
+fn run_region_lqr(
+    params: &waverider_model::VehicleParams,
+    a: &RegionArgs,
+    weights: waverider_lqr::LqrWeights,
+) -> anyhow::Result<String> {
+    let problem = super::certify::lqr_problem(params, &a.problem, weights)?;
+    let settings = waverider_analysis::verify::certify::shell::LawRegionSettings {
+        samples: a.samples as usize,
+        seed: a.seed,
+        threads: a.problem.threads,
+    };
+    let region = problem.sample_region(params, &settings)?;
+    let mut files = Vec::new();
+    if let Some(dir) = &a.out {
+        waverider_report::outputs::create_out_dir(dir)?;
+        let path = dir.join("region.json");
+        let doc = LqrRegionJson {
+            law: waverider_lqr::NAME,
+            function: "W = e'Pe",
+            evidence: "sampling",
+            outcome: outcome_of(&region),
+            region: &region,
+            files: Vec::new(),
+        };
+        waverider_analysis::output::write_json(&doc, &path)?;
+        files.extend(crate::cli::file_names(std::slice::from_ref(&path)));
+    }
+    let doc = LqrRegionJson {
+        law: waverider_lqr::NAME,
+        function: "W = e'Pe",
+        evidence: "sampling",
+        outcome: outcome_of(&region),
+        region: &region,
+        files,
+    };
+    if a.json {
+        return to_json(&doc);
+    }
+    let r = &region.result;
+    let mut kv = KeyValues::default();
+    kv.row("outcome", doc.outcome, "")
+        .row("law", doc.law, "")
+        .row("function W", "e'Pe (the Riccati solution, s)", "")
+        .row("samples", r.settings.samples, "")
+        .row("violations (Wdot >= 0)", r.violations, "")
+        .row(
+            "violation fraction",
+            format!("{:.2} %", 100.0 * r.violation_fraction),
+            "",
+        );
+    if let Some(l) = &r.level_limit {
+        kv.row(
+            "largest level where the law is linear",
+            format!("W = {:.5}, bounded by {}", l.level, l.limited_by),
+            "",
+        );
+    }
+    kv.row(
+        "level set c (no violation found below)",
+        num(r.level_set_c),
+        "",
+    );
+    if let Some(v) = &r.lowest_violation {
+        kv.row(
+            "lowest violation",
+            format!("W = {:.5}, Wdot = {:.4e}", v.w, v.w_dot),
+            "",
+        );
+    }
+    for e in &region.level_set_extent {
+        let (value, unit) = super::certify::regulated_state_shown(&e.name, e.largest_offset);
+        kv.row(&format!("largest {} in W < c", e.name), value, unit);
+    }
+    let mut out = kv.render("region check of the LQR (sampling evidence, not a proof)");
+    for f in &doc.files {
+        out.push_str(&format!("wrote {f}\n"));
+    }
+    Ok(out)
+}
+
+fn outcome_of(region: &waverider_lqr::certificate::LqrRegion) -> &'static str {
+    if region.result.violations > 0 {
+        "violated"
+    } else {
+        "no-violation-found"
+    }
 }

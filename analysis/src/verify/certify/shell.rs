@@ -931,6 +931,143 @@ pub fn recheck_law_shell<L: CertifiableLaw<N>, const N: usize, const T: usize>(
     })
 }
 
+/// The sampling of [`sample_law_region`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct LawRegionSettings {
+    /// Samples (1 to 2²⁰).
+    pub samples: usize,
+    /// Seed of the scrambled Sobol sequence.
+    pub seed: u32,
+    /// Worker threads (`None`: all cores).
+    pub threads: Option<usize>,
+}
+
+/// One sample of a law's box.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LawRegionSample {
+    /// The offsets, in the units of the law's coordinates.
+    pub offsets: Vec<f64>,
+    /// W there.
+    pub w: f64,
+    /// Ẇ there.
+    pub w_dot: f64,
+}
+
+/// What [`sample_law_region`] found: sampling evidence, not a proof.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LawRegionResult {
+    /// The law.
+    pub law: String,
+    /// The box.
+    pub coordinates: Vec<ShellCoordinate>,
+    /// The sampling.
+    pub settings: LawRegionSettings,
+    /// Samples with `Ẇ ≥ 0` (away from the equilibrium: `W > 0`).
+    pub violations: usize,
+    /// `violations / samples`.
+    pub violation_fraction: f64,
+    /// The violating sample of least W (where the sublevel sets stop being safe).
+    pub lowest_violation: Option<LawRegionSample>,
+    /// The sample of largest `Ẇ / W`.
+    pub worst: Option<LawRegionSample>,
+    /// The least W on the box's surface (the samples projected radially onto it).
+    pub surface_w: f64,
+    /// The largest c such that `{W < c}` holds no violation found and lies inside the box
+    /// as sampled: the smaller of the lowest violation's W and `surface_w`.
+    pub level_set_c: f64,
+    /// What bounds the law's smooth region, if the law says.
+    pub level_limit: Option<LevelLimit>,
+}
+
+/// Scaled coordinates of sample `i`: an Owen-scrambled Sobol point in `[−1, 1)ᴺ`, scramble
+/// `⌊i/2¹⁶⌋` of the seed (`sobol_burley` holds 2¹⁶ points per scramble).
+fn sobol_point<const N: usize>(i: usize, seed: u32) -> [f64; N] {
+    let block = (i >> 16) as u32;
+    let index = (i & 0xffff) as u32;
+    let seed = seed ^ block.wrapping_mul(0x9e37_79b9);
+    std::array::from_fn(|d| 2.0 * f64::from(sobol_burley::sample(index, d as u32, seed)) - 1.0)
+}
+
+/// Samples W and Ẇ over `law`'s box (`verify region` for a law with the capability): the
+/// violations of `Ẇ < 0`, the worst, and the largest sublevel set with none found.
+pub fn sample_law_region<L: CertifiableLaw<N>, const N: usize>(
+    law: &L,
+    settings: &LawRegionSettings,
+) -> Result<LawRegionResult, AnalysisError> {
+    if settings.samples == 0 || settings.samples > 1 << 20 {
+        return Err(AnalysisError::invalid_input(
+            "samples",
+            settings.samples as f64,
+            "must be between 1 and 1048576",
+        ));
+    }
+    if N > 256 {
+        return Err(AnalysisError::invalid_input(
+            "region dimension",
+            N as f64,
+            "must be at most 256 (the Sobol sequence's dimensions)",
+        ));
+    }
+    let coordinates = law.coordinates();
+    let half = half_widths(&coordinates)?;
+    let sample = |s: &[f64; N]| -> LawRegionSample {
+        let e: [f64; N] = std::array::from_fn(|j| half[j] * s[j]);
+        let [w, w_dot] = law.lyapunov_and_rate::<f64>(&e);
+        LawRegionSample {
+            offsets: e.to_vec(),
+            w,
+            w_dot,
+        }
+    };
+    let surface = |s: &[f64; N]| -> f64 {
+        let m = s.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        if m == 0.0 {
+            return f64::INFINITY;
+        }
+        let e: [f64; N] = std::array::from_fn(|j| half[j] * s[j] / m);
+        law.lyapunov::<f64>(&e)
+    };
+    let run = || {
+        let points: Vec<(LawRegionSample, f64)> = (0..settings.samples)
+            .into_par_iter()
+            .map(|i| {
+                let s = sobol_point::<N>(i, settings.seed);
+                (sample(&s), surface(&s))
+            })
+            .collect();
+        points
+    };
+    let points = threads_or_all(settings.threads, run)?;
+    let violating = |p: &LawRegionSample| p.w > 0.0 && (p.w_dot >= 0.0 || p.w_dot.is_nan());
+    let violations = points.iter().filter(|(p, _)| violating(p)).count();
+    let lowest_violation = points
+        .iter()
+        .filter(|(p, _)| violating(p))
+        .min_by(|a, b| a.0.w.total_cmp(&b.0.w))
+        .map(|(p, _)| p.clone());
+    let worst = points
+        .iter()
+        .filter(|(p, _)| p.w > 0.0)
+        .max_by(|a, b| (a.0.w_dot / a.0.w).total_cmp(&(b.0.w_dot / b.0.w)))
+        .map(|(p, _)| p.clone());
+    let surface_w = points.iter().map(|(_, s)| *s).fold(f64::INFINITY, f64::min);
+    let level_set_c = lowest_violation
+        .as_ref()
+        .map_or(surface_w, |p| p.w.min(surface_w));
+    Ok(LawRegionResult {
+        law: law.law_name().to_string(),
+        coordinates: coordinates.to_vec(),
+        settings: *settings,
+        violations,
+        violation_fraction: violations as f64 / settings.samples as f64,
+        lowest_violation,
+        worst,
+        surface_w,
+        level_set_c,
+        level_limit: law.largest_level(),
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -1070,6 +1207,41 @@ mod tests {
             }
         }
         hi - lo
+    }
+
+    #[test]
+    fn sampling_finds_the_oscillators_increase_where_the_closed_form_puts_it() {
+        // a = 1: along y = 0, Ẇ = x⁴ − x² > 0 for |x| > 1 (W = 1.5 x² > 1.5), and the
+        // certificate proved Ẇ < 0 on W ≤ 0.3: the lowest violation lies between.
+        let law = Oscillator { a: 1.0, half: 2.0 };
+        let settings = LawRegionSettings {
+            samples: 4096,
+            seed: 0,
+            threads: Some(1),
+        };
+        let r = sample_law_region::<_, 2>(&law, &settings).unwrap();
+        assert!(r.violations > 0);
+        let low = r.lowest_violation.as_ref().unwrap();
+        assert!(low.w > 0.3 && low.w <= 1.5 + 0.05, "{low:?}");
+        assert!(low.w_dot >= 0.0);
+        assert!(r.level_set_c <= low.w && r.level_set_c > 0.3);
+        // Without the cubic nothing increases; the level is the surface's, 4/1.2 = 3.33.
+        let linear = Oscillator { a: 0.0, half: 2.0 };
+        let r = sample_law_region::<_, 2>(&linear, &settings).unwrap();
+        assert_eq!(r.violations, 0);
+        assert!(
+            (r.level_set_c - 4.0 / 1.2).abs() < 0.01,
+            "{}",
+            r.level_set_c
+        );
+        let bad = LawRegionSettings {
+            samples: 0,
+            ..settings
+        };
+        assert!(sample_law_region::<_, 2>(&linear, &bad)
+            .unwrap_err()
+            .to_string()
+            .contains("samples"));
     }
 
     #[test]
