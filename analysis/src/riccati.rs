@@ -218,6 +218,30 @@ pub fn solve_care(
     })
 }
 
+/// The solution P of the Lyapunov equation `Aᵀ P + P A + Q = 0` (P symmetric), by the
+/// Kronecker form `(I ⊗ Aᵀ + Aᵀ ⊗ I) vec P = −vec Q` solved by LU (N² unknowns: for the
+/// small loops of a control law). For a Hurwitz A and a positive definite Q, P is positive
+/// definite and `W = eᵀPe` decreases along `ė = A e` at the rate `−eᵀQe`. Refused, naming
+/// it, when A has eigenvalues `λ_i + λ_j = 0` (the system is singular) or the input is not
+/// finite.
+pub fn solve_lyapunov_equation<const N: usize>(
+    a: &nalgebra::SMatrix<f64, N, N>,
+    q: &nalgebra::SMatrix<f64, N, N>,
+) -> Result<nalgebra::SMatrix<f64, N, N>, AnalysisError> {
+    let refuse = |reason: &str| {
+        AnalysisError::invalid_input("Lyapunov equation", f64::NAN, reason.to_string())
+    };
+    if a.iter().chain(q.iter()).any(|x| !x.is_finite()) {
+        return Err(refuse("A and Q must be finite"));
+    }
+    let da = DMatrix::from_column_slice(N, N, a.as_slice());
+    let dq = DMatrix::from_column_slice(N, N, q.as_slice());
+    let p = solve_lyapunov(&da, &(-dq))
+        .ok_or_else(|| refuse("singular: A has eigenvalues with λ_i + λ_j = 0 (not Hurwitz)"))?;
+    let p = nalgebra::SMatrix::<f64, N, N>::from_column_slice(p.as_slice());
+    Ok(0.5 * (p + p.transpose()))
+}
+
 /// `‖Aᵀ P + P A − P G P + Q‖_F` over the sum of the norms of its terms.
 pub fn care_relative_residual(
     a: &DMatrix<f64>,
@@ -356,6 +380,30 @@ fn solve_lyapunov(f: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<DMatrix<f64>> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_lyapunov_solution_has_zero_residual_and_the_scalar_closed_form() {
+        // Scalar: 2 a p + q = 0, p = −q / (2a).
+        let p = solve_lyapunov_equation(
+            &nalgebra::SMatrix::<f64, 1, 1>::new(-3.0),
+            &nalgebra::SMatrix::<f64, 1, 1>::new(2.0),
+        )
+        .unwrap();
+        assert!((p[(0, 0)] - 1.0 / 3.0).abs() < 1e-15);
+        // A non-normal 3×3 Hurwitz matrix (characteristic polynomial λ³ + 7λ² + 14λ + 6,
+        // Hurwitz by Routh: 7 · 14 > 6): the residual vanishes to rounding and P is positive
+        // definite.
+        let a = nalgebra::SMatrix::<f64, 3, 3>::new(-1.0, 2.0, 0.0, 0.0, -2.0, 1.0, 1.0, 0.0, -4.0);
+        let q = nalgebra::SMatrix::<f64, 3, 3>::identity();
+        let p = solve_lyapunov_equation(&a, &q).unwrap();
+        let residual = a.transpose() * p + p * a + q;
+        assert!(residual.norm() < 1e-12 * p.norm(), "{residual}");
+        assert!(p.cholesky().is_some());
+        // Not Hurwitz with λ_i + λ_j = 0: refused by name.
+        let marginal = nalgebra::SMatrix::<f64, 2, 2>::new(0.0, 1.0, -1.0, 0.0);
+        let e = solve_lyapunov_equation(&marginal, &nalgebra::SMatrix::identity()).unwrap_err();
+        assert!(e.to_string().contains("Lyapunov"), "{e}");
+    }
 
     fn m(rows: usize, cols: usize, v: &[f64]) -> DMatrix<f64> {
         DMatrix::from_row_slice(rows, cols, v)

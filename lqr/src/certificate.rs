@@ -33,7 +33,8 @@ use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
 use waverider_analysis::verify::certify::shell::{
     certify_law_shell, recheck_law_shell, sample_law_region, CertifiableLaw, LawRegionResult,
-    LawRegionSettings, LevelLimit, ShellCertificate, ShellCoordinate, ShellSettings, ShellVerdict,
+    LawRegionSettings, LevelLimit, QuadraticLyapunov, ShellCertificate, ShellCoordinate,
+    ShellSettings, ShellVerdict,
 };
 use waverider_analysis::AnalysisError;
 use waverider_design::{DesignError, FlightLaw, LawScalar};
@@ -52,11 +53,8 @@ pub const DEFAULT_LEVEL_FRACTION: f64 = 0.5;
 #[derive(Debug, Clone)]
 pub struct LqrShell {
     law: LqrLaw,
-    p_inverse: SMatrix<f64, N_E, N_E>,
-    /// The modal coordinates: `e = V s` with `Vᵀ P V = I`, `Vᵀ M V = diag(rates)`.
-    v: SMatrix<f64, N_E, N_E>,
-    /// The decay rates of the linear loop's W along the modal coordinates, ascending, 1/s.
-    rates: [f64; N_E],
+    /// W = eᵀPe with its modal coordinates (`e = V s`, `W = |s|²`).
+    w: QuadraticLyapunov<N_E>,
     half_width: f64,
 }
 
@@ -67,37 +65,11 @@ impl LqrShell {
     /// a positive number.
     pub fn new(law: LqrLaw, c2: Option<f64>) -> Result<(LqrShell, f64), DesignError> {
         let law_error = |message: String| DesignError::Law { law: NAME, message };
-        let p_inverse = law.design_point().p.try_inverse().ok_or_else(|| {
-            law_error("the Riccati solution P is singular: no certificate".to_string())
-        })?;
-        // Modal coordinates (module docs): P = L Lᵀ, L⁻¹ M L⁻ᵀ = U Λ Uᵀ, V = L⁻ᵀ U.
-        let point = law.design_point();
-        let m = state_cost_rate(&law);
-        let l = point
-            .p
-            .cholesky()
-            .ok_or_else(|| law_error("the Riccati solution P is not positive definite".into()))?
-            .l();
-        let l_inv = l
-            .try_inverse()
-            .ok_or_else(|| law_error("the Cholesky factor of P is singular".into()))?;
-        let c = l_inv * m * l_inv.transpose();
-        let eigen = nalgebra::SymmetricEigen::new(0.5 * (c + c.transpose()));
-        let mut order: Vec<usize> = (0..N_E).collect();
-        order.sort_by(|&i, &j| eigen.eigenvalues[i].total_cmp(&eigen.eigenvalues[j]));
-        let u = SMatrix::<f64, N_E, N_E>::from_fn(|r, k| eigen.eigenvectors[(r, order[k])]);
-        let rates: [f64; N_E] = std::array::from_fn(|k| eigen.eigenvalues[order[k]]);
-        if rates[0].is_nan() || rates[0] <= 0.0 {
-            return Err(law_error(format!(
-                "the linear loop's cost rate Q + K'RK is not positive definite (smallest rate {})",
-                rates[0]
-            )));
-        }
+        let w = QuadraticLyapunov::new(&law.design_point().p, &state_cost_rate(&law))
+            .map_err(|e| law_error(format!("no certificate: {e}")))?;
         let mut shell = LqrShell {
-            v: l_inv.transpose() * u,
-            rates,
             law,
-            p_inverse,
+            w,
             half_width: 1.0,
         };
         let limit = shell.level_limit();
@@ -122,18 +94,18 @@ impl LqrShell {
 
     /// The regulated state `e = V s` at modal coordinates `s`.
     pub fn regulated_state(&self, s: &SVector<f64, N_E>) -> SVector<f64, N_E> {
-        self.v * s
+        self.w.v() * s
     }
 
     /// The decay rates `λ` of the linear loop along the modal coordinates, ascending, 1/s:
     /// `Ẇ = −Σ λ_k s_k²` along the linearisation.
     pub fn rates(&self) -> [f64; N_E] {
-        self.rates
+        self.w.rates()
     }
 
     /// The largest offset of each regulated state within `{W ≤ c}`: `√(c (P⁻¹)_ii)`.
     pub fn extent(&self, c: f64) -> [f64; N_E] {
-        std::array::from_fn(|i| (c * self.p_inverse[(i, i)]).sqrt())
+        self.w.extent(c)
     }
 
     /// The law.
@@ -189,11 +161,7 @@ impl LqrShell {
     /// The level `m² / (aᵀ P⁻¹ a)` of the ellipsoid `{eᵀPe ≤ c}` that touches `a·e = m`
     /// (0 for a margin that is not positive).
     fn touching_level(&self, a: &SVector<f64, N_E>, m: f64) -> f64 {
-        if m > 0.0 {
-            m * m / (a.transpose() * self.p_inverse * a)[(0, 0)]
-        } else {
-            0.0
-        }
+        self.w.level_within(a, m)
     }
 
     /// The largest level of W whose sublevel set lies where the law is linear (module
@@ -213,13 +181,6 @@ impl LqrShell {
             }
         }
         best
-    }
-}
-
-impl LqrShell {
-    /// `e = V s` on any scalar.
-    fn offsets<D: LawScalar>(&self, s: &[D; N_E]) -> [D; N_E] {
-        std::array::from_fn(|i| (0..N_E).fold(D::zero(), |acc, k| acc + s[k] * self.v[(i, k)]))
     }
 }
 
@@ -255,7 +216,7 @@ impl CertifiableLaw<N_E> for LqrShell {
     }
 
     fn lyapunov_and_rate<D: LawScalar>(&self, s: &[D; N_E]) -> [D; 2] {
-        let e = self.offsets(s);
+        let e = self.w.state(s);
         let point = self.law.design_point();
         let t = &point.trim;
         let limits = FlightLaw::limits(&self.law);
@@ -297,23 +258,11 @@ impl CertifiableLaw<N_E> for LqrShell {
             running * e[0],
             running * e[1],
         ];
-        let pe: [D; N_E] = std::array::from_fn(|i| {
-            (0..N_E).fold(D::zero(), |acc, j| acc + e[j] * point.p[(i, j)])
-        });
-        let (mut w_value, mut w_rate) = (D::zero(), D::zero());
-        for i in 0..N_E {
-            w_value += e[i] * pe[i];
-            w_rate += edot[i] * pe[i];
-        }
-        [w_value, w_rate * 2.0]
+        [self.w.value(&e), self.w.rate(&e, &edot)]
     }
 
     fn lyapunov<D: LawScalar>(&self, s: &[D; N_E]) -> D {
-        let e = self.offsets(s);
-        let p = &self.law.design_point().p;
-        (0..N_E).fold(D::zero(), |acc, i| {
-            acc + e[i] * (0..N_E).fold(D::zero(), |a, j| a + e[j] * p[(i, j)])
-        })
+        self.w.value(&self.w.state(s))
     }
 
     fn largest_level(&self) -> Option<LevelLimit> {
@@ -521,7 +470,7 @@ mod tests {
         let tiny = s0 * 1e-4;
         let [_, w_dot_tiny] = shell.lyapunov_and_rate::<f64>(&tiny.into());
         let linear: f64 = -(0..N_E)
-            .map(|k| shell.rates[k] * tiny[k] * tiny[k])
+            .map(|k| shell.rates()[k] * tiny[k] * tiny[k])
             .sum::<f64>();
         assert!(
             (w_dot_tiny / linear - 1.0).abs() < 1e-3,
@@ -586,7 +535,7 @@ mod tests {
             })
             .unwrap();
         assert_eq!(name, limit.limited_by);
-        let pa = shell.p_inverse * a;
+        let pa = shell.w.v() * shell.w.v().transpose() * a;
         let e_star = pa * (limit.level.sqrt() / a.dot(&pa).sqrt());
         let p = shell.law.design_point().p;
         assert!(

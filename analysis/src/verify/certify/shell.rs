@@ -97,6 +97,108 @@ pub trait CertifiableLaw<const N: usize>: Sync {
     }
 }
 
+/// A quadratic Lyapunov function `W = eᵀPe` whose rate along a linear(ised) loop is
+/// `−eᵀMe` (P from a Riccati or a Lyapunov equation), with the **modal coordinates** a
+/// certificate needs: with `P = LLᵀ` and `L⁻¹ML⁻ᵀ = UΛUᵀ`, `e = V s`, `V = L⁻ᵀU`, makes
+/// `W = |s|²` and the linear rate `−Σ λ_k s_k²` (decay rates `λ`, ascending).
+///
+/// In the loop's own states the ellipsoids of W are long and thin: an interval box around a
+/// point of a shell overestimates W and Ẇ by their cross terms, and the bisection needs of
+/// the order of `cond(P)^{N/2}` boxes. In the modal coordinates only the spread of the rates
+/// and the loop's nonlinearity are left to it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct QuadraticLyapunov<const N: usize> {
+    p: nalgebra::SMatrix<f64, N, N>,
+    v: nalgebra::SMatrix<f64, N, N>,
+    rates: [f64; N],
+}
+
+impl<const N: usize> QuadraticLyapunov<N> {
+    /// From P (symmetric positive definite) and M (symmetric positive definite: the rate
+    /// of the linear loop is `−eᵀMe`). Refused, naming which, when either is not.
+    pub fn new(
+        p: &nalgebra::SMatrix<f64, N, N>,
+        m: &nalgebra::SMatrix<f64, N, N>,
+    ) -> Result<QuadraticLyapunov<N>, AnalysisError> {
+        let refuse = |what: &str| {
+            AnalysisError::invalid_input("Lyapunov function", f64::NAN, what.to_string())
+        };
+        let l = p
+            .cholesky()
+            .ok_or_else(|| refuse("P is not symmetric positive definite"))?
+            .l();
+        let l_inv = l
+            .try_inverse()
+            .ok_or_else(|| refuse("the Cholesky factor of P is singular"))?;
+        let c = l_inv * m * l_inv.transpose();
+        let c = nalgebra::DMatrix::from_column_slice(N, N, (0.5 * (c + c.transpose())).as_slice());
+        let eigen = nalgebra::SymmetricEigen::new(c);
+        let mut order: Vec<usize> = (0..N).collect();
+        order.sort_by(|&i, &j| eigen.eigenvalues[i].total_cmp(&eigen.eigenvalues[j]));
+        let u = nalgebra::SMatrix::<f64, N, N>::from_fn(|r, k| eigen.eigenvectors[(r, order[k])]);
+        let rates: [f64; N] = std::array::from_fn(|k| eigen.eigenvalues[order[k]]);
+        if rates.first().is_some_and(|r| r.is_nan() || *r <= 0.0) {
+            return Err(refuse(
+                "M is not positive definite: W does not decrease strictly",
+            ));
+        }
+        Ok(QuadraticLyapunov {
+            p: *p,
+            v: l_inv.transpose() * u,
+            rates,
+        })
+    }
+
+    /// P.
+    pub fn p(&self) -> &nalgebra::SMatrix<f64, N, N> {
+        &self.p
+    }
+
+    /// V: `e = V s`.
+    pub fn v(&self) -> &nalgebra::SMatrix<f64, N, N> {
+        &self.v
+    }
+
+    /// The decay rates `λ` along the modal coordinates, ascending.
+    pub fn rates(&self) -> [f64; N] {
+        self.rates
+    }
+
+    /// `e = V s`, on any scalar.
+    pub fn state<D: LawScalar>(&self, s: &[D; N]) -> [D; N] {
+        std::array::from_fn(|i| (0..N).fold(D::zero(), |acc, k| acc + s[k] * self.v[(i, k)]))
+    }
+
+    /// `W = eᵀPe`, on any scalar.
+    pub fn value<D: LawScalar>(&self, e: &[D; N]) -> D {
+        (0..N).fold(D::zero(), |acc, i| {
+            acc + e[i] * (0..N).fold(D::zero(), |a, j| a + e[j] * self.p[(i, j)])
+        })
+    }
+
+    /// `Ẇ = 2 ėᵀPe`, on any scalar.
+    pub fn rate<D: LawScalar>(&self, e: &[D; N], e_dot: &[D; N]) -> D {
+        (0..N).fold(D::zero(), |acc, i| {
+            acc + e_dot[i] * (0..N).fold(D::zero(), |a, j| a + e[j] * self.p[(i, j)])
+        }) * 2.0
+    }
+
+    /// The level of the ellipsoid `{W ≤ c}` that touches the plane `a·e = m`:
+    /// `c = m² / (aᵀP⁻¹a)`, `P⁻¹ = VVᵀ` (0 for a margin that is not positive).
+    pub fn level_within(&self, a: &nalgebra::SVector<f64, N>, margin: f64) -> f64 {
+        if margin > 0.0 {
+            margin * margin / (self.v.transpose() * a).norm_squared()
+        } else {
+            0.0
+        }
+    }
+
+    /// The largest offset of each state within `{W ≤ c}`: `√(c (P⁻¹)_ii)`.
+    pub fn extent(&self, c: f64) -> [f64; N] {
+        std::array::from_fn(|i| (c * self.v.row(i).norm_squared()).sqrt())
+    }
+}
+
 /// The shell and the budgets of [`certify_law_shell`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ShellSettings {
