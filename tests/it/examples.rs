@@ -469,3 +469,90 @@ mod workbench {
             .eta
     }
 }
+
+/// A user's own law, `examples/own_law.rs` (issue 30, item 4): a PD pitch autopilot under a
+/// flight-path guidance, through every workflow its capabilities allow.
+#[allow(dead_code)]
+#[path = "../../examples/own_law.rs"]
+mod own_law;
+
+#[test]
+fn a_users_own_law_flies_is_certified_and_is_refused_where_it_lacks_a_capability() {
+    use waverider_analysis::flight::LawDesign;
+    use waverider_analysis::scenario::Scenario;
+    use waverider_analysis::verify::certify::CertifyOutcome;
+    use waverider_model::{ModelScaling, VehicleParams};
+
+    let params = VehicleParams::default_vehicle();
+    let scenario = Scenario::load("altitude-step", &params).unwrap();
+    let law = own_law::PdPitchDesign::default()
+        .build(&params, &scenario, &ModelScaling::default())
+        .unwrap();
+    // The closed loop's Jacobian from one dual-number evaluation of the law's generic code
+    // against central differences of the same closed loop in f64.
+    let a = law.closed_loop_jacobian();
+    for j in 0..5 {
+        let h = [1e-3, 1e-4, 1e-6, 1e-6, 1e-6][j];
+        let mut plus = [0.0; 5];
+        let mut minus = [0.0; 5];
+        plus[j] = h;
+        minus[j] = -h;
+        let (fp, fm) = (law.closed_loop(&plus), law.closed_loop(&minus));
+        for i in 0..5 {
+            let fd = (fp[i] - fm[i]) / (2.0 * h);
+            let scale = a.column(j).amax().max(1e-12);
+            assert!(
+                (fd - a[(i, j)]).abs() <= 1e-6 * scale,
+                "dA[{i},{j}]: AD {} vs FD {fd}",
+                a[(i, j)]
+            );
+        }
+    }
+    // W's P solves the Lyapunov equation of that Jacobian (residual to rounding).
+    let w = law.lyapunov_function();
+    let tuning = own_law::PdTuning::default();
+    let q = nalgebra::SMatrix::<f64, 5, 5>::from_diagonal(&nalgebra::SVector::from(
+        tuning.e_max.map(|e| 1.0 / (e * e)),
+    ));
+    let residual = a.transpose() * w.p() + w.p() * a + q;
+    assert!(residual.norm() <= 1e-9 * q.norm(), "{residual}");
+
+    let f = own_law::run().unwrap();
+    assert!(
+        f.closed_loop_real_parts.iter().all(|re| *re < 0.0),
+        "{:?}",
+        f.closed_loop_real_parts
+    );
+    // The altitude step on the truth plant: completed, near the new reference (a PD law
+    // keeps a steady error against the plant its model misjudges).
+    assert!(f.step.completed);
+    assert!(
+        (f.step.r#final.altitude_m - 26_000.0).abs() < 500.0,
+        "{}",
+        f.step.r#final.altitude_m
+    );
+    assert!(
+        (f.step.r#final.mach - 6.0).abs() < 0.02,
+        "{}",
+        f.step.r#final.mach
+    );
+    // The certificate of the default shell, re-checked; the sampling of a box four times the
+    // linear level agrees (no increase found inside the certified shell).
+    let c = &f.certificate;
+    assert_eq!(c.outcome, CertifyOutcome::Certified, "{:?}", c.failure());
+    assert!(c.level_ratio() >= 10.0);
+    assert!(f.recheck_valid);
+    assert!(
+        f.sampled_level > c.settings.c2,
+        "{} vs {}",
+        f.sampled_level,
+        c.settings.c2
+    );
+    assert!((0.0..=1.0).contains(&f.campaign_success_rate));
+    // Without the paper's structure, verify flight refuses it by name.
+    assert!(
+        f.verify_flight_refusal.contains("pd-pitch"),
+        "{}",
+        f.verify_flight_refusal
+    );
+}
