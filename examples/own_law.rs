@@ -24,12 +24,14 @@
 //!
 //! What it runs through: `simulate` and campaigns (it implements [`FlightLaw`] and
 //! [`LawDesign`]); `verify region` and `verify certify` (it implements [`CertifiableLaw`]:
-//! W and Ẇ along its closed loop on its own model). What it cannot: `verify flight`'s
+//! W and Ẇ along its closed loop on its own model); the closed loop's modes of `schedule
+//! --closed-loop` (it implements [`LinearisableLaw`]). What it cannot: `verify flight`'s
 //! decomposition of Ẇ into the paper's proof terms and the gain tuning need the paper's
 //! structure, and are refused by name ([`DesignError::MissingCapability`]).
 
 use nalgebra::{SMatrix, SVector};
 use num_dual::DualSVec64;
+use waverider_analysis::closed_loop::{linearised_closed_loop, LinearisableLaw};
 use waverider_analysis::flight::{simulate, LawDesign, SimulationSettings, Summary};
 use waverider_analysis::linearize::jacobians;
 use waverider_analysis::montecarlo::{run_campaign, summarise, Campaign, CampaignProblem};
@@ -415,6 +417,26 @@ impl FlightLaw for PdPitchLaw {
     }
 }
 
+impl LinearisableLaw<5> for PdPitchLaw {
+    fn law_name(&self) -> &'static str {
+        NAME
+    }
+
+    fn loop_state_names(&self) -> [&'static str; 5] {
+        [
+            "h_err_m",
+            "v_err_mps",
+            "gamma_rad",
+            "theta_err_rad",
+            "q_rad_s",
+        ]
+    }
+
+    fn closed_loop<D: LawScalar>(&self, e: &[D; 5]) -> [D; 5] {
+        PdPitchLaw::closed_loop(self, e)
+    }
+}
+
 /// The recipe of a flight's law (campaigns build one per run): the controller's model
 /// scaled by the run's model-error case, at the scenario's start mass and first reference.
 #[derive(Debug, Clone, Copy, Default)]
@@ -511,9 +533,9 @@ pub fn run() -> Result<OwnLawFindings, AnalysisError> {
     let scenario = Scenario::load("altitude-step", &params)?;
     let design = PdPitchDesign::default();
     let law = design.build(&params, &scenario, &ModelScaling::default())?;
-    let closed_loop_real_parts = law
-        .closed_loop_jacobian()
-        .complex_eigenvalues()
+    // `schedule --closed-loop`'s capability: the closed loop linearised at its rest point.
+    let closed_loop_real_parts = linearised_closed_loop(&law)?
+        .eigenvalues
         .iter()
         .map(|z| z.re)
         .collect();

@@ -186,6 +186,57 @@ pub fn closed_loop_modes(
     })
 }
 
+/// The capability `schedule --closed-loop` asks of a law of one's own: its closed loop on its
+/// own model as a function of the offsets of its N states from the loop's rest point,
+/// written once over any scalar (the Jacobian then comes from one dual-number evaluation).
+pub trait LinearisableLaw<const N: usize> {
+    /// The law's name.
+    fn law_name(&self) -> &'static str;
+    /// The names (with units) of the loop's states.
+    fn loop_state_names(&self) -> [&'static str; N];
+    /// `ė = F(e)`: the closed loop at the offsets `e` from its rest point.
+    fn closed_loop<D: waverider_design::LawScalar>(&self, e: &[D; N]) -> [D; N];
+}
+
+/// The closed loop of any [`LinearisableLaw`] linearised at its rest point: the Jacobian
+/// `∂F/∂e` at `e = 0` from one evaluation on `DualSVec64<N>`, its eigenvalues, and the rest
+/// residual `max |F(0)|`.
+pub fn linearised_closed_loop<L: LinearisableLaw<N>, const N: usize>(
+    law: &L,
+) -> Result<ClosedLoopModes, AnalysisError> {
+    let e: [num_dual::DualSVec64<N>; N] =
+        std::array::from_fn(|i| num_dual::DualSVec64::<N>::from_re(0.0).derivative(i));
+    let f = law.closed_loop(&e);
+    let jacobian: Vec<Vec<f64>> = f
+        .iter()
+        .map(|fi| {
+            (0..N)
+                .map(|j| fi.eps.0.as_ref().map_or(0.0, |g| g[j]))
+                .collect()
+        })
+        .collect();
+    let residual = f.iter().map(|fi| fi.re.abs()).fold(0.0, f64::max);
+    let a = DMatrix::from_fn(N, N, |i, j| jacobian[i][j]);
+    let eigenvalues = eigenvalues(&a)?;
+    let abscissa = eigenvalues
+        .iter()
+        .map(|e| e.re)
+        .fold(f64::NEG_INFINITY, f64::max);
+    Ok(ClosedLoopModes {
+        law: law.law_name().to_string(),
+        states: law
+            .loop_state_names()
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
+        jacobian,
+        eigenvalues,
+        spectral_abscissa_per_s: abscissa,
+        stable: abscissa < 0.0,
+        rest_residual: residual,
+    })
+}
+
 /// Both laws' closed loops at one schedule point.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ClosedLoopPoint {

@@ -31,6 +31,7 @@
 use crate::{LqrLaw, LqrWeights, NAME, N_E, STATE_NAMES};
 use nalgebra::{SMatrix, SVector};
 use serde::{Deserialize, Serialize};
+use waverider_analysis::closed_loop::LinearisableLaw;
 use waverider_analysis::verify::certify::shell::{
     certify_law_shell, recheck_law_shell, sample_law_region, CertifiableLaw, LawRegionResult,
     LawRegionSettings, LevelLimit, QuadraticLyapunov, ShellCertificate, ShellCoordinate,
@@ -184,6 +185,64 @@ impl LqrShell {
     }
 }
 
+/// The LQR's closed loop on its own model in its regulated state (`schedule --closed-loop
+/// --law lqr`, and the certificate's flow): `ẋ = f(x₀ + e, sat(u₀ − K ê))`, `ż = (e_h, e_V)`
+/// while nothing saturates, clips or leaves the AoA limits (the flight's `control` and
+/// `advance`, on any scalar).
+impl LinearisableLaw<N_E> for LqrLaw {
+    fn law_name(&self) -> &'static str {
+        NAME
+    }
+
+    fn loop_state_names(&self) -> [&'static str; N_E] {
+        STATE_NAMES
+    }
+
+    fn closed_loop<D: LawScalar>(&self, e: &[D; N_E]) -> [D; N_E] {
+        let e = *e;
+        let point = self.design_point();
+        let t = &point.trim;
+        let limits = FlightLaw::limits(self);
+        let w = self.weights();
+        let x = StateVector::from([
+            e[0] + t.altitude_m,
+            e[1] + t.speed_mps,
+            e[2],
+            e[3] + t.alpha_rad,
+            e[4],
+        ]);
+        // The clipped errors, the saturated commands (the flight's `control`).
+        let mut clipped = e;
+        clipped[0] = clamp_sound(&e[0], -w.altitude_clip_m, w.altitude_clip_m);
+        clipped[1] = clamp_sound(&e[1], -w.speed_clip_mps, w.speed_clip_mps);
+        let du = |r: usize| (0..N_E).fold(D::zero(), |acc, j| acc + clipped[j] * point.k[(r, j)]);
+        let eta_command = -du(0) + t.eta;
+        let delta_command = -du(1) + t.delta_rad;
+        let eta = clamp_sound(&eta_command, limits.eta.0, limits.eta.1);
+        let delta = clamp_sound(&delta_command, limits.delta_rad.0, limits.delta_rad.1);
+        let xdot = self
+            .model()
+            .derivatives(&x, &InputVector::from([eta, delta]));
+        // Conditional integration (the flight's `advance`): the integrators run only where
+        // nothing saturates, clips or leaves the AoA limits.
+        let alpha = x[3] - x[2];
+        let running = inside(&eta_command, limits.eta.0, limits.eta.1)
+            * inside(&delta_command, limits.delta_rad.0, limits.delta_rad.1)
+            * inside(&e[0], -w.altitude_clip_m, w.altitude_clip_m)
+            * inside(&e[1], -w.speed_clip_mps, w.speed_clip_mps)
+            * inside(&alpha, limits.alpha_rad.0, limits.alpha_rad.1);
+        [
+            xdot[0],
+            xdot[1],
+            xdot[2],
+            xdot[3],
+            xdot[4],
+            running * e[0],
+            running * e[1],
+        ]
+    }
+}
+
 /// `M = Q + Kᵀ R K`: along the linear closed loop `Ẇ = −eᵀ M e` (the Riccati equation
 /// rearranged: `A_clᵀ P + P A_cl = −M`).
 fn state_cost_rate(law: &LqrLaw) -> SMatrix<f64, N_E, N_E> {
@@ -217,47 +276,7 @@ impl CertifiableLaw<N_E> for LqrShell {
 
     fn lyapunov_and_rate<D: LawScalar>(&self, s: &[D; N_E]) -> [D; 2] {
         let e = self.w.state(s);
-        let point = self.law.design_point();
-        let t = &point.trim;
-        let limits = FlightLaw::limits(&self.law);
-        let w = self.law.weights();
-        let x = StateVector::from([
-            e[0] + t.altitude_m,
-            e[1] + t.speed_mps,
-            e[2],
-            e[3] + t.alpha_rad,
-            e[4],
-        ]);
-        // The clipped errors, the saturated commands (the flight's `control`).
-        let mut clipped = e;
-        clipped[0] = clamp_sound(&e[0], -w.altitude_clip_m, w.altitude_clip_m);
-        clipped[1] = clamp_sound(&e[1], -w.speed_clip_mps, w.speed_clip_mps);
-        let du = |r: usize| (0..N_E).fold(D::zero(), |acc, j| acc + clipped[j] * point.k[(r, j)]);
-        let eta_command = -du(0) + t.eta;
-        let delta_command = -du(1) + t.delta_rad;
-        let eta = clamp_sound(&eta_command, limits.eta.0, limits.eta.1);
-        let delta = clamp_sound(&delta_command, limits.delta_rad.0, limits.delta_rad.1);
-        let xdot = self
-            .law
-            .model()
-            .derivatives(&x, &InputVector::from([eta, delta]));
-        // Conditional integration (the flight's `advance`): the integrators run only where
-        // nothing saturates, clips or leaves the AoA limits.
-        let alpha = x[3] - x[2];
-        let running = inside(&eta_command, limits.eta.0, limits.eta.1)
-            * inside(&delta_command, limits.delta_rad.0, limits.delta_rad.1)
-            * inside(&e[0], -w.altitude_clip_m, w.altitude_clip_m)
-            * inside(&e[1], -w.speed_clip_mps, w.speed_clip_mps)
-            * inside(&alpha, limits.alpha_rad.0, limits.alpha_rad.1);
-        let edot: [D; N_E] = [
-            xdot[0],
-            xdot[1],
-            xdot[2],
-            xdot[3],
-            xdot[4],
-            running * e[0],
-            running * e[1],
-        ];
+        let edot = self.law.closed_loop(&e);
         [self.w.value(&e), self.w.rate(&e, &edot)]
     }
 
@@ -514,6 +533,36 @@ mod tests {
             s[3] + t.alpha_rad,
             s[4],
         ])
+    }
+
+    #[test]
+    fn the_closed_loop_jacobian_through_the_law_is_a_minus_bk_of_the_design() {
+        // Two computations of the same matrix: one dual-number evaluation of the law's
+        // generic closed loop, and A_e − B_e K from the design's Jacobians and Riccati gain;
+        // their eigenvalues are the design's closed-loop eigenvalues.
+        let (shell, _) = shell_at_24km_mach5();
+        let law = shell.law();
+        let modes = waverider_analysis::closed_loop::linearised_closed_loop(law).unwrap();
+        let d = law.design_point();
+        let a_cl = d.a - d.b * d.k;
+        for i in 0..N_E {
+            for j in 0..N_E {
+                assert!(
+                    (modes.jacobian[i][j] - a_cl[(i, j)]).abs() <= 1e-9 * a_cl.amax(),
+                    "[{i},{j}] {} vs {}",
+                    modes.jacobian[i][j],
+                    a_cl[(i, j)]
+                );
+            }
+        }
+        assert!(modes.stable && modes.rest_residual < 1e-8, "{modes:?}");
+        let mut a: Vec<f64> = modes.eigenvalues.iter().map(|z| z.re).collect();
+        let mut b: Vec<f64> = d.closed_loop_eigenvalues.iter().map(|z| z.re).collect();
+        a.sort_by(f64::total_cmp);
+        b.sort_by(f64::total_cmp);
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x - y).abs() <= 1e-7 * y.abs().max(1.0), "{a:?} vs {b:?}");
+        }
     }
 
     #[test]

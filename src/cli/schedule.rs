@@ -19,6 +19,9 @@ use waverider_report::outputs::ScheduleDocument;
 /// With --out DIR: schedule.csv, schedule.json and the figures schedule_trim,
 /// schedule_eigenvalues, schedule_zeros (PNG and SVG).
 ///
+/// With --closed-loop --law lqr, the LQR's closed loop too (7 states), linearised by one
+/// dual-number evaluation of the law's generic closed loop.
+///
 /// With --closed-loop, also the closed loop of the paper's law and of the integral law
 /// (gains of --gains; its [integral] for the integral law, whose estimates are then states of
 /// the loop) linearised at its rest point at every design-model point with a feasible trim:
@@ -64,6 +67,11 @@ pub struct ScheduleArgs {
     /// Also the closed loops of both laws at their rest points (design model).
     #[arg(long)]
     pub closed_loop: bool,
+    /// With --closed-loop and `lqr`: the LQR's closed loop too (its weights from the gains
+    /// file's [lqr] table), the three laws side by side; `paper` and `integral` are shown
+    /// anyway.
+    #[arg(long, value_enum, requires = "closed_loop")]
+    pub law: Option<crate::cli::law::LawArg>,
     /// Gains file of the closed loops (TOML; the paper's gains and [integral]) [default: the
     /// embedded gains].
     #[arg(long, value_name = "FILE")]
@@ -103,11 +111,28 @@ pub fn run(cli: &Cli, a: &ScheduleArgs) -> anyhow::Result<String> {
             .map_err(waverider_analysis::AnalysisError::from)?,
         None => waverider_design::GainsFile::default(),
     };
+    let lqr = match a.law {
+        Some(crate::cli::law::LawArg::Lqr) => {
+            match crate::cli::law::load_law(
+                &a.gains,
+                Some(waverider_design::LawKind::Lqr),
+                waverider_design::LeverMode::Reference,
+            )? {
+                crate::cli::law::FlownLaw::Lqr(design) => Some(design.weights),
+                _ => None,
+            }
+        }
+        _ => None,
+    };
     let points = schedule(&params, &settings)?;
     let closed_loop = if a.closed_loop {
         Some(closed_loop_along(&params, &points, &file)?)
     } else {
         None
+    };
+    let closed_loop_lqr = match (&closed_loop, lqr) {
+        (Some(rows), Some(weights)) => Some(lqr_closed_loops(&params, rows, weights)?),
+        _ => None,
     };
     let mut files = Vec::new();
     if let Some(dir) = &a.out {
@@ -117,11 +142,14 @@ pub fn run(cli: &Cli, a: &ScheduleArgs) -> anyhow::Result<String> {
         files.extend(crate::cli::file_names(&written));
     }
     if a.json {
-        return to_json(&ScheduleDocument {
-            settings: &settings,
-            points: &points,
-            files,
-            closed_loop: closed_loop.as_deref(),
+        return to_json(&ScheduleJson {
+            document: ScheduleDocument {
+                settings: &settings,
+                points: &points,
+                files,
+                closed_loop: closed_loop.as_deref(),
+            },
+            closed_loop_lqr: closed_loop_lqr.as_deref(),
         });
     }
     let mut t = Table::new(&[
@@ -208,9 +236,71 @@ pub fn run(cli: &Cli, a: &ScheduleArgs) -> anyhow::Result<String> {
             ]);
         }
         out.push_str(&t.render());
+        if let Some(lqr) = &closed_loop_lqr {
+            out.push_str("\nthe LQR's closed loop at its rest point (7 states: the vehicle's and the two integrators)\n");
+            let mut t = Table::new(&[
+                "mass_kg",
+                "Mach",
+                "h_m",
+                "lqr_abscissa",
+                "lqr_tau_s",
+                "stable",
+            ]);
+            for r in lqr {
+                t.push(vec![
+                    num(r.mass_kg),
+                    format!("{:.2}", r.mach),
+                    format!("{:.0}", r.altitude_m),
+                    format!("{:.4e}", r.lqr.spectral_abscissa_per_s),
+                    format!("{:.1}", r.lqr.slowest_time_constant_s()),
+                    if r.lqr.stable { "yes" } else { "no" }.into(),
+                ]);
+            }
+            out.push_str(&t.render());
+        }
     }
     for f in files {
         out.push_str(&format!("wrote {f}\n"));
     }
     Ok(out)
+}
+
+/// The LQR's closed loop at one schedule point (`schedule --closed-loop --law lqr`).
+#[derive(Debug, serde::Serialize)]
+struct LqrClosedLoopPoint {
+    mass_kg: f64,
+    mach: f64,
+    altitude_m: f64,
+    lqr: waverider_analysis::closed_loop::ClosedLoopModes,
+}
+
+#[derive(Debug, serde::Serialize)]
+struct ScheduleJson<'a> {
+    #[serde(flatten)]
+    document: ScheduleDocument<'a>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    closed_loop_lqr: Option<&'a [LqrClosedLoopPoint]>,
+}
+
+/// The LQR designed at each point of the paper's closed-loop rows (nominal design model),
+/// its closed loop linearised by one dual-number evaluation of its generic code.
+fn lqr_closed_loops(
+    params: &waverider_model::VehicleParams,
+    rows: &[waverider_analysis::closed_loop::ClosedLoopPoint],
+    weights: waverider_lqr::LqrWeights,
+) -> anyhow::Result<Vec<LqrClosedLoopPoint>> {
+    rows.iter()
+        .map(|r| {
+            let model = waverider_model::DesignVehicle::new(params, r.mass_kg)?;
+            let v0 = r.mach * params.environment.speed_of_sound_mps;
+            let law = waverider_lqr::LqrLaw::new(model, weights, r.altitude_m, v0)
+                .map_err(waverider_analysis::AnalysisError::from)?;
+            Ok(LqrClosedLoopPoint {
+                mass_kg: r.mass_kg,
+                mach: r.mach,
+                altitude_m: r.altitude_m,
+                lqr: waverider_analysis::closed_loop::linearised_closed_loop(&law)?,
+            })
+        })
+        .collect()
 }

@@ -663,6 +663,14 @@ const VERIFY: &[Case] = &[
     refused("verify flight --scenario unhealthy-launch --relative-rate -1", 2, &["relative_rate_per_s = -1"]),
     refused("verify flight --scenario altitude-step --case windy", 2, &["windy"]),
     // A law without the capability a workflow needs is refused by name, before any file.
+    // The LQR's closed loop beside both laws' (one dual-number evaluation of its generic
+    // closed loop; its Jacobian equals A_e - B_e K of the design, the lqr crate's test).
+    json("schedule --closed-loop --law lqr --model design --masses 5000 --json", &[
+        ("closed_loop", Len(12)), ("closed_loop_lqr", Len(12)), ("closed_loop_lqr.0.lqr.law", Str("lqr")),
+        ("closed_loop_lqr.0.lqr.states", Len(7)), ("closed_loop_lqr.0.lqr.stable", Bool(true)),
+        ("closed_loop_lqr.11.lqr.stable", Bool(true)), ("closed_loop_lqr.0.mach", Num(4.0))]),
+    text("schedule --closed-loop --law lqr --model design --masses 5000", &["the LQR's closed loop at its rest point", "lqr_abscissa"]),
+    clap("schedule --law lqr", &["--closed-loop"]),
     refused("verify flight --scenario unhealthy-launch --law lqr", 2, &["verify flight", "\"lqr\"", "decomposition"]),
     // The LQR's region: W = e'Pe sampled over the box of {W <= 4 x its largest linear level}.
     Case {
