@@ -108,6 +108,21 @@ pub trait FlightLaw: Send + Sync {
         &[]
     }
 
+    /// The capability of `verify flight` for a law without the paper's structure: the rate
+    /// of its Lyapunov function ([`FlightLaw::lyapunov_values`]'s last value) along the
+    /// flight at the measured state `x`, given the plant's vector field `xdot = f(x, u)` there
+    /// and the control `out` just computed, with the law's own states moving at the rate at
+    /// which [`FlightLaw::advance`] moves them. A law computes it exactly (one dual-number
+    /// evaluation of W in the direction `(ẋ, ż)`). `None` (the default): no such rate.
+    fn lyapunov_rate(
+        &self,
+        _x: &StateVector<Self::Gain>,
+        _xdot: &StateVector<Self::Gain>,
+        _out: &ControlOutput<Self::Gain>,
+    ) -> Option<Self::Gain> {
+        None
+    }
+
     /// The capability of the paper's structure: the law as the paper's guidance and
     /// backstepping ([`ControlLaw`]), whose Ẇ₂ decomposes into the terms of the proof and
     /// whose θ_c has known switch surfaces. `None` (the default) for a law without it.
@@ -258,6 +273,15 @@ where
 
     fn states(&self) -> &[G] {
         each_law!(self, l => l.states())
+    }
+
+    fn lyapunov_rate(
+        &self,
+        x: &StateVector<G>,
+        xdot: &StateVector<G>,
+        out: &ControlOutput<G>,
+    ) -> Option<G> {
+        each_law!(self, l => l.lyapunov_rate(x, xdot, out))
     }
 
     fn paper_structure(&self) -> Option<&ControlLaw<G>> {

@@ -501,6 +501,27 @@ impl FlightLaw for LqrLaw {
         ["", "", "W = eᵀPe [s]"]
     }
 
+    /// `Ẇ = 2 ėᵀPe` with `ė = (ẋ, ż)`, `ż` the integrators' rate in [`FlightLaw::advance`]
+    /// (zero while it holds them), from one evaluation of W on `Dual64` in that direction.
+    fn lyapunov_rate(
+        &self,
+        x: &StateVector<f64>,
+        xdot: &StateVector<f64>,
+        out: &ControlOutput,
+    ) -> Option<f64> {
+        let e = self.regulated_state(x);
+        let (_, clipped) = self.clipped(&e);
+        let running = !(out.saturations.any() || clipped);
+        let z_rate = if running { [e[0], e[1]] } else { [0.0; 2] };
+        let edot = [
+            xdot[0], xdot[1], xdot[2], xdot[3], xdot[4], z_rate[0], z_rate[1],
+        ];
+        let ed: SVector<num_dual::Dual64, N_E> =
+            SVector::from_fn(|i, _| num_dual::Dual64::new(e[i], edot[i]));
+        let p = self.point.p.map(num_dual::Dual64::from);
+        Some((ed.transpose() * p * ed)[(0, 0)].eps)
+    }
+
     fn advance(&mut self, x: &StateVector<f64>, out: &ControlOutput, dt_s: f64) {
         // Conditional integration (crate docs).
         let (_, clipped) = self.clipped(&self.regulated_state(x));

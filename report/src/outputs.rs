@@ -78,6 +78,108 @@ pub fn verification_files(
     Ok(())
 }
 
+/// `verify flight --out` for a law with its own rate (no paper structure):
+/// `lyapunov_rate.csv` (t, segment, W, Ẇ, h, Mach, saturated), `verification.json` and the
+/// figure `lyapunov_verification` (W on a log axis and Ẇ, the intervals of increase
+/// shaded).
+pub fn rate_verification_files(
+    result: &waverider_analysis::verify::flight_rate::RateVerification,
+    samples: &[waverider_analysis::verify::flight_rate::RateSample],
+    dir: &Path,
+    written: &mut Vec<PathBuf>,
+) -> Result<(), ReportError> {
+    use waverider_plot::{Band, Figure, LineStyle, Panel, Rgb, Series, YScale};
+    interrupt::check()?;
+    let csv = dir.join("lyapunov_rate.csv");
+    waverider_analysis::output::write_csv(
+        &csv,
+        &[
+            "t_s",
+            "segment",
+            "w",
+            "w_dot",
+            "altitude_m",
+            "mach",
+            "saturated",
+        ],
+        samples.iter().map(|s| {
+            vec![
+                s.t_s,
+                s.segment as f64,
+                s.w,
+                s.w_dot,
+                s.altitude_m,
+                s.mach,
+                f64::from(u8::from(s.saturated)),
+            ]
+        }),
+    )?;
+    written.push(csv);
+    interrupt::check()?;
+    let json = dir.join("verification.json");
+    write_json(result, &json)?;
+    written.push(json);
+    interrupt::check()?;
+    let t: Vec<f64> = samples.iter().map(|s| s.t_s).collect();
+    let bands: Vec<Band> = result
+        .increase_intervals
+        .iter()
+        .map(|i| Band {
+            x_start: i.start_s,
+            x_end: i.end_s.max(i.start_s + result.dt_s),
+            label: "W increases".into(),
+            color: Rgb::RED,
+        })
+        .collect();
+    let fig = Figure {
+        title: format!(
+            "{} along {} ({} law, {} plant): {}",
+            result.function,
+            result.scenario,
+            result.law,
+            result.plant,
+            match result.outcome {
+                waverider_analysis::verify::flight_rate::RateOutcome::Decreasing => "decreasing",
+                waverider_analysis::verify::flight_rate::RateOutcome::Increases =>
+                    "increases shaded",
+            }
+        ),
+        x_label: "t [s]".into(),
+        panels: vec![
+            Panel {
+                y_scale: YScale::Log10,
+                bands: bands.clone(),
+                ..Panel::new(
+                    result.function.clone(),
+                    vec![Series {
+                        label: "W".into(),
+                        x: t.clone(),
+                        y: samples.iter().map(|s| s.w).collect(),
+                        style: LineStyle::Solid,
+                    }],
+                )
+            },
+            Panel {
+                bands,
+                ..Panel::new(
+                    "dW/dt (the law's exact rate)",
+                    vec![Series {
+                        label: "dW/dt".into(),
+                        x: t,
+                        y: samples.iter().map(|s| s.w_dot).collect(),
+                        style: LineStyle::Solid,
+                    }],
+                )
+            },
+        ],
+        width_px: 1200,
+        height_px: 800,
+    };
+    let fig = figures::write_figure(&fig, &dir.join("lyapunov_verification"))?;
+    written.extend(fig.paths().map(Path::to_path_buf));
+    Ok(())
+}
+
 /// `verify region --out`: samples.csv, region.json and the slice figures.
 pub fn region_files(
     params: &VehicleParams,

@@ -671,7 +671,22 @@ const VERIFY: &[Case] = &[
         ("closed_loop_lqr.11.lqr.stable", Bool(true)), ("closed_loop_lqr.0.mach", Num(4.0))]),
     text("schedule --closed-loop --law lqr --model design --masses 5000", &["the LQR's closed loop at its rest point", "lqr_abscissa"]),
     clap("schedule --law lqr", &["--closed-loop"]),
-    refused("verify flight --scenario unhealthy-launch --law lqr", 2, &["verify flight", "\"lqr\"", "decomposition"]),
+    // The LQR along a flight: its own W = e'Pe with its exact rate (no paper structure).
+    json("verify flight --scenario altitude-step --law lqr --json", &[
+        ("law", Str("lqr")), ("function", Str("W = eᵀPe [s]")), ("plant", Str("truth")),
+        ("instants", Num(40001.0)), ("completed", Bool(true)), ("outcome", Str("increases")),
+        ("increase_intervals", Len(1)), ("increase_intervals.0.start_s", Num(0.0)),
+        ("max_ad_fd_rel_error", Number), ("redefinitions", Number), ("files", Len(0))]),
+    Case {
+        files: &[
+            // 400 s every 0.1 s: 4001 rows.
+            ("{dir}/vr/lyapunov_rate.csv", F::Csv("t_s,segment,w,w_dot,altitude_m,mach,saturated", 4001)),
+            ("{dir}/vr/verification.json", F::Json(&[("law", Str("lqr"))])),
+            ("{dir}/vr/lyapunov_verification.png", F::Figure),
+            ("{dir}/vr/lyapunov_verification.svg", F::Figure),
+        ],
+        ..json("verify flight --scenario altitude-step --law lqr --sample 0.1 --out {dir}/vr --json", &[("files", Len(4))])
+    },
     // The LQR's region: W = e'Pe sampled over the box of {W <= 4 x its largest linear level}.
     Case {
         files: &[("{dir}/lqr-region/region.json", F::Json(&[("law", Str("lqr")), ("result.violations", Number)]))],
@@ -745,6 +760,32 @@ const VERIFY: &[Case] = &[
 /// A box around (h₀ + 600 m, V₀ − 30 m/s, γ_D 0.8°, θ − θ_c 0.2°, q − q_c −0.5°/s) at
 /// (24 km, Mach 5) where Ẇ₂ ≈ −6: certified.
 const CERTIFY_SMALL_BOX: &str = "verify certify --altitude 24000 --mach 5 --center-altitude-m 600 --center-speed-mps -30 --center-gamma-deg 0.8 --center-theta-deg 0.2 --center-q-deg-s -0.5 --box-altitude-m 12 --box-speed-mps 0.9 --box-gamma-deg 0.012 --box-theta-deg 0.012 --box-q-deg-s 0.03 --c1 0 --c2 1e9 --json";
+
+/// The LQR's exact rate along a flight against the change of W between instants: the gap is
+/// first order in the control period (the integrators move in steps), so it is small at the
+/// default period and shrinks when the period is halved (an independent check of Ẇ).
+#[test]
+fn the_lqr_rate_along_a_flight_converges_to_the_change_of_w() {
+    let gap = |dt: &str| {
+        let o = run(
+            &format!("verify flight --scenario altitude-step --law lqr --dt {dt} --json")
+                .split(' ')
+                .map(String::from)
+                .collect::<Vec<_>>(),
+        );
+        assert_eq!(
+            o.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let j: Value = serde_json::from_slice(&o.stdout).unwrap();
+        j["max_ad_fd_rel_error"].as_f64().unwrap()
+    };
+    let (coarse, fine) = (gap("0.01"), gap("0.005"));
+    assert!(coarse < 1e-3, "{coarse}");
+    assert!(fine < coarse / 1.5, "{fine} vs {coarse}");
+}
 
 /// The LQR's certificate at 24 km, Mach 5 (issue 30): the default shell, c₂ half the
 /// largest level where the law is linear, c₁ = c₂/10, proven and re-checked from its file;

@@ -14,6 +14,7 @@
 
 pub mod certify;
 pub mod flight;
+pub mod flight_rate;
 pub mod region;
 
 pub use flight::{

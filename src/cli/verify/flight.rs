@@ -31,6 +31,13 @@ use super::*;
 /// unexplained. Outcome: decreasing, explained-increases, or unexplained-increases (exit 1).
 /// With --out DIR: lyapunov_terms.csv, verification.json and the figure
 /// lyapunov_verification (PNG and SVG).
+///
+/// With --law lqr (a law without the paper's structure, with its own rate): the law's own
+/// W = e'Pe and its exact rate Ẇ (one dual evaluation along the plant's vector field, the
+/// integrators at their rate) at every instant, checked against W's change between instants
+/// (the trapezoid with the held inputs' rate at the interval's end; first order in --dt), and
+/// the intervals where W increases (no decomposition into causes). With --out DIR:
+/// lyapunov_rate.csv, verification.json and the figure lyapunov_verification.
 #[derive(Debug, Args)]
 pub struct FlightArgs {
     #[command(flatten)]
@@ -81,16 +88,21 @@ pub(super) fn run_flight(cli: &Cli, a: &FlightArgs) -> anyhow::Result<String> {
         tolerance,
         record_every,
     };
-    let law = load_law(
+    let flown = load_law(
         &a.flight.gains,
         a.flight.law.map(Into::into),
         flight.lever_mode,
-    )?
-    .builtin(
-        "verify flight",
-        "the paper's structure (decomposition of dW2/dt)",
-    )?
-    .build(&params, &scenario, &case)?;
+    )?;
+    if let crate::cli::law::FlownLaw::Lqr(design) = &flown {
+        let law = design.build(&params, &scenario, &case)?;
+        return run_flight_rate(&params, a, &scenario, law, &settings);
+    }
+    let law = flown
+        .builtin(
+            "verify flight",
+            "the paper's structure (decomposition of dW2/dt)",
+        )?
+        .build(&params, &scenario, &case)?;
     // Refused before anything is written (the decomposition is the paper's).
     law.require_paper_structure("verify flight")
         .map_err(AnalysisError::from)?;
@@ -309,4 +321,113 @@ fn render(r: &FlightVerification, files: &[String]) -> String {
         out.push_str(&format!("wrote {f}\n"));
     }
     out
+}
+
+#[derive(Debug, Serialize)]
+struct RateJson<'a> {
+    #[serde(flatten)]
+    result: &'a waverider_analysis::verify::flight_rate::RateVerification,
+    files: Vec<String>,
+}
+
+/// `verify flight` of a law with its own rate (`--law lqr`): W = e'Pe and the law's exact
+/// Ẇ along the flight, checked against W's change between instants; the intervals where W
+/// increases.
+fn run_flight_rate<L: waverider_design::FlightLaw<Gain = f64> + Clone>(
+    params: &waverider_model::VehicleParams,
+    a: &FlightArgs,
+    scenario: &Scenario,
+    law: L,
+    settings: &VerifyFlightSettings,
+) -> anyhow::Result<String> {
+    let plant = build_plant(
+        params,
+        a.flight.plant,
+        a.flight.truth_aero,
+        scenario.start.mass_kg,
+    )?;
+    if let Some(dir) = &a.out {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
+    }
+    let mut progress = ProgressReporter::new(a.json, "verifying");
+    let (result, samples) = waverider_analysis::verify::flight_rate::verify_flight_rate(
+        &plant,
+        law,
+        scenario,
+        &a.flight.case,
+        settings,
+        |p| progress.update(p),
+    )?;
+    progress.finish();
+    let mut files = Vec::new();
+    if let Some(dir) = &a.out {
+        let mut written = Vec::new();
+        waverider_report::outputs::rate_verification_files(&result, &samples, dir, &mut written)?;
+        files.extend(crate::cli::file_names(&written));
+    }
+    let text = if a.json {
+        to_json(&RateJson {
+            result: &result,
+            files,
+        })?
+    } else {
+        let mut kv = KeyValues::default();
+        kv.row("outcome", serde_plain(&result.outcome), "")
+            .row("law", &result.law, "")
+            .row("function", &result.function, "")
+            .row("scenario", &result.scenario, "")
+            .row("plant", &result.plant, "")
+            .row("instants", result.instants, "")
+            .row(
+                "time increasing",
+                format!("{:.2} %", 100.0 * result.fraction_of_time_increasing),
+                "",
+            )
+            .row("intervals of increase", result.increase_intervals.len(), "")
+            .row("largest rise", format!("{:.4e}", result.largest_rise), "")
+            .row(
+                "exact rate vs change of W (largest gap / largest |Wdot|)",
+                format!(
+                    "{:.2e} over {} steps",
+                    result.max_ad_fd_rel_error, result.ad_fd_intervals_checked
+                ),
+                "",
+            )
+            .row(
+                "steps where W is redefined (reference, fuel refresh)",
+                result.redefinitions,
+                "",
+            );
+        let mut out = kv.render("Lyapunov decrease along the flight (the law's own W)");
+        if !result.increase_intervals.is_empty() {
+            out.push_str("\nintervals of increase (largest rise first)\n");
+            let mut t = Table::new(&[
+                "start_s",
+                "end_s",
+                "W_start",
+                "rise",
+                "peak_rate",
+                "saturated",
+            ]);
+            let mut by_rise = result.increase_intervals.clone();
+            by_rise.sort_by(|x, y| y.rise.total_cmp(&x.rise));
+            for i in by_rise.iter().take(TABLE_INTERVALS) {
+                t.push(vec![
+                    format!("{:.2}", i.start_s),
+                    format!("{:.2}", i.end_s),
+                    format!("{:.4e}", i.w_start),
+                    format!("{:.3e}", i.rise),
+                    format!("{:.3e}", i.peak_rate),
+                    format!("{:.0} %", 100.0 * i.saturated_fraction),
+                ]);
+            }
+            out.push_str(&t.render());
+        }
+        for f in &files {
+            out.push_str(&format!("wrote {f}\n"));
+        }
+        out
+    };
+    Ok(text)
 }
