@@ -13,11 +13,14 @@ use waverider_analysis::flight::{
 };
 use waverider_analysis::scenario::Scenario;
 use waverider_analysis::verify::flight::{lyapunov_terms_by_column, verify_flight as verify};
+use waverider_analysis::verify::flight_rate::verify_flight_rate;
 use waverider_analysis::verify::{IncreaseTolerance, VerifyFlightSettings};
 use waverider_analysis::{AnalysisError, BuiltinVehicle};
 use waverider_design::{FlightLaw, LawKind, LeverMode};
 use waverider_model::{ModelKind, TruthAeroSource, VehicleParams};
-use waverider_report::outputs::{create_out_dir, simulation_files, verification_files};
+use waverider_report::outputs::{
+    create_out_dir, rate_verification_files, simulation_files, verification_files,
+};
 
 /// What flies, against what, with which gains and lever: the options `simulate` and
 /// `verify flight` share (the CLI's `FlightOptions`), parsed and built before the flight.
@@ -262,12 +265,12 @@ pub fn verify_flight<'py>(
     let choice = &choice;
     let (request, settings) = guard(|| {
         let request = flight_request(params, scenario, case, gains, choice)?;
-        // Refused before anything is flown or written (the decomposition is the paper's).
-        match &request.law {
-            FlownLaw::Builtin(l) => l.require_paper_structure("verify flight"),
-            FlownLaw::Lqr(l) => l.require_paper_structure("verify flight"),
+        // Refused before anything is flown or written: the paper's structure, or a law's own
+        // rate of its W (the LQR's).
+        if let FlownLaw::Builtin(l) = &request.law {
+            l.require_paper_structure("verify flight")
+                .map_err(AnalysisError::from)?;
         }
-        .map_err(AnalysisError::from)?;
         let flight = FlightSettings {
             dt_s,
             integrator: Integrator::Rk4,
@@ -291,7 +294,7 @@ pub fn verify_flight<'py>(
             },
         ))
     })?;
-    let ((result, samples), files) = detached(py, progress, out.as_deref(), |report, written| {
+    let (result_and_samples, files) = detached(py, progress, out.as_deref(), |report, written| {
         let FlightRequest {
             scenario,
             case,
@@ -302,32 +305,71 @@ pub fn verify_flight<'py>(
         if let Some(dir) = &out {
             create_out_dir(dir)?;
         }
-        let law = match law {
-            FlownLaw::Builtin(l) => l,
-            // Refused above, before the flight; said again rather than assumed.
-            FlownLaw::Lqr(l) => {
-                return Err(
-                    AnalysisError::from(waverider_design::DesignError::MissingCapability {
-                        law: l.name(),
-                        capability: "the paper's structure (decomposition of dW2/dt)",
-                        workflow: "verify flight",
-                    })
-                    .into(),
-                )
+        match law {
+            FlownLaw::Builtin(l) => {
+                let (result, samples) =
+                    verify(plant, l.clone(), scenario, case, &settings, |p| {
+                        report(p.t_s, p.duration_s)
+                    })?;
+                if let Some(dir) = &out {
+                    written.record(|paths| verification_files(&result, &samples, dir, paths))?;
+                }
+                Ok(Verified::Paper(result, samples))
             }
-        };
-        let (result, samples) = verify(plant, law.clone(), scenario, case, &settings, |p| {
-            report(p.t_s, p.duration_s)
-        })?;
-        if let Some(dir) = &out {
-            written.record(|paths| verification_files(&result, &samples, dir, paths))?;
+            FlownLaw::Lqr(l) => {
+                let (result, samples) =
+                    verify_flight_rate(plant, l.clone(), scenario, case, &settings, |p| {
+                        report(p.t_s, p.duration_s)
+                    })?;
+                if let Some(dir) = &out {
+                    written.record(|paths| {
+                        rate_verification_files(&result, &samples, dir, paths)
+                    })?;
+                }
+                Ok(Verified::Rate(result, samples))
+            }
         }
-        Ok((result, samples))
     })?;
-    let verification = pythonize::pythonize(py, &result).map_err(Failure::from)?;
-    Ok((
-        verification,
-        columns_dict(py, lyapunov_terms_by_column(&samples))?,
-        files,
-    ))
+    let (verification, columns) = match result_and_samples {
+        Verified::Paper(result, samples) => (
+            pythonize::pythonize(py, &result).map_err(Failure::from)?,
+            lyapunov_terms_by_column(&samples),
+        ),
+        Verified::Rate(result, samples) => (
+            pythonize::pythonize(py, &result).map_err(Failure::from)?,
+            rate_columns(&samples),
+        ),
+    };
+    Ok((verification, columns_dict(py, columns)?, files))
 }
+
+/// What `verify_flight` verified: the paper's decomposition, or a law's own rate.
+enum Verified {
+    Paper(
+        waverider_analysis::verify::FlightVerification,
+        Vec<waverider_analysis::flight::LyapunovSample>,
+    ),
+    Rate(
+        waverider_analysis::verify::flight_rate::RateVerification,
+        Vec<waverider_analysis::verify::flight_rate::RateSample>,
+    ),
+}
+
+/// `lyapunov_rate.csv`'s columns.
+fn rate_columns(
+    samples: &[waverider_analysis::verify::flight_rate::RateSample],
+) -> Vec<(&'static str, Vec<f64>)> {
+    let col = |f: fn(&waverider_analysis::verify::flight_rate::RateSample) -> f64| {
+        samples.iter().map(f).collect::<Vec<f64>>()
+    };
+    vec![
+        ("t_s", col(|s| s.t_s)),
+        ("segment", col(|s| s.segment as f64)),
+        ("w", col(|s| s.w)),
+        ("w_dot", col(|s| s.w_dot)),
+        ("altitude_m", col(|s| s.altitude_m)),
+        ("mach", col(|s| s.mach)),
+        ("saturated", col(|s| f64::from(u8::from(s.saturated)))),
+    ]
+}
+

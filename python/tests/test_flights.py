@@ -116,6 +116,27 @@ def test_verify_flight_is_the_cli_verify_flight(cli, tmp_path, case):
     assert np.max(np.abs(v.samples["residual_w2"])) <= 1e-9 * np.max(np.abs(v.samples["w2_dot_feedback_form"]))
 
 
+def test_verify_flight_of_the_lqr_is_the_clis(cli, tmp_path):
+    """A law without the paper's structure (``law="lqr"``): its own W = e'Pe with its exact
+    rate along the flight, the CLI's to 1e-12; the rate integrates to the change of W."""
+    out = tmp_path / "cli"
+    want = cli.json(["verify", "flight", "--scenario", "altitude-step", "--law", "lqr", "--sample", "0.1",
+                     "--out", str(out)])
+    v = wr.verify_flight("altitude-step", law="lqr", sample_s=0.1)
+    assert assert_same(v.to_dict(), want, ignore=("files",)) > 10
+    csv = read_csv_columns(out / "lyapunov_rate.csv")
+    assert list(v.samples) == list(csv)
+    for name, column in csv.items():
+        np.testing.assert_allclose(v.samples[name], column, rtol=1e-12, atol=0, err_msg=name)
+    # After the reference switch (10 s) W is one function: its recorded change over the last
+    # 300 s is the trapezoid of the recorded exact rate (0.1 s apart: second order).
+    t, w, wd = (np.asarray(v.samples[k]) for k in ("t_s", "w", "w_dot"))
+    late = t >= 100.0
+    integral = np.trapezoid(wd[late], t[late]) if hasattr(np, "trapezoid") else np.trapz(wd[late], t[late])
+    change = w[late][-1] - w[late][0]
+    assert abs(integral - change) <= 2e-2 * abs(change), (integral, change)
+
+
 def test_progress_is_reported_in_simulated_seconds():
     calls = []
     wr.simulate("altitude-step", record=False, progress=lambda done, total: calls.append((done, total)))

@@ -416,7 +416,10 @@ def verify_flight(
     """Flies the scenario (RK4) and checks W₀, W₁, W₂ along the plant's flow, the model's
     and the feedback form (15), naming the cause of every increase
     (``waverider verify flight``). Options as :func:`simulate`; ``relative_rate_per_s``: the
-    rate Ẇ/W above which W counts as increasing."""
+    rate Ẇ/W above which W counts as increasing. With ``law="lqr"`` (a law without the
+    paper's structure): the law's own W = eᵀPe and its exact rate along the flight, checked
+    against W's change between instants, and the intervals where W increases (samples:
+    ``t_s, segment, w, w_dot, altitude_m, mach, saturated``)."""
     result, samples, files = _native.verify_flight(
         str(scenario),
         case,
