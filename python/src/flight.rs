@@ -307,10 +307,9 @@ pub fn verify_flight<'py>(
         }
         match law {
             FlownLaw::Builtin(l) => {
-                let (result, samples) =
-                    verify(plant, l.clone(), scenario, case, &settings, |p| {
-                        report(p.t_s, p.duration_s)
-                    })?;
+                let (result, samples) = verify(plant, l.clone(), scenario, case, &settings, |p| {
+                    report(p.t_s, p.duration_s)
+                })?;
                 if let Some(dir) = &out {
                     written.record(|paths| verification_files(&result, &samples, dir, paths))?;
                 }
@@ -322,9 +321,8 @@ pub fn verify_flight<'py>(
                         report(p.t_s, p.duration_s)
                     })?;
                 if let Some(dir) = &out {
-                    written.record(|paths| {
-                        rate_verification_files(&result, &samples, dir, paths)
-                    })?;
+                    written
+                        .record(|paths| rate_verification_files(&result, &samples, dir, paths))?;
                 }
                 Ok(Verified::Rate(result, samples))
             }
@@ -372,4 +370,3 @@ fn rate_columns(
         ("saturated", col(|s| f64::from(u8::from(s.saturated)))),
     ]
 }
-

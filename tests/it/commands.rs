@@ -700,6 +700,11 @@ const VERIFY: &[Case] = &[
     // refused with the limit named, before anything is written.
     Case { files: &[("{dir}/never-cert", F::Absent)], ..refused("verify certify --altitude 24000 --mach 5 --law lqr --c2 100 --out {dir}/never-cert", 2, &["c2 = 100", "largest level", "AoA limit"]) },
     Case { files: &[("{dir}/never-cert", F::Absent)], ..refused("verify certify --altitude 24000 --mach 5 --law lqr --c2 -1 --out {dir}/never-cert", 2, &["c2 = -1", "positive"]) },
+    // The paper's box options are refused with the LQR, never silently ignored.
+    Case { files: &[("{dir}/never-cert", F::Absent)], ..refused("verify certify --altitude 24000 --mach 5 --law lqr --box-altitude-m 500 --out {dir}/never-cert", 2, &["--box-altitude-m", "with --law lqr", "its own box"]) },
+    refused("verify certify --altitude 24000 --mach 5 --law lqr --cross-time-s 1", 2, &["--cross-time-s with --law lqr"]),
+    refused("verify certify --altitude 24000 --mach 5 --law lqr --max-seconds 10", 2, &["--max-seconds with --law lqr"]),
+    refused("verify region --altitude 24000 --mach 5 --law lqr --flow feedback-form", 2, &["--flow with --law lqr"]),
     json("verify region --altitude 24000 --mach 5 --box-theta-deg 0 --box-q-deg-s 0 --json", &[
         ("reference.altitude_m", Num(24000.0)), ("reference.mach", Num(5.0)),
         ("reference.mass_kg", Num(5000.0)), ("case", Str("nominal")), ("flow", Str("full")),

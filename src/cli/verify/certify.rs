@@ -308,6 +308,26 @@ fn run_certify_lqr(
     a: &CertifyArgs,
     weights: waverider_lqr::LqrWeights,
 ) -> anyhow::Result<String> {
+    super::region::refuse_paper_box_options(&a.problem, waverider_lqr::NAME)?;
+    let refused = |option: &str, reason: &str| -> anyhow::Result<String> {
+        Err(AnalysisError::Refused {
+            what: format!("{option} with --law lqr"),
+            reason: reason.to_string(),
+        }
+        .into())
+    };
+    if a.cross_time_s != DEFAULT_CROSS_TIME_S {
+        return refused(
+            "--cross-time-s",
+            "the cross term is the paper's W2's; the LQR's certified function is its own e'Pe",
+        );
+    }
+    if a.max_seconds.is_some() {
+        return refused(
+            "--max-seconds",
+            "the law's certificate is budgeted in boxes and depth (--max-boxes, --max-depth)",
+        );
+    }
     let problem = lqr_problem(params, &a.problem, weights)?;
     let pr = &a.problem;
     let budget = ShellSettings {

@@ -156,6 +156,39 @@ pub struct RegionProblemArgs {
     pub threads: Option<usize>,
 }
 
+/// Refuses the paper's box options with a law that brings its own box (`--law lqr`): the
+/// first such option given away from its default is named (exit 2), so that it is never
+/// silently ignored.
+pub(super) fn refuse_paper_box_options(pr: &RegionProblemArgs, law: &str) -> anyhow::Result<()> {
+    let given = pr.settings();
+    let d = RegionSettings::default();
+    let first = if given.half_widths != d.half_widths {
+        Some("--box-altitude-m/--box-speed-mps/--box-gamma-deg/--box-theta-deg/--box-q-deg-s")
+    } else if given.center != d.center {
+        Some("--center-*")
+    } else if given.flow != d.flow {
+        Some("--flow")
+    } else if given.atmosphere != d.atmosphere {
+        Some("--atmosphere")
+    } else if given.estimates != d.estimates {
+        Some("--box-b-hat-deg/--box-d-hat-mps2/--box-r-hat-deg-s2")
+    } else {
+        None
+    };
+    match first {
+        None => Ok(()),
+        Some(option) => Err(AnalysisError::Refused {
+            what: format!("{option} with --law {law}"),
+            reason: format!(
+                "the paper's box options do not apply: law {law:?} brings its own box, the \
+                 bounding box of a level set of its own W, along its closed loop on its own \
+                 model (docs/own-law.md)"
+            ),
+        }
+        .into()),
+    }
+}
+
 impl RegionProblemArgs {
     /// `verify region`'s settings for this box and model (samples and refinement at their
     /// defaults).
@@ -479,6 +512,7 @@ fn run_region_lqr(
     a: &RegionArgs,
     weights: waverider_lqr::LqrWeights,
 ) -> anyhow::Result<String> {
+    refuse_paper_box_options(&a.problem, waverider_lqr::NAME)?;
     let problem = super::certify::lqr_problem(params, &a.problem, weights)?;
     let settings = waverider_analysis::verify::certify::shell::LawRegionSettings {
         samples: a.samples as usize,
