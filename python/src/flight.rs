@@ -313,7 +313,7 @@ pub fn verify_flight<'py>(
                 if let Some(dir) = &out {
                     written.record(|paths| verification_files(&result, &samples, dir, paths))?;
                 }
-                Ok(Verified::Paper(result, samples))
+                Ok(Verified::Paper(Box::new(result), samples))
             }
             FlownLaw::Lqr(l) => {
                 let (result, samples) =
@@ -330,7 +330,7 @@ pub fn verify_flight<'py>(
     })?;
     let (verification, columns) = match result_and_samples {
         Verified::Paper(result, samples) => (
-            pythonize::pythonize(py, &result).map_err(Failure::from)?,
+            pythonize::pythonize(py, result.as_ref()).map_err(Failure::from)?,
             lyapunov_terms_by_column(&samples),
         ),
         Verified::Rate(result, samples) => (
@@ -344,7 +344,7 @@ pub fn verify_flight<'py>(
 /// What `verify_flight` verified: the paper's decomposition, or a law's own rate.
 enum Verified {
     Paper(
-        waverider_analysis::verify::FlightVerification,
+        Box<waverider_analysis::verify::FlightVerification>,
         Vec<waverider_analysis::flight::LyapunovSample>,
     ),
     Rate(
