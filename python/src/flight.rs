@@ -324,7 +324,7 @@ pub fn verify_flight<'py>(
                     written
                         .record(|paths| rate_verification_files(&result, &samples, dir, paths))?;
                 }
-                Ok(Verified::Rate(result, samples))
+                Ok(Verified::Rate(Box::new(result), samples))
             }
         }
     })?;
@@ -334,7 +334,7 @@ pub fn verify_flight<'py>(
             lyapunov_terms_by_column(&samples),
         ),
         Verified::Rate(result, samples) => (
-            pythonize::pythonize(py, &result).map_err(Failure::from)?,
+            pythonize::pythonize(py, result.as_ref()).map_err(Failure::from)?,
             rate_columns(&samples),
         ),
     };
@@ -348,7 +348,7 @@ enum Verified {
         Vec<waverider_analysis::flight::LyapunovSample>,
     ),
     Rate(
-        waverider_analysis::verify::flight_rate::RateVerification,
+        Box<waverider_analysis::verify::flight_rate::RateVerification>,
         Vec<waverider_analysis::verify::flight_rate::RateSample>,
     ),
 }
