@@ -9,7 +9,8 @@ use serde::Serialize;
 use std::path::PathBuf;
 use waverider_analysis::verify::certify::shell::ShellSettings;
 use waverider_analysis::verify::certify::{
-    read_certificate, CertificateVerdict, CertifyProblem, CertifySummary, DEFAULT_CROSS_TIME_S,
+    parse_certificate, read_certificate_text, CertificateVerdict, CertifyProblem, CertifySummary,
+    DEFAULT_CROSS_TIME_S,
 };
 use waverider_analysis::AnalysisError;
 use waverider_lqr::certificate::{LqrCertificate, LqrCertifyProblem};
@@ -500,44 +501,9 @@ fn render_certify_lqr(doc: &LqrCertifyJson) -> String {
 
 pub(super) fn run_check_certificate(cli: &Cli, a: &CheckCertificateArgs) -> anyhow::Result<String> {
     let params = load_vehicle(cli)?;
-    if let Some(lqr) = read_lqr_certificate(&a.file)? {
-        return check_lqr_certificate(&params, a, &lqr);
-    }
-    let cert = read_certificate(&a.file)?;
-    let verdict = CertificateVerdict::of(&params, &cert)?;
-    let out = if a.json {
-        to_json(&verdict)?
-    } else {
-        format!(
-            "{}: {} leaves re-checked; {}\n",
-            a.file.display(),
-            verdict.leaves,
-            match &verdict.problem {
-                Some(p) => format!("INVALID: {p}"),
-                None if verdict.valid => "valid certificate".to_string(),
-                None => "the leaves hold, but the run certified nothing".to_string(),
-            }
-        )
-    };
-    match verdict.failure() {
-        None => Ok(out),
-        Some(message) => Err(FailedRun {
-            output: out,
-            message,
-        }
-        .into()),
-    }
-}
-
-/// The file as an LQR certificate when its format says it is one (`None` otherwise: the
-/// paper's certificate reader then reads it, or names what is wrong with it).
-fn read_lqr_certificate(path: &std::path::Path) -> anyhow::Result<Option<LqrCertificate>> {
-    let shown = path.display().to_string();
-    let text =
-        waverider_model::input::read_text(path, waverider_model::input::MAX_CERTIFICATE_BYTES)
-            .map_err(|e| {
-                AnalysisError::invalid_text("certificate", &shown, format!("cannot be read: {e}"))
-            })?;
+    // The file is read once; its format says whose certificate it is.
+    let text = read_certificate_text(&a.file)?;
+    let shown = a.file.display().to_string();
     #[derive(serde::Deserialize)]
     struct Format {
         format: Option<String>,
@@ -545,40 +511,58 @@ fn read_lqr_certificate(path: &std::path::Path) -> anyhow::Result<Option<LqrCert
     let format = serde_json::from_str::<Format>(&text)
         .ok()
         .and_then(|f| f.format);
-    if format.as_deref() != Some(waverider_lqr::certificate::LQR_CERTIFICATE_FORMAT) {
-        return Ok(None);
+    if format.as_deref() == Some(waverider_lqr::certificate::LQR_CERTIFICATE_FORMAT) {
+        let cert: LqrCertificate = serde_json::from_str(&text).map_err(|e| {
+            AnalysisError::invalid_text(
+                "certificate",
+                &shown,
+                format!("is not an LQR certificate: {e}"),
+            )
+        })?;
+        let verdict = cert.check(&params)?;
+        let json = a.json.then(|| to_json(&verdict)).transpose()?;
+        return verdict_output(
+            a,
+            "leaves of the LQR certificate",
+            (verdict.leaves, verdict.valid, &verdict.problem),
+            json,
+            verdict.failure(),
+        );
     }
-    let cert = serde_json::from_str(&text).map_err(|e| {
-        AnalysisError::invalid_text(
-            "certificate",
-            &shown,
-            format!("is not an LQR certificate: {e}"),
-        )
-    })?;
-    Ok(Some(cert))
+    let cert = parse_certificate(&text, &shown)?;
+    let verdict = CertificateVerdict::of(&params, &cert)?;
+    let json = a.json.then(|| to_json(&verdict)).transpose()?;
+    verdict_output(
+        a,
+        "leaves",
+        (verdict.leaves, verdict.valid, &verdict.problem),
+        json,
+        verdict.failure(),
+    )
 }
 
-fn check_lqr_certificate(
-    params: &waverider_model::VehicleParams,
+/// `check-certificate`'s output for a verdict `(leaves, valid, problem)` of either law's
+/// certificate: the JSON when asked for, else one line; a failed run when `failure` says so.
+fn verdict_output(
     a: &CheckCertificateArgs,
-    cert: &LqrCertificate,
+    leaves_named: &str,
+    (leaves, valid, problem): (usize, bool, &Option<String>),
+    json: Option<String>,
+    failure: Option<String>,
 ) -> anyhow::Result<String> {
-    let verdict = cert.check(params)?;
-    let out = if a.json {
-        to_json(&verdict)?
-    } else {
-        format!(
-            "{}: {} leaves of the LQR certificate re-checked; {}\n",
+    let out = match json {
+        Some(j) => j,
+        None => format!(
+            "{}: {leaves} {leaves_named} re-checked; {}\n",
             a.file.display(),
-            verdict.leaves,
-            match &verdict.problem {
+            match problem {
                 Some(p) => format!("INVALID: {p}"),
-                None if verdict.valid => "valid certificate".to_string(),
+                None if valid => "valid certificate".to_string(),
                 None => "the leaves hold, but the run certified nothing".to_string(),
             }
-        )
+        ),
     };
-    match verdict.failure() {
+    match failure {
         None => Ok(out),
         Some(message) => Err(FailedRun {
             output: out,

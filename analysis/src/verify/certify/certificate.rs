@@ -227,14 +227,27 @@ impl CertifyProblem {
 /// Reads a certificate file (`certificate.json`): a file that cannot be read or is not a
 /// certificate is refused, quoted as given.
 pub fn read_certificate(path: &std::path::Path) -> Result<Certificate, AnalysisError> {
-    let shown = path.display().to_string();
-    let text =
-        waverider_model::input::read_text(path, waverider_model::input::MAX_CERTIFICATE_BYTES)
-            .map_err(|e| {
-                AnalysisError::invalid_text("certificate", &shown, format!("cannot be read: {e}"))
-            })?;
-    serde_json::from_str(&text).map_err(|e| {
-        AnalysisError::invalid_text("certificate", &shown, format!("is not a certificate: {e}"))
+    parse_certificate(&read_certificate_text(path)?, &path.display().to_string())
+}
+
+/// The text of a certificate file (of any law's certificate), refused, quoted as given,
+/// when it cannot be read or is larger than a certificate can be.
+pub fn read_certificate_text(path: &std::path::Path) -> Result<String, AnalysisError> {
+    waverider_model::input::read_text(path, waverider_model::input::MAX_CERTIFICATE_BYTES).map_err(
+        |e| {
+            AnalysisError::invalid_text(
+                "certificate",
+                path.display().to_string(),
+                format!("cannot be read: {e}"),
+            )
+        },
+    )
+}
+
+/// The paper's certificate in `text` (read from `shown`), or a refusal naming the file.
+pub fn parse_certificate(text: &str, shown: &str) -> Result<Certificate, AnalysisError> {
+    serde_json::from_str(text).map_err(|e| {
+        AnalysisError::invalid_text("certificate", shown, format!("is not a certificate: {e}"))
     })
 }
 
