@@ -621,7 +621,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "largest level where the law is linear: W = {:.4} ({})",
         f.level_limit.level, f.level_limit.limited_by
     );
-    let c = &f.certificate;
+    let c = &f.certificate.summary;
     println!(
         "certificate of {:.4} <= W <= {:.4}: {:?} ({} boxes, {:.1} s), re-check {}",
         c.settings.c1,

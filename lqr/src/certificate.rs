@@ -453,7 +453,7 @@ impl LqrCertificate {
         }
         let (shell, _) = self
             .problem
-            .shell(params, Some(self.certificate.settings.c2))?;
+            .shell(params, Some(self.certificate.summary.settings.c2))?;
         recheck_law_shell::<_, N_E, 28>(&shell, &self.certificate)
     }
 }
@@ -631,7 +631,7 @@ mod tests {
         let (shell, _) = problem.shell(&params, None).unwrap();
         let c2 = 0.1 * shell.level_limit().level;
         let cert = problem.certify(&params, None, Some(c2), budget).unwrap();
-        let c = &cert.certificate;
+        let c = &cert.certificate.summary;
         assert_eq!(c.outcome, CertifyOutcome::Certified, "{:?}", c.failure());
         assert!(c.level_ratio() >= 10.0);
         assert_eq!(

@@ -538,7 +538,7 @@ fn a_users_own_law_flies_is_certified_and_is_refused_where_it_lacks_a_capability
     );
     // The certificate of the default shell, re-checked; the sampling of a box four times the
     // linear level agrees (no increase found inside the certified shell).
-    let c = &f.certificate;
+    let c = &f.certificate.summary;
     assert_eq!(c.outcome, CertifyOutcome::Certified, "{:?}", c.failure());
     assert!(c.level_ratio() >= 10.0);
     assert!(f.recheck_valid);

@@ -347,12 +347,11 @@ fn run_certify_lqr(
         files.extend(crate::cli::file_names(std::slice::from_ref(&path)));
     }
     let j = LqrCertifyJson {
-        law: waverider_lqr::NAME,
         function: "W = e'Pe",
         problem: &cert.problem,
         rates_per_s: &cert.rates_per_s,
         extent: &cert.extent,
-        summary: LqrSummary::of(&cert.certificate),
+        summary: LqrSummary::of(&cert.certificate.summary),
         files,
     };
     let text = if a.json {
@@ -360,7 +359,7 @@ fn run_certify_lqr(
     } else {
         render_certify_lqr(&j)
     };
-    match cert.certificate.failure() {
+    match cert.certificate.summary.failure() {
         None => Ok(text),
         Some(message) => Err(FailedRun {
             output: text,
@@ -370,51 +369,30 @@ fn run_certify_lqr(
     }
 }
 
-/// The LQR certificate without its leaves (the table's and `--json`'s content).
+/// The LQR certificate's summary as `--json` shows it, with the levels and their ratio at
+/// the top level beside the summary's own fields (`law` among them).
 #[derive(Debug, Serialize)]
 struct LqrSummary<'a> {
-    outcome: waverider_analysis::verify::certify::CertifyOutcome,
     c1: f64,
     c2: f64,
     level_ratio: f64,
-    level_limit: &'a Option<waverider_analysis::verify::certify::shell::LevelLimit>,
-    faces_proven: bool,
-    boxes: usize,
-    depth: usize,
-    leaves_outside: usize,
-    leaves_proven: usize,
-    leaves_failed: usize,
-    leaves_open: usize,
-    undecided_boxes: usize,
-    seconds: f64,
-    failed: &'a [waverider_analysis::verify::certify::shell::ShellFailure],
+    #[serde(flatten)]
+    summary: &'a waverider_analysis::verify::certify::shell::ShellSummary,
 }
 
 impl<'a> LqrSummary<'a> {
-    fn of(c: &'a waverider_analysis::verify::certify::shell::ShellCertificate) -> Self {
+    fn of(c: &'a waverider_analysis::verify::certify::shell::ShellSummary) -> Self {
         LqrSummary {
-            outcome: c.outcome,
             c1: c.settings.c1,
             c2: c.settings.c2,
             level_ratio: c.level_ratio(),
-            level_limit: &c.level_limit,
-            faces_proven: c.faces_proven,
-            boxes: c.boxes,
-            depth: c.depth,
-            leaves_outside: c.leaves_outside,
-            leaves_proven: c.leaves_proven,
-            leaves_failed: c.leaves_failed,
-            leaves_open: c.leaves_open,
-            undecided_boxes: c.undecided_boxes,
-            seconds: c.seconds,
-            failed: &c.failed,
+            summary: c,
         }
     }
 }
 
 #[derive(Debug, Serialize)]
 struct LqrCertifyJson<'a> {
-    law: &'static str,
     function: &'static str,
     problem: &'a LqrCertifyProblem,
     rates_per_s: &'a [f64],
@@ -425,20 +403,20 @@ struct LqrCertifyJson<'a> {
 }
 
 fn render_certify_lqr(doc: &LqrCertifyJson) -> String {
-    let j = &doc.summary;
+    let (levels, j) = (&doc.summary, doc.summary.summary);
     let mut kv = KeyValues::default();
     kv.row("outcome", serde_plain(&j.outcome), "")
-        .row("law", doc.law, "")
+        .row("law", &j.law, "")
         .row("function W", "e'Pe (the Riccati solution, s)", "")
         .row(
             "shell",
             format!(
                 "{:.5} <= W <= {:.5} (c2/c1 = {:.1})",
-                j.c1, j.c2, j.level_ratio
+                levels.c1, levels.c2, levels.level_ratio
             ),
             "",
         );
-    if let Some(l) = j.level_limit {
+    if let Some(l) = &j.level_limit {
         kv.row(
             "largest level where the law is linear",
             format!("W = {:.5}, bounded by {}", l.level, l.limited_by),

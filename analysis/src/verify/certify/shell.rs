@@ -308,9 +308,20 @@ pub struct ShellFailure {
     pub obstruction: ShellObstruction,
 }
 
-/// A law's certificate: the shell, the outcome, every leaf.
+/// A law's certificate: its summary and every leaf (in the file, the summary's fields
+/// and `leaves` side by side).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ShellCertificate {
+    /// The shell, the outcome and the counts.
+    #[serde(flatten)]
+    pub summary: ShellSummary,
+    /// Every leaf.
+    pub leaves: Vec<ShellLeaf>,
+}
+
+/// What a law's certificate found, without its leaves (what a command prints).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ShellSummary {
     /// The law.
     pub law: String,
     /// The coordinates of the box.
@@ -341,11 +352,9 @@ pub struct ShellCertificate {
     pub seconds: f64,
     /// The failed leaves, largest Ẇ at the centre first (at most 20).
     pub failed: Vec<ShellFailure>,
-    /// Every leaf.
-    pub leaves: Vec<ShellLeaf>,
 }
 
-impl ShellCertificate {
+impl ShellSummary {
     /// `c₂ / c₁`.
     pub fn level_ratio(&self) -> f64 {
         self.settings.c2 / self.settings.c1
@@ -836,21 +845,23 @@ pub fn certify_law_shell<L: CertifiableLaw<N>, const N: usize, const T: usize>(
         .collect();
     all.sort_by(|a, b| a.path.cmp(&b.path));
     Ok(ShellCertificate {
-        law: law.law_name().to_string(),
-        coordinates: coordinates.to_vec(),
-        settings: *settings,
-        level_limit,
-        outcome,
-        faces_proven,
-        boxes,
-        depth,
-        leaves_outside,
-        leaves_proven,
-        leaves_failed,
-        leaves_open,
-        undecided_boxes,
-        seconds: started.elapsed().as_secs_f64(),
-        failed,
+        summary: ShellSummary {
+            law: law.law_name().to_string(),
+            coordinates: coordinates.to_vec(),
+            settings: *settings,
+            level_limit,
+            outcome,
+            faces_proven,
+            boxes,
+            depth,
+            leaves_outside,
+            leaves_proven,
+            leaves_failed,
+            leaves_open,
+            undecided_boxes,
+            seconds: started.elapsed().as_secs_f64(),
+            failed,
+        },
         leaves: all,
     })
 }
@@ -932,7 +943,7 @@ pub fn recheck_law_shell<L: CertifiableLaw<N>, const N: usize, const T: usize>(
     certificate: &ShellCertificate,
 ) -> Result<ShellVerdict, AnalysisError> {
     check_triangle::<N, T>()?;
-    let s = &certificate.settings;
+    let s = &certificate.summary.settings;
     s.validate()?;
     let invalid = |leaves: usize, p: String| {
         Ok(ShellVerdict {
@@ -941,28 +952,28 @@ pub fn recheck_law_shell<L: CertifiableLaw<N>, const N: usize, const T: usize>(
             problem: Some(p),
         })
     };
-    if certificate.law != law.law_name() {
+    if certificate.summary.law != law.law_name() {
         return invalid(
             0,
             format!(
                 "made for law {:?}, not {:?}",
-                certificate.law,
+                certificate.summary.law,
                 law.law_name()
             ),
         );
     }
     let coordinates = law.coordinates();
     let half = half_widths(&coordinates)?;
-    if certificate.coordinates.len() != N {
+    if certificate.summary.coordinates.len() != N {
         return invalid(
             0,
             format!(
                 "{} coordinates, the law has {N}",
-                certificate.coordinates.len()
+                certificate.summary.coordinates.len()
             ),
         );
     }
-    for (c, mine) in certificate.coordinates.iter().zip(&coordinates) {
+    for (c, mine) in certificate.summary.coordinates.iter().zip(&coordinates) {
         let close = (c.half_width - mine.half_width).abs() <= 1e-12 * mine.half_width;
         if c.name != mine.name || !close {
             return invalid(
@@ -1016,7 +1027,7 @@ pub fn recheck_law_shell<L: CertifiableLaw<N>, const N: usize, const T: usize>(
     let (faces, _) = threads_or_all(s.threads, || {
         faces_hold::<L, N, T>(law, &half, c2, s.max_depth, s.max_boxes)
     })?;
-    if certificate.faces_proven && !faces {
+    if certificate.summary.faces_proven && !faces {
         return invalid(
             certificate.leaves.len(),
             "W > c2 on the faces does not hold again".to_string(),
@@ -1028,7 +1039,7 @@ pub fn recheck_law_shell<L: CertifiableLaw<N>, const N: usize, const T: usize>(
         .any(|l| matches!(l.kind, LeafKind::Failed | LeafKind::Open));
     Ok(ShellVerdict {
         leaves: certificate.leaves.len(),
-        valid: faces && !unproven && certificate.outcome == CertifyOutcome::Certified,
+        valid: faces && !unproven && certificate.summary.outcome == CertifyOutcome::Certified,
         problem: None,
     })
 }
@@ -1221,13 +1232,13 @@ mod tests {
         let law = Oscillator { a: 0.0, half: 2.0 };
         let cert = certify_law_shell::<_, 2, 3>(&law, &settings(0.03, 3.0)).unwrap();
         assert_eq!(
-            cert.outcome,
+            cert.summary.outcome,
             CertifyOutcome::Certified,
             "{:?}",
-            cert.failure()
+            cert.summary.failure()
         );
-        assert!(cert.faces_proven);
-        assert_eq!(cert.leaves_failed + cert.leaves_open, 0);
+        assert!(cert.summary.faces_proven);
+        assert_eq!(cert.summary.leaves_failed + cert.summary.leaves_open, 0);
         let v = recheck_law_shell::<_, 2, 3>(&law, &cert).unwrap();
         assert!(v.valid, "{v:?}");
         // A file with one leaf removed no longer tiles the box.
@@ -1246,8 +1257,8 @@ mod tests {
         // c₂ = 4 > 3.33: {W ≤ c₂} leaves the box, and the face check says so.
         let law = Oscillator { a: 0.0, half: 2.0 };
         let cert = certify_law_shell::<_, 2, 3>(&law, &settings(0.04, 4.0)).unwrap();
-        assert!(!cert.faces_proven);
-        assert_eq!(cert.outcome, CertifyOutcome::NotCertified);
+        assert!(!cert.summary.faces_proven);
+        assert_eq!(cert.summary.outcome, CertifyOutcome::NotCertified);
     }
 
     #[test]
@@ -1255,8 +1266,8 @@ mod tests {
         // With a = 1, at y = 0: Ẇ = −x² + x⁴ > 0 for |x| > 1, where W = 1.5 x² > 1.5.
         let law = Oscillator { a: 1.0, half: 2.0 };
         let cert = certify_law_shell::<_, 2, 3>(&law, &settings(0.03, 3.0)).unwrap();
-        assert_eq!(cert.outcome, CertifyOutcome::NotCertified);
-        let worst = &cert.failed[0];
+        assert_eq!(cert.summary.outcome, CertifyOutcome::NotCertified);
+        let worst = &cert.summary.failed[0];
         assert_eq!(worst.obstruction, ShellObstruction::Violation);
         // The centre's Ẇ is the f64 evaluation of the same function.
         let [_, wd] = law.lyapunov_and_rate::<f64>(&[worst.center[0], worst.center[1]]);
@@ -1267,10 +1278,10 @@ mod tests {
         // (√5 · 0.434 < 1), so Ẇ < 0 on the whole shell.
         let small = certify_law_shell::<_, 2, 3>(&law, &settings(0.01, 0.3)).unwrap();
         assert_eq!(
-            small.outcome,
+            small.summary.outcome,
             CertifyOutcome::Certified,
             "{:?}",
-            small.failure()
+            small.summary.failure()
         );
     }
 
