@@ -520,29 +520,21 @@ fn run_region_lqr(
         threads: a.problem.threads,
     };
     let region = problem.sample_region(params, &settings)?;
-    let mut files = Vec::new();
-    if let Some(dir) = &a.out {
-        waverider_report::outputs::create_out_dir(dir)?;
-        let path = dir.join("region.json");
-        let doc = LqrRegionJson {
-            law: waverider_lqr::NAME,
-            function: "W = e'Pe",
-            evidence: "sampling",
-            outcome: outcome_of(&region),
-            region: &region,
-            files: Vec::new(),
-        };
-        waverider_analysis::output::write_json(&doc, &path)?;
-        files.extend(crate::cli::file_names(std::slice::from_ref(&path)));
-    }
-    let doc = LqrRegionJson {
+    let mut doc = LqrRegionJson {
         law: waverider_lqr::NAME,
         function: "W = e'Pe",
         evidence: "sampling",
         outcome: outcome_of(&region),
         region: &region,
-        files,
+        files: Vec::new(),
     };
+    // region.json holds the document without its own file list, as the other commands'.
+    if let Some(dir) = &a.out {
+        waverider_report::outputs::create_out_dir(dir)?;
+        let path = dir.join("region.json");
+        waverider_analysis::output::write_json(&doc, &path)?;
+        doc.files = crate::cli::file_names(std::slice::from_ref(&path)).collect();
+    }
     if a.json {
         return to_json(&doc);
     }
