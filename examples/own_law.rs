@@ -46,8 +46,8 @@ use waverider_analysis::AnalysisError;
 use waverider_design::{ControlOutput, DesignError, FlightLaw, LawScalar, Reference, Saturations};
 use waverider_interval::clamp_sound;
 use waverider_model::{
-    lever_at, trim, DesignVehicle, InputLimits, InputVector, ModelScaling, Plant, StateVector,
-    TrimError, TrimPoint, TrimSettings, TruthVehicle, VehicleParams,
+    trim, DesignVehicle, InputLimits, InputVector, ModelScaling, Plant, StateVector, TrimError,
+    TrimPoint, TrimSettings, TruthVehicle, VehicleParams,
 };
 
 /// The law's name.
@@ -116,12 +116,13 @@ impl PdPitchLaw {
         speed_mps: f64,
     ) -> Result<PdPitchLaw, DesignError> {
         let limits = model.limits();
+        let trim = trim_at(&model, altitude_m, speed_mps)?;
         let mut law = PdPitchLaw {
-            trim: trim_at(&model, altitude_m, speed_mps)?,
+            reference: Reference::at_trim(&model, &trim),
+            trim,
             model,
             tuning,
             limits,
-            reference: placeholder_reference(),
             elevator_sign: 1.0,
             k_theta: 0.0,
             k_q: 0.0,
@@ -163,7 +164,7 @@ impl PdPitchLaw {
                 "the closed loop is not stable at the reference: {e}"
             ))
         })?;
-        self.reference = reference_of(&self.model, &t);
+        self.reference = Reference::at_trim(&self.model, &t);
         Ok(())
     }
 
@@ -277,13 +278,8 @@ impl PdPitchLaw {
 
     /// The largest level of W whose sublevel set lies where the law is linear.
     pub fn level_limit(&self) -> LevelLimit {
-        self.half_spaces()
-            .into_iter()
-            .map(|(a, m, name)| LevelLimit {
-                level: self.w.level_within(&a, m),
-                limited_by: name.to_string(),
-            })
-            .min_by(|a, b| a.level.total_cmp(&b.level))
+        self.w
+            .level_limit(self.half_spaces())
             .expect("eight half-spaces")
     }
 }
@@ -309,38 +305,6 @@ fn trim_at(
         Err(e) => Err(law_error(format!(
             "no trim of the controller's model at ({altitude_m} m, {speed_mps} m/s): {e}"
         ))),
-    }
-}
-
-fn placeholder_reference() -> Reference {
-    Reference {
-        altitude_m: 0.0,
-        speed_mps: 0.0,
-        theta0_rad: 0.0,
-        alpha_bar0_rad: 0.0,
-        rho0: 0.0,
-        lambda0: 0.0,
-        energy0: 0.0,
-        lever_m: 0.0,
-        trim_within_alpha_limits: true,
-    }
-}
-
-/// What a flight reports of the reference: the trim's attitude, density and lever.
-fn reference_of(model: &DesignVehicle, t: &TrimPoint) -> Reference {
-    let env = model.environment;
-    let rho0 = env.density(t.altitude_m);
-    let (lo, hi) = model.limits().alpha_rad;
-    Reference {
-        altitude_m: t.altitude_m,
-        speed_mps: t.speed_mps,
-        theta0_rad: t.alpha_rad,
-        alpha_bar0_rad: t.alpha_rad - model.effective_lift().alpha_l0_rad,
-        rho0,
-        lambda0: env.gravity_mps2 / rho0,
-        energy0: env.gravity_mps2 * t.altitude_m + 0.5 * t.speed_mps * t.speed_mps,
-        lever_m: lever_at(model, &t.state(), &t.input()).lever_m,
-        trim_within_alpha_limits: (lo..=hi).contains(&t.alpha_rad),
     }
 }
 

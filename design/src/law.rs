@@ -43,6 +43,29 @@ pub struct Reference {
     pub trim_within_alpha_limits: bool,
 }
 
+impl Reference {
+    /// The reference record of a law that designs at a trim `t` of its model (the trim's
+    /// attitude, the density and the lever there), for a law of one's own: what a flight
+    /// reports of a reference. `Λ₀ = g/ρ₀` is the trim's lift balance (equal to the paper's
+    /// ᾱ₀ φ(V₀) where the model's lift is the paper's).
+    pub fn at_trim(model: &DesignVehicle, t: &waverider_model::TrimPoint) -> Reference {
+        let env = model.environment;
+        let rho0 = env.density(t.altitude_m);
+        let (lo, hi) = model.limits().alpha_rad;
+        Reference {
+            altitude_m: t.altitude_m,
+            speed_mps: t.speed_mps,
+            theta0_rad: t.alpha_rad,
+            alpha_bar0_rad: t.alpha_rad - model.effective_lift().alpha_l0_rad,
+            rho0,
+            lambda0: env.gravity_mps2 / rho0,
+            energy0: env.gravity_mps2 * t.altitude_m + 0.5 * t.speed_mps * t.speed_mps,
+            lever_m: waverider_model::lever_at(model, &t.state(), &t.input()).lever_m,
+            trim_within_alpha_limits: (lo..=hi).contains(&t.alpha_rad),
+        }
+    }
+}
+
 /// The guidance-and-backstepping control law of the paper, on the controller's model.
 ///
 /// The controller knows only the design model (possibly scaled by a model-error case); it

@@ -159,29 +159,12 @@ impl LqrShell {
         ]
     }
 
-    /// The level `m² / (aᵀ P⁻¹ a)` of the ellipsoid `{eᵀPe ≤ c}` that touches `a·e = m`
-    /// (0 for a margin that is not positive).
-    fn touching_level(&self, a: &SVector<f64, N_E>, m: f64) -> f64 {
-        self.w.level_within(a, m)
-    }
-
     /// The largest level of W whose sublevel set lies where the law is linear (module
     /// docs), and the half-space that bounds it.
     pub fn level_limit(&self) -> LevelLimit {
-        let mut best = LevelLimit {
-            level: f64::INFINITY,
-            limited_by: String::new(),
-        };
-        for (a, m, name) in self.half_spaces() {
-            let level = self.touching_level(&a, m);
-            if level < best.level {
-                best = LevelLimit {
-                    level,
-                    limited_by: name.to_string(),
-                };
-            }
-        }
-        best
+        self.w
+            .level_limit(self.half_spaces())
+            .expect("ten half-spaces")
     }
 }
 
@@ -579,8 +562,9 @@ mod tests {
             .into_iter()
             .min_by(|x, y| {
                 shell
-                    .touching_level(&x.0, x.1)
-                    .total_cmp(&shell.touching_level(&y.0, y.1))
+                    .w
+                    .level_within(&x.0, x.1)
+                    .total_cmp(&shell.w.level_within(&y.0, y.1))
             })
             .unwrap();
         assert_eq!(name, limit.limited_by);

@@ -64,8 +64,8 @@ use waverider_analysis::scenario::Scenario;
 use waverider_analysis::{AnalysisError, Complex};
 use waverider_design::{ControlOutput, DesignError, FlightLaw, GainsFile, Reference, Saturations};
 use waverider_model::{
-    lever_at, trim, DesignVehicle, InputLimits, InputVector, ModelScaling, Plant, StateVector,
-    TrimError, TrimPoint, TrimSettings, VehicleParams,
+    trim, DesignVehicle, InputLimits, InputVector, ModelScaling, Plant, StateVector, TrimError,
+    TrimPoint, TrimSettings, VehicleParams,
 };
 
 /// The law's name (`--law lqr`, `law = "lqr"`).
@@ -346,7 +346,7 @@ impl LqrLaw {
     ) -> Result<LqrLaw, DesignError> {
         let point = LqrDesignPoint::design(&model, &weights, altitude_m, speed_mps)?;
         let limits = model.limits();
-        let reference = reference_of(&model, &point.trim);
+        let reference = Reference::at_trim(&model, &point.trim);
         Ok(LqrLaw {
             model,
             weights,
@@ -394,28 +394,6 @@ impl LqrLaw {
     }
 }
 
-/// The reference record of the flight: the trim's attitude, the density and the lever at
-/// the trim (what the flight reports of a reference; the paper's ᾱ₀ and Λ(V₀) are the
-/// model's own numbers at the same trim).
-fn reference_of(model: &DesignVehicle, t: &TrimPoint) -> Reference {
-    let env = model.environment;
-    let rho0 = env.density(t.altitude_m);
-    let lever_m = lever_at(model, &t.state(), &t.input()).lever_m;
-    let (lo, hi) = model.limits().alpha_rad;
-    let alpha_bar0_rad = t.alpha_rad - model.effective_lift().alpha_l0_rad;
-    Reference {
-        altitude_m: t.altitude_m,
-        speed_mps: t.speed_mps,
-        theta0_rad: t.alpha_rad,
-        alpha_bar0_rad,
-        rho0,
-        lambda0: env.gravity_mps2 / rho0,
-        energy0: env.gravity_mps2 * t.altitude_m + 0.5 * t.speed_mps * t.speed_mps,
-        lever_m,
-        trim_within_alpha_limits: (lo..=hi).contains(&t.alpha_rad),
-    }
-}
-
 impl FlightLaw for LqrLaw {
     type Gain = f64;
 
@@ -459,7 +437,7 @@ impl FlightLaw for LqrLaw {
 
     fn set_reference(&mut self, altitude_m: f64, speed_mps: f64) -> Result<(), DesignError> {
         self.point = LqrDesignPoint::design(&self.model, &self.weights, altitude_m, speed_mps)?;
-        self.reference = reference_of(&self.model, &self.point.trim);
+        self.reference = Reference::at_trim(&self.model, &self.point.trim);
         self.integrals = [0.0; 2];
         Ok(())
     }
@@ -475,7 +453,7 @@ impl FlightLaw for LqrLaw {
             self.reference.speed_mps,
         ) {
             self.point = point;
-            self.reference = reference_of(&self.model, &self.point.trim);
+            self.reference = Reference::at_trim(&self.model, &self.point.trim);
         }
     }
 

@@ -193,6 +193,23 @@ impl<const N: usize> QuadraticLyapunov<N> {
         }
     }
 
+    /// The largest level whose sublevel set lies in every half-space `a·e ≤ m` of
+    /// `half_spaces` (each named), and the one that bounds it (the first of equal ones);
+    /// `None` for no half-space. A linear law's [`CertifiableLaw::largest_level`]: the
+    /// half-spaces where nothing saturates, clips or leaves a limit.
+    pub fn level_limit<'a>(
+        &self,
+        half_spaces: impl IntoIterator<Item = (nalgebra::SVector<f64, N>, f64, &'a str)>,
+    ) -> Option<LevelLimit> {
+        half_spaces
+            .into_iter()
+            .map(|(a, m, name)| LevelLimit {
+                level: self.level_within(&a, m),
+                limited_by: name.to_string(),
+            })
+            .min_by(|x, y| x.level.total_cmp(&y.level))
+    }
+
     /// The largest offset of each state within `{W ≤ c}`: `√(c (P⁻¹)_ii)`.
     pub fn extent(&self, c: f64) -> [f64; N] {
         std::array::from_fn(|i| (c * self.v.row(i).norm_squared()).sqrt())
