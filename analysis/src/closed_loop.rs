@@ -166,23 +166,37 @@ pub fn closed_loop_modes(
                 .collect()
         })
         .collect();
-    let a = DMatrix::from_fn(nz, nz, |i, j| jacobian[i][j]);
+    modes_of(
+        law.kind().name(),
+        CLOSED_LOOP_STATES[..nz].iter().copied(),
+        jacobian,
+        residual,
+    )
+}
+
+/// The modes of the square Jacobian `jacobian` (rows and columns in the order of `states`):
+/// its eigenvalues, spectral abscissa and stability.
+fn modes_of<'a>(
+    law: &str,
+    states: impl IntoIterator<Item = &'a str>,
+    jacobian: Vec<Vec<f64>>,
+    rest_residual: f64,
+) -> Result<ClosedLoopModes, AnalysisError> {
+    let n = jacobian.len();
+    let a = DMatrix::from_fn(n, n, |i, j| jacobian[i][j]);
     let eigenvalues = eigenvalues(&a)?;
     let abscissa = eigenvalues
         .iter()
         .map(|e| e.re)
         .fold(f64::NEG_INFINITY, f64::max);
     Ok(ClosedLoopModes {
-        law: law.kind().name().into(),
-        states: CLOSED_LOOP_STATES[..nz]
-            .iter()
-            .map(|s| s.to_string())
-            .collect(),
+        law: law.to_string(),
+        states: states.into_iter().map(str::to_string).collect(),
         jacobian,
         eigenvalues,
         spectral_abscissa_per_s: abscissa,
         stable: abscissa < 0.0,
-        rest_residual: residual,
+        rest_residual,
     })
 }
 
@@ -216,25 +230,7 @@ pub fn linearised_closed_loop<L: LinearisableLaw<N>, const N: usize>(
         })
         .collect();
     let residual = f.iter().map(|fi| fi.re.abs()).fold(0.0, f64::max);
-    let a = DMatrix::from_fn(N, N, |i, j| jacobian[i][j]);
-    let eigenvalues = eigenvalues(&a)?;
-    let abscissa = eigenvalues
-        .iter()
-        .map(|e| e.re)
-        .fold(f64::NEG_INFINITY, f64::max);
-    Ok(ClosedLoopModes {
-        law: law.law_name().to_string(),
-        states: law
-            .loop_state_names()
-            .iter()
-            .map(|s| s.to_string())
-            .collect(),
-        jacobian,
-        eigenvalues,
-        spectral_abscissa_per_s: abscissa,
-        stable: abscissa < 0.0,
-        rest_residual: residual,
-    })
+    modes_of(law.law_name(), law.loop_state_names(), jacobian, residual)
 }
 
 /// Both laws' closed loops at one schedule point.
