@@ -63,11 +63,32 @@ pub struct FlightArgs {
     pub json: bool,
 }
 
+/// A verification (the paper's decomposition, or a law's own rate) and the files written.
 #[derive(Debug, Serialize)]
-struct VerifyJson<'a> {
+struct VerifyJson<'a, R> {
     #[serde(flatten)]
-    result: &'a FlightVerification,
+    result: &'a R,
     files: Vec<String>,
+}
+
+/// The flight's plant, and `--out`'s directory made: what both verifications need before
+/// they fly.
+fn plant_and_out_dir(
+    params: &waverider_model::VehicleParams,
+    a: &FlightArgs,
+    scenario: &Scenario,
+) -> anyhow::Result<waverider_analysis::BuiltinVehicle> {
+    let plant = build_plant(
+        params,
+        a.flight.plant,
+        a.flight.truth_aero,
+        scenario.start.mass_kg,
+    )?;
+    if let Some(dir) = &a.out {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
+    }
+    Ok(plant)
 }
 
 pub(super) fn run_flight(cli: &Cli, a: &FlightArgs) -> anyhow::Result<String> {
@@ -106,16 +127,7 @@ pub(super) fn run_flight(cli: &Cli, a: &FlightArgs) -> anyhow::Result<String> {
     // Refused before anything is written (the decomposition is the paper's).
     law.require_paper_structure("verify flight")
         .map_err(AnalysisError::from)?;
-    let plant = build_plant(
-        &params,
-        a.flight.plant,
-        a.flight.truth_aero,
-        scenario.start.mass_kg,
-    )?;
-    if let Some(dir) = &a.out {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
-    }
+    let plant = plant_and_out_dir(&params, a, &scenario)?;
     let mut progress = ProgressReporter::new(a.json, "verifying");
     let (result, samples) =
         verify_flight(&plant, law, &scenario, &a.flight.case, &settings, |p| {
@@ -323,13 +335,6 @@ fn render(r: &FlightVerification, files: &[String]) -> String {
     out
 }
 
-#[derive(Debug, Serialize)]
-struct RateJson<'a> {
-    #[serde(flatten)]
-    result: &'a waverider_analysis::verify::flight_rate::RateVerification,
-    files: Vec<String>,
-}
-
 /// `verify flight` of a law with its own rate (`--law lqr`): W = e'Pe and the law's exact
 /// Ẇ along the flight, checked against W's change between instants; the intervals where W
 /// increases.
@@ -340,16 +345,7 @@ fn run_flight_rate<L: waverider_design::FlightLaw<Gain = f64> + Clone>(
     law: L,
     settings: &VerifyFlightSettings,
 ) -> anyhow::Result<String> {
-    let plant = build_plant(
-        params,
-        a.flight.plant,
-        a.flight.truth_aero,
-        scenario.start.mass_kg,
-    )?;
-    if let Some(dir) = &a.out {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
-    }
+    let plant = plant_and_out_dir(params, a, scenario)?;
     let mut progress = ProgressReporter::new(a.json, "verifying");
     let (result, samples) = waverider_analysis::verify::flight_rate::verify_flight_rate(
         &plant,
@@ -367,7 +363,7 @@ fn run_flight_rate<L: waverider_design::FlightLaw<Gain = f64> + Clone>(
         files.extend(crate::cli::file_names(&written));
     }
     let text = if a.json {
-        to_json(&RateJson {
+        to_json(&VerifyJson {
             result: &result,
             files,
         })?
