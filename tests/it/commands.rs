@@ -846,14 +846,7 @@ fn the_lqr_certificate_at_24km_mach5_is_proven_and_rechecked_from_its_file() {
     );
     assert_eq!(j["extent"].as_array().unwrap().len(), 7);
     let file = out.join("certificate.json");
-    let check = |path: &Path| {
-        run(&[
-            "verify".into(),
-            "check-certificate".into(),
-            path.display().to_string(),
-        ])
-    };
-    let ok = check(&file);
+    let ok = check_certificate(&file);
     assert_eq!(
         ok.status.code(),
         Some(0),
@@ -870,7 +863,7 @@ fn the_lqr_certificate_at_24km_mach5_is_proven_and_rechecked_from_its_file() {
     lie["certificate"]["leaves"][k]["kind"] = "outside".into();
     let altered = dir.path().join("lqr-altered.json");
     std::fs::write(&altered, serde_json::to_string(&lie).unwrap()).unwrap();
-    let o = check(&altered);
+    let o = check_certificate(&altered);
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stdout).contains("does not hold again"));
     // One leaf dropped: the leaves no longer tile the box.
@@ -880,7 +873,7 @@ fn the_lqr_certificate_at_24km_mach5_is_proven_and_rechecked_from_its_file() {
         .remove(k);
     let cut = dir.path().join("lqr-cut.json");
     std::fs::write(&cut, serde_json::to_string(&cert).unwrap()).unwrap();
-    let o = check(&cut);
+    let o = check_certificate(&cut);
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stdout).contains("cover"));
 }
@@ -903,14 +896,7 @@ fn check_certificate_accepts_a_certificate_and_rejects_it_altered() {
         let png = out.join(format!("certificate_slices_{slice}.png"));
         assert!(png.is_file(), "{} missing", png.display());
     }
-    let check = |path: &Path| {
-        run(&[
-            "verify".into(),
-            "check-certificate".into(),
-            path.display().to_string(),
-        ])
-    };
-    let ok = check(&file);
+    let ok = check_certificate(&file);
     assert_eq!(
         ok.status.code(),
         Some(0),
@@ -943,7 +929,7 @@ fn check_certificate_accepts_a_certificate_and_rejects_it_altered() {
     cert["result"]["tree"]["nodes"] = serde_json::json!(&nodes[..nodes.len() - 1]);
     let truncated = dir.path().join("truncated.json");
     std::fs::write(&truncated, serde_json::to_string(&cert).unwrap()).unwrap();
-    let o = check(&truncated);
+    let o = check_certificate(&truncated);
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("bisection tree: the tree ends after"), "{err}");
@@ -956,7 +942,7 @@ fn check_certificate_accepts_a_certificate_and_rejects_it_altered() {
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stdout).contains("budget-exhausted"));
     assert!(String::from_utf8_lossy(&o.stderr).contains("the box or time budget ran out"));
-    let bad = check(&altered);
+    let bad = check_certificate(&altered);
     assert_eq!(bad.status.code(), Some(1));
     let err = String::from_utf8_lossy(&bad.stderr);
     assert!(err.contains("does not hold"), "{err}");
@@ -1172,6 +1158,15 @@ fn help_answers_for_every_command_of_the_tree() {
             "{want} missing from the command tree: {seen:?}"
         );
     }
+}
+
+/// `waverider verify check-certificate PATH`.
+fn check_certificate(path: &Path) -> Output {
+    run(&[
+        "verify".into(),
+        "check-certificate".into(),
+        path.display().to_string(),
+    ])
 }
 
 fn run(args: &[String]) -> Output {
