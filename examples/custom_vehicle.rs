@@ -8,7 +8,7 @@
 //! `waverider_model::trim` and linearises it with `waverider_analysis::linearize`, exactly
 //! as the CLI does for the built-in vehicles.
 //!
-//! Run: `cargo run --release --example custom_vehicle`
+//! Run: `cargo run --release --features examples --example custom_vehicle`
 
 use num_dual::DualNum;
 use waverider_analysis::{linearize, Linearization};

@@ -47,7 +47,7 @@
 //! [`TrimReport`]), and is trimmed with `waverider_model::trim` and linearised with
 //! `waverider_analysis::linearize`, as the CLI does for the built-in vehicles.
 //!
-//! Run: `cargo run --release --example unstable_vehicle`
+//! Run: `cargo run --release --features examples --example unstable_vehicle`
 
 use num_dual::DualNum;
 use waverider_analysis::{linearize, Linearization, TrimReport};

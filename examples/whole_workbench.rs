@@ -8,7 +8,7 @@
 //! against the user's plant, and run a 100-run campaign.
 //!
 //! ```text
-//! cargo run --release --example whole_workbench
+//! cargo run --release --features examples --example whole_workbench
 //! ```
 
 use nalgebra::SVector;
@@ -18,7 +18,7 @@ use waverider_analysis::flight::{
 };
 use waverider_analysis::montecarlo::{run_campaign, summarise, Campaign, CampaignProblem};
 use waverider_analysis::scenario::Scenario;
-use waverider_analysis::tune::{Targets, TuneSettings, TuneStatus, TuningProblem};
+use waverider_analysis::tune::{LawTuningProblem, Targets, TuneSettings, TuneStatus};
 use waverider_analysis::verify::{verify_flight, Outcome, RegionProblem, VerifyFlightSettings};
 use waverider_analysis::{AnalysisError, OperatingPoint};
 use waverider_design::{Gains, LeverMode};
@@ -191,15 +191,15 @@ pub fn tour<P: MassStatePlant + Clone>(
         max_iterations: tune_iterations,
         ..TuneSettings::for_vehicle(params)
     };
-    let tuned = TuningProblem::new(
+    let (tuned, tuned_law) = LawTuningProblem::new(
         params,
         plant,
-        Gains::default(),
+        PaperLaw::new(Gains::default()),
         Targets::default(),
         settings,
     )?
     .tune(|_| {})?;
-    let tuned_step = fly(tuned.gains)?;
+    let tuned_step = fly(tuned_law.gains)?;
     let launch = Scenario::load("unhealthy-launch", params)?;
     let campaign = Campaign::default();
     let problem = CampaignProblem {
@@ -221,7 +221,7 @@ pub fn tour<P: MassStatePlant + Clone>(
         verify_outcome: verification.outcome,
         region_violation_fraction: region.violation_fraction,
         tune_status: tuned.status,
-        tuned: tuned.gains,
+        tuned: tuned_law.gains,
         tuned_step,
         campaign_success_rate: summarise(&runs).success_rate,
     })

@@ -244,7 +244,7 @@ impl Gains {
             return Err(DesignError::Parse {
                 source_name: source_name.into(),
                 message: format!(
-                    "law = \"{}\" is not accepted here: this workflow flies the paper's law only (simulate and montecarlo take --law or law = \"integral\")",
+                    "law = \"{}\" is not accepted here: this workflow takes the paper's gains (the commands with --law fly the other laws: simulate, montecarlo, verify, tune, schedule --closed-loop)",
                     file.law.name()
                 ),
             });

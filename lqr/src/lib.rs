@@ -55,14 +55,19 @@
 pub mod certificate;
 
 use nalgebra::{DMatrix, SMatrix, SVector};
+use num_dual::Dual;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use waverider_analysis::flight::LawDesign;
 use waverider_analysis::linearize::jacobians;
 use waverider_analysis::riccati::{solve_care, CareSolution};
 use waverider_analysis::scenario::Scenario;
+use waverider_analysis::tune::{GainRange, RegionCheck, TunableLaw};
+use waverider_analysis::verify::certify::shell::LawRegionSettings;
 use waverider_analysis::{AnalysisError, Complex};
-use waverider_design::{ControlOutput, DesignError, FlightLaw, GainsFile, Reference, Saturations};
+use waverider_design::{
+    ControlOutput, DesignError, FlightLaw, GainScalar, GainsFile, Reference, Saturations, WithGains,
+};
 use waverider_model::{
     trim, DesignVehicle, InputLimits, InputVector, ModelScaling, Plant, StateVector, TrimError,
     TrimPoint, TrimSettings, VehicleParams,
@@ -324,19 +329,159 @@ impl LqrDesignPoint {
     }
 }
 
-/// The gain-scheduled LQR with integral action (crate docs).
+/// The gain-scheduled LQR with integral action (crate docs), over a scalar `G`: `f64` for
+/// flights, or a dual number whose directions are (functions of) the weights, so that a
+/// tuning flight carries the exact derivatives of its gain with respect to them
+/// ([`LiftedGains`]).
 #[derive(Debug, Clone, PartialEq)]
-pub struct LqrLaw {
+pub struct LqrLaw<G = f64> {
     model: DesignVehicle,
     weights: LqrWeights,
+    /// The weights as `G` (the values of [`WEIGHT_NAMES`]; `G::from` of `weights` unless
+    /// lifted by a tuning).
+    lifted: [G; N_WEIGHTS],
     limits: InputLimits,
     reference: Reference,
     point: LqrDesignPoint,
+    gains: LiftedGains<G>,
     /// (z_h m·s, z_V m).
-    integrals: [f64; 2],
+    integrals: [G; 2],
 }
 
-impl LqrLaw {
+/// The number of weights ([`WEIGHT_NAMES`]).
+pub const N_WEIGHTS: usize = WEIGHT_NAMES.len();
+
+/// The gain and the Riccati solution of a design point over `G`: their values are the
+/// design's K and P exactly, and their derivatives with respect to the weights are the
+/// implicit derivatives of the Riccati equation — with `A_cl = A_e − B_e K`,
+///
+/// ```text
+/// A_clᵀ dP + dP A_cl + dQ + Kᵀ dR K = 0,     dK = R⁻¹ (B_eᵀ dP − dR K)
+/// ```
+///
+/// (one Lyapunov equation, solved once per design for every direction together).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LiftedGains<G> {
+    /// K (2×7), by rows.
+    pub k: [[G; N_E]; 2],
+    /// P (7×7), by rows.
+    pub p: [[G; N_E]; N_E],
+}
+
+impl<G: GainScalar> LiftedGains<G> {
+    /// K and P of `point` with the derivatives of the weights `lifted` (the values of
+    /// [`WEIGHT_NAMES`] as `G`, whose real parts are `weights`').
+    pub fn of(
+        point: &LqrDesignPoint,
+        lifted: &[G; N_WEIGHTS],
+    ) -> Result<LiftedGains<G>, DesignError> {
+        let k0 = point.k;
+        let p0 = point.p;
+        // The weights' variations: dQ, dR as G values with zero real part.
+        let rad = G::from(std::f64::consts::PI / 180.0);
+        let state_max = [
+            lifted[0],
+            lifted[1],
+            lifted[2] * rad,
+            lifted[3] * rad,
+            lifted[4] * rad,
+            lifted[5],
+            lifted[6],
+        ];
+        let input_max = [lifted[7], lifted[8] * rad];
+        let variation = |m: G| {
+            let w = (m * m).recip();
+            w - G::from(w.re())
+        };
+        let dq = state_max.map(variation);
+        let dr = input_max.map(variation);
+        let from = |m: &SMatrix<f64, 2, N_E>| -> [[G; N_E]; 2] {
+            std::array::from_fn(|i| std::array::from_fn(|j| G::from(m[(i, j)])))
+        };
+        let from_p = |m: &SMatrix<f64, N_E, N_E>| -> [[G; N_E]; N_E] {
+            std::array::from_fn(|i| std::array::from_fn(|j| G::from(m[(i, j)])))
+        };
+        if G::NDERIV == 0 {
+            // f64: no derivative to carry; K and P as designed.
+            return Ok(LiftedGains {
+                k: from(&k0),
+                p: from_p(&p0),
+            });
+        }
+        // C = dQ + Kᵀ dR K (symmetric), then A_clᵀ X + X A_cl = −C by the Kronecker form
+        // (I ⊗ A_clᵀ + A_clᵀ ⊗ I) vec X = −vec C (column-major vec).
+        let a_cl = point.a - point.b * k0;
+        let mut c: [[G; N_E]; N_E] = std::array::from_fn(|_| [G::from(0.0); N_E]);
+        for i in 0..N_E {
+            for j in 0..N_E {
+                let mut v = G::from(0.0);
+                for (r, d) in dr.iter().enumerate() {
+                    v += *d * (k0[(r, i)] * k0[(r, j)]);
+                }
+                if i == j {
+                    v += dq[i];
+                }
+                c[i][j] = v;
+            }
+        }
+        const M: usize = N_E * N_E;
+        let mut kron = DMatrix::<f64>::zeros(M, M);
+        for col in 0..N_E {
+            for row in 0..N_E {
+                let at = col * N_E + row; // X[row, col]
+                for k in 0..N_E {
+                    // (A_clᵀ X)[row, col] = Σ_k A_cl[k, row] X[k, col]
+                    kron[(at, col * N_E + k)] += a_cl[(k, row)];
+                    // (X A_cl)[row, col] = Σ_k X[row, k] A_cl[k, col]
+                    kron[(at, k * N_E + row)] += a_cl[(k, col)];
+                }
+            }
+        }
+        let inverse = kron.try_inverse().ok_or_else(|| DesignError::Law {
+            law: NAME,
+            message: "the Lyapunov equation of the gain's derivatives is singular \
+                      (a closed-loop eigenvalue pair sums to zero)"
+                .into(),
+        })?;
+        let x: [[G; N_E]; N_E] = std::array::from_fn(|row| {
+            std::array::from_fn(|col| {
+                let at = col * N_E + row;
+                let mut v = G::from(0.0);
+                for cc in 0..N_E {
+                    for (rr, c_row) in c.iter().enumerate() {
+                        let m = inverse[(at, cc * N_E + rr)];
+                        if m != 0.0 {
+                            v -= c_row[cc] * m;
+                        }
+                    }
+                }
+                v
+            })
+        });
+        // P + X (symmetrised), and K = R⁻¹ B_eᵀ P to first order, its value K exactly.
+        let mut p = from_p(&p0);
+        for i in 0..N_E {
+            for j in 0..N_E {
+                p[i][j] += (x[i][j] + x[j][i]) * 0.5;
+            }
+        }
+        let r_inv = input_max.map(|m| m * m);
+        let mut k = from(&k0);
+        for r in 0..2 {
+            for j in 0..N_E {
+                let mut bp = G::from(0.0);
+                for (i, row) in p.iter().enumerate() {
+                    bp += row[j] * point.b[(i, r)];
+                }
+                let kc = r_inv[r] * bp;
+                k[r][j] += kc - G::from(kc.re());
+            }
+        }
+        Ok(LiftedGains { k, p })
+    }
+}
+
+impl LqrLaw<f64> {
     /// The LQR on `model` with `weights`, designed at the reference (h₀ m, V₀ m/s).
     pub fn new(
         model: DesignVehicle,
@@ -344,16 +489,52 @@ impl LqrLaw {
         altitude_m: f64,
         speed_mps: f64,
     ) -> Result<LqrLaw, DesignError> {
+        LqrLaw::lifted(model, weights, weights.values(), altitude_m, speed_mps)
+    }
+
+    /// The regulated state e at the measured `x` (unclipped), with the integrators.
+    pub fn regulated_state(&self, x: &StateVector<f64>) -> SVector<f64, N_E> {
+        SVector::from(self.regulated(x))
+    }
+}
+
+impl<G: GainScalar> LqrLaw<G> {
+    /// The LQR on `model` with the weights `lifted` (the values of [`WEIGHT_NAMES`] as `G`:
+    /// dual numbers carry the gain's derivatives with respect to them), designed at the
+    /// reference (h₀ m, V₀ m/s).
+    pub fn lifted(
+        model: DesignVehicle,
+        weights: LqrWeights,
+        lifted: [G; N_WEIGHTS],
+        altitude_m: f64,
+        speed_mps: f64,
+    ) -> Result<LqrLaw<G>, DesignError> {
+        if let Some((name, l)) = WEIGHT_NAMES
+            .iter()
+            .zip(&lifted)
+            .zip(weights.values())
+            .find(|((_, l), v)| l.re() != *v)
+            .map(|((n, l), _)| (n, l))
+        {
+            return Err(DesignError::InvalidSetting {
+                name: format!("lqr.{name}"),
+                value: l.re(),
+                reason: "the lifted weight's value differs from the weight's".into(),
+            });
+        }
         let point = LqrDesignPoint::design(&model, &weights, altitude_m, speed_mps)?;
+        let gains = LiftedGains::of(&point, &lifted)?;
         let limits = model.limits();
         let reference = Reference::at_trim(&model, &point.trim);
         Ok(LqrLaw {
             model,
             weights,
+            lifted,
             limits,
             reference,
             point,
-            integrals: [0.0; 2],
+            gains,
+            integrals: [G::from(0.0); 2],
         })
     }
 
@@ -367,53 +548,92 @@ impl LqrLaw {
         &self.weights
     }
 
+    /// The gain and the Riccati solution over `G`.
+    pub fn lifted_gains(&self) -> &LiftedGains<G> {
+        &self.gains
+    }
+
     /// The controller's model.
     pub fn model(&self) -> &DesignVehicle {
         &self.model
     }
 
-    /// The regulated state e at the measured `x` (unclipped), with the integrators.
-    pub fn regulated_state(&self, x: &StateVector<f64>) -> SVector<f64, N_E> {
+    /// e at `x` (unclipped), with the integrators.
+    fn regulated(&self, x: &StateVector<G>) -> [G; N_E] {
         let t = &self.point.trim;
-        SVector::from([
-            x[0] - t.altitude_m,
-            x[1] - t.speed_mps,
+        [
+            x[0] - G::from(t.altitude_m),
+            x[1] - G::from(t.speed_mps),
             x[2],
-            x[3] - t.alpha_rad,
+            x[3] - G::from(t.alpha_rad),
             x[4],
             self.integrals[0],
             self.integrals[1],
-        ])
+        ]
     }
 
-    fn clipped(&self, e: &SVector<f64, N_E>) -> (SVector<f64, N_E>, bool) {
-        let mut c = *e;
-        c[0] = e[0].clamp(-self.weights.altitude_clip_m, self.weights.altitude_clip_m);
-        c[1] = e[1].clamp(-self.weights.speed_clip_mps, self.weights.speed_clip_mps);
-        (c, c[0] != e[0] || c[1] != e[1])
+    /// e with h − h₀ and V − V₀ clipped to ±(h_clip, V_clip), and whether a clip acts.
+    fn clipped(&self, e: &[G; N_E]) -> ([G; N_E], bool) {
+        let clip = |v: G, c: G| {
+            if v.re() > c.re() {
+                (c, true)
+            } else if v.re() < -c.re() {
+                (-c, true)
+            } else {
+                (v, false)
+            }
+        };
+        let mut out = *e;
+        let (h, ch) = clip(e[0], self.lifted[9]);
+        let (v, cv) = clip(e[1], self.lifted[10]);
+        out[0] = h;
+        out[1] = v;
+        (out, ch || cv)
+    }
+
+    /// Redesigns at (h₀ m, V₀ m/s) on the model as it is.
+    fn redesign(&mut self, altitude_m: f64, speed_mps: f64) -> Result<(), DesignError> {
+        let point = LqrDesignPoint::design(&self.model, &self.weights, altitude_m, speed_mps)?;
+        self.gains = LiftedGains::of(&point, &self.lifted)?;
+        self.point = point;
+        self.reference = Reference::at_trim(&self.model, &self.point.trim);
+        Ok(())
     }
 }
 
-impl FlightLaw for LqrLaw {
-    type Gain = f64;
+/// `v` clamped to [lo, hi] on its value (the derivative of a clamped value is zero).
+fn saturate<G: GainScalar>(v: G, (lo, hi): (f64, f64)) -> G {
+    if v.re() > hi {
+        G::from(hi)
+    } else if v.re() < lo {
+        G::from(lo)
+    } else {
+        v
+    }
+}
+
+impl<G: GainScalar> FlightLaw for LqrLaw<G> {
+    type Gain = G;
 
     fn name(&self) -> &'static str {
         NAME
     }
 
     #[inline]
-    fn control(&self, x: &StateVector<f64>, _u_held: &InputVector<f64>) -> ControlOutput {
-        let e = self.regulated_state(x);
-        let (ec, _) = self.clipped(&e);
-        let du = self.point.k * ec;
+    fn control(&self, x: &StateVector<G>, _u_held: &InputVector<G>) -> ControlOutput<G> {
+        let (ec, _) = self.clipped(&self.regulated(x));
         let t = &self.point.trim;
-        let eta_command = t.eta - du[0];
-        let delta_command_rad = t.delta_rad - du[1];
-        let (el, eh) = self.limits.eta;
-        let (dl, dh) = self.limits.delta_rad;
-        let eta = eta_command.clamp(el, eh);
-        let delta_rad = delta_command_rad.clamp(dl, dh);
-        let alpha = x[3] - x[2];
+        let mut du = [G::from(0.0); 2];
+        for (r, d) in du.iter_mut().enumerate() {
+            for (k, e) in self.gains.k[r].iter().zip(&ec) {
+                *d += *k * *e;
+            }
+        }
+        let eta_command = G::from(t.eta) - du[0];
+        let delta_command_rad = G::from(t.delta_rad) - du[1];
+        let eta = saturate(eta_command, self.limits.eta);
+        let delta_rad = saturate(delta_command_rad, self.limits.delta_rad);
+        let alpha = (x[3] - x[2]).re();
         let (al, ah) = self.limits.alpha_rad;
         let saturations = Saturations {
             eta: eta != eta_command,
@@ -426,19 +646,18 @@ impl FlightLaw for LqrLaw {
             delta_rad,
             eta_command,
             delta_command_rad,
-            theta_c_rad: t.alpha_rad,
-            theta_c_dot_rad_s: 0.0,
-            q_c_rad_s: 0.0,
-            q_c_dot_rad_s2: 0.0,
+            theta_c_rad: G::from(t.alpha_rad),
+            theta_c_dot_rad_s: G::from(0.0),
+            q_c_rad_s: G::from(0.0),
+            q_c_dot_rad_s2: G::from(0.0),
             gamma_d_rad: x[2],
             saturations,
         }
     }
 
     fn set_reference(&mut self, altitude_m: f64, speed_mps: f64) -> Result<(), DesignError> {
-        self.point = LqrDesignPoint::design(&self.model, &self.weights, altitude_m, speed_mps)?;
-        self.reference = Reference::at_trim(&self.model, &self.point.trim);
-        self.integrals = [0.0; 2];
+        self.redesign(altitude_m, speed_mps)?;
+        self.integrals = [G::from(0.0); 2];
         Ok(())
     }
 
@@ -446,15 +665,8 @@ impl FlightLaw for LqrLaw {
         self.model.set_mass(mass_kg);
         // The trim moves with the mass; a reference the lighter model cannot trim keeps
         // the design it has (the flight goes on with the last gain).
-        if let Ok(point) = LqrDesignPoint::design(
-            &self.model,
-            &self.weights,
-            self.reference.altitude_m,
-            self.reference.speed_mps,
-        ) {
-            self.point = point;
-            self.reference = Reference::at_trim(&self.model, &self.point.trim);
-        }
+        let (h, v) = (self.reference.altitude_m, self.reference.speed_mps);
+        let _ = self.redesign(h, v);
     }
 
     fn reference(&self) -> &Reference {
@@ -469,9 +681,14 @@ impl FlightLaw for LqrLaw {
         self.model.environment.speed_of_sound_mps
     }
 
-    fn lyapunov_values(&self, x: &StateVector<f64>, _out: &ControlOutput) -> [f64; 3] {
-        let e = self.regulated_state(x);
-        let w = (e.transpose() * self.point.p * e)[(0, 0)];
+    fn lyapunov_values(&self, x: &StateVector<G>, _out: &ControlOutput<G>) -> [G; 3] {
+        let e = self.regulated(x);
+        let mut w = G::from(0.0);
+        for (i, row) in self.gains.p.iter().enumerate() {
+            for (j, p) in row.iter().enumerate() {
+                w += e[i] * *p * e[j];
+            }
+        }
         [w; 3]
     }
 
@@ -480,32 +697,39 @@ impl FlightLaw for LqrLaw {
     }
 
     /// `Ẇ = 2 ėᵀPe` with `ė = (ẋ, ż)`, `ż` the integrators' rate in [`FlightLaw::advance`]
-    /// (zero while it holds them), from one evaluation of W on `Dual64` in that direction.
+    /// (zero while it holds them), from one evaluation of W on a dual number in that
+    /// direction.
     fn lyapunov_rate(
         &self,
-        x: &StateVector<f64>,
-        xdot: &StateVector<f64>,
-        out: &ControlOutput,
-    ) -> Option<f64> {
-        let e = self.regulated_state(x);
+        x: &StateVector<G>,
+        xdot: &StateVector<G>,
+        out: &ControlOutput<G>,
+    ) -> Option<G> {
+        let e = self.regulated(x);
         let (_, clipped) = self.clipped(&e);
         let running = !(out.saturations.any() || clipped);
-        let z_rate = if running { [e[0], e[1]] } else { [0.0; 2] };
+        let zero = G::from(0.0);
+        let z_rate = if running { [e[0], e[1]] } else { [zero; 2] };
         let edot = [
             xdot[0], xdot[1], xdot[2], xdot[3], xdot[4], z_rate[0], z_rate[1],
         ];
-        let ed: SVector<num_dual::Dual64, N_E> =
-            SVector::from_fn(|i, _| num_dual::Dual64::new(e[i], edot[i]));
-        let p = self.point.p.map(num_dual::Dual64::from);
-        Some((ed.transpose() * p * ed)[(0, 0)].eps)
+        let ed: [Dual<G>; N_E] = std::array::from_fn(|i| Dual::new(e[i], edot[i]));
+        let mut w = Dual::from_re(zero);
+        for (i, row) in self.gains.p.iter().enumerate() {
+            for (j, p) in row.iter().enumerate() {
+                w += ed[i] * Dual::from_re(*p) * ed[j];
+            }
+        }
+        Some(w.eps)
     }
 
-    fn advance(&mut self, x: &StateVector<f64>, out: &ControlOutput, dt_s: f64) {
+    fn advance(&mut self, x: &StateVector<G>, out: &ControlOutput<G>, dt_s: f64) {
         // Conditional integration (crate docs).
-        let (_, clipped) = self.clipped(&self.regulated_state(x));
+        let (_, clipped) = self.clipped(&self.regulated(x));
         if !(out.saturations.any() || clipped) {
-            self.integrals[0] += dt_s * (x[0] - self.point.trim.altitude_m);
-            self.integrals[1] += dt_s * (x[1] - self.point.trim.speed_mps);
+            let t = &self.point.trim;
+            self.integrals[0] += (x[0] - G::from(t.altitude_m)) * dt_s;
+            self.integrals[1] += (x[1] - G::from(t.speed_mps)) * dt_s;
         }
     }
 
@@ -513,7 +737,7 @@ impl FlightLaw for LqrLaw {
         &INTEGRATOR_NAMES
     }
 
-    fn states(&self) -> &[f64] {
+    fn states(&self) -> &[G] {
         &self.integrals
     }
 }
@@ -540,6 +764,141 @@ impl LawDesign for LqrDesign {
         let r0 = &scenario.references[0];
         let v0 = r0.mach * params.environment.speed_of_sound_mps;
         Ok(LqrLaw::new(model, self.weights, r0.altitude_m, v0)?)
+    }
+}
+
+/// The weights the tuner moves (`tune --law lqr`): Bryson's nine maxima and the altitude
+/// clip, the first ten of [`WEIGHT_NAMES`]. The speed clip is held: the tuning set's
+/// stresses (the unhealthy launch, the altitude step) are driven by altitude and attitude.
+pub const TUNED_WEIGHTS: usize = 10;
+
+impl LqrWeights {
+    /// The weights from their values in the order of [`WEIGHT_NAMES`].
+    pub fn from_values(v: [f64; N_WEIGHTS]) -> LqrWeights {
+        LqrWeights {
+            altitude_m: v[0],
+            speed_mps: v[1],
+            gamma_deg: v[2],
+            theta_deg: v[3],
+            q_deg_s: v[4],
+            altitude_integral_m_s: v[5],
+            speed_integral_m: v[6],
+            eta: v[7],
+            delta_deg: v[8],
+            altitude_clip_m: v[9],
+            speed_clip_mps: v[10],
+        }
+    }
+
+    /// The `[lqr]` table of a gains file (TOML), every weight written.
+    pub fn to_toml_table(&self) -> String {
+        let mut out = String::from("[lqr]\n");
+        for (name, v) in WEIGHT_NAMES.iter().zip(self.values()) {
+            out.push_str(&format!("{name} = {v:?}\n"));
+        }
+        out
+    }
+}
+
+impl TunableLaw<TUNED_WEIGHTS> for LqrDesign {
+    type Flown<G: GainScalar>
+        = LqrLaw<G>
+    where
+        Dual<G>: WithGains<G>,
+        Dual<Dual<G>>: WithGains<G>;
+
+    fn law_name(&self) -> &'static str {
+        NAME
+    }
+
+    fn parameter_names(&self) -> [&'static str; TUNED_WEIGHTS] {
+        std::array::from_fn(|i| WEIGHT_NAMES[i])
+    }
+
+    fn parameter_values(&self) -> [f64; TUNED_WEIGHTS] {
+        let v = self.weights.values();
+        std::array::from_fn(|i| v[i])
+    }
+
+    /// A decade either way of the default weight (Bryson's maxima are orders of magnitude).
+    fn default_range(&self, name: &str) -> Option<GainRange> {
+        let i = WEIGHT_NAMES[..TUNED_WEIGHTS]
+            .iter()
+            .position(|n| *n == name)?;
+        let d = LqrWeights::default().values()[i];
+        Some(GainRange {
+            min: d / 10.0,
+            max: d * 10.0,
+            preferred: None,
+            weight: 0.1,
+        })
+    }
+
+    fn flight_law<G: GainScalar>(
+        &self,
+        params: &VehicleParams,
+        scenario: &Scenario,
+        case: &ModelScaling,
+        values: &[Option<G>; TUNED_WEIGHTS],
+    ) -> Result<LqrLaw<G>, AnalysisError>
+    where
+        Dual<G>: WithGains<G>,
+        Dual<Dual<G>>: WithGains<G>,
+    {
+        let base = self.weights.values();
+        let lifted: [G; N_WEIGHTS] = std::array::from_fn(|i| match values.get(i) {
+            Some(Some(v)) => *v,
+            _ => G::from(base[i]),
+        });
+        let weights = LqrWeights::from_values(lifted.map(|v| v.re()));
+        let model = DesignVehicle::with_scaling(params, scenario.start.mass_kg, case)?;
+        let r0 = &scenario.references[0];
+        let v0 = r0.mach * params.environment.speed_of_sound_mps;
+        Ok(LqrLaw::lifted(model, weights, lifted, r0.altitude_m, v0)?)
+    }
+
+    fn with_values(&self, values: &[Option<f64>; TUNED_WEIGHTS]) -> LqrDesign {
+        let mut v = self.weights.values();
+        for (i, value) in values.iter().enumerate() {
+            if let Some(x) = value {
+                v[i] = *x;
+            }
+        }
+        LqrDesign {
+            weights: LqrWeights::from_values(v),
+        }
+    }
+
+    fn gains_file(&self) -> String {
+        format!("law = \"{NAME}\"\n\n{}", self.weights.to_toml_table())
+    }
+
+    /// [`certificate::LqrCertifyProblem::sample_region`] at the reference, initial mass,
+    /// nominal case, 4096 samples (seed 0), as `verify region --law lqr` by default.
+    fn region_check(
+        &self,
+        params: &VehicleParams,
+        altitude_m: f64,
+        mach: f64,
+    ) -> Result<Option<RegionCheck>, AnalysisError> {
+        let problem = certificate::LqrCertifyProblem {
+            altitude_m,
+            mach,
+            mass_kg: params.mass.initial_kg,
+            case: "nominal".into(),
+            scaling: ModelScaling::default(),
+            weights: self.weights,
+        };
+        let settings = LawRegionSettings {
+            samples: 4096,
+            seed: 0,
+            threads: None,
+        };
+        let r = problem.sample_region(params, &settings)?.result;
+        Ok(Some(RegionCheck {
+            violation_fraction: r.violation_fraction,
+            level_set_c: Some(r.level_set_c),
+        }))
     }
 }
 
@@ -689,6 +1048,174 @@ mod tests {
         }
         assert!(s.segments[4].final_altitude_error_m.abs() < 10.0);
         assert_eq!(s.law, NAME);
+    }
+
+    /// dK/d ln w and dP/d ln w of the lifted gains (one Lyapunov solve over
+    /// `DualSVec64<10>`, every tuned weight seeded) against central differences of whole
+    /// Riccati designs at w·e^(±1e-5), to 1e-6 of the matrices' size; the values are the
+    /// design's to the last bit.
+    #[test]
+    fn the_lifted_gains_derivatives_equal_central_differences_of_the_riccati_design() {
+        use nalgebra::Const;
+        use num_dual::{Derivative, DualSVec64};
+        const N: usize = TUNED_WEIGHTS;
+        let (model, law) = at_24km_mach5();
+        let w = *law.weights();
+        let values = w.values();
+        let lifted: [DualSVec64<N>; N_WEIGHTS] = std::array::from_fn(|i| {
+            let mut d = DualSVec64::<N>::from(values[i]);
+            if i < N {
+                d.eps = Derivative::derivative_generic(Const::<N>, Const::<1>, i) * values[i];
+            }
+            d
+        });
+        let lifted_law = LqrLaw::lifted(model.clone(), w, lifted, 24_000.0, 1500.0).unwrap();
+        let g = lifted_law.lifted_gains();
+        let d = law.design_point();
+        for r in 0..2 {
+            for j in 0..N_E {
+                assert_eq!(g.k[r][j].re, d.k[(r, j)]);
+            }
+        }
+        let (k_size, p_size) = (d.k.abs().max(), d.p.abs().max());
+        let h: f64 = 1e-5;
+        let mut moved = 0;
+        for i in 0..9 {
+            let at = |f: f64| {
+                let mut v = values;
+                v[i] *= f;
+                LqrDesignPoint::design(&model, &LqrWeights::from_values(v), 24_000.0, 1500.0)
+                    .unwrap()
+            };
+            let (up, down) = (at(h.exp()), at((-h).exp()));
+            for r in 0..2 {
+                for j in 0..N_E {
+                    let fd = (up.k[(r, j)] - down.k[(r, j)]) / (2.0 * h);
+                    let ad = g.k[r][j].eps.unwrap_generic(Const::<N>, Const::<1>)[i];
+                    assert!(
+                        (ad - fd).abs() < 1e-6 * k_size,
+                        "dK[{r},{j}]/dln {}: AD {ad:e} vs FD {fd:e}",
+                        WEIGHT_NAMES[i]
+                    );
+                    moved += usize::from(ad.abs() > 1e-3 * k_size);
+                }
+            }
+            for a in 0..N_E {
+                for b in 0..N_E {
+                    let fd = (up.p[(a, b)] - down.p[(a, b)]) / (2.0 * h);
+                    let ad = g.p[a][b].eps.unwrap_generic(Const::<N>, Const::<1>)[i];
+                    assert!(
+                        (ad - fd).abs() < 1e-6 * p_size,
+                        "dP[{a},{b}]/dln {}: AD {ad:e} vs FD {fd:e}",
+                        WEIGHT_NAMES[i]
+                    );
+                }
+            }
+        }
+        // Not zeros against zeros: the weights move the gain.
+        assert!(moved > 20, "{moved}");
+    }
+
+    /// A tuning flight of the LQR on `DualSVec64<10>` (every tuned weight free: the gains'
+    /// derivatives through the Riccati equation, the clip's through the clipped error)
+    /// against central differences of f64 flights with ln w ± 1e-5: α, q and h − h₀ of the
+    /// altitude step at 2 s, 10 s and 30 s on the truth plant, to 1e-5 of each quantity's
+    /// scale. The fuel-gauge refresh (it carries the mass's value only) is set beyond 30 s.
+    #[test]
+    fn the_lqr_tuning_flights_sensitivities_equal_central_differences() {
+        use nalgebra::Const;
+        use num_dual::{Derivative, DualSVec64};
+        use waverider_analysis::flight::{Flight, FlightSettings, Observer, StepView};
+        const N: usize = TUNED_WEIGHTS;
+        struct Rec<G> {
+            at: Vec<usize>,
+            out: Vec<[G; 3]>,
+        }
+        impl<G: GainScalar> Observer<G> for Rec<G> {
+            fn step(&mut self, v: &StepView<'_, G>) {
+                if self.at.contains(&v.k) {
+                    self.out.push([
+                        v.alpha_rad(),
+                        v.state[4],
+                        v.state[0] - v.reference.altitude_m,
+                    ]);
+                }
+            }
+        }
+        let params = VehicleParams::default_vehicle();
+        let mut sc = Scenario::load("altitude-step", &params).unwrap();
+        sc.duration_s = 31.0;
+        let case = sc.case("nominal").unwrap();
+        let plant = TruthVehicle::new(&params, sc.start.mass_kg).unwrap();
+        let settings = FlightSettings {
+            mass_refresh_s: 1000.0,
+            ..FlightSettings::default()
+        };
+        let at = [200, 1000, 3000];
+        let design = LqrDesign::default();
+        let x = design.parameter_values().map(f64::ln);
+        fn fly<G: GainScalar>(
+            design: &LqrDesign,
+            values: &[Option<G>; N],
+            (params, sc, case, plant, settings, at): (
+                &VehicleParams,
+                &Scenario,
+                &ModelScaling,
+                &TruthVehicle,
+                FlightSettings,
+                &[usize],
+            ),
+        ) -> Vec<[G; 3]>
+        where
+            Dual<G>: WithGains<G>,
+            Dual<Dual<G>>: WithGains<G>,
+        {
+            let law = design.flight_law(params, sc, case, values).unwrap();
+            let mut rec = Rec {
+                at: at.to_vec(),
+                out: Vec::new(),
+            };
+            Flight::new(plant, law, sc, settings)
+                .unwrap()
+                .run(&mut rec)
+                .unwrap();
+            rec.out
+        }
+        let ctx = (&params, &sc, &case, &plant, settings, &at[..]);
+        let dual = fly(
+            &design,
+            &std::array::from_fn(|i| {
+                let v = x[i].exp();
+                let mut d = DualSVec64::<N>::from(v);
+                d.eps = Derivative::derivative_generic(Const::<N>, Const::<1>, i) * v;
+                Some(d)
+            }),
+            ctx,
+        );
+        let f64_at = |x: [f64; N]| fly(&design, &x.map(|v| Some(v.exp())), ctx);
+        let scale: [f64; 3] =
+            std::array::from_fn(|q| dual.iter().map(|s| s[q].re.abs()).fold(1e-3, f64::max));
+        let h = 1e-5;
+        let mut moved = 0;
+        for i in 0..N {
+            let (mut xp, mut xm) = (x, x);
+            xp[i] += h;
+            xm[i] -= h;
+            let (fp, fm) = (f64_at(xp), f64_at(xm));
+            for (k, d) in dual.iter().enumerate() {
+                for q in 0..3 {
+                    let fd = (fp[k][q] - fm[k][q]) / (2.0 * h);
+                    let ad = d[q].eps.unwrap_generic(Const::<N>, Const::<1>)[i];
+                    assert!(
+                        (ad - fd).abs() <= 1e-5 * scale[q],
+                        "{}: quantity {q} at sample {k}: AD {ad:e} vs FD {fd:e}",
+                        WEIGHT_NAMES[i]
+                    );
+                    moved += usize::from(ad.abs() > 1e-4 * scale[q]);
+                }
+            }
+        }
+        assert!(moved > 30, "{moved}");
     }
 
     #[test]

@@ -14,9 +14,13 @@ use waverider_analysis::montecarlo::{
     check_runs, parse_shard, Campaign, CampaignOutcome, CampaignOutput, CampaignRequest,
 };
 use waverider_analysis::schedule::{schedule as schedule_points, ScheduleSettings};
-use waverider_analysis::tune::{Targets, TuneSettings, TuningProblem, VALIDATION_SCENARIOS};
+use waverider_analysis::tune::{
+    Iteration, LawTuningProblem, Targets, TunableLaw, TuneSettings, TuningProblem,
+    VALIDATION_SCENARIOS,
+};
 use waverider_analysis::AnalysisError;
 use waverider_design::{LawKind, LeverMode};
+use waverider_lqr::LqrDesign;
 use waverider_report::outputs::{
     campaign_files, create_out_dir, schedule_files, tune_files, CampaignDocument, ScheduleDocument,
     TuneDocument,
@@ -93,8 +97,8 @@ pub fn tune_settings<'py>(
     })
 }
 
-/// Tunes the gains of the law `gains` selects (the paper's, or the integral law with its own
-/// gains among the free variables) by sequential convex programming under the AoA and
+/// Tunes the gains of the law `gains` selects (the paper's, the integral law with its own
+/// gains among the free variables, or the LQR's weights) by sequential convex programming under the AoA and
 /// pitch-rate limits, then validates them (`waverider tune`). Returns `(document, tuned_gains_toml,
 /// files)`: `tune --json`'s document, the tuned gains file's text (`None` without gains),
 /// and the files written (`write`, then tune.json and the figures under `out`).
@@ -117,16 +121,24 @@ pub fn tune<'py>(
         write,
         out,
     } = guard(|| crate::verify::options_of("tune options", options))?;
-    // The law the gains select: the paper's, or the integral law with its own gains free.
+    // The law the gains select: the paper's, the integral law with its own gains free, or
+    // the LQR with its weights.
     let file = gains.map(|g| g.file).unwrap_or_default();
+    let lqr = (file.law == LawKind::Lqr).then(|| LqrDesign {
+        weights: gains.map(|g| g.lqr).unwrap_or_default(),
+    });
     let (settings, targets): (TuneSettings, Targets) = guard(|| {
         let s: TuneSettings = from_py("tune settings", settings)?;
         s.validate()?;
-        let t = match &targets {
-            Some(path) => Targets::from_file(path)?,
-            None => Targets::for_law(file.law),
+        let t = match (&targets, &lqr) {
+            (Some(path), _) => Targets::from_file(path)?,
+            (None, Some(d)) => Targets::all_free(d),
+            (None, None) => Targets::for_law(file.law),
         };
-        t.validate_for(file.law)?;
+        match &lqr {
+            Some(d) => t.validate_names(&d.parameter_names())?,
+            None => t.validate_for(file.law)?,
+        }
         Ok((s, t))
     })?;
     let out_dir = out.as_deref();
@@ -136,10 +148,19 @@ pub fn tune<'py>(
         }
         let plant = waverider_model::TruthVehicle::new(params, params.mass.initial_kg)?;
         let max = settings.max_iterations as f64;
-        let law = LawChoice::new(file.law, &file, LeverMode::Reference)?;
-        let problem = TuningProblem::for_law(params, &plant, &law, targets, settings)?;
-        let outcome = problem
-            .tune_and_validate(&VALIDATION_SCENARIOS, |it| report(it.iteration as f64, max))?;
+        let progress = |it: &Iteration| report(it.iteration as f64, max);
+        let outcome = match lqr {
+            Some(design) => {
+                LawTuningProblem::new(params, &plant, design, targets, settings)?
+                    .tune_and_validate(&VALIDATION_SCENARIOS, progress)?
+                    .0
+            }
+            None => {
+                let law = LawChoice::new(file.law, &file, LeverMode::Reference)?;
+                TuningProblem::for_law(params, &plant, &law, targets, settings)?
+                    .tune_and_validate(&VALIDATION_SCENARIOS, progress)?
+            }
+        };
         written.record(|paths| {
             tune_files(&outcome, "waverider tune", write.as_deref(), out_dir, paths)
                 .map(|_figures| ())

@@ -106,6 +106,18 @@ def test_the_integral_law_is_tuned_as_the_cli_tunes_it(cli, tmp_path):
     assert got.tuned_gains.to_dict()["integral"]["c_pitch_s2"] == want["integral_gains"]["c_pitch_s2"]
 
 
+def test_the_lqr_is_tuned_as_the_cli_tunes_it(cli, tmp_path):
+    """The LQR's weights (``law="lqr"``), three iterations: the CLI's result and file."""
+    want = cli.json(["tune", "--law", "lqr", "--max-iterations", "3",
+                     "--write", str(tmp_path / "cli.toml")])
+    got = wr.tune(law="lqr", max_iterations=3, write=tmp_path / "py.toml")
+    assert assert_same(got.to_dict(), want, ignore=("files",)) > 100
+    assert want["law"] == "lqr" and "gains" not in want
+    assert {v[0] for v in want["variables"]} >= {"altitude_m", "delta_deg", "altitude_clip_m"}
+    assert got.tuned_gains.law == "lqr"
+    assert (tmp_path / "py.toml").read_text().split("\n", 1)[1] == (tmp_path / "cli.toml").read_text().split("\n", 1)[1]
+
+
 def test_a_campaign_of_the_lqr_is_the_clis(cli):
     """The third law (``law="lqr"``) in a campaign: the same runs as the CLI's, to 1e-12."""
     want = cli.json(["montecarlo", "--scenario", "unhealthy-launch", "--runs", "12", "--seed", "5", "--law", "lqr"])

@@ -601,7 +601,8 @@ def schedule(
 
 
 class Tuning(Record):
-    """A tuning (``waverider tune``): ``status``, ``iterations``, the ``gains`` found, the
+    """A tuning (``waverider tune``): ``status``, ``law``, ``iterations``, the ``gains`` found
+    (the paper's and the integral law's; every law's free ``variables``), the
     ``history``, the ``validation`` flights of the starting and the tuned gains, ``files``;
     :attr:`tuned_gains` as a :class:`Gains` (``None`` when the tuning has no gains)."""
 
@@ -642,9 +643,10 @@ def tune(
     """Tunes the gains (``waverider tune``) by sequential convex programming (Clarabel
     QPs) with exact sensitivities from dual-number flights, under the AoA and pitch-rate
     limits (minus ``margin_deg``, after ``window_s``) on the stress scenarios × ``cases`` ×
-    masses, then validates them by simulation. The law is ``law`` (``"paper"`` or
-    ``"integral"``, default: the gains' ``law``); the integral law's own gains are then
-    among the free variables. ``progress(iteration, max_iterations)``. ``write``: a path for
+    masses, then validates them by simulation. The law is ``law`` (``"paper"``,
+    ``"integral"`` or ``"lqr"``, default: the gains' ``law``); the integral law's own gains
+    are then among the free variables, and for the LQR its ten ``[lqr]`` weights but the
+    speed clip. ``progress(iteration, max_iterations)``. ``write``: a path for
     the tuned gains file."""
     if law is not None:
         gains = (gains if gains is not None else Gains()).with_law(law)

@@ -46,6 +46,15 @@ pub enum FlownLaw {
 }
 
 impl FlownLaw {
+    /// The law's name as parsed.
+    pub fn kind(&self) -> LawKind {
+        match self {
+            FlownLaw::Paper(_) => LawKind::Paper,
+            FlownLaw::Integral(_) => LawKind::Integral,
+            FlownLaw::Lqr(_) => LawKind::Lqr,
+        }
+    }
+
     /// The built-in law, or a typed error naming what `workflow` needs of a law and the LQR
     /// does not provide (yet).
     pub fn builtin(

@@ -2,7 +2,7 @@
 //! limits.
 
 use super::error::FailedRun;
-use super::law::{load_law, LawArg};
+use super::law::{load_law, FlownLaw, LawArg};
 use super::table::{num, KeyValues, Table};
 use super::{load_vehicle, to_json, Cli};
 use anyhow::Context;
@@ -11,8 +11,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use waverider_analysis::tune::{
-    Targets, TuneResult, TuneSettings, TuneStatus, TunedAndValidated, TuningProblem, Validation,
-    ValidationRow, VALIDATION_SCENARIOS,
+    LawTuningProblem, Targets, TunableLaw, TuneResult, TuneSettings, TuneStatus, TunedAndValidated,
+    TuningProblem, Validation, ValidationRow, VALIDATION_SCENARIOS,
 };
 use waverider_report::outputs::TuneDocument;
 
@@ -27,6 +27,11 @@ use waverider_report::outputs::TuneDocument;
 /// (docs/integral-law.md): its gains t_integral_s, c_attitude, c_specific_force_s and
 /// c_pitch_s2 are free beside the paper's ten, on fourteen dual directions, under the same
 /// limits; --write then writes a gains file that selects the integral law.
+///
+/// With --law lqr (or law = "lqr") the LQR's weights are tuned (docs/own-law.md): Bryson's
+/// nine maxima and the altitude clip of its [lqr] table, whose gain derivatives come from
+/// the Riccati equation's implicit derivative, on ten dual directions, under the same
+/// limits; --write then writes a gains file that selects the LQR with its tuned [lqr].
 ///
 /// Prints the tuned gains, the active constraints with their multipliers, the predicted and
 /// simulated peaks, the iteration history and the default-against-tuned validation (three
@@ -68,17 +73,18 @@ pub struct TuneArgs {
     )]
     pub cases: Vec<String>,
     /// Targets file (TOML: [free.NAME] tables with min, max, preferred, weight) [default:
-    /// the law's variables free on their default ranges: the paper's ten, and for the
-    /// integral law also t_integral_s, c_attitude, c_specific_force_s, c_pitch_s2].
+    /// the law's variables free on their default ranges: the paper's ten, for the integral
+    /// law also t_integral_s, c_attitude, c_specific_force_s, c_pitch_s2, for the LQR its
+    /// ten weights of [lqr] but speed_clip_mps, a decade either way].
     #[arg(long, value_name = "FILE")]
     pub targets: Option<PathBuf>,
     /// Starting gains file [default: the embedded gains]; its `law` key picks the law tuned
     /// unless --law is given.
     #[arg(long, value_name = "FILE")]
     pub gains: Option<PathBuf>,
-    /// The law tuned: the paper's, or the integral law (its gains then among the free
-    /// variables, under the same AoA and pitch-rate limits) [default: the gains file's
-    /// `law`, else paper].
+    /// The law tuned: the paper's, the integral law (its gains then among the free
+    /// variables) or the LQR (its weights), under the same AoA and pitch-rate limits
+    /// [default: the gains file's `law`, else paper].
     #[arg(long, value_enum)]
     pub law: Option<LawArg>,
     /// Iterations at most.
@@ -116,17 +122,15 @@ pub fn run(cli: &Cli, a: &TuneArgs) -> anyhow::Result<String> {
         &a.gains,
         a.law.map(Into::into),
         waverider_design::LeverMode::Reference,
-    )?
-    .builtin(
-        "tune",
-        "gains that lift to dual numbers (the LQR's weights enter through a Riccati solution)",
     )?;
-    let targets = match &a.targets {
-        Some(path) => Targets::from_file(path)?,
-        None => Targets::for_law(law.kind()),
-    };
-    // Checked before the output directory is made: bad targets write nothing.
-    targets.validate_for(law.kind())?;
+    // A targets file is checked against the law's parameter names before the output
+    // directory is made (bad targets write nothing); without one every parameter is free.
+    let targets = a.targets.as_deref().map(Targets::from_file).transpose()?;
+    match (&law, &targets) {
+        (FlownLaw::Lqr(d), Some(t)) => t.validate_names(&d.parameter_names())?,
+        (builtin, Some(t)) => t.validate_for(builtin.kind())?,
+        (_, None) => {}
+    }
     if let Some(dir) = &a.out {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create the output directory {}", dir.display()))?;
@@ -140,9 +144,7 @@ pub fn run(cli: &Cli, a: &TuneArgs) -> anyhow::Result<String> {
         );
         b
     });
-    let plant = waverider_model::TruthVehicle::new(&params, params.mass.initial_kg)?;
-    let problem = TuningProblem::for_law(&params, &plant, &law, targets, settings)?;
-    let outcome = problem.tune_and_validate(&VALIDATION_SCENARIOS, |it| {
+    let progress = |it: &waverider_analysis::tune::Iteration| {
         if let Some(b) = &bar {
             b.set_position(it.iteration as u64);
             b.set_message(format!(
@@ -150,7 +152,22 @@ pub fn run(cli: &Cli, a: &TuneArgs) -> anyhow::Result<String> {
                 it.merit, it.worst_violation, it.trust_radius
             ));
         }
-    })?;
+    };
+    let plant = waverider_model::TruthVehicle::new(&params, params.mass.initial_kg)?;
+    let outcome = match law {
+        FlownLaw::Lqr(design) => {
+            let targets = targets.unwrap_or_else(|| Targets::all_free(&design));
+            LawTuningProblem::new(&params, &plant, design, targets, settings)?
+                .tune_and_validate(&VALIDATION_SCENARIOS, progress)?
+                .0
+        }
+        builtin => {
+            let law = builtin.builtin("tune", "gains that lift to dual numbers")?;
+            let targets = targets.unwrap_or_else(|| Targets::for_law(law.kind()));
+            TuningProblem::for_law(&params, &plant, &law, targets, settings)?
+                .tune_and_validate(&VALIDATION_SCENARIOS, progress)?
+        }
+    };
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
@@ -197,15 +214,7 @@ fn render(r: &TuneResult, v: &Option<Validation>, files: &[String]) -> String {
     let s = &r.settings;
     let mut kv = KeyValues::default();
     kv.row("status", r.status.name(), "")
-        .row(
-            "law",
-            if r.integral_gains.is_some() {
-                "integral"
-            } else {
-                "paper"
-            },
-            "",
-        )
+        .row("law", &r.law, "")
         .row("iterations", r.iterations, "")
         .row(
             "limits after the window",

@@ -1039,7 +1039,7 @@ const TUNE: &[Case] = &[
         ..refused("tune --alpha-max-deg 1 --write {dir}/never.toml", 1, &[])
     },
     refused("tune --alpha-min-deg 9", 2, &["alpha_min_deg = 9", "alpha_max_deg = 8"]),
-    refused("tune --law lqr", 2, &["tune", "\"lqr\"", "dual numbers"]),
+    refused("tune --law lqr --targets {dir}/targets-unknown.toml", 2, &["k_zeta", "altitude_clip_m"]),
     refused("tune --margin-deg nan", 2, &["margin_deg = NaN"]),
     refused("tune --margin-deg 6", 2, &["margin_deg = 6"]),
     refused("tune --q-max-deg-s -1", 2, &["q_max_deg_s = -1"]),
@@ -1681,6 +1681,76 @@ fn a_tuned_gains_file_round_trips_through_gains_and_flies() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
+}
+
+#[test]
+fn an_lqr_tuning_moves_its_weights_and_writes_a_gains_file_that_flies_the_lqr() {
+    // Three iterations of `tune --law lqr` (the worst excess is then below the 0.05° a
+    // finished tuning accepts): the law tuned is the LQR (no paper gains in the result),
+    // every weight but the speed clip free, the simulated merit lowered (the default LQR
+    // exceeds its limits after the window by more than 1°: the altitude step's command
+    // takes α to 11°), and the written file selects the LQR with the tuned weights, which
+    // `simulate --gains` flies.
+    let dir = fixtures();
+    let file = dir.path().join("tuned-lqr.toml");
+    let f = file.display().to_string();
+    let o = run(&[
+        "tune",
+        "--law",
+        "lqr",
+        "--max-iterations",
+        "3",
+        "--write",
+        &f,
+        "--json",
+    ]
+    .map(String::from));
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let tuned: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(tuned["law"], "lqr");
+    assert!(tuned.get("gains").is_none(), "{tuned}");
+    let variables = tuned["variables"].as_array().unwrap();
+    assert_eq!(variables.len(), 10);
+    let history = tuned["history"].as_array().unwrap();
+    assert!(history[1]["merit"].as_f64().unwrap() < history[0]["merit"].as_f64().unwrap());
+    assert!(history[0]["worst_violation"].as_f64().unwrap() > 1.0);
+    let text = std::fs::read_to_string(&file).unwrap();
+    let table: toml::Table = text.parse().unwrap();
+    assert_eq!(table["law"].as_str(), Some("lqr"));
+    let mut moved = 0;
+    for v in variables {
+        let (name, start, end) = (
+            v[0].as_str().unwrap(),
+            v[1].as_f64().unwrap(),
+            v[2].as_f64().unwrap(),
+        );
+        assert_eq!(table["lqr"][name].as_float(), Some(end), "{name}");
+        moved += usize::from((end / start - 1.0).abs() > 1e-3);
+    }
+    assert!(moved >= 5, "{moved} weights moved");
+    assert_eq!(table["lqr"]["speed_clip_mps"].as_float(), Some(10.0));
+    let o = run(&[
+        "simulate",
+        "--scenario",
+        "altitude-step",
+        "--gains",
+        &f,
+        "--json",
+    ]
+    .map(String::from));
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let sim: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(sim["law"], "lqr", "{sim}");
 }
 
 #[test]

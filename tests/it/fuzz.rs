@@ -192,8 +192,15 @@ proptest! {
     #[test]
     fn mutated_tuning_targets_are_refused_or_valid(ms in prop::collection::vec(mutation(), 1..4)) {
         let text = ms.iter().fold(targets_toml(), |t, m| apply(&t, m));
+        // Parsing checks the ranges; the names are checked against the law tuned (for the
+        // paper's and the integral law: `validate`, against their variables).
         if let Ok(t) = Targets::from_toml_str(&text, "fuzz") {
-            prop_assert!(t.validate().is_ok(), "accepted but invalid: {text}");
+            prop_assert!(t.validate_ranges().is_ok(), "accepted but invalid: {text}");
+            let known = t
+                .free
+                .keys()
+                .all(|n| waverider_analysis::tune::VARIABLES.contains(&n.as_str()));
+            prop_assert_eq!(t.validate().is_ok(), known, "names: {}", text);
         }
     }
 

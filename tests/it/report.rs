@@ -182,10 +182,38 @@ fn the_quick_report_has_every_section_and_every_image_displays() {
         "Active constraints",
         "Given versus tuned gains",
         "Campaign summary",
+        // (Needles without an apostrophe: the page escapes it.)
+        "the integral law and a gain-scheduled LQR beside the",
+        "Lyapunov decrease along the flights: the lqr law",
     ] {
         assert!(html.contains(needle), "report.html lacks {needle:?}");
         assert!(md.contains(needle), "report.md lacks {needle:?}");
     }
+    // The LQR's column is the LQR's flight: the cruise's last segment (30 km, Mach 8, where
+    // its throttle saturates) as `simulate --law lqr` flies it on its own.
+    let row = md
+        .lines()
+        .find(|l| l.starts_with("| paper-cruise | nominal | 5000 |"))
+        .expect("the cruise's last segment in the tracking table");
+    let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+    let o = waverider(&[
+        "simulate",
+        "--scenario",
+        "paper-cruise",
+        "--law",
+        "lqr",
+        "--json",
+    ]);
+    assert_eq!(o.status.code(), Some(0));
+    let sim: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let last = &sim["segments"][4];
+    let h = last["final_altitude_error_m"].as_f64().unwrap();
+    let m = last["final_mach_error"].as_f64().unwrap();
+    assert_eq!(
+        (cells[10], cells[11]),
+        (format!("{h:.1}").as_str(), format!("{m:.4}").as_str()),
+        "{row}"
+    );
     // Self-contained: no reference to anything outside the page.
     for bad in [
         "src=\"http",

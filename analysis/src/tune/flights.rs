@@ -2,26 +2,17 @@
 //! constraint rows and residuals read off them.
 
 use crate::error::AnalysisError;
-use crate::flight::{build_control_law, Flight, FlightSettings, Observer, StepView};
+use crate::flight::{Flight, FlightSettings, Observer, StepView};
 use crate::scenario::Scenario;
-use crate::tune::{Family, TuneSettings, TuneVariable, ROWS_PER_FAMILY, VARIABLES};
+use crate::tune::TunableLaw;
+use crate::tune::{Family, TuneSettings, ROWS_PER_FAMILY};
 use nalgebra::Const;
 use num_dual::{Derivative, Dual, DualSVec64};
-use waverider_design::{
-    AnyLaw, GainScalar, Gains, IntegralGains, IntegralLaw, LeverMode, WithGains,
-};
+use waverider_design::{GainScalar, WithGains};
 use waverider_model::{MassStatePlant, ModelScaling, VehicleParams};
 
-/// Dual directions when the paper's law is tuned: one per variable of
-/// [`TuneVariable::PAPER`].
-pub(super) const N_PAPER: usize = TuneVariable::PAPER.len();
-/// Dual directions when the integral law is tuned: one per variable of
-/// [`TuneVariable::ALL`] (the paper's ten, then the integral law's four). The paper's
-/// tuning keeps ten directions: its flights do not carry four zero derivatives.
-pub(super) const N_INTEGRAL: usize = TuneVariable::ALL.len();
-
-/// A value with its gradient with respect to the log-gains: one direction per variable,
-/// the first `N` of [`TuneVariable::ALL`] ([`N_PAPER`] or [`N_INTEGRAL`]).
+/// A value with its gradient with respect to the log-parameters: one direction per
+/// parameter of the law tuned ([`TunableLaw::parameter_names`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct Lin<const N: usize> {
     pub(super) value: f64,
@@ -85,38 +76,15 @@ impl<G: GainScalar> Observer<G> for Recorder<G> {
     }
 }
 
-/// The gains of the law a tuning flies: the paper's, and the integral law's when it is the
-/// integral law that is tuned.
-#[derive(Debug, Clone, Copy)]
-pub(super) struct LawGains<G> {
-    pub(super) gains: Gains<G>,
-    pub(super) integral: Option<IntegralGains<G>>,
-}
-
-/// The gains at log-values `x` (free variables) over `base` (and the integral law's over
-/// `integral`); with `D` the free variables are seeded so that derivatives are with respect
-/// to their logarithms.
-pub(super) fn gains_at<G: GainScalar, const N: usize>(
-    base: &Gains,
-    integral: Option<&IntegralGains>,
+/// The parameters at log-values `x`: a free one (`free[i]`) as `Some(seed(eˣ, i))` — with
+/// `D` seeded so that derivatives are with respect to its logarithm —, a held one `None`
+/// (the law keeps its own value exactly).
+pub(super) fn values_at<G, const N: usize>(
     x: &[f64; N],
     free: &[bool; N],
     seed: impl Fn(f64, usize) -> G,
-) -> LawGains<G> {
-    let index = |name: &str| VARIABLES.iter().position(|v| *v == name);
-    let value = |name: &str, v: f64| match index(name) {
-        Some(i) if free.get(i) == Some(&true) => seed(x[i].exp(), i),
-        _ => G::from(v),
-    };
-    let mut g = base.map(&value);
-    let integral = integral.map(|ig| ig.map(&value));
-    let r = TuneVariable::CThetaOverCQ.index();
-    if free[r] {
-        // c_q = c_θ / ratio: d c_q / d ln ratio = −c_q.
-        let ratio = seed(x[r].exp(), r);
-        g.c_q = G::from(base.c_theta) / ratio;
-    }
-    LawGains { gains: g, integral }
+) -> [Option<G>; N] {
+    std::array::from_fn(|i| free[i].then(|| seed(x[i].exp(), i)))
 }
 
 pub(super) fn seed_dual<const N: usize>(value: f64, i: usize) -> DualSVec64<N> {
@@ -125,11 +93,12 @@ pub(super) fn seed_dual<const N: usize>(value: f64, i: usize) -> DualSVec64<N> {
     d
 }
 
-pub(super) fn fly<G: GainScalar, P: MassStatePlant>(
+pub(super) fn fly<G: GainScalar, P: MassStatePlant, L: TunableLaw<N>, const N: usize>(
     params: &VehicleParams,
     plant: &P,
     spec: &Spec,
-    gains: LawGains<G>,
+    law: &L,
+    values: &[Option<G>; N],
     settings: FlightSettings,
 ) -> Result<Recorder<G>, AnalysisError>
 where
@@ -137,17 +106,7 @@ where
     Dual<Dual<G>>: WithGains<G>,
 {
     let plant = plant.at_mass(spec.mass_kg)?;
-    let paper = build_control_law(
-        params,
-        &spec.scenario,
-        &spec.case,
-        gains.gains,
-        LeverMode::Reference,
-    )?;
-    let law = match gains.integral {
-        None => AnyLaw::Paper(paper),
-        Some(ig) => AnyLaw::Integral(IntegralLaw::new(paper, ig)?),
-    };
+    let law = law.flight_law(params, &spec.scenario, &spec.case, values)?;
     let flight = Flight::new(&plant, law, &spec.scenario, settings)?;
     let mut rec = Recorder {
         stride: STRIDE,

@@ -44,12 +44,14 @@ pub const VALIDATION_SCENARIOS: [&str; 3] = ["unhealthy-launch", "altitude-step"
 pub const VALIDATION_CASES: [&str; 3] = ["nominal", "paper-low-torque", "paper-high-torque"];
 
 mod flights;
+mod law;
 pub mod qp;
 mod run;
 mod subproblem;
 mod validate;
 
-pub use run::{tune, TuningProblem};
+pub use law::{RegionCheck, TunableLaw};
+pub use run::{tune, LawTuningProblem, TuningProblem};
 pub use validate::{
     figure_flights_on, law_of, region_comparison, region_comparison_of, region_comparison_of_laws,
     validate_gains, validate_gains_on, validate_law_on, FigureFlight, RegionComparison,
@@ -310,12 +312,25 @@ impl Targets {
         Ok(())
     }
 
-    /// Parses a targets file (unknown keys and names refused).
+    /// Parses a targets file (unknown keys refused, ranges checked; the names are checked
+    /// against the law tuned when the problem is made, [`Targets::validate_names`]).
     pub fn from_toml_str(text: &str, source: &str) -> Result<Targets, AnalysisError> {
         let t: Targets = toml::from_str(text)
             .map_err(|e| AnalysisError::refused(format!("targets file {source}"), e.message()))?;
-        t.validate()?;
+        t.validate_ranges()?;
         Ok(t)
+    }
+
+    /// Every parameter of `law` free on its default range ([`TunableLaw::default_range`];
+    /// a parameter without one stays held).
+    pub fn all_free<L: TunableLaw<N>, const N: usize>(law: &L) -> Targets {
+        Targets {
+            free: law
+                .parameter_names()
+                .iter()
+                .filter_map(|n| law.default_range(n).map(|r| (n.to_string(), r)))
+                .collect(),
+        }
     }
 
     /// Reads and parses a targets file.
@@ -324,8 +339,28 @@ impl Targets {
         Self::from_toml_str(&text, &path.display().to_string())
     }
 
-    /// Known names, 0 < min < max, finite, preferred inside, weight ≥ 0.
+    /// Names of the paper's or the integral law's variables ([`VARIABLES`]), and
+    /// [`Targets::validate_ranges`].
     pub fn validate(&self) -> Result<(), AnalysisError> {
+        self.validate_names(&VARIABLES)
+    }
+
+    /// Every name among `known` (a law's [`TunableLaw::parameter_names`]), and
+    /// [`Targets::validate_ranges`].
+    pub fn validate_names(&self, known: &[&str]) -> Result<(), AnalysisError> {
+        self.validate_ranges()?;
+        if let Some(name) = self.free.keys().find(|n| !known.contains(&n.as_str())) {
+            return Err(AnalysisError::invalid_text(
+                "targets: free gain",
+                name.as_str(),
+                format!("unknown; known: {}", known.join(", ")),
+            ));
+        }
+        Ok(())
+    }
+
+    /// At least one free variable; 0 < min < max, finite, preferred inside, weight ≥ 0.
+    pub fn validate_ranges(&self) -> Result<(), AnalysisError> {
         if self.free.is_empty() {
             return Err(AnalysisError::InvalidInput {
                 name: "targets: free variables".into(),
@@ -334,13 +369,6 @@ impl Targets {
             });
         }
         for (name, r) in &self.free {
-            if !VARIABLES.contains(&name.as_str()) {
-                return Err(AnalysisError::invalid_text(
-                    "targets: free gain",
-                    name.as_str(),
-                    format!("unknown; known: {}", VARIABLES.join(", ")),
-                ));
-            }
             let bad = |what: &str, v: f64, why: &str| AnalysisError::InvalidInput {
                 name: format!("targets: {name}.{what}"),
                 value: v,
@@ -687,17 +715,27 @@ pub struct PredictedPeaks {
     pub simulated_pitch_rate: f64,
 }
 
+fn paper_law_name() -> String {
+    LawKind::Paper.name().to_string()
+}
+
 /// The result of a tuning run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TuneResult {
     /// How it ended.
     pub status: TuneStatus,
+    /// The law tuned (`paper`, `integral`, or a user's law's name).
+    #[serde(default = "paper_law_name")]
+    pub law: String,
     /// Iterations run.
     pub iterations: usize,
-    /// The tuned gains (a complete gains file).
-    pub gains: Gains,
-    /// The starting gains.
-    pub start_gains: Gains,
+    /// The paper's tuned gains, when the law tuned is the paper's or the integral law (a
+    /// complete gains file); another law's are its `variables`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gains: Option<Gains>,
+    /// The paper's starting gains (the paper's law and the integral law).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start_gains: Option<Gains>,
     /// Tuning the integral law: its tuned gains (`None`: the paper's law was tuned).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub integral_gains: Option<IntegralGains>,

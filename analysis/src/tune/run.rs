@@ -3,18 +3,18 @@
 use super::flights::*;
 use super::subproblem::*;
 use super::validate::{
-    figure_flights_on, law_of, region_comparison_of_laws, validate_law_on, TunedAndValidated,
+    figure_flights_on, region_comparison_of_tunable, validate_law_on, TunedAndValidated,
     Validation, ValidationSet,
 };
 use crate::error::AnalysisError;
-use crate::flight::LawChoice;
+use crate::flight::{IntegralLawDesign, LawChoice, PaperLaw};
 use crate::scenario::Scenario;
 use crate::tune::qp::QpStatus;
 use crate::tune::{
-    ActiveConstraint, Family, Iteration, PredictedPeaks, Targets, TuneResult, TuneSettings,
-    TuneStatus, VARIABLES,
+    ActiveConstraint, Family, Iteration, PredictedPeaks, Targets, TunableLaw, TuneResult,
+    TuneSettings, TuneStatus,
 };
-use waverider_design::{Gains, IntegralGains, LawKind};
+use waverider_design::{Gains, IntegralGains, LawKind, LeverMode};
 use waverider_model::{MassStatePlant, TrimSettings, TruthVehicle, VehicleParams};
 
 /// Tunes the gains starting from `start` on the tuning set of `settings`, flown against the
@@ -151,7 +151,16 @@ impl<'a, P: MassStatePlant> TuningProblem<'a, P> {
 
     /// Runs the tuning; `progress` is called after every SCP iteration.
     pub fn tune(&self, progress: impl FnMut(&Iteration)) -> Result<TuneResult, AnalysisError> {
-        tune_on(self, progress)
+        match self.integral_law {
+            None => {
+                let (r, tuned) = self.of_law(PaperLaw::new(self.start)).tune(progress)?;
+                Ok(self.with_gains(r, tuned.gains, None))
+            }
+            Some(integral) => {
+                let (r, tuned) = self.of_law(self.integral_design(integral)).tune(progress)?;
+                Ok(self.with_gains(r, tuned.gains, Some(tuned.integral)))
+            }
+        }
     }
 
     /// Tunes, then — when the tuning has gains — validates the starting and the tuned gains
@@ -163,32 +172,219 @@ impl<'a, P: MassStatePlant> TuningProblem<'a, P> {
         validation_scenarios: &[&str],
         progress: impl FnMut(&Iteration),
     ) -> Result<TunedAndValidated, AnalysisError> {
-        let result = self.tune(progress)?;
-        let validation = if result.status.has_gains() {
+        let (mut outcome, gains, integral) = match self.integral_law {
+            None => {
+                let (o, tuned) = self
+                    .of_law(PaperLaw::new(self.start))
+                    .tune_and_validate(validation_scenarios, progress)?;
+                (o, tuned.gains, None)
+            }
+            Some(integral) => {
+                let (o, tuned) = self
+                    .of_law(self.integral_design(integral))
+                    .tune_and_validate(validation_scenarios, progress)?;
+                (o, tuned.gains, Some(tuned.integral))
+            }
+        };
+        outcome.result = self.with_gains(outcome.result, gains, integral);
+        Ok(outcome)
+    }
+
+    /// The integral law with `integral` on the starting gains, the paper's lever l_e(V₀).
+    fn integral_design(&self, integral: IntegralGains) -> IntegralLawDesign {
+        IntegralLawDesign {
+            gains: self.start,
+            integral,
+            lever_mode: LeverMode::Reference,
+        }
+    }
+
+    /// The same problem for the law `law` ([`LawTuningProblem`]).
+    fn of_law<L>(&self, law: L) -> LawTuningProblem<'a, P, L> {
+        LawTuningProblem {
+            params: self.params,
+            plant: self.plant,
+            law,
+            targets: self.targets.clone(),
+            settings: self.settings.clone(),
+            scenarios: self.scenarios.clone(),
+        }
+    }
+
+    /// The result with the paper's gains (and the integral law's) filled in.
+    fn with_gains(
+        &self,
+        r: TuneResult,
+        tuned: Gains,
+        integral: Option<IntegralGains>,
+    ) -> TuneResult {
+        TuneResult {
+            gains: Some(tuned),
+            start_gains: Some(self.start),
+            integral_gains: integral,
+            start_integral_gains: self.integral_law,
+            ..r
+        }
+    }
+}
+
+/// A tuning problem for any law with the tuning capability ([`TunableLaw`]): the law's
+/// parameters from its starting values, tuned by sequential convex programming against
+/// `plant` (any [`MassStatePlant`], evaluated at each tuning flight's mass) on the tuning set
+/// (`scenarios` × `settings.cases` × `settings.masses_kg`) under the limits of `settings`,
+/// with the free parameters and ranges of `targets`. The controller is the law on
+/// `params`' design model scaled by each flight's case.
+pub struct LawTuningProblem<'a, P: MassStatePlant, L> {
+    /// The vehicle file: the controller's design model.
+    pub params: &'a VehicleParams,
+    /// The simulated ("truth") plant the tuning flights fly.
+    pub plant: &'a P,
+    /// The law at its starting parameters.
+    pub law: L,
+    /// Free parameters and their ranges.
+    pub targets: Targets,
+    /// The limits, the cases and masses of the tuning set, and the SCP settings
+    /// (`settings.scenarios` are the names of `scenarios`).
+    pub settings: TuneSettings,
+    /// The stress scenarios of the tuning set, as values.
+    pub scenarios: Vec<Scenario>,
+}
+
+impl<'a, P: MassStatePlant, L> LawTuningProblem<'a, P, L> {
+    /// The problem with the stress scenarios that `settings.scenarios` names (embedded
+    /// names or files); validates the settings, the targets against the law's parameter
+    /// names, and the law's starting values (finite and positive).
+    pub fn new<const N: usize>(
+        params: &'a VehicleParams,
+        plant: &'a P,
+        law: L,
+        targets: Targets,
+        settings: TuneSettings,
+    ) -> Result<LawTuningProblem<'a, P, L>, AnalysisError>
+    where
+        L: TunableLaw<N>,
+    {
+        settings.validate()?;
+        let scenarios = settings
+            .scenarios
+            .iter()
+            .map(|name| Scenario::load(name, params))
+            .collect::<Result<Vec<_>, _>>()?;
+        let problem = LawTuningProblem {
+            params,
+            plant,
+            law,
+            targets,
+            settings,
+            scenarios,
+        };
+        problem.validate()?;
+        Ok(problem)
+    }
+
+    /// The settings, the targets (known names of the law, ranges) and the starting values.
+    fn validate<const N: usize>(&self) -> Result<(), AnalysisError>
+    where
+        L: TunableLaw<N>,
+    {
+        self.settings.validate()?;
+        self.targets.validate_names(&self.law.parameter_names())?;
+        for (name, v) in self
+            .law
+            .parameter_names()
+            .iter()
+            .zip(self.law.parameter_values())
+        {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(AnalysisError::InvalidInput {
+                    name: format!("{} parameter {name}", self.law.law_name()),
+                    value: v,
+                    reason:
+                        "must be finite and positive to be tuned (the tuner works on its logarithm)"
+                            .into(),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The same problem on other stress scenarios (validated against the vehicle file;
+    /// `settings.scenarios` becomes their names).
+    pub fn with_scenarios(
+        self,
+        scenarios: Vec<Scenario>,
+    ) -> Result<LawTuningProblem<'a, P, L>, AnalysisError> {
+        for sc in &scenarios {
+            sc.validate(self.params)?;
+        }
+        let mut settings = self.settings;
+        settings.scenarios = scenarios.iter().map(|s| s.name.clone()).collect();
+        settings.validate()?;
+        Ok(LawTuningProblem {
+            settings,
+            scenarios,
+            ..self
+        })
+    }
+
+    /// Runs the tuning; `progress` is called after every SCP iteration. Returns the result
+    /// and the tuned law (the starting law when the tuning has no gains).
+    pub fn tune<const N: usize>(
+        &self,
+        progress: impl FnMut(&Iteration),
+    ) -> Result<(TuneResult, L), AnalysisError>
+    where
+        L: TunableLaw<N>,
+    {
+        tune_with::<P, L, N>(self, progress)
+    }
+
+    /// Tunes, then — when the tuning has gains — validates the starting and the tuned law
+    /// by simulation against the same plant (`validation_scenarios` × the built-in cases
+    /// [`crate::tune::VALIDATION_CASES`], with the tuning's recovery window), compares their
+    /// region checks at the tuning scenarios' references (for a law with one,
+    /// [`TunableLaw::region_check`]) and flies the figures' flights. Returns the outcome and
+    /// the tuned law.
+    pub fn tune_and_validate<const N: usize>(
+        &self,
+        validation_scenarios: &[&str],
+        progress: impl FnMut(&Iteration),
+    ) -> Result<(TunedAndValidated, L), AnalysisError>
+    where
+        L: TunableLaw<N>,
+    {
+        let (result, tuned) = self.tune(progress)?;
+        let (validation, figure_flights, gains_file) = if result.status.has_gains() {
             let set = ValidationSet {
                 scenarios: validation_scenarios,
                 cases: &crate::tune::VALIDATION_CASES,
                 window_s: self.settings.window_s,
             };
-            let start = law_of(&result.start_gains, result.start_integral_gains.as_ref());
-            let tuned = law_of(&result.gains, result.integral_gains.as_ref());
-            let on = |law: &_| validate_law_on(self.params, self.plant, law, &set);
+            let on = |law: &L| validate_law_on(self.params, self.plant, law, &set);
             let validation = Validation {
-                default: on(&start)?,
+                default: on(&self.law)?,
                 tuned: on(&tuned)?,
-                region: region_comparison_of_laws(self.params, &start, &tuned, &self.scenarios)?,
+                region: region_comparison_of_tunable(
+                    self.params,
+                    &self.law,
+                    &tuned,
+                    &self.scenarios,
+                )?,
             };
-            let flights = figure_flights_on(self.params, self.plant, &start, &tuned)?;
-            (Some(validation), flights)
+            let flights = figure_flights_on(self.params, self.plant, &self.law, &tuned)?;
+            (Some(validation), flights, Some(tuned.gains_file()))
         } else {
-            (None, Vec::new())
+            (None, Vec::new(), None)
         };
-        let (validation, figure_flights) = validation;
-        Ok(TunedAndValidated {
-            result,
-            validation,
-            figure_flights,
-        })
+        Ok((
+            TunedAndValidated {
+                result,
+                validation,
+                figure_flights,
+                tuned_gains_file: gains_file,
+            },
+            tuned,
+        ))
     }
 }
 
@@ -269,19 +465,16 @@ struct StartVariables<const N: usize> {
     weight: [f64; N],
 }
 
-fn start_variables<const N: usize>(
-    start: &Gains,
-    integral: Option<&IntegralGains>,
+fn start_variables<L: TunableLaw<N>, const N: usize>(
+    law: &L,
     targets: &Targets,
 ) -> StartVariables<N> {
     let mut free = [false; N];
     let (mut lo, mut hi, mut preferred, mut weight) = ([0.0; N], [0.0; N], [0.0; N], [0.0; N]);
+    let values = law.parameter_values();
     let mut x = [0.0; N];
-    for (i, name) in VARIABLES.iter().enumerate().take(N) {
-        // NaN for the integral law's gains when the paper's law is tuned (never free then).
-        x[i] = crate::tune::TuneVariable::ALL[i]
-            .value_in(start, integral)
-            .ln();
+    for (i, name) in law.parameter_names().iter().enumerate() {
+        x[i] = values[i].ln();
         if let Some(r) = targets.free.get(*name) {
             free[i] = true;
             lo[i] = r.min.ln();
@@ -311,8 +504,8 @@ struct Attempt<const N: usize> {
     rows: usize,
 }
 
-fn trust_region_step<P: MassStatePlant, const N: usize>(
-    problem: &Problem<'_, P, N>,
+fn trust_region_step<P: MassStatePlant, L: TunableLaw<N>, const N: usize>(
+    problem: &Problem<'_, P, L, N>,
     x: &[f64; N],
     lin: &Linearisation<N>,
     current: &Evaluation,
@@ -407,9 +600,9 @@ fn violation_of(e: &Evaluation) -> f64 {
 
 /// A run that ended still violated (beyond 0.05) is infeasible: the status names the flight
 /// and the family that is exceeded most.
-fn still_violated<P: MassStatePlant, const N: usize>(
+fn still_violated<P: MassStatePlant, L: TunableLaw<N>, const N: usize>(
     status: TuneStatus,
-    problem: &Problem<'_, P, N>,
+    problem: &Problem<'_, P, L, N>,
     current: &Evaluation,
 ) -> TuneStatus {
     if !(matches!(
@@ -439,8 +632,8 @@ fn still_violated<P: MassStatePlant, const N: usize>(
 
 /// Peaks predicted by the last linearisation (at `x_lin`) at the final log-gains `x`,
 /// against the starting gains' and the simulated ones.
-fn predicted_peaks<P: MassStatePlant, const N: usize>(
-    problem: &Problem<'_, P, N>,
+fn predicted_peaks<P: MassStatePlant, L: TunableLaw<N>, const N: usize>(
+    problem: &Problem<'_, P, L, N>,
     (lin, x_lin): &(Linearisation<N>, [f64; N]),
     x: &[f64; N],
     start_worst: &[[f64; 3]],
@@ -478,51 +671,33 @@ fn predicted_peaks<P: MassStatePlant, const N: usize>(
         .collect()
 }
 
-/// The SCP loop: scale the residuals so that the starting objective is ½, then iterate
-/// (linearise every flight, trust-region step) until the step and the active set settle,
-/// no step is found, a QP fails or the iteration limit is reached.
-fn tune_on<P: MassStatePlant>(
-    tp: &TuningProblem<'_, P>,
-    progress: impl FnMut(&Iteration),
-) -> Result<TuneResult, AnalysisError> {
-    // The paper's law flies on ten dual directions, the integral law on fourteen.
-    match tp.law() {
-        LawKind::Paper => tune_with::<P, N_PAPER>(tp, progress),
-        LawKind::Integral => tune_with::<P, N_INTEGRAL>(tp, progress),
-        LawKind::Lqr => Err(waverider_design::DesignError::MissingCapability {
-            law: "lqr",
-            capability: "gains that lift to dual numbers",
-            workflow: "tune",
-        }
-        .into()),
-    }
-}
-
-/// [`tune_on`] with `N` dual directions (the first `N` variables of `TuneVariable::ALL`).
-fn tune_with<P: MassStatePlant, const N: usize>(
-    tp: &TuningProblem<'_, P>,
+/// The SCP loop with `N` dual directions (one per parameter of the law): scale the
+/// residuals so that the starting objective is ½, then iterate (linearise every flight,
+/// trust-region step) until the step and the active set settle, no step is found, a QP fails
+/// or the iteration limit is reached.
+fn tune_with<P: MassStatePlant, L: TunableLaw<N>, const N: usize>(
+    tp: &LawTuningProblem<'_, P, L>,
     mut progress: impl FnMut(&Iteration),
-) -> Result<TuneResult, AnalysisError> {
-    let TuningProblem {
+) -> Result<(TuneResult, L), AnalysisError> {
+    let LawTuningProblem {
         params,
         plant,
+        ref law,
         ref targets,
         ref settings,
         ..
     } = *tp;
-    let start = &tp.start;
-    let integral = tp.integral_law.as_ref();
-    settings.validate()?;
-    targets.validate_for(tp.law())?;
-    start.validate().map_err(AnalysisError::from)?;
+    tp.validate()?;
     let specs = tuning_set(&tp.scenarios, settings)?;
+    let names = law.parameter_names();
     let blank = |status: TuneStatus| TuneResult {
         status,
+        law: law.law_name().to_string(),
         iterations: 0,
-        gains: *start,
-        start_gains: *start,
-        integral_gains: integral.copied(),
-        start_integral_gains: integral.copied(),
+        gains: None,
+        start_gains: None,
+        integral_gains: None,
+        start_integral_gains: None,
         variables: Vec::new(),
         active_constraints: Vec::new(),
         predicted: Vec::new(),
@@ -530,7 +705,7 @@ fn tune_with<P: MassStatePlant, const N: usize>(
         settings: settings.clone(),
     };
     if let Some(status) = infeasible_reference(params, plant, &specs, settings)? {
-        return Ok(blank(status));
+        return Ok((blank(status), law.clone()));
     }
     let StartVariables {
         mut x,
@@ -539,15 +714,14 @@ fn tune_with<P: MassStatePlant, const N: usize>(
         hi,
         preferred,
         weight,
-    } = start_variables(start, integral, targets);
+    } = start_variables(law, targets);
     let mut problem = Problem {
         residual_scale: 1.0,
         params,
         plant,
         settings,
         specs,
-        base: *start,
-        integral_base: integral.copied(),
+        law,
         free,
         lo,
         hi,
@@ -645,27 +819,29 @@ fn tune_with<P: MassStatePlant, const N: usize>(
         }
     }
     let status = still_violated(status, &problem, &current);
-    let tuned = gains_at(&problem.base, integral, &x, &problem.free, |v, _| v);
+    let tuned = law.with_values(&values_at(&x, &problem.free, |v, _| v));
     let predicted = last_lin
         .as_ref()
         .map(|l| predicted_peaks(&problem, l, &x, &start_worst, &current))
         .unwrap_or_default();
-    Ok(TuneResult {
+    let result = TuneResult {
         status,
+        law: law.law_name().to_string(),
         iterations: history.len(),
-        gains: tuned.gains,
-        start_gains: *start,
-        integral_gains: tuned.integral,
-        start_integral_gains: integral.copied(),
+        gains: None,
+        start_gains: None,
+        integral_gains: None,
+        start_integral_gains: None,
         variables: free_idx
             .iter()
-            .map(|&i| (VARIABLES[i].to_string(), x_start[i].exp(), x[i].exp()))
+            .map(|&i| (names[i].to_string(), x_start[i].exp(), x[i].exp()))
             .collect(),
         active_constraints: last_active,
         predicted,
         history,
         settings: settings.clone(),
-    })
+    };
+    Ok((result, tuned))
 }
 
 #[cfg(test)]
@@ -693,10 +869,11 @@ mod tests {
     }
 
     /// [`fly`] without fuel-gauge refresh (it carries the mass's value only).
-    fn fly_without_refresh<G: GainScalar>(
+    fn fly_without_refresh<G: GainScalar, L: TunableLaw<N>, const N: usize>(
         p: &VehicleParams,
         spec: &Spec,
-        g: LawGains<G>,
+        law: &L,
+        values: &[Option<G>; N],
     ) -> Recorder<G>
     where
         Dual<G>: WithGains<G>,
@@ -707,35 +884,27 @@ mod tests {
             ..FlightSettings::default()
         };
         let truth = TruthVehicle::new(p, p.mass.initial_kg).unwrap();
-        fly(p, &truth, spec, g, st).unwrap()
-    }
-
-    /// The log-values of every variable at `g` and (for the integral law's) `integral`.
-    fn log_gains<const N: usize>(g: &Gains, integral: Option<&IntegralGains>) -> [f64; N] {
-        std::array::from_fn(|i| crate::tune::TuneVariable::ALL[i].value_in(g, integral).ln())
+        fly(p, &truth, spec, law, values, st).unwrap()
     }
 
     /// AD against central differences of whole flights, for the variables `which`
     /// (indices), at samples `at` (see the test below).
-    fn check_sensitivities<const N: usize>(
-        base: &Gains,
-        integral: Option<&IntegralGains>,
+    fn check_sensitivities<L: TunableLaw<N>, const N: usize>(
+        law: &L,
         spec: &Spec,
         which: &[usize],
         at: &[usize],
         must_move: bool,
     ) {
         let p = params();
-        let x = log_gains(base, integral);
+        let x = law.parameter_values().map(f64::ln);
         let all = [true; N];
-        let fly_f64 = |x: &[f64; N]| {
-            fly_without_refresh(&p, spec, gains_at(base, integral, x, &all, |v, _| v))
-        };
-        let dual =
-            fly_without_refresh(&p, spec, gains_at(base, integral, &x, &all, seed_dual::<N>));
+        let fly_f64 =
+            |x: &[f64; N]| fly_without_refresh(&p, spec, law, &values_at(x, &all, |v, _| v));
+        let dual = fly_without_refresh(&p, spec, law, &values_at(&x, &all, seed_dual::<N>));
         let h = 1e-5;
         for &i in which {
-            let name = VARIABLES[i];
+            let name = law.parameter_names()[i];
             let (mut xp, mut xm) = (x, x);
             xp[i] += h;
             xm[i] -= h;
@@ -785,14 +954,12 @@ mod tests {
         .iter()
         .map(|v| v.index())
         .collect();
-        check_sensitivities::<N_INTEGRAL>(
-            &Gains::default(),
-            Some(&ig),
-            &launch(5000.0),
-            &which,
-            &[10, 40, 600],
-            true,
-        );
+        let law = IntegralLawDesign {
+            gains: Gains::default(),
+            integral: ig,
+            lever_mode: LeverMode::Reference,
+        };
+        check_sensitivities(&law, &launch(5000.0), &which, &[10, 40, 600], true);
     }
 
     #[test]
@@ -805,9 +972,8 @@ mod tests {
         // fuel-gauge refresh carries the mass's value only (see `Flight`): the test flies
         // without one before 30 s (the launch refreshes at 10 s, 20 s): it is set far away.
         let which: Vec<usize> = (0..crate::tune::TuneVariable::PAPER.len()).collect();
-        check_sensitivities::<N_PAPER>(
-            &Gains::default(),
-            None,
+        check_sensitivities(
+            &PaperLaw::new(Gains::default()),
             &launch(5000.0),
             &which,
             &[10, 40, 600],
@@ -824,10 +990,11 @@ mod tests {
         let p = params();
         let settings = TuneSettings::for_vehicle(&p);
         let base = Gains::default();
-        const N: usize = N_PAPER;
-        let x: [f64; N] = log_gains(&base, None);
+        const N: usize = 10;
+        let law = PaperLaw::new(base);
+        let x: [f64; N] = law.parameter_values().map(f64::ln);
         let targets = Targets::default();
-        let paper = crate::tune::TuneVariable::PAPER.len();
+        let names = law.parameter_names();
         let truth = TruthVehicle::new(&p, p.mass.initial_kg).unwrap();
         let mut problem = Problem {
             residual_scale: 1.0,
@@ -835,11 +1002,10 @@ mod tests {
             plant: &truth,
             settings: &settings,
             specs: vec![launch(5000.0), launch(2750.0)],
-            base,
-            integral_base: None,
-            free: std::array::from_fn(|i| i < paper),
-            lo: std::array::from_fn(|i| targets.free.get(VARIABLES[i]).map_or(0.0, |r| r.min.ln())),
-            hi: std::array::from_fn(|i| targets.free.get(VARIABLES[i]).map_or(0.0, |r| r.max.ln())),
+            law: &law,
+            free: [true; N],
+            lo: std::array::from_fn(|i| targets.free.get(names[i]).map_or(0.0, |r| r.min.ln())),
+            hi: std::array::from_fn(|i| targets.free.get(names[i]).map_or(0.0, |r| r.max.ln())),
             preferred: x,
             weight: [0.1; N],
         };

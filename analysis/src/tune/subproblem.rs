@@ -5,9 +5,9 @@ use super::flights::*;
 use crate::error::AnalysisError;
 use crate::flight::FlightSettings;
 use crate::tune::qp::{Qp, QpStatus};
+use crate::tune::TunableLaw;
 use crate::tune::{ActiveConstraint, Family, TuneSettings, SLACK_COST};
 use rayon::prelude::*;
-use waverider_design::{Gains, IntegralGains};
 use waverider_model::{MassStatePlant, VehicleParams};
 
 /// The simulated objective and merit at log-gains x.
@@ -19,7 +19,7 @@ pub(super) struct Evaluation {
     pub(super) worst_by_flight: Vec<[f64; 3]>,
 }
 
-pub(super) struct Problem<'a, P: MassStatePlant, const N: usize> {
+pub(super) struct Problem<'a, P: MassStatePlant, L: TunableLaw<N>, const N: usize> {
     /// Residuals are multiplied by this (1/√(2 J₀), J₀ the starting gains' objective), so
     /// that the starting gains' tracking objective is ½.
     pub(super) residual_scale: f64,
@@ -27,9 +27,8 @@ pub(super) struct Problem<'a, P: MassStatePlant, const N: usize> {
     pub(super) plant: &'a P,
     pub(super) settings: &'a TuneSettings,
     pub(super) specs: Vec<Spec>,
-    pub(super) base: Gains,
-    /// The integral law's starting gains when it is the integral law that is tuned.
-    pub(super) integral_base: Option<IntegralGains>,
+    /// The law tuned, at its starting parameters (the held ones stay there).
+    pub(super) law: &'a L,
     pub(super) free: [bool; N],
     pub(super) lo: [f64; N],
     pub(super) hi: [f64; N],
@@ -37,7 +36,7 @@ pub(super) struct Problem<'a, P: MassStatePlant, const N: usize> {
     pub(super) weight: [f64; N],
 }
 
-impl<P: MassStatePlant, const N: usize> Problem<'_, P, N> {
+impl<P: MassStatePlant, L: TunableLaw<N>, const N: usize> Problem<'_, P, L, N> {
     pub(super) fn regulariser(&self, x: &[f64; N]) -> f64 {
         (0..N)
             .filter(|&i| self.free[i])
@@ -50,14 +49,15 @@ impl<P: MassStatePlant, const N: usize> Problem<'_, P, N> {
             .specs
             .par_iter()
             .map(|spec| {
-                let g = gains_at(
-                    &self.base,
-                    self.integral_base.as_ref(),
-                    x,
-                    &self.free,
-                    |v, _| v,
-                );
-                let rec = fly(self.params, self.plant, spec, g, FlightSettings::default())?;
+                let values = values_at(x, &self.free, |v, _| v);
+                let rec = fly(
+                    self.params,
+                    self.plant,
+                    spec,
+                    self.law,
+                    &values,
+                    FlightSettings::default(),
+                )?;
                 let t: Terms<N> = terms(&rec, self.settings);
                 let k = self.residual_scale;
                 let obj = 0.5
@@ -86,14 +86,15 @@ impl<P: MassStatePlant, const N: usize> Problem<'_, P, N> {
         self.specs
             .par_iter()
             .map(|spec| {
-                let g = gains_at(
-                    &self.base,
-                    self.integral_base.as_ref(),
-                    x,
-                    &self.free,
-                    seed_dual,
-                );
-                let rec = fly(self.params, self.plant, spec, g, FlightSettings::default())?;
+                let values = values_at(x, &self.free, seed_dual);
+                let rec = fly(
+                    self.params,
+                    self.plant,
+                    spec,
+                    self.law,
+                    &values,
+                    FlightSettings::default(),
+                )?;
                 let mut t = terms(&rec, self.settings);
                 let k = self.residual_scale;
                 for r in &mut t.residuals {
@@ -109,7 +110,7 @@ impl<P: MassStatePlant, const N: usize> Problem<'_, P, N> {
 
 /// The QP at x with trust radius Δ; returns it and the row metadata (flight index, row).
 pub(super) fn subproblem<const N: usize>(
-    p: &Problem<'_, impl MassStatePlant, N>,
+    p: &Problem<'_, impl MassStatePlant, impl TunableLaw<N>, N>,
     x: &[f64; N],
     lin: &[(Terms<N>, Vec<Row<N>>)],
     radius: f64,

@@ -7,9 +7,10 @@ use crate::flight::{
     SimulationSettings, StepView, TrackingCriteria, Trajectory,
 };
 use crate::scenario::{builtin_case, Scenario};
+use crate::tune::TunableLaw;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use waverider_design::{Gains, GainsFile, IntegralGains, LawKind, LeverMode};
+use waverider_design::{Gains, IntegralGains, LeverMode};
 use waverider_model::{MassStatePlant, TruthVehicle, VehicleParams};
 
 /// One row of the validation table: a scenario and case flown with a set of gains.
@@ -118,7 +119,29 @@ pub fn region_comparison_of_laws(
     tuned: &LawChoice,
     scenarios: &[Scenario],
 ) -> Result<Vec<RegionComparison>, AnalysisError> {
-    use crate::verify::{verify_region, RegionProblem};
+    match (start, tuned) {
+        (LawChoice::Paper(s), LawChoice::Paper(t)) => {
+            region_comparison_of_tunable(params, s, t, scenarios)
+        }
+        (LawChoice::Integral(s), LawChoice::Integral(t)) => {
+            region_comparison_of_tunable(params, s, t, scenarios)
+        }
+        _ => Err(AnalysisError::refused(
+            "region comparison",
+            "the starting and the tuned law must be the same law",
+        )),
+    }
+}
+
+/// [`RegionComparison`] of a law's starting and tuned parameters at every distinct
+/// reference of `scenarios`, by the law's own region check ([`TunableLaw::region_check`]);
+/// empty for a law without one.
+pub fn region_comparison_of_tunable<L: TunableLaw<N>, const N: usize>(
+    params: &VehicleParams,
+    start: &L,
+    tuned: &L,
+    scenarios: &[Scenario],
+) -> Result<Vec<RegionComparison>, AnalysisError> {
     let mut refs: Vec<(f64, f64)> = Vec::new();
     for sc in scenarios {
         for r in &sc.references {
@@ -127,21 +150,22 @@ pub fn region_comparison_of_laws(
             }
         }
     }
-    refs.iter()
-        .map(|&(h, mach)| {
-            let point = crate::OperatingPoint::new(params, h, mach, None);
-            let (d, _) = verify_region(params, &RegionProblem::for_law(point, start))?;
-            let (t, _) = verify_region(params, &RegionProblem::for_law(point, tuned))?;
-            Ok(RegionComparison {
+    let mut out = Vec::new();
+    for (h, mach) in refs {
+        let d = start.region_check(params, h, mach)?;
+        let t = tuned.region_check(params, h, mach)?;
+        if let (Some(d), Some(t)) = (d, t) {
+            out.push(RegionComparison {
                 altitude_m: h,
                 mach,
                 default_violation_fraction: d.violation_fraction,
                 tuned_violation_fraction: t.violation_fraction,
                 default_level_set_c: d.level_set_c,
                 tuned_level_set_c: t.level_set_c,
-            })
-        })
-        .collect()
+            });
+        }
+    }
+    Ok(out)
 }
 
 pub(super) struct Watch {
@@ -221,11 +245,11 @@ pub fn validate_gains_on<P: MassStatePlant>(
     validate_law_on(params, plant, &LawChoice::Paper(PaperLaw::new(*gains)), set)
 }
 
-/// [`validate_gains_on`] for any law (the paper's, or the integral law with its gains).
-pub fn validate_law_on<P: MassStatePlant>(
+/// [`validate_gains_on`] for any law ([`LawDesign`]).
+pub fn validate_law_on<P: MassStatePlant, L: LawDesign>(
     params: &VehicleParams,
     plant: &P,
-    law: &LawChoice,
+    law: &L,
     set: &ValidationSet<'_>,
 ) -> Result<Vec<ValidationRow>, AnalysisError> {
     let ValidationSet {
@@ -356,6 +380,11 @@ pub struct TunedAndValidated {
     /// gains: the law tuned, on the plant tuned against (not in `tune.json`).
     #[serde(skip)]
     pub figure_flights: Vec<FigureFlight>,
+    /// The tuned law as a complete gains file that selects it ([`TunableLaw::gains_file`]),
+    /// when the tuning has gains (not in `tune.json`: [`TunedAndValidated::gains_file`]
+    /// writes it with a header).
+    #[serde(skip)]
+    pub tuned_gains_file: Option<String>,
 }
 
 impl TunedAndValidated {
@@ -363,17 +392,8 @@ impl TunedAndValidated {
     /// and the status), when the tuning has gains.
     pub fn gains_file(&self, tool: &str) -> Option<String> {
         let r = &self.result;
+        let text = self.tuned_gains_file.as_ref()?;
         r.status.has_gains().then(|| {
-            let text = match r.integral_gains {
-                None => r.gains.to_toml_string(),
-                // The integral law's: a gains file that selects it, with its tuned [integral].
-                Some(integral) => GainsFile {
-                    law: LawKind::Integral,
-                    gains: r.gains,
-                    integral,
-                }
-                .to_toml_string(),
-            };
             format!(
                 "# Gains tuned by `{tool}` ({} iterations, status {}).\n{text}",
                 r.iterations,

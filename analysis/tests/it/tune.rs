@@ -15,6 +15,8 @@ fn the_tuned_gains_hold_the_limits_in_every_tuning_flight_and_lower_the_launch_p
     let p = VehicleParams::default_vehicle();
     let s = TuneSettings::for_vehicle(&p);
     let r = tune(&p, &Gains::default(), &Targets::default(), &s, |_| {}).unwrap();
+    let gains = r.gains.expect("the paper's tuned gains");
+    assert_eq!(r.law, "paper");
     // The default problem converges (README: `status converged`); an iteration limit is a
     // failure of the tuning, not a pass.
     assert_eq!(
@@ -37,7 +39,7 @@ fn the_tuned_gains_hold_the_limits_in_every_tuning_flight_and_lower_the_launch_p
                 sc.start.mass_kg = m;
                 let case = sc.case(case_name).unwrap();
                 let plant = TruthVehicle::new(&p, m).unwrap();
-                let law = build_control_law(&p, &sc, &case, r.gains, LeverMode::Reference).unwrap();
+                let law = build_control_law(&p, &sc, &case, gains, LeverMode::Reference).unwrap();
                 let settings = SimulationSettings {
                     record: false,
                     criteria,
@@ -76,7 +78,7 @@ fn the_tuned_gains_hold_the_limits_in_every_tuning_flight_and_lower_the_launch_p
         1.0,
     )
     .unwrap();
-    let t = validate_gains(&p, &r.gains, &["unhealthy-launch"], &["nominal"], 1.0).unwrap();
+    let t = validate_gains(&p, &gains, &["unhealthy-launch"], &["nominal"], 1.0).unwrap();
     assert!(
         d[0].max_abs_q_window_deg_s > 21.0,
         "{}",
@@ -88,8 +90,8 @@ fn the_tuned_gains_hold_the_limits_in_every_tuning_flight_and_lower_the_launch_p
         t[0].max_abs_q_window_deg_s
     );
     // The tuned file is a valid gains file.
-    let text = r.gains.to_toml_string();
-    assert_eq!(Gains::from_toml_str(&text, "tuned").unwrap(), r.gains);
+    let text = gains.to_toml_string();
+    assert_eq!(Gains::from_toml_str(&text, "tuned").unwrap(), gains);
 }
 
 #[test]
@@ -167,6 +169,8 @@ fn the_integral_law_is_tuned_with_its_own_gains_free_and_checked_by_simulation()
     let r = &outcome.result;
     assert!(r.status.has_gains(), "{:?}", r.status);
     let tuned = r.integral_gains.expect("the integral law's tuned gains");
+    let paper = r.gains.expect("the paper's gains underneath");
+    assert_eq!(r.law, "integral");
     assert_eq!(r.start_integral_gains, Some(start));
     for v in [
         TuneVariable::TIntegralS,
@@ -182,13 +186,13 @@ fn the_integral_law_is_tuned_with_its_own_gains_free_and_checked_by_simulation()
         // exp(ln x) is x to the last bit or two.
         let given = v.value_in(&Gains::default(), Some(&start));
         assert!((a - given).abs() <= 1e-14 * given, "{a} {given}");
-        assert_eq!(*b, v.value_in(&r.gains, Some(&tuned)));
+        assert_eq!(*b, v.value_in(&paper, Some(&tuned)));
     }
     for w in r.history.windows(2) {
         assert!(w[1].merit <= w[0].merit, "{:?}", r.history);
     }
     let law = IntegralLawDesign {
-        gains: r.gains,
+        gains: paper,
         integral: tuned,
         lever_mode: LeverMode::Reference,
     };
@@ -218,6 +222,6 @@ fn the_integral_law_is_tuned_with_its_own_gains_free_and_checked_by_simulation()
     let file = GainsFile::from_toml_str(&text, "tuned").unwrap();
     assert_eq!(file.law, LawKind::Integral);
     assert_eq!(file.integral, tuned);
-    assert_eq!(file.gains, r.gains);
+    assert_eq!(file.gains, paper);
     assert!(outcome.validation.is_some());
 }

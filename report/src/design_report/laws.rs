@@ -18,6 +18,7 @@ use waverider_analysis::flight::{
     SimulationSettings, Summary, TrackingCriteria,
 };
 use waverider_analysis::scenario::{Scenario, BUILTIN_CASES};
+use waverider_analysis::verify::flight_rate::{verify_flight_rate, RateVerification};
 use waverider_analysis::verify::{
     verify_flight, CheckedFunction, FlightVerification, IncreaseTolerance, VerifyFlightSettings,
 };
@@ -54,15 +55,47 @@ fn fly<L: waverider_design::FlightLaw<Gain = f64> + Clone>(
     )?)
 }
 
-/// Adds the comparison section; `flights` are the paper law's flights of the report.
-pub(crate) fn section(
+/// A third law's flights of the comparison: per job, its summary and the check of its own
+/// W along the flight ([`verify_flight_rate`]).
+type ThirdLawFlights = Vec<(Summary, RateVerification)>;
+
+/// Every job flown with `law` (any [`LawDesign`] whose law has `lyapunov_rate`) on the
+/// report's truth plant, and its W checked along the same flight.
+fn fly_third_law<L: LawDesign>(
+    params: &VehicleParams,
+    law: &L,
+    jobs: &[(&str, &str)],
+) -> Result<ThirdLawFlights, ReportError> {
+    jobs.par_iter()
+        .map(|(s, c)| -> Result<_, ReportError> {
+            let scenario = Scenario::load(s, params)?;
+            let built = law.build(params, &scenario, &scenario.case(c)?)?;
+            let summary = fly(params, &scenario, c, built.clone(), None)?.summary;
+            let plant = truth_plant(params, scenario.start.mass_kg)?;
+            let vsettings = VerifyFlightSettings {
+                flight: FlightSettings::default(),
+                tolerance: IncreaseTolerance::default(),
+                record_every: 1_000_000,
+            };
+            let (rate, _) = verify_flight_rate(&plant, built, &scenario, c, &vsettings, |_| {})?;
+            Ok((summary, rate))
+        })
+        .collect()
+}
+
+/// Adds the comparison section; `flights` are the paper law's flights of the report, and
+/// `third` a third law flown beside the two (its name and design: the report's is the
+/// gain-scheduled LQR, `lqr/`).
+pub(crate) fn section<L: LawDesign>(
     doc: &mut Document,
     params: &VehicleParams,
     gains: &Gains,
     flights: &[FlightOutcome],
+    third: (&str, &L),
     out: &Path,
     files: &mut Vec<PathBuf>,
 ) -> Result<(), ReportError> {
+    let (third_name, third_law) = third;
     let design = IntegralLawDesign {
         gains: *gains,
         integral: IntegralGains::default(),
@@ -90,17 +123,18 @@ pub(crate) fn section(
         })
         .collect::<Result<_, _>>()?;
     let integral: Vec<Summary> = flown.iter().map(|(s, _)| s.clone()).collect();
+    let third_flown = fly_third_law(params, third_law, &jobs)?;
 
     doc.heading(
         2,
         "laws",
-        "Beyond the paper: the integral law beside the paper's",
+        "Beyond the paper: the integral law and a gain-scheduled LQR beside the paper's",
     );
     doc.paragraph(
-        "The same scenarios and cases flown with the integral law (the paper's guidance and backstepping on a corrected model with estimates of the lift, thrust-minus-drag and pitching-moment errors, updated from the gradient of W₂ plus an integral of the altitude term of (32a), with projection and anti-windup, and a climb governor (I10) that defers a climb while the energy is short of the reference's, since full throttle gains energy fastest low: docs/integral-law.md, default [integral] gains). The paper's law keeps an asymptotic error under model error (its open problem (iii)); the integral law's rest point is the reference itself. A segment flown at full throttle throughout is thrust-limited for that law.",
+        "The same scenarios and cases flown with the integral law (the paper's guidance and backstepping on a corrected model with estimates of the lift, thrust-minus-drag and pitching-moment errors, updated from the gradient of W₂ plus an integral of the altitude term of (32a), with projection and anti-windup, and a climb governor (I10) that defers a climb while the energy is short of the reference's, since full throttle gains energy fastest low: docs/integral-law.md, default [integral] gains). The paper's law keeps an asymptotic error under model error (its open problem (iii)); the integral law's rest point is the reference itself. A segment flown at full throttle throughout is thrust-limited for that law. The third law is the linear baseline a nonlinear design is compared with: a gain-scheduled LQR with integral action on altitude and speed, redesigned at every reference switch and fuel-gauge refresh on the same design model, its inputs saturated and its integrators held while an input saturates or an error is clipped (docs/own-law.md, default [lqr] weights).",
     );
     let mut t = DataTable::new(
-        "Tracking at the end of every segment: the paper's law and the integral law",
+        "Tracking at the end of every segment: the paper's law, the integral law and the LQR",
         &[
             "scenario",
             "case",
@@ -111,20 +145,23 @@ pub(crate) fn section(
             "integral alt err (m)",
             "integral Mach err",
             "integral full throttle (%)",
+            "lqr alt err (m)",
+            "lqr Mach err",
         ],
     );
-    let pairs: Vec<(&FlightOutcome, &Summary)> = jobs
+    let pairs: Vec<(&FlightOutcome, &Summary, &Summary)> = jobs
         .iter()
         .zip(&integral)
-        .filter_map(|((s, c), i)| {
+        .zip(&third_flown)
+        .filter_map(|(((s, c), i), (l, _))| {
             flights
                 .iter()
                 .find(|f| f.scenario == *s && f.case == *c)
-                .map(|f| (f, i))
+                .map(|f| (f, i, l))
         })
         .collect();
-    for (f, i) in &pairs {
-        for (p, q) in f.summary.segments.iter().zip(&i.segments) {
+    for (f, i, l) in &pairs {
+        for ((p, q), r) in f.summary.segments.iter().zip(&i.segments).zip(&l.segments) {
             t.push(vec![
                 Cell::text(&f.scenario),
                 Cell::text(&f.case),
@@ -139,12 +176,14 @@ pub(crate) fn section(
                 Cell::num(q.final_altitude_error_m, 1),
                 Cell::num(q.final_mach_error, 4),
                 Cell::num(100.0 * q.full_throttle_fraction, 0),
+                Cell::num(r.final_altitude_error_m, 1),
+                Cell::num(r.final_mach_error, 4),
             ]);
         }
     }
     doc.table(t);
     let mut t = DataTable::new(
-        "Peaks, saturation and fuel of both laws",
+        "Peaks, saturation and fuel of the three laws",
         &[
             "scenario",
             "case",
@@ -157,8 +196,8 @@ pub(crate) fn section(
             "fuel (kg)",
         ],
     );
-    for (f, i) in &pairs {
-        for (law, s) in [("paper", &f.summary), ("integral", *i)] {
+    for (f, i, l) in &pairs {
+        for (law, s) in [("paper", &f.summary), ("integral", *i), (third_name, *l)] {
             t.push(vec![
                 Cell::text(&f.scenario),
                 Cell::text(&f.case),
@@ -174,6 +213,7 @@ pub(crate) fn section(
     }
     doc.table(t);
     verification_table(doc, &jobs, flights, &flown);
+    third_verification_table(doc, third_name, &jobs, &third_flown);
 
     // The two trajectories of one flight, drawn together.
     let (s, c) = FIGURE_FLIGHT;
@@ -189,7 +229,14 @@ pub(crate) fn section(
         design.build(params, &scenario, &case)?,
         sample_s,
     )?;
-    if let Some(fig) = laws_figure(&paper, &integral) {
+    let third_run = fly(
+        params,
+        &scenario,
+        c,
+        third_law.build(params, &scenario, &case)?,
+        sample_s,
+    )?;
+    if let Some(fig) = laws_figure(&paper, &integral, &[(third_name, &third_run)]) {
         let dir = subdir(out, "laws")?;
         let written = write_figure(&fig, &dir.join(laws_stem(s, c)))?;
         files.push(written.png.clone());
@@ -197,7 +244,7 @@ pub(crate) fn section(
         doc.figure(
             out,
             &written,
-            format!("The paper's law (solid) and the integral law (dashed): altitude and Mach errors, AoA, and the integral law's estimates; {s}, {c}."),
+            format!("The paper's law (solid), the integral law (dashed) and the {third_name} law (solid, third colour): altitude and Mach errors, AoA, and the integral law's estimates; {s}, {c}."),
         );
     }
     Ok(())
@@ -282,6 +329,40 @@ fn verification_table(
             Cell::text(ci),
             Cell::opt(wi.map(|w| w.max_ad_fd_rel_error), 6),
             Cell::num(bad as f64, 0),
+        ]);
+    }
+    doc.table(t);
+}
+
+/// The third law's own W along the same flights: the share of time it increases, its
+/// increase intervals, and its exact rate against the change of W between instants.
+fn third_verification_table(
+    doc: &mut Document,
+    name: &str,
+    jobs: &[(&str, &str)],
+    flown: &[(Summary, RateVerification)],
+) {
+    let mut t = DataTable::new(
+        &format!("Lyapunov decrease along the flights: the {name} law's own W"),
+        &[
+            "scenario",
+            "case",
+            "function",
+            "W increasing (% time)",
+            "intervals",
+            "largest rise",
+            "W check (rel)",
+        ],
+    );
+    for ((s, c), (_, v)) in jobs.iter().zip(flown) {
+        t.push(vec![
+            Cell::text(*s),
+            Cell::text(*c),
+            Cell::text(&v.function),
+            Cell::num(100.0 * v.fraction_of_time_increasing, 1),
+            Cell::num(v.increase_intervals.len() as f64, 0),
+            Cell::num(v.largest_rise, 4),
+            Cell::num(v.max_ad_fd_rel_error, 6),
         ]);
     }
     doc.table(t);

@@ -311,10 +311,18 @@ pub fn build_report(
 
     let t0 = Instant::now();
     waverider_analysis::parallel::on_threads(settings.threads, || {
-        laws::section(&mut body, params, gains, &flights, out, &mut files)
+        laws::section(
+            &mut body,
+            params,
+            gains,
+            &flights,
+            (waverider_lqr::NAME, &waverider_lqr::LqrDesign::default()),
+            out,
+            &mut files,
+        )
     })??;
-    tracker.tick("integral law");
-    time("the integral law beside the paper's", t0);
+    tracker.tick("integral law and LQR");
+    time("the integral law and the LQR beside the paper's", t0);
 
     let t0 = Instant::now();
     let design = Design {

@@ -20,21 +20,30 @@ fn series(label: &str, r: &SimulationResult, y: fn(&Sample) -> f64, style: LineS
     }
 }
 
-/// h − h₀, M − M₀ and α of both laws against time, and the integral law's b̂; `None` when
-/// either run was not recorded or the second has no estimates.
-pub fn laws_figure(paper: &SimulationResult, integral: &SimulationResult) -> Option<Figure> {
+/// h − h₀, M − M₀ and α of the paper's law, the integral law and the `others` (name, run:
+/// another law flown on the same scenario and case) against time, and the integral law's
+/// b̂; `None` when a run was not recorded or the integral law's has no estimates.
+pub fn laws_figure(
+    paper: &SimulationResult,
+    integral: &SimulationResult,
+    others: &[(&str, &SimulationResult)],
+) -> Option<Figure> {
     let first = integral.trajectory.samples.first()?;
-    if paper.trajectory.is_empty() || !first.has_estimates() {
+    if paper.trajectory.is_empty()
+        || !first.has_estimates()
+        || others.iter().any(|(_, r)| r.trajectory.is_empty())
+    {
         return None;
     }
     let both = |y_label: &str, y: fn(&Sample) -> f64| {
-        Panel::new(
-            y_label,
-            vec![
-                series("paper's law", paper, y, LineStyle::Solid),
-                series("integral law", integral, y, LineStyle::Dashed),
-            ],
-        )
+        let mut lines = vec![
+            series("paper's law", paper, y, LineStyle::Solid),
+            series("integral law", integral, y, LineStyle::Dashed),
+        ];
+        for (name, r) in others {
+            lines.push(series(&format!("{name} law"), r, y, LineStyle::Solid));
+        }
+        Panel::new(y_label, lines)
     };
     let panels = vec![
         both("h − h₀ [m]", |s| s.altitude_m - s.reference_altitude_m),
@@ -60,10 +69,22 @@ pub fn laws_figure(paper: &SimulationResult, integral: &SimulationResult) -> Opt
     ];
     let s = &integral.summary;
     Some(Figure {
-        title: format!(
-            "The paper's law and the integral law — {}, case {}, {} plant",
-            s.scenario, s.case, s.plant
-        ),
+        title: if others.is_empty() {
+            format!(
+                "The paper's law and the integral law — {}, case {}, {} plant",
+                s.scenario, s.case, s.plant
+            )
+        } else {
+            // Three or more laws: a shorter title that fits the figure's width.
+            let names: Vec<&str> = others.iter().map(|(n, _)| *n).collect();
+            format!(
+                "Paper's, integral and {} laws — {}, {}, {} plant",
+                names.join(", "),
+                s.scenario,
+                s.case,
+                s.plant
+            )
+        },
         x_label: "t [s]".into(),
         height_px: 120 + 190 * panels.len() as u32,
         width_px: 1200,

@@ -88,10 +88,10 @@ pub fn write_tune_figures(
         ));
         let (h, _) = overlay(d, t, |s| s.altitude_m, t_max);
         let (m, _) = overlay(d, t, |s| s.mach, t_max);
-        let law = if r.integral_gains.is_some() {
-            "integral law"
-        } else {
-            "paper's law"
+        let law = match r.law.as_str() {
+            "paper" => "paper's law".to_string(),
+            "integral" => "integral law".to_string(),
+            other => format!("{other} law"),
         };
         let fig = Figure {
             title: format!(
