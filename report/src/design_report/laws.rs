@@ -343,7 +343,7 @@ fn third_verification_table(
     flown: &[(Summary, RateVerification)],
 ) {
     let mut t = DataTable::new(
-        &format!("Lyapunov decrease along the flights: the {name} law's own W"),
+        format!("Lyapunov decrease along the flights: the {name} law's own W"),
         &[
             "scenario",
             "case",
