@@ -44,20 +44,32 @@ impl<P: MassStatePlant, L: TunableLaw<N>, const N: usize> Problem<'_, P, L, N> {
             .sum()
     }
 
+    /// One tuning flight of `spec` with the parameters at `values`.
+    fn fly<G: waverider_design::GainScalar>(
+        &self,
+        spec: &Spec,
+        values: &[Option<G>; N],
+    ) -> Result<Recorder<G>, AnalysisError>
+    where
+        num_dual::Dual<G>: waverider_design::WithGains<G>,
+        num_dual::Dual<num_dual::Dual<G>>: waverider_design::WithGains<G>,
+    {
+        fly(
+            self.params,
+            self.plant,
+            spec,
+            self.law,
+            values,
+            FlightSettings::default(),
+        )
+    }
+
     pub(super) fn evaluate(&self, x: &[f64; N]) -> Result<Evaluation, AnalysisError> {
         let per: Vec<(f64, [f64; 3])> = self
             .specs
             .par_iter()
             .map(|spec| {
-                let values = values_at(x, &self.free, |v, _| v);
-                let rec = fly(
-                    self.params,
-                    self.plant,
-                    spec,
-                    self.law,
-                    &values,
-                    FlightSettings::default(),
-                )?;
+                let rec = self.fly(spec, &values_at(x, &self.free, |v, _| v))?;
                 let t: Terms<N> = terms(&rec, self.settings);
                 let k = self.residual_scale;
                 let obj = 0.5
@@ -86,15 +98,7 @@ impl<P: MassStatePlant, L: TunableLaw<N>, const N: usize> Problem<'_, P, L, N> {
         self.specs
             .par_iter()
             .map(|spec| {
-                let values = values_at(x, &self.free, seed_dual);
-                let rec = fly(
-                    self.params,
-                    self.plant,
-                    spec,
-                    self.law,
-                    &values,
-                    FlightSettings::default(),
-                )?;
+                let rec = self.fly(spec, &values_at(x, &self.free, seed_dual))?;
                 let mut t = terms(&rec, self.settings);
                 let k = self.residual_scale;
                 for r in &mut t.residuals {

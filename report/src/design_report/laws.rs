@@ -22,6 +22,7 @@ use waverider_analysis::verify::flight_rate::{verify_flight_rate, RateVerificati
 use waverider_analysis::verify::{
     verify_flight, CheckedFunction, FlightVerification, IncreaseTolerance, VerifyFlightSettings,
 };
+use waverider_analysis::BuiltinVehicle;
 use waverider_design::{Gains, IntegralGains, LeverMode};
 use waverider_model::VehicleParams;
 
@@ -55,17 +56,21 @@ fn fly<L: waverider_design::FlightLaw<Gain = f64> + Clone>(
     )?)
 }
 
-/// A third law's flights of the comparison: per job, its summary and the check of its own
-/// W along the flight ([`verify_flight_rate`]).
-type ThirdLawFlights = Vec<(Summary, RateVerification)>;
-
-/// Every job flown with `law` (any [`LawDesign`] whose law has `lyapunov_rate`) on the
-/// report's truth plant, and its W checked along the same flight.
-fn fly_third_law<L: LawDesign>(
+/// Every job flown with `law` (any [`LawDesign`]) on the report's truth plant, with its
+/// summary and what `check` finds along the same flight (the law's verification).
+fn fly_and_check<L: LawDesign, V: Send>(
     params: &VehicleParams,
     law: &L,
     jobs: &[(&str, &str)],
-) -> Result<ThirdLawFlights, ReportError> {
+    check: impl Fn(
+            &BuiltinVehicle,
+            L::Law,
+            &Scenario,
+            &str,
+            &VerifyFlightSettings,
+        ) -> Result<V, waverider_analysis::AnalysisError>
+        + Sync,
+) -> Result<Vec<(Summary, V)>, ReportError> {
     jobs.par_iter()
         .map(|(s, c)| -> Result<_, ReportError> {
             let scenario = Scenario::load(s, params)?;
@@ -77,8 +82,7 @@ fn fly_third_law<L: LawDesign>(
                 tolerance: IncreaseTolerance::default(),
                 record_every: 1_000_000,
             };
-            let (rate, _) = verify_flight_rate(&plant, built, &scenario, c, &vsettings, |_| {})?;
-            Ok((summary, rate))
+            Ok((summary, check(&plant, built, &scenario, c, &vsettings)?))
         })
         .collect()
 }
@@ -105,25 +109,15 @@ pub(crate) fn section<L: LawDesign>(
         .iter()
         .flat_map(|s| BUILTIN_CASES.iter().map(move |c| (*s, *c)))
         .collect();
-    let flown: Vec<(Summary, FlightVerification)> = jobs
-        .par_iter()
-        .map(|(s, c)| -> Result<_, ReportError> {
-            let scenario = Scenario::load(s, params)?;
-            let law = design.build(params, &scenario, &scenario.case(c)?)?;
-            let summary = fly(params, &scenario, c, law.clone(), None)?.summary;
-            // W₀, W₁, W₂ of the corrected model and W_I along the same flight.
-            let plant = truth_plant(params, scenario.start.mass_kg)?;
-            let vsettings = VerifyFlightSettings {
-                flight: FlightSettings::default(),
-                tolerance: IncreaseTolerance::default(),
-                record_every: 1_000_000,
-            };
-            let (verification, _) = verify_flight(&plant, law, &scenario, c, &vsettings, |_| {})?;
-            Ok((summary, verification))
-        })
-        .collect::<Result<_, _>>()?;
+    // W₀, W₁, W₂ of the corrected model and W_I along each flight.
+    let flown = fly_and_check(params, &design, &jobs, |plant, law, sc, c, vs| {
+        Ok(verify_flight(plant, law, sc, c, vs, |_| {})?.0)
+    })?;
     let integral: Vec<Summary> = flown.iter().map(|(s, _)| s.clone()).collect();
-    let third_flown = fly_third_law(params, third_law, &jobs)?;
+    // The third law's own W along each flight, with its exact rate.
+    let third_flown = fly_and_check(params, third_law, &jobs, |plant, law, sc, c, vs| {
+        Ok(verify_flight_rate(plant, law, sc, c, vs, |_| {})?.0)
+    })?;
 
     doc.heading(
         2,
