@@ -38,6 +38,8 @@ struct FlightRequest {
 enum FlownLaw {
     Builtin(<LawChoice as LawDesign>::Law),
     Lqr(waverider_lqr::LqrLaw),
+    /// A law written in Python (`simulate(law=obj)`, [`crate::pylaw`]).
+    Python(crate::pylaw::PyLaw),
 }
 
 /// The keyword options of `simulate` and `verify_flight` (the CLI's defaults): what flies,
@@ -86,6 +88,7 @@ fn flight_request(
     case: &str,
     gains: Option<&Gains>,
     c: &FlightChoice,
+    object: Option<(Python<'_>, Py<PyAny>)>,
 ) -> Result<FlightRequest, Failure> {
     let (plant, truth_aero, law) = (c.plant.as_str(), c.truth_aero.as_str(), c.law.as_deref());
     let lever = choice(
@@ -120,14 +123,31 @@ fn flight_request(
         Some(name) => law_kind(name)?,
         None => file.law,
     };
-    let law = match law_kind {
-        LawKind::Lqr => FlownLaw::Lqr(
+    let law = match (object, law_kind) {
+        (Some((py, object)), _) => {
+            let model = waverider_model::DesignVehicle::with_scaling(
+                params,
+                scenario.start.mass_kg,
+                &scaling,
+            )
+            .map_err(AnalysisError::from)?;
+            let r0 = &scenario.references[0];
+            let v0 = r0.mach * params.environment.speed_of_sound_mps;
+            FlownLaw::Python(crate::pylaw::PyLaw::new(
+                py,
+                object,
+                model,
+                r0.altitude_m,
+                v0,
+            )?)
+        }
+        (None, LawKind::Lqr) => FlownLaw::Lqr(
             waverider_lqr::LqrDesign {
                 weights: gains.map(|g| g.lqr).unwrap_or_default(),
             }
             .build(params, &scenario, &scaling)?,
         ),
-        kind => FlownLaw::Builtin(
+        (None, kind) => FlownLaw::Builtin(
             LawChoice::new(kind, &file, lever)?.build(params, &scenario, &scaling)?,
         ),
     };
@@ -160,11 +180,14 @@ fn columns_dict<'py>(
 /// Keyword options (`**options`, the CLI's defaults): `plant = "truth"`, `truth_aero =
 /// "tables"`, `law` (the gains' law), `dt_s = 0.01`, `lever = "reference"`,
 /// `mass_refresh_s = 10.0`, `sample_s`, `integrator = "rk4"`, `tolerance = 1e-10`,
-/// `record = true`, `out`.
+/// `record = true`, `out`. `law_object`: a law written in Python ([`crate::pylaw`]) instead
+/// of a built-in one.
 #[pyfunction]
 #[pyo3(signature = (
-    scenario, case = "nominal", *, gains = None, vehicle = None, progress = None, **options
+    scenario, case = "nominal", *, gains = None, vehicle = None, progress = None,
+    law_object = None, **options
 ))]
+#[allow(clippy::too_many_arguments)] // the Python signature: keywords, not a struct
 pub fn simulate<'py>(
     py: Python<'py>,
     scenario: &str,
@@ -172,6 +195,7 @@ pub fn simulate<'py>(
     gains: Option<&Gains>,
     vehicle: Option<&Vehicle>,
     progress: Option<&Bound<'py, PyAny>>,
+    law_object: Option<Py<PyAny>>,
     options: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>, Vec<String>)> {
     let params = params_of(vehicle);
@@ -187,8 +211,9 @@ pub fn simulate<'py>(
         ..
     } = choice;
     let choice = &choice;
+    let object = law_object.map(|o| (py, o));
     let (request, settings) = guard(|| {
-        let request = flight_request(params, scenario, case, gains, choice)?;
+        let request = flight_request(params, scenario, case, gains, choice, object)?;
         let settings = SimulationSettings {
             flight: FlightSettings {
                 dt_s,
@@ -218,12 +243,19 @@ pub fn simulate<'py>(
         let result = match law {
             FlownLaw::Builtin(l) => fly(plant, l.clone(), scenario, case, &settings, progress),
             FlownLaw::Lqr(l) => fly(plant, l.clone(), scenario, case, &settings, progress),
+            FlownLaw::Python(l) => fly(plant, l.clone(), scenario, case, &settings, progress),
         }?;
         if let Some(dir) = &out {
             written.record(|paths| simulation_files(&result, scenario, params, dir, paths))?;
         }
         Ok(result)
     })?;
+    // The Python law's exception, if it raised one (the flight stopped there).
+    if let FlownLaw::Python(l) = &request.law {
+        if let Some(e) = l.take_error() {
+            return Err(e);
+        }
+    }
     let summary = pythonize::pythonize(py, &result.summary).map_err(Failure::from)?;
     let trajectory = if record {
         result.trajectory.columns()
@@ -264,7 +296,7 @@ pub fn verify_flight<'py>(
     } = choice;
     let choice = &choice;
     let (request, settings) = guard(|| {
-        let request = flight_request(params, scenario, case, gains, choice)?;
+        let request = flight_request(params, scenario, case, gains, choice, None)?;
         // Refused before anything is flown or written: the paper's structure, or a law's own
         // rate of its W (the LQR's).
         if let FlownLaw::Builtin(l) = &request.law {
@@ -326,6 +358,12 @@ pub fn verify_flight<'py>(
                 }
                 Ok(Verified::Rate(Box::new(result), samples))
             }
+            // `verify_flight` is given no Python object (its wrapper refuses one).
+            FlownLaw::Python(_) => Err(AnalysisError::refused(
+                "verify_flight: law",
+                "a Python law is flown by simulate only",
+            )
+            .into()),
         }
     })?;
     let (verification, columns) = match result_and_samples {

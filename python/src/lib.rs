@@ -17,6 +17,7 @@ mod errors;
 mod files;
 mod flight;
 mod point;
+mod pylaw;
 mod run;
 mod verify;
 mod workflows;

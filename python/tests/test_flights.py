@@ -152,3 +152,113 @@ def test_the_trajectory_is_a_table_for_pandas():
     df = pd.DataFrame(sim.trajectory)
     assert list(df.columns) == list(sim.trajectory) and len(df) == 401
     assert df["t_s"].iloc[-1] == 400.0
+
+
+class PythonLqr:
+    """The built-in LQR (``lqr/src/lib.rs``) written again in Python, as a user would: the
+    design model's linearisation at each reference and mass (``wr.linearize``), the
+    augmented system with integrators on h and V, Bryson's weights, the Riccati equation by
+    SciPy, the errors clipped, the integrators held while an input saturates or an error is
+    clipped, W = eᵀPe."""
+
+    W = dict(altitude_m=10.0, speed_mps=2.0, gamma_deg=0.5, theta_deg=2.0, q_deg_s=2.0,
+             altitude_integral_m_s=100.0, speed_integral_m=20.0, eta=0.1, delta_deg=2.0,
+             altitude_clip_m=100.0, speed_clip_mps=10.0)
+
+    def __init__(self):
+        self.sound = wr.Vehicle().to_dict()["environment"]["speed_of_sound_mps"]
+        w = self.W
+        e_max = [w["altitude_m"], w["speed_mps"], np.radians(w["gamma_deg"]), np.radians(w["theta_deg"]),
+                 np.radians(w["q_deg_s"]), w["altitude_integral_m_s"], w["speed_integral_m"]]
+        u_max = [w["eta"], np.radians(w["delta_deg"])]
+        self.q = np.diag([1.0 / (m * m) for m in e_max])
+        self.r = np.diag([1.0 / (m * m) for m in u_max])
+        self.mass = None
+        self.ref = None
+        self.z = np.zeros(2)
+        self.controls = 0
+
+    def set_mass(self, mass_kg):
+        self.mass = mass_kg
+        if self.ref is not None:
+            self._design()
+
+    def set_reference(self, altitude_m, speed_mps):
+        self.ref = (altitude_m, speed_mps)
+        self._design()
+        self.z[:] = 0.0
+
+    def _design(self):
+        from scipy.linalg import solve_continuous_are
+        h, v = self.ref
+        lin = wr.linearize(h, v / self.sound, mass_kg=self.mass)
+        t = lin.to_dict()["trim"]
+        self.trim = np.array([t["altitude_m"], t["speed_mps"], t["alpha_rad"]])
+        self.u0 = np.array([t["eta"], t["delta_rad"]])
+        a = np.zeros((7, 7))
+        a[:5, :5] = lin.A
+        a[5, 0] = a[6, 1] = 1.0
+        b = np.zeros((7, 2))
+        b[:5, :] = lin.B
+        self.p = solve_continuous_are(a, b, self.q, self.r)
+        self.k = np.linalg.solve(self.r, b.T @ self.p)
+
+    def _errors(self, x):
+        e = np.array([x[0] - self.trim[0], x[1] - self.trim[1], x[2], x[3] - self.trim[2], x[4],
+                      self.z[0], self.z[1]])
+        c = e.copy()
+        c[0] = np.clip(e[0], -self.W["altitude_clip_m"], self.W["altitude_clip_m"])
+        c[1] = np.clip(e[1], -self.W["speed_clip_mps"], self.W["speed_clip_mps"])
+        return e, c, bool(c[0] != e[0] or c[1] != e[1])
+
+    def control(self, x, u_held):
+        self.controls += 1
+        _, c, _ = self._errors(x)
+        du = self.k @ c
+        return float(self.u0[0] - du[0]), float(self.u0[1] - du[1])
+
+    def lyapunov(self, x):
+        e, _, _ = self._errors(x)
+        return float(e @ self.p @ e)
+
+    def advance(self, x, saturated, dt_s):
+        _, _, clipped = self._errors(x)
+        if not (saturated or clipped):
+            self.z[0] += dt_s * (x[0] - self.trim[0])
+            self.z[1] += dt_s * (x[1] - self.trim[1])
+
+
+def test_a_python_reimplementation_of_the_lqr_flies_the_built_in_lqrs_flight():
+    """A law written in Python (``simulate(law=obj)``): the LQR re-implemented above flies
+    the altitude step (400 s, a reference switch, 40 fuel-gauge refreshes, saturated
+    throttle) as the built-in LQR does, to 1e-9 of each column's scale (its Riccati solver
+    is SciPy's, not the library's: the gains agree to about 1e-12); its W is recorded, its
+    name is "python", and a law without ``control`` or a raising one is refused."""
+    pytest.importorskip("scipy")
+    law = PythonLqr()
+    mine = wr.simulate("altitude-step", law=law, sample_s=1.0)
+    built_in = wr.simulate("altitude-step", law="lqr", sample_s=1.0)
+    assert mine.completed and mine.summary.law == "python"
+    assert law.controls == 40_001
+    for column in ("altitude_m", "speed_mps", "mach", "alpha_deg", "q_deg_s", "eta", "delta_deg", "w2"):
+        a, b = mine.trajectory[column], built_in.trajectory[column]
+        scale = max(np.max(np.abs(b)), 1e-3)
+        assert np.max(np.abs(a - b)) <= 1e-9 * scale, column
+    assert mine.summary.saturation_fractions.eta > 0.1
+
+    class NoControl:
+        pass
+
+    with pytest.raises(ValueError, match="control"):
+        wr.simulate("altitude-step", law=NoControl())
+
+    class Raising(PythonLqr):
+        def control(self, x, u_held):
+            if x[0] > 24_500.0:
+                raise RuntimeError("the law gave up at 24.5 km")
+            return super().control(x, u_held)
+
+    with pytest.raises(RuntimeError, match="gave up"):
+        wr.simulate("altitude-step", law=Raising())
+    with pytest.raises(TypeError, match="simulate only"):
+        wr.verify_flight("altitude-step", law=PythonLqr())

@@ -326,6 +326,15 @@ class Simulation:
         return d
 
 
+def _law_by_name(workflow: str, law: Any) -> None:
+    """Refuses a law object where only a law's name is taken (yet)."""
+    if law is not None and not isinstance(law, str):
+        raise TypeError(
+            f"{workflow}: law must be a law's name (\"paper\", \"integral\", \"lqr\"); "
+            "a law written in Python is flown by simulate only"
+        )
+
+
 def simulate(
     scenario: str,
     case: str = "nominal",
@@ -333,7 +342,7 @@ def simulate(
     plant: str = "truth",
     truth_aero: str = "tables",
     gains: Optional[Gains] = None,
-    law: Optional[str] = None,
+    law: Optional[Any] = None,
     dt_s: float = 0.01,
     lever: str = "reference",
     mass_refresh_s: float = 10.0,
@@ -356,7 +365,20 @@ def simulate(
     ``integrator``: ``"rk4"`` or ``"dopri5"`` (with ``tolerance``); ``out``: a directory for
     trajectory.csv, summary.json and the figures. A flight that stops early is returned with
     ``completed`` false (its events say why), not raised.
+
+    ``law`` may also be a law written in Python: an object with ``control(x, u_held) ->
+    (eta, delta_rad)`` (x = (h m, V m/s, γ rad, θ rad, q rad/s), u_held = (η, δ rad) held
+    over the last interval, NumPy arrays) and optionally ``lyapunov(x) -> float``,
+    ``set_mass(mass_kg)`` and ``set_reference(altitude_m, speed_mps)`` (each called once
+    before the first control, then at every fuel-gauge refresh and reference switch),
+    ``advance(x, saturated, dt_s)`` (its own states over the coming interval; ``saturated``:
+    an input was clipped or α was outside its limits). It is flown on the truth plant (or
+    ``plant``) with its commands clipped to the input limits; the summary's law is
+    ``"python"``; an exception it raises stops the flight and is raised here.
     """
+    law_object = None
+    if law is not None and not isinstance(law, str):
+        law_object, law = law, None
     summary, trajectory, files = _native.simulate(
         str(scenario),
         case,
@@ -374,6 +396,7 @@ def simulate(
         out=None if out is None else str(out),
         vehicle=vehicle,
         progress=progress,
+        law_object=law_object,
     )
     return Simulation(Record(summary), dict(trajectory), list(files))
 
@@ -420,6 +443,7 @@ def verify_flight(
     paper's structure): the law's own W = eᵀPe and its exact rate along the flight, checked
     against W's change between instants, and the intervals where W increases (samples:
     ``t_s, segment, w, w_dot, altitude_m, mach, saturated``)."""
+    _law_by_name("verify_flight", law)
     result, samples, files = _native.verify_flight(
         str(scenario),
         case,
@@ -692,6 +716,7 @@ def montecarlo(
     refused unless ``force=True`` (started anew). ``shard="I/N"`` flies one slice. The
     runs are streamed to runs.csv (or a temporary file) and summarised from it: memory does
     not grow with ``runs``."""
+    _law_by_name("montecarlo", law)
     doc, _ = _native.montecarlo(
         str(scenario), int(runs), gains=gains, vehicle=vehicle, progress=progress, seed=seed,
         threads=threads, law=law, campaign=None if campaign is None else str(campaign),

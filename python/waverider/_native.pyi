@@ -70,6 +70,7 @@ def simulate(
     lever: str = "reference", mass_refresh_s: float = 10.0, sample_s: Optional[float] = None,
     integrator: str = "rk4", tolerance: float = 1e-10, record: bool = True,
     out: Optional[str] = None, vehicle: Optional[Vehicle] = None, progress: _Progress = None,
+    law_object: Optional[Any] = None,
 ) -> Tuple[Dict[str, Any], Dict[str, np.ndarray], List[str]]: ...
 def verify_flight(
     scenario: str, case: str = "nominal", *, plant: str = "truth", truth_aero: str = "tables",
