@@ -1,16 +1,18 @@
 //! Gain tuning by sequential convex programming under the AoA and pitch-rate limits
 //! (`waverider tune`).
 //!
-//! **Variables.** The natural logarithms of the free gains ([`VARIABLES`]: the saturation
+//! **Variables.** The natural logarithms of the free parameters of the law tuned — any law
+//! with the capability [`TunableLaw`]; for the paper's law [`VARIABLES`]: the saturation
 //! levels and slopes of the guidance, the pitch-loop gains and the ratio c_θ/c_q, which sets
-//! c_q = c_θ / ratio): they span decades. Which are free, their bounds, preferred values and
+//! c_q = c_θ / ratio; for the integral law also its four gains; for the LQR of
+//! `waverider-lqr` its weights): they span decades. Which are free, their bounds, preferred values and
 //! regularisation weights come from a targets file ([`Targets`]); every variable has a
 //! documented default range ([`default_range`]).
 //!
 //! **Flights.** The tuning set is every stress scenario (default: the unhealthy launch and the
 //! altitude step) × model-error case (default: nominal and the paper's two) × mass (default:
-//! full and near-dry), flown against the truth model. One flight on `DualSVec64<10>` gains
-//! gives every recorded quantity with its exact derivative with respect to the ten log-gains
+//! full and near-dry), flown against the truth model. One flight on `DualSVec64<N>` gains
+//! gives every recorded quantity with its exact derivative with respect to the N log-gains
 //! (forward mode through the whole flight; the fuel-gauge refresh hands the controller the
 //! mass's value only, see `Flight`).
 //!
