@@ -1645,42 +1645,21 @@ fn a_tuned_gains_file_round_trips_through_gains_and_flies() {
     let dir = fixtures();
     let file = dir.path().join("tuned.toml");
     let f = file.display().to_string();
-    let o = run(&["tune", "--max-iterations", "1", "--write", &f, "--json"].map(String::from));
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let tuned: Value = serde_json::from_slice(&o.stdout).unwrap();
-    let o = run(&["gains", &f, "--json"].map(String::from));
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let mut back: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let tuned = json_of(&["tune", "--max-iterations", "1", "--write", &f, "--json"]);
+    let mut back = json_of(&["gains", &f, "--json"]);
     // `gains --json` puts the law and the integral law's table beside the paper's gains.
     let keys = back.as_object_mut().unwrap();
     assert_eq!(keys.remove("law"), Some(Value::from("paper")));
     assert!(keys.remove("integral").is_some());
     assert_eq!(back, tuned["gains"]);
-    let o = run(&[
+    json_of(&[
         "simulate",
         "--scenario",
         "unhealthy-launch",
         "--gains",
         &f,
         "--json",
-    ]
-    .map(String::from));
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    ]);
 }
 
 #[test]
@@ -1694,7 +1673,7 @@ fn an_lqr_tuning_moves_its_weights_and_writes_a_gains_file_that_flies_the_lqr() 
     let dir = fixtures();
     let file = dir.path().join("tuned-lqr.toml");
     let f = file.display().to_string();
-    let o = run(&[
+    let tuned = json_of(&[
         "tune",
         "--law",
         "lqr",
@@ -1703,15 +1682,7 @@ fn an_lqr_tuning_moves_its_weights_and_writes_a_gains_file_that_flies_the_lqr() 
         "--write",
         &f,
         "--json",
-    ]
-    .map(String::from));
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let tuned: Value = serde_json::from_slice(&o.stdout).unwrap();
+    ]);
     assert_eq!(tuned["law"], "lqr");
     assert!(tuned.get("gains").is_none(), "{tuned}");
     let variables = tuned["variables"].as_array().unwrap();
@@ -1734,22 +1705,14 @@ fn an_lqr_tuning_moves_its_weights_and_writes_a_gains_file_that_flies_the_lqr() 
     }
     assert!(moved >= 5, "{moved} weights moved");
     assert_eq!(table["lqr"]["speed_clip_mps"].as_float(), Some(10.0));
-    let o = run(&[
+    let sim = json_of(&[
         "simulate",
         "--scenario",
         "altitude-step",
         "--gains",
         &f,
         "--json",
-    ]
-    .map(String::from));
-    assert_eq!(
-        o.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let sim: Value = serde_json::from_slice(&o.stdout).unwrap();
+    ]);
     assert_eq!(sim["law"], "lqr", "{sim}");
 }
 
