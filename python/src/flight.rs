@@ -228,7 +228,7 @@ pub fn simulate<'py>(
         settings.validate(request.scenario.duration_s)?;
         Ok((request, settings))
     })?;
-    let (result, files) = detached(py, progress, out.as_deref(), |report, written| {
+    let flown = detached(py, progress, out.as_deref(), |report, written| {
         let FlightRequest {
             scenario,
             case,
@@ -249,13 +249,9 @@ pub fn simulate<'py>(
             written.record(|paths| simulation_files(&result, scenario, params, dir, paths))?;
         }
         Ok(result)
-    })?;
-    // The Python law's exception, if it raised one (the flight stopped there).
-    if let FlownLaw::Python(l) = &request.law {
-        if let Some(e) = l.take_error() {
-            return Err(e);
-        }
-    }
+    });
+    raised_by_the_law(&request.law)?;
+    let (result, files) = flown?;
     let summary = pythonize::pythonize(py, &result.summary).map_err(Failure::from)?;
     let trajectory = if record {
         result.trajectory.columns()
@@ -269,11 +265,14 @@ pub fn simulate<'py>(
 /// flight`). Returns `(verification, samples, files)`: the library's `FlightVerification`
 /// as a dict, the recorded instants as `{column: array}` with `lyapunov_terms.csv`'s
 /// columns, and the files written under `out`.
-/// Keyword options as [`simulate`]'s flight options, and `relative_rate_per_s`.
+/// Keyword options as [`simulate`]'s flight options, and `relative_rate_per_s`;
+/// `law_object` as [`simulate`]'s (with `lyapunov_rate`).
 #[pyfunction]
 #[pyo3(signature = (
-    scenario, case = "nominal", *, gains = None, vehicle = None, progress = None, **options
+    scenario, case = "nominal", *, gains = None, vehicle = None, progress = None,
+    law_object = None, **options
 ))]
+#[allow(clippy::too_many_arguments)] // the Python signature: keywords, not a struct
 pub fn verify_flight<'py>(
     py: Python<'py>,
     scenario: &str,
@@ -281,11 +280,13 @@ pub fn verify_flight<'py>(
     gains: Option<&Gains>,
     vehicle: Option<&Vehicle>,
     progress: Option<&Bound<'py, PyAny>>,
+    law_object: Option<Py<PyAny>>,
     options: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>, Vec<String>)> {
     let params = params_of(vehicle);
     let choice: FlightChoice =
         guard(|| crate::verify::options_of("verify_flight options", options))?;
+    let object = law_object.map(|o| (py, o));
     let FlightChoice {
         dt_s,
         mass_refresh_s,
@@ -296,7 +297,7 @@ pub fn verify_flight<'py>(
     } = choice;
     let choice = &choice;
     let (request, settings) = guard(|| {
-        let request = flight_request(params, scenario, case, gains, choice, None)?;
+        let request = flight_request(params, scenario, case, gains, choice, object)?;
         // Refused before anything is flown or written: the paper's structure, or a law's own
         // rate of its W (the LQR's).
         if let FlownLaw::Builtin(l) = &request.law {
@@ -326,7 +327,8 @@ pub fn verify_flight<'py>(
             },
         ))
     })?;
-    let (result_and_samples, files) = detached(py, progress, out.as_deref(), |report, written| {
+    let out = out.as_deref();
+    let result_and_samples = detached(py, progress, out, |report, written| {
         let FlightRequest {
             scenario,
             case,
@@ -334,7 +336,7 @@ pub fn verify_flight<'py>(
             law,
             ..
         } = &request;
-        if let Some(dir) = &out {
+        if let Some(dir) = out {
             create_out_dir(dir)?;
         }
         match law {
@@ -342,30 +344,19 @@ pub fn verify_flight<'py>(
                 let (result, samples) = verify(plant, l.clone(), scenario, case, &settings, |p| {
                     report(p.t_s, p.duration_s)
                 })?;
-                if let Some(dir) = &out {
+                if let Some(dir) = out {
                     written.record(|paths| verification_files(&result, &samples, dir, paths))?;
                 }
                 Ok(Verified::Paper(Box::new(result), samples))
             }
-            FlownLaw::Lqr(l) => {
-                let (result, samples) =
-                    verify_flight_rate(plant, l.clone(), scenario, case, &settings, |p| {
-                        report(p.t_s, p.duration_s)
-                    })?;
-                if let Some(dir) = &out {
-                    written
-                        .record(|paths| rate_verification_files(&result, &samples, dir, paths))?;
-                }
-                Ok(Verified::Rate(Box::new(result), samples))
+            FlownLaw::Lqr(l) => rate_checked(l.clone(), &request, &settings, out, report, written),
+            FlownLaw::Python(l) => {
+                rate_checked(l.clone(), &request, &settings, out, report, written)
             }
-            // `verify_flight` is given no Python object (its wrapper refuses one).
-            FlownLaw::Python(_) => Err(AnalysisError::refused(
-                "verify_flight: law",
-                "a Python law is flown by simulate only",
-            )
-            .into()),
         }
-    })?;
+    });
+    raised_by_the_law(&request.law)?;
+    let (result_and_samples, files) = result_and_samples?;
     let (verification, columns) = match result_and_samples {
         Verified::Paper(result, samples) => (
             pythonize::pythonize(py, result.as_ref()).map_err(Failure::from)?,
@@ -380,6 +371,39 @@ pub fn verify_flight<'py>(
 }
 
 /// What `verify_flight` verified: the paper's decomposition, or a law's own rate.
+/// The exception a Python law raised during its flight, if any: raised in place of what
+/// the stopped flight returned.
+fn raised_by_the_law(law: &FlownLaw) -> PyResult<()> {
+    match law {
+        FlownLaw::Python(l) => l.take_error().map_or(Ok(()), Err),
+        _ => Ok(()),
+    }
+}
+
+/// `verify flight` of a law without the paper's structure: its own W with its exact rate
+/// along the flight ([`verify_flight_rate`]), and the files under `out`.
+fn rate_checked<L: FlightLaw<Gain = f64> + Clone>(
+    law: L,
+    request: &FlightRequest,
+    settings: &VerifyFlightSettings,
+    out: Option<&std::path::Path>,
+    report: crate::run::Report<'_>,
+    written: &crate::run::Written,
+) -> Result<Verified, Failure> {
+    let (result, samples) = verify_flight_rate(
+        &request.plant,
+        law,
+        &request.scenario,
+        &request.case,
+        settings,
+        |p| report(p.t_s, p.duration_s),
+    )?;
+    if let Some(dir) = out {
+        written.record(|paths| rate_verification_files(&result, &samples, dir, paths))?;
+    }
+    Ok(Verified::Rate(Box::new(result), samples))
+}
+
 enum Verified {
     Paper(
         Box<waverider_analysis::verify::FlightVerification>,

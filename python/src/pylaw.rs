@@ -7,11 +7,13 @@
 //! `set_reference(altitude_m, speed_mps)` (a reference switch, and once before the first
 //! control, after `set_mass`) and `advance(x, saturated, dt_s)` (its own states over the
 //! coming interval; `saturated`: an input was clipped to its limits or α was outside its
-//! limits at that instant).
+//! limits at that instant), and for `verify_flight` `lyapunov_rate(x, xdot, saturated) ->
+//! float` (the rate of its W along the plant's vector field xdot, its own states' rates
+//! included).
 //!
 //! The workbench clips the commands to the vehicle's input limits and keeps the law's
 //! reference record (the controller's design model trimmed at the reference). The GIL is
-//! taken once per control instant: `advance` is delivered with the next call into Python,
+//! taken once per control instant (twice in `verify_flight`, for the rate): `advance` is delivered with the next call into Python,
 //! and `lyapunov` is evaluated with `control`. An exception stops the flight (its commands
 //! become NaN, which the flight reports as a divergence) and is raised by the call.
 
@@ -45,6 +47,7 @@ struct Shared {
 #[derive(Debug, Clone, Copy)]
 struct Methods {
     lyapunov: bool,
+    lyapunov_rate: bool,
     set_reference: bool,
     set_mass: bool,
     advance: bool,
@@ -81,6 +84,7 @@ impl PyLaw {
         }
         let has = Methods {
             lyapunov: has_method("lyapunov"),
+            lyapunov_rate: has_method("lyapunov_rate"),
             set_reference: has_method("set_reference"),
             set_mass: has_method("set_mass"),
             advance: has_method("advance"),
@@ -280,6 +284,36 @@ impl FlightLaw for PyLaw {
 
     fn lyapunov_labels(&self) -> [&'static str; 3] {
         ["", "", "W (the Python law's)"]
+    }
+
+    /// The object's `lyapunov_rate(x, xdot, saturated)` — the rate of its W along the
+    /// plant's vector field `xdot` (with its own states' rates) — for `verify_flight`;
+    /// `None` without one (the workflow then refuses the law by name).
+    fn lyapunov_rate(
+        &self,
+        x: &StateVector<f64>,
+        xdot: &StateVector<f64>,
+        out: &ControlOutput,
+    ) -> Option<f64> {
+        if !self.has.lyapunov_rate {
+            return None;
+        }
+        let (xs, xd) = (state(x), state(xdot));
+        let saturated = out.saturations.any();
+        Some(
+            self.call(|py, o| {
+                o.call_method1(
+                    "lyapunov_rate",
+                    (
+                        PyArray1::from_slice(py, &xs),
+                        PyArray1::from_slice(py, &xd),
+                        saturated,
+                    ),
+                )?
+                .extract::<f64>()
+            })
+            .unwrap_or(f64::NAN),
+        )
     }
 
     fn advance(&mut self, x: &StateVector<f64>, out: &ControlOutput, dt_s: f64) {

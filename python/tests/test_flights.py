@@ -221,6 +221,13 @@ class PythonLqr:
         e, _, _ = self._errors(x)
         return float(e @ self.p @ e)
 
+    def lyapunov_rate(self, x, xdot, saturated):
+        """Ẇ = 2 ėᵀPe with ė = (ẋ, ż), ż = (h − h₀, V − V₀) while the integrators run."""
+        e, _, clipped = self._errors(x)
+        running = not (saturated or clipped)
+        edot = np.concatenate([xdot, e[:2] if running else np.zeros(2)])
+        return float(2.0 * edot @ self.p @ e)
+
     def advance(self, x, saturated, dt_s):
         _, _, clipped = self._errors(x)
         if not (saturated or clipped):
@@ -260,5 +267,43 @@ def test_a_python_reimplementation_of_the_lqr_flies_the_built_in_lqrs_flight():
 
     with pytest.raises(RuntimeError, match="gave up"):
         wr.simulate("altitude-step", law=Raising())
-    with pytest.raises(TypeError, match="simulate only"):
-        wr.verify_flight("altitude-step", law=PythonLqr())
+    with pytest.raises(TypeError, match="simulate and verify_flight only"):
+        wr.montecarlo("altitude-step", 4, law=PythonLqr())
+
+
+def test_verify_flight_checks_a_python_laws_own_rate_as_the_built_in_lqrs():
+    """``verify_flight(law=obj)`` with the object's ``lyapunov_rate``: the same check of W
+    along the altitude step as the built-in LQR's (its rate by a dual number), to 1e-9;
+    a Python law without ``lyapunov_rate`` is refused by name."""
+    pytest.importorskip("scipy")
+    mine = wr.verify_flight("altitude-step", law=PythonLqr(), sample_s=1.0)
+    built_in = wr.verify_flight("altitude-step", law="lqr", sample_s=1.0)
+    assert mine.result.law == "python"
+    assert mine.result.fraction_of_time_increasing == pytest.approx(built_in.result.fraction_of_time_increasing, abs=1e-9)
+    assert len(mine.result.increase_intervals) == len(built_in.result.increase_intervals)
+    assert mine.result.max_ad_fd_rel_error == pytest.approx(built_in.result.max_ad_fd_rel_error, rel=1e-6)
+    for column in ("w", "w_dot"):
+        a, b = mine.samples[column], built_in.samples[column]
+        assert np.max(np.abs(a - b)) <= 1e-9 * np.max(np.abs(b)), column
+
+    with pytest.raises(ValueError, match="lyapunov_rate"):
+        wr.verify_flight("altitude-step", law=_NoRate())
+
+
+class _NoRate:
+    """A Python law with W but without its rate."""
+
+    def __init__(self):
+        self.inner = PythonLqr()
+
+    def set_mass(self, m):
+        self.inner.set_mass(m)
+
+    def set_reference(self, h, v):
+        self.inner.set_reference(h, v)
+
+    def control(self, x, u):
+        return self.inner.control(x, u)
+
+    def lyapunov(self, x):
+        return self.inner.lyapunov(x)

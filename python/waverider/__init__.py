@@ -331,7 +331,7 @@ def _law_by_name(workflow: str, law: Any) -> None:
     if law is not None and not isinstance(law, str):
         raise TypeError(
             f"{workflow}: law must be a law's name (\"paper\", \"integral\", \"lqr\"); "
-            "a law written in Python is flown by simulate only"
+            "a law written in Python is flown by simulate and verify_flight only"
         )
 
 
@@ -442,8 +442,13 @@ def verify_flight(
     rate Ẇ/W above which W counts as increasing. With ``law="lqr"`` (a law without the
     paper's structure): the law's own W = eᵀPe and its exact rate along the flight, checked
     against W's change between instants, and the intervals where W increases (samples:
-    ``t_s, segment, w, w_dot, altitude_m, mach, saturated``)."""
-    _law_by_name("verify_flight", law)
+    ``t_s, segment, w, w_dot, altitude_m, mach, saturated``). A law written in Python (as
+    for :func:`simulate`) is checked the same way when it has ``lyapunov_rate(x, xdot,
+    saturated) -> float``, the rate of its W along the plant's vector field ``xdot`` (its own
+    states' rates included); without one it is refused by name."""
+    law_object = None
+    if law is not None and not isinstance(law, str):
+        law_object, law = law, None
     result, samples, files = _native.verify_flight(
         str(scenario),
         case,
@@ -451,6 +456,7 @@ def verify_flight(
         truth_aero=truth_aero,
         gains=gains,
         law=law,
+        law_object=law_object,
         dt_s=dt_s,
         lever=lever,
         mass_refresh_s=mass_refresh_s,

@@ -78,6 +78,7 @@ def verify_flight(
     lever: str = "reference", mass_refresh_s: float = 10.0,
     relative_rate_per_s: Optional[float] = None, sample_s: Optional[float] = None,
     out: Optional[str] = None, vehicle: Optional[Vehicle] = None, progress: _Progress = None,
+    law_object: Optional[Any] = None,
 ) -> Tuple[Dict[str, Any], Dict[str, np.ndarray], List[str]]: ...
 def region_problem(
     altitude_m: float, mach: float, mass_kg: Optional[float] = None, case: str = "nominal",
