@@ -8,12 +8,13 @@ use std::path::PathBuf;
 use waverider_analysis::scenario::{Scenario, EMBEDDED_SCENARIOS};
 use waverider_analysis::AnalysisError;
 use waverider_design::{Gains, GainsFile, IntegralGains, LawKind, DEFAULT_GAINS_TOML};
+use waverider_lqr::LqrWeights;
 
 /// Show the embedded default gains file, or check a gains file.
 ///
 /// Without --print-default, validates FILE (or the default) and prints the gains: the law it
-/// selects (`law = "paper" | "integral"`), the paper's gains and the integral law's
-/// `[integral]` table.
+/// selects (`law = "paper" | "integral" | "lqr"`), the paper's gains, the integral law's
+/// `[integral]` table and, for the LQR, its `[lqr]` weights (validated whatever the law).
 #[derive(Debug, Args)]
 pub struct GainsArgs {
     /// Print the embedded default gains file (TOML, every key documented) and exit.
@@ -36,18 +37,25 @@ pub fn run_gains(cli: &Cli, a: &GainsArgs) -> anyhow::Result<String> {
     if a.print_default {
         return Ok(DEFAULT_GAINS_TOML.to_string());
     }
-    let file = match &a.file {
-        Some(path) => GainsFile::from_file(path).map_err(AnalysisError::from)?,
-        None => GainsFile::default(),
+    // The file's [lqr] table is validated too, and shown when the file selects the LQR.
+    let (file, weights) = match &a.file {
+        Some(path) => LqrWeights::read_gains_file(path).map_err(AnalysisError::from)?,
+        None => (GainsFile::default(), LqrWeights::default()),
     };
+    let lqr = (file.law == LawKind::Lqr).then_some(&weights);
     if a.json {
         return to_json(&GainsJson {
             law: file.law,
             gains: &file.gains,
             integral: &file.integral,
+            lqr,
         });
     }
-    Ok(format!("gains (valid)\n{}", file.to_toml_string()))
+    let mut text = format!("gains (valid)\n{}", file.to_toml_string());
+    if let Some(w) = lqr {
+        text.push_str(&format!("\n{}", w.to_toml_table()));
+    }
+    Ok(text)
 }
 
 /// `gains --json`: the paper's gains at the top level (as before the integral law), the
@@ -58,6 +66,9 @@ struct GainsJson<'a> {
     #[serde(flatten)]
     gains: &'a Gains,
     integral: &'a IntegralGains,
+    /// The LQR's weights, when the file selects the LQR.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    lqr: Option<&'a LqrWeights>,
 }
 
 /// List the embedded scenarios, print one as TOML, or check a scenario file.

@@ -1693,6 +1693,9 @@ fn an_lqr_tuning_moves_its_weights_and_writes_a_gains_file_that_flies_the_lqr() 
     let text = std::fs::read_to_string(&file).unwrap();
     let table: toml::Table = text.parse().unwrap();
     assert_eq!(table["law"].as_str(), Some("lqr"));
+    // `gains FILE --json` shows the weights it holds.
+    let shown = json_of(&["gains", &f, "--json"]);
+    assert_eq!(shown["law"], "lqr");
     let mut moved = 0;
     for v in variables {
         let (name, start, end) = (
@@ -1701,6 +1704,7 @@ fn an_lqr_tuning_moves_its_weights_and_writes_a_gains_file_that_flies_the_lqr() 
             v[2].as_f64().unwrap(),
         );
         assert_eq!(table["lqr"][name].as_float(), Some(end), "{name}");
+        assert_eq!(shown["lqr"][name].as_f64(), Some(end), "{name}");
         moved += usize::from((end / start - 1.0).abs() > 1e-3);
     }
     assert!(moved >= 5, "{moved} weights moved");
