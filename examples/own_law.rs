@@ -32,7 +32,7 @@
 use nalgebra::{SMatrix, SVector};
 use num_dual::DualSVec64;
 use waverider_analysis::closed_loop::{linearised_closed_loop, LinearisableLaw};
-use waverider_analysis::flight::{simulate, LawDesign, SimulationSettings, Summary};
+use waverider_analysis::flight::{simulate, LawDesign, SimulationSettings, StartDesign, Summary};
 use waverider_analysis::linearize::jacobians;
 use waverider_analysis::montecarlo::{run_campaign, summarise, Campaign, CampaignProblem};
 use waverider_analysis::riccati::solve_lyapunov_equation;
@@ -418,10 +418,13 @@ impl LawDesign for PdPitchDesign {
         scenario: &Scenario,
         case: &ModelScaling,
     ) -> Result<PdPitchLaw, AnalysisError> {
-        let model = DesignVehicle::with_scaling(params, scenario.start.mass_kg, case)?;
-        let r0 = &scenario.references[0];
-        let v0 = r0.mach * params.environment.speed_of_sound_mps;
-        Ok(PdPitchLaw::new(model, self.tuning, r0.altitude_m, v0)?)
+        let s = StartDesign::of(params, scenario, case)?;
+        Ok(PdPitchLaw::new(
+            s.model,
+            self.tuning,
+            s.altitude_m,
+            s.speed_mps,
+        )?)
     }
 }
 

@@ -55,10 +55,10 @@
 pub mod certificate;
 
 use nalgebra::{DMatrix, SMatrix, SVector};
-use num_dual::Dual;
+use num_dual::{Dual, DualNum};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
-use waverider_analysis::flight::LawDesign;
+use waverider_analysis::flight::{LawDesign, StartDesign};
 use waverider_analysis::linearize::jacobians;
 use waverider_analysis::riccati::{solve_care, CareSolution};
 use waverider_analysis::scenario::Scenario;
@@ -395,17 +395,11 @@ impl<G: GainScalar> LiftedGains<G> {
         };
         let dq = state_max.map(variation);
         let dr = input_max.map(variation);
-        let from = |m: &SMatrix<f64, 2, N_E>| -> [[G; N_E]; 2] {
-            std::array::from_fn(|i| std::array::from_fn(|j| G::from(m[(i, j)])))
-        };
-        let from_p = |m: &SMatrix<f64, N_E, N_E>| -> [[G; N_E]; N_E] {
-            std::array::from_fn(|i| std::array::from_fn(|j| G::from(m[(i, j)])))
-        };
         if G::NDERIV == 0 {
             // f64: no derivative to carry; K and P as designed.
             return Ok(LiftedGains {
-                k: from(&k0),
-                p: from_p(&p0),
+                k: lift_matrix(&k0),
+                p: lift_matrix(&p0),
             });
         }
         // C = dQ + Kᵀ dR K (symmetric), then A_clᵀ X + X A_cl = −C by the Kronecker form
@@ -459,14 +453,14 @@ impl<G: GainScalar> LiftedGains<G> {
             })
         });
         // P + X (symmetrised), and K = R⁻¹ B_eᵀ P to first order, its value K exactly.
-        let mut p = from_p(&p0);
+        let mut p = lift_matrix(&p0);
         for i in 0..N_E {
             for j in 0..N_E {
                 p[i][j] += (x[i][j] + x[j][i]) * 0.5;
             }
         }
         let r_inv = input_max.map(|m| m * m);
-        let mut k = from(&k0);
+        let mut k = lift_matrix(&k0);
         for r in 0..2 {
             for j in 0..N_E {
                 let mut bp = G::from(0.0);
@@ -481,6 +475,29 @@ impl<G: GainScalar> LiftedGains<G> {
     }
 }
 
+/// A matrix as rows of `G` values.
+fn lift_matrix<G: GainScalar, const R: usize, const C: usize>(
+    m: &SMatrix<f64, R, C>,
+) -> [[G; C]; R] {
+    std::array::from_fn(|i| std::array::from_fn(|j| G::from(m[(i, j)])))
+}
+
+/// `eᵀ P e` over a scalar `T` that `lift` makes of P's entries (`G` itself, or a dual
+/// number over it whose derivative is the rate).
+fn quadratic_form<G: GainScalar, T: DualNum<Primitive = f64> + Copy>(
+    e: &[T; N_E],
+    p: &[[G; N_E]; N_E],
+    lift: impl Fn(G) -> T,
+) -> T {
+    let mut w = T::from(0.0);
+    for (i, row) in p.iter().enumerate() {
+        for (j, pij) in row.iter().enumerate() {
+            w += e[i] * lift(*pij) * e[j];
+        }
+    }
+    w
+}
+
 impl LqrLaw<f64> {
     /// The LQR on `model` with `weights`, designed at the reference (h₀ m, V₀ m/s).
     pub fn new(
@@ -489,7 +506,7 @@ impl LqrLaw<f64> {
         altitude_m: f64,
         speed_mps: f64,
     ) -> Result<LqrLaw, DesignError> {
-        LqrLaw::lifted(model, weights, weights.values(), altitude_m, speed_mps)
+        LqrLaw::lifted(model, weights.values(), altitude_m, speed_mps)
     }
 
     /// The regulated state e at the measured `x` (unclipped), with the integrators.
@@ -504,24 +521,11 @@ impl<G: GainScalar> LqrLaw<G> {
     /// reference (h₀ m, V₀ m/s).
     pub fn lifted(
         model: DesignVehicle,
-        weights: LqrWeights,
         lifted: [G; N_WEIGHTS],
         altitude_m: f64,
         speed_mps: f64,
     ) -> Result<LqrLaw<G>, DesignError> {
-        if let Some((name, l)) = WEIGHT_NAMES
-            .iter()
-            .zip(&lifted)
-            .zip(weights.values())
-            .find(|((_, l), v)| l.re() != *v)
-            .map(|((n, l), _)| (n, l))
-        {
-            return Err(DesignError::InvalidSetting {
-                name: format!("lqr.{name}"),
-                value: l.re(),
-                reason: "the lifted weight's value differs from the weight's".into(),
-            });
-        }
+        let weights = LqrWeights::from_values(lifted.map(|v| v.re()));
         let point = LqrDesignPoint::design(&model, &weights, altitude_m, speed_mps)?;
         let gains = LiftedGains::of(&point, &lifted)?;
         let limits = model.limits();
@@ -682,14 +686,7 @@ impl<G: GainScalar> FlightLaw for LqrLaw<G> {
     }
 
     fn lyapunov_values(&self, x: &StateVector<G>, _out: &ControlOutput<G>) -> [G; 3] {
-        let e = self.regulated(x);
-        let mut w = G::from(0.0);
-        for (i, row) in self.gains.p.iter().enumerate() {
-            for (j, p) in row.iter().enumerate() {
-                w += e[i] * *p * e[j];
-            }
-        }
-        [w; 3]
+        [quadratic_form(&self.regulated(x), &self.gains.p, |p| p); 3]
     }
 
     fn lyapunov_labels(&self) -> [&'static str; 3] {
@@ -714,13 +711,7 @@ impl<G: GainScalar> FlightLaw for LqrLaw<G> {
             xdot[0], xdot[1], xdot[2], xdot[3], xdot[4], z_rate[0], z_rate[1],
         ];
         let ed: [Dual<G>; N_E] = std::array::from_fn(|i| Dual::new(e[i], edot[i]));
-        let mut w = Dual::from_re(zero);
-        for (i, row) in self.gains.p.iter().enumerate() {
-            for (j, p) in row.iter().enumerate() {
-                w += ed[i] * Dual::from_re(*p) * ed[j];
-            }
-        }
-        Some(w.eps)
+        Some(quadratic_form(&ed, &self.gains.p, Dual::from_re).eps)
     }
 
     fn advance(&mut self, x: &StateVector<G>, out: &ControlOutput<G>, dt_s: f64) {
@@ -760,10 +751,32 @@ impl LawDesign for LqrDesign {
         scenario: &Scenario,
         case: &ModelScaling,
     ) -> Result<LqrLaw, AnalysisError> {
-        let model = DesignVehicle::with_scaling(params, scenario.start.mass_kg, case)?;
-        let r0 = &scenario.references[0];
-        let v0 = r0.mach * params.environment.speed_of_sound_mps;
-        Ok(LqrLaw::new(model, self.weights, r0.altitude_m, v0)?)
+        let s = StartDesign::of(params, scenario, case)?;
+        Ok(LqrLaw::new(
+            s.model,
+            self.weights,
+            s.altitude_m,
+            s.speed_mps,
+        )?)
+    }
+}
+
+impl LqrDesign {
+    /// The values of [`WEIGHT_NAMES`] as `T`: the tuned ones at `values` where given, the
+    /// others (and the held speed clip) `lift` of the design's.
+    fn weights_at<T: Copy>(
+        &self,
+        values: &[Option<T>; TUNED_WEIGHTS],
+        lift: impl Fn(f64) -> T,
+    ) -> [T; N_WEIGHTS] {
+        let base = self.weights.values();
+        std::array::from_fn(|i| {
+            values
+                .get(i)
+                .copied()
+                .flatten()
+                .unwrap_or_else(|| lift(base[i]))
+        })
     }
 }
 
@@ -845,27 +858,14 @@ impl TunableLaw<TUNED_WEIGHTS> for LqrDesign {
         Dual<G>: WithGains<G>,
         Dual<Dual<G>>: WithGains<G>,
     {
-        let base = self.weights.values();
-        let lifted: [G; N_WEIGHTS] = std::array::from_fn(|i| match values.get(i) {
-            Some(Some(v)) => *v,
-            _ => G::from(base[i]),
-        });
-        let weights = LqrWeights::from_values(lifted.map(|v| v.re()));
-        let model = DesignVehicle::with_scaling(params, scenario.start.mass_kg, case)?;
-        let r0 = &scenario.references[0];
-        let v0 = r0.mach * params.environment.speed_of_sound_mps;
-        Ok(LqrLaw::lifted(model, weights, lifted, r0.altitude_m, v0)?)
+        let s = StartDesign::of(params, scenario, case)?;
+        let lifted = self.weights_at(values, G::from);
+        Ok(LqrLaw::lifted(s.model, lifted, s.altitude_m, s.speed_mps)?)
     }
 
     fn with_values(&self, values: &[Option<f64>; TUNED_WEIGHTS]) -> LqrDesign {
-        let mut v = self.weights.values();
-        for (i, value) in values.iter().enumerate() {
-            if let Some(x) = value {
-                v[i] = *x;
-            }
-        }
         LqrDesign {
-            weights: LqrWeights::from_values(v),
+            weights: LqrWeights::from_values(self.weights_at(values, |v| v)),
         }
     }
 
@@ -1069,7 +1069,7 @@ mod tests {
             }
             d
         });
-        let lifted_law = LqrLaw::lifted(model.clone(), w, lifted, 24_000.0, 1500.0).unwrap();
+        let lifted_law = LqrLaw::lifted(model.clone(), lifted, 24_000.0, 1500.0).unwrap();
         let g = lifted_law.lifted_gains();
         let d = law.design_point();
         for r in 0..2 {

@@ -9,7 +9,7 @@ use pyo3::types::PyDict;
 use std::path::PathBuf;
 use waverider_analysis::flight::{
     simulate as fly, FlightSettings, Integrator, LawChoice, LawDesign, Progress,
-    SimulationSettings, TrackingCriteria,
+    SimulationSettings, StartDesign, TrackingCriteria,
 };
 use waverider_analysis::scenario::Scenario;
 use waverider_analysis::verify::flight::{lyapunov_terms_by_column, verify_flight as verify};
@@ -125,20 +125,13 @@ fn flight_request(
     };
     let law = match (object, law_kind) {
         (Some((py, object)), _) => {
-            let model = waverider_model::DesignVehicle::with_scaling(
-                params,
-                scenario.start.mass_kg,
-                &scaling,
-            )
-            .map_err(AnalysisError::from)?;
-            let r0 = &scenario.references[0];
-            let v0 = r0.mach * params.environment.speed_of_sound_mps;
+            let s = StartDesign::of(params, &scenario, &scaling)?;
             FlownLaw::Python(crate::pylaw::PyLaw::new(
                 py,
                 object,
-                model,
-                r0.altitude_m,
-                v0,
+                s.model,
+                s.altitude_m,
+                s.speed_mps,
             )?)
         }
         (None, LawKind::Lqr) => FlownLaw::Lqr(

@@ -47,4 +47,4 @@ pub use settings::{
 };
 pub(crate) use simulate::{is_paper_law, paper_law_name};
 pub use simulate::{simulate, FinalState, SimulationResult, Summary};
-pub use start::{build_control_law, initial_conditions};
+pub use start::{build_control_law, initial_conditions, StartDesign};

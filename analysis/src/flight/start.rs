@@ -18,16 +18,45 @@ pub fn build_control_law<G: GainScalar>(
     gains: Gains<G>,
     lever_mode: LeverMode,
 ) -> Result<ControlLaw<G>, AnalysisError> {
-    let model = DesignVehicle::with_scaling(params, scenario.start.mass_kg, case)?;
-    let r0 = &scenario.references[0];
-    let v0 = r0.mach * params.environment.speed_of_sound_mps;
+    let start = StartDesign::of(params, scenario, case)?;
     Ok(ControlLaw::new(
-        model,
+        start.model,
         gains,
         lever_mode,
-        r0.altitude_m,
-        v0,
+        start.altitude_m,
+        start.speed_mps,
     )?)
+}
+
+/// What the controller of a scenario's flight is designed on: `params`' design model scaled
+/// by `case` (the controller's model error) at the scenario's start mass, and the first
+/// reference (h₀, V₀ = Mach × the vehicle's speed of sound). Any law's [`super::LawDesign`]
+/// starts here.
+#[derive(Debug, Clone)]
+#[non_exhaustive]
+pub struct StartDesign {
+    /// The controller's model.
+    pub model: DesignVehicle,
+    /// h₀, m.
+    pub altitude_m: f64,
+    /// V₀, m/s.
+    pub speed_mps: f64,
+}
+
+impl StartDesign {
+    /// The start design of `scenario` under `case`.
+    pub fn of(
+        params: &VehicleParams,
+        scenario: &Scenario,
+        case: &ModelScaling,
+    ) -> Result<StartDesign, AnalysisError> {
+        let r0 = &scenario.references[0];
+        Ok(StartDesign {
+            model: DesignVehicle::with_scaling(params, scenario.start.mass_kg, case)?,
+            altitude_m: r0.altitude_m,
+            speed_mps: r0.mach * params.environment.speed_of_sound_mps,
+        })
+    }
 }
 
 /// Initial state and held inputs of a scenario on `plant`.

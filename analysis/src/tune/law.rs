@@ -91,11 +91,7 @@ pub trait TunableLaw<const N: usize>: LawDesign + Clone + Send + Sync {
 /// The paper's gains at `values` (the first ten of [`TuneVariable::ALL`]) over `base`: a
 /// free ratio c_θ / c_q moves c_q = c_θ / ratio (c_θ held).
 fn paper_gains_at<G: GainScalar>(base: &Gains, values: &[Option<G>]) -> Gains<G> {
-    let index = |name: &str| VARIABLES.iter().position(|v| *v == name);
-    let mut g = base.map(|name, v| match index(name).and_then(|i| values[i]) {
-        Some(x) => x,
-        None => G::from(v),
-    });
+    let mut g = base.map(|name, v| value_at(values, name, v));
     if let Some(ratio) = values[TuneVariable::CThetaOverCQ.index()] {
         g.c_q = G::from(base.c_theta) / ratio;
     }
@@ -107,11 +103,17 @@ fn integral_gains_at<G: GainScalar>(
     base: &IntegralGains,
     values: &[Option<G>],
 ) -> IntegralGains<G> {
-    let index = |name: &str| VARIABLES.iter().position(|v| *v == name);
-    base.map(|name, v| match index(name).and_then(|i| values[i]) {
-        Some(x) => x,
-        None => G::from(v),
-    })
+    base.map(|name, v| value_at(values, name, v))
+}
+
+/// The gain `name` (held value `v`) at `values`, indexed as [`VARIABLES`]: the given value
+/// when the variable is free, else `v` (a gain that is no variable is always held).
+fn value_at<G: GainScalar>(values: &[Option<G>], name: &str, v: f64) -> G {
+    VARIABLES
+        .iter()
+        .position(|n| *n == name)
+        .and_then(|i| values.get(i).copied().flatten())
+        .unwrap_or_else(|| G::from(v))
 }
 
 fn paper_values(gains: &Gains) -> [f64; 10] {

@@ -89,10 +89,10 @@ pub fn region_comparison_of(
     tuned: &Gains,
     scenarios: &[Scenario],
 ) -> Result<Vec<RegionComparison>, AnalysisError> {
-    region_comparison_of_laws(
+    region_comparison_of_tunable(
         params,
-        &LawChoice::Paper(PaperLaw::new(*start)),
-        &LawChoice::Paper(PaperLaw::new(*tuned)),
+        &PaperLaw::new(*start),
+        &PaperLaw::new(*tuned),
         scenarios,
     )
 }
